@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.18)
+project(glidr VERSION 0.1.0 LANGUAGES CXX)
+
+# Options only; the build type and global flags belong to whoever configures (see Makefile).
+option(GLIDR_WITH_TORCH "Build the Torch-linked model, training and evaluation targets" ON)
+option(GLIDR_WERROR "Treat warnings as errors (CI)" OFF)
+option(GLIDR_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(GLIDR_BUILD_BENCH "Build the Google Benchmark targets" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_program(GLIDR_CCACHE ccache)
+if(GLIDR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${GLIDR_CCACHE})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GlidrTargets)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PNG REQUIRED)
+
+add_subdirectory(src/data)
+
+add_subdirectory(apps/glidr)
+
+if(GLIDR_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(GLIDR_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

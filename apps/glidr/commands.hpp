@@ -1,0 +1,13 @@
+#pragma once
+// Each glidr subcommand registers itself on the root CLI11 app. A command's callback throws
+// glidr::Error for failures (exit 1) and CLI::ValidationError for bad usage (exit 2).
+#include <CLI/CLI.hpp>
+
+namespace glidr::cli {
+
+void register_info(CLI::App& app);
+void register_project(CLI::App& app);
+void register_convert(CLI::App& app);
+void register_bench(CLI::App& app);
+
+}  // namespace glidr::cli

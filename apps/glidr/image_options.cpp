@@ -1,0 +1,31 @@
+#include "image_options.hpp"
+
+#include "data/error.hpp"
+
+namespace glidr::cli {
+
+data::ImageOptions ImageFlags::resolve() const {
+  data::ImageOptions options;
+  try {
+    options.sensor = data::sensor_profile(sensor);
+  } catch (const Error& e) {
+    throw CLI::ValidationError("--sensor", e.what());
+  }
+  if (height < 0 || width < 0) throw CLI::ValidationError("--height/--width", "must be positive");
+  if (col_stride < 1 || beam_stride < 1) throw CLI::ValidationError("--col-stride/--beam-stride", "must be at least 1");
+  options.height = height;
+  options.width = width;
+  options.col_stride = col_stride;
+  options.beam_stride = beam_stride;
+  return options;
+}
+
+void add_image_flags(CLI::App* cmd, const std::shared_ptr<ImageFlags>& flags) {
+  cmd->add_option("--sensor", flags->sensor, "Sensor profile: hdl64 (KITTI) or vlp16")->capture_default_str();
+  cmd->add_option("--height", flags->height, "Image rows before striding (default: the sensor's beams)");
+  cmd->add_option("--width", flags->width, "Image columns before striding (default 1024)");
+  cmd->add_option("--col-stride", flags->col_stride, "Keep every S-th column (paper: 8)")->capture_default_str();
+  cmd->add_option("--beam-stride", flags->beam_stride, "Keep every S-th beam (paper: 4)")->capture_default_str();
+}
+
+}  // namespace glidr::cli

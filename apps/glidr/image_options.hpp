@@ -1,0 +1,21 @@
+#pragma once
+// The projection flags shared by `project`, `convert` and later commands.
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "data/projection.hpp"
+
+namespace glidr::cli {
+
+struct ImageFlags {
+  std::string sensor = "hdl64";
+  int height = 0, width = 0, col_stride = 1, beam_stride = 1;
+
+  /// Validates the flags (CLI::ValidationError, exit 2) and resolves the sensor profile.
+  data::ImageOptions resolve() const;
+};
+
+void add_image_flags(CLI::App* cmd, const std::shared_ptr<ImageFlags>& flags);
+
+}  // namespace glidr::cli

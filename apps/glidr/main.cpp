@@ -1,0 +1,40 @@
+// glidr: GLiDR (CVPR 2024) LiDAR augmentation, data tools, simulator and evaluation.
+#include <iostream>
+
+#include "commands.hpp"
+#include "data/allocator.hpp"
+#include "data/error.hpp"
+
+int main(int argc, char** argv) {
+  glidr::keep_freed_memory_for_reuse();
+  CLI::App app{"glidr: static LiDAR scan augmentation with topological graph networks (GLiDR, CVPR 2024)"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Show help for every command");
+  glidr::cli::register_info(app);
+  glidr::cli::register_project(app);
+  glidr::cli::register_convert(app);
+  glidr::cli::register_bench(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();  // CLI11 delegates to the chosen subcommand
+    return 0;
+  } catch (const CLI::CallForAllHelp&) {
+    std::cout << app.help("", CLI::AppFormatMode::All);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
+      std::cerr << "glidr: usage: unknown command '" << argv[1] << "' (see glidr --help)\n";
+      return 2;
+    }
+    std::cerr << "glidr: usage: " << e.what() << " (see glidr --help)\n";
+    return 2;
+  } catch (const glidr::Error& e) {
+    std::cerr << "glidr: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "glidr: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the project builds and tests with. Idempotent: installs only what
+# is missing, so a second run costs a dpkg query. Works as root on a fresh Debian 12 machine.
+set -euo pipefail
+
+# Each package, and what uses it:
+packages=(
+  build-essential cmake ccache pkg-config   # toolchain; ccache keeps Torch rebuilds cheap
+  libtorch-dev libopenblas-dev              # GLiDR network and training (OpenBLAS: fast sgemm)
+  libeigen3-dev                             # poses, SE(3), ICP normal equations
+  libnanoflann-dev                          # kNN trees for metrics, masks and tests
+  libembree-dev libtbb-dev                  # LiDAR simulator ray casting, parallel loops
+  libcli11-dev                              # the glidr command line
+  nlohmann-json3-dev                        # --json outputs, configs, checkpoints' metadata
+  libpng-dev zlib1g-dev                     # PNG pictures (range images, bird's-eye views)
+  libgtest-dev libgmock-dev libbenchmark-dev  # tests and benchmarks
+  libgudhi-dev libboost-dev libcgal-dev     # GUDHI Rips persistence: test oracle and benchmark
+  clang libclang-rt-14-dev                  # sanitizers (ASan/UBSan/TSan) and libFuzzer
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+echo "setup: installing ${missing[*]}" >&2
+if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q >&2 || true
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}" >&2

@@ -1,0 +1,9 @@
+#include "data/error.hpp"
+
+namespace glidr {
+
+void fail(const std::filesystem::path& path, const std::string& problem) {
+  throw Error(path.string() + ": " + problem);
+}
+
+}  // namespace glidr

@@ -1,0 +1,240 @@
+#include "data/projection.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "data/error.hpp"
+
+namespace glidr::data {
+
+SensorProfile sensor_profile(const std::string& name) {
+  if (name == "hdl64") return {"hdl64", 64, 3.0, -25.0, 1024};
+  if (name == "vlp16") return {"vlp16", 16, 15.0, -15.0, 1024};
+  throw Error("unknown sensor '" + name + "' (known: hdl64, vlp16)");
+}
+
+RangeImage::RangeImage(int h, int w)
+    : height(h),
+      width(w),
+      x(std::size_t(h) * w, 0.f),
+      y(std::size_t(h) * w, 0.f),
+      z(std::size_t(h) * w, 0.f),
+      range(std::size_t(h) * w, 0.f),
+      intensity(std::size_t(h) * w, 0.f),
+      point_index(std::size_t(h) * w, -1),
+      label(std::size_t(h) * w, 0u) {}
+
+int RangeImage::returns() const {
+  int count = 0;
+  for (auto index : point_index) count += index >= 0;
+  return count;
+}
+
+namespace {
+
+/// atan2 in float without branches, so the projection loop vectorises: reduce to t in [0, 1],
+/// atan(t) = t P(t^2) with P of degree 8 fitted by least squares on Chebyshev nodes
+/// (max error 6e-9 rad in exact arithmetic, below float rounding), then undo the reduction.
+inline float fast_atan2(float y, float x) {
+  constexpr float kPiF = 3.14159265358979f;
+  const float ax = std::fabs(x), ay = std::fabs(y);
+  const float hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
+  const float t = lo / (hi > std::numeric_limits<float>::min() ? hi : std::numeric_limits<float>::min());
+  const float t2 = t * t;
+  float p = 0.0024697512443172098f;
+  p = p * t2 - 0.014465116948308326f;
+  p = p * t2 + 0.039910840797170145f;
+  p = p * t2 - 0.07249002396514995f;
+  p = p * t2 + 0.1050787796939421f;
+  p = p * t2 - 0.14164501169425708f;
+  p = p * t2 + 0.19986564127040335f;
+  p = p * t2 - 0.3333265972872635f;
+  p = p * t2 + 0.9999999059146689f;
+  float a = t * p;
+  a = ay > ax ? 0.5f * kPiF - a : a;
+  a = x < 0.f ? kPiF - a : a;
+  return y < 0.f ? -a : a;
+}
+
+}  // namespace
+
+Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
+                   const SensorProfile& sensor, int height, int width) {
+  if (height <= 0) height = sensor.beams;
+  if (width <= 0) width = sensor.columns;
+  if (sensor.fov_up_deg <= sensor.fov_down_deg) {
+    throw Error("sensor '" + sensor.name + "': fov_up must be above fov_down");
+  }
+  if (labels && labels->size() != scan.size()) {
+    throw Error("label count " + std::to_string(labels->size()) + " does not match the scan's " +
+                std::to_string(scan.size()) + " points");
+  }
+  constexpr double kPi = 3.14159265358979323846;
+  const double fov_down = sensor.fov_down_deg * kPi / 180.0;
+  const double fov = (sensor.fov_up_deg - sensor.fov_down_deg) * kPi / 180.0;
+
+  Projection result{RangeImage(height, width), {}};
+  RangeImage& image = result.image;
+  ProjectionStats& stats = result.stats;
+  stats.points = scan.size();
+  std::fill(image.range.begin(), image.range.end(), std::numeric_limits<float>::infinity());
+
+  // Pass 1 (vectorisable, no branches): the pixel and range of every point, -1 for dropped points
+  // with the reason kept in `drop`. u = (0.5 - yaw / 2 pi) W, v = (1 - (pitch - fov_down) / fov) H.
+  const float u_scale = float(0.5 / kPi) * float(width);
+  const float v_scale = float(1.0 / fov) * float(height);
+  const float v_offset = float(1.0 + fov_down / fov) * float(height);
+  const std::size_t n = scan.size();
+  std::vector<std::int32_t> pixel_of(n);  // >= 0: the pixel; kNonFinite, kZeroRange, kOutsideFov
+  std::vector<float> range_of(n);
+  constexpr std::int32_t kNonFinite = -1, kZeroRange = -2, kOutsideFov = -3;
+  const PointXYZI* points = scan.data();
+  std::int32_t* pixels_out = pixel_of.data();
+  float* ranges_out = range_of.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float px = points[i].x, py = points[i].y, pz = points[i].z;
+    // The sum is NaN or Inf when a coordinate is (or when they are absurdly large, ~1e38 m);
+    // unlike std::isfinite, one compare vectorises.
+    const bool finite = std::fabs(px) + std::fabs(py) + std::fabs(pz) <= std::numeric_limits<float>::max();
+    const float x = finite ? px : 1.f, y = finite ? py : 0.f, z = finite ? pz : 0.f;
+    const float horizontal = std::sqrt(x * x + y * y);
+    const float r = std::sqrt(horizontal * horizontal + z * z);
+    const float v = v_offset - fast_atan2(z, horizontal) * v_scale;
+    const float u = 0.5f * float(width) - fast_atan2(y, x) * u_scale;
+    const bool inside = (v >= 0.f) & (v < float(height));
+    int col = int(u), row = int(v);
+    col = col < 0 ? 0 : col > width - 1 ? width - 1 : col;
+    row = row < 0 ? 0 : row > height - 1 ? height - 1 : row;
+    const std::int32_t pixel = row * width + col;
+    std::int32_t code = inside ? pixel : kOutsideFov;
+    code = r > 0.f ? code : kZeroRange;
+    code = finite ? code : kNonFinite;
+    pixels_out[i] = code;
+    ranges_out[i] = r;
+  }
+  // Pass 2: the nearest point wins each pixel (ties: the first).
+  std::size_t nonfinite = 0, zero_range = 0, outside_fov = 0, occluded = 0;
+  float* best_range = image.range.data();
+  std::int32_t* winner = image.point_index.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t pixel = pixels_out[i];
+    if (pixel < 0) {
+      nonfinite += pixel == kNonFinite;
+      zero_range += pixel == kZeroRange;
+      outside_fov += pixel == kOutsideFov;
+      continue;
+    }
+    if (ranges_out[i] < best_range[pixel]) {
+      occluded += winner[pixel] >= 0;
+      best_range[pixel] = ranges_out[i];
+      winner[pixel] = std::int32_t(i);
+    } else {
+      ++occluded;
+    }
+  }
+  stats.nonfinite = nonfinite;
+  stats.zero_range = zero_range;
+  stats.outside_fov = outside_fov;
+  stats.occluded = occluded;
+  for (int pixel = 0; pixel < image.pixels(); ++pixel) {
+    const std::int32_t i = image.point_index[pixel];
+    if (i < 0) {
+      image.range[pixel] = 0.f;
+      continue;
+    }
+    ++stats.pixels_filled;
+    const PointXYZI& p = scan[std::size_t(i)];
+    image.x[pixel] = p.x;
+    image.y[pixel] = p.y;
+    image.z[pixel] = p.z;
+    image.intensity[pixel] = p.intensity;
+    if (labels) image.label[pixel] = (*labels)[std::size_t(i)];
+  }
+  return result;
+}
+
+RangeImage sparsify(const RangeImage& image, int col_stride, int beam_stride) {
+  if (col_stride <= 0 || beam_stride <= 0) throw Error("sparsify: strides must be positive");
+  const int height = (image.height + beam_stride - 1) / beam_stride;
+  const int width = (image.width + col_stride - 1) / col_stride;
+  RangeImage sparse(height, width);
+  for (int row = 0; row < height; ++row) {
+    for (int col = 0; col < width; ++col) {
+      const int from = row * beam_stride * image.width + col * col_stride;
+      const int to = row * width + col;
+      sparse.x[to] = image.x[from];
+      sparse.y[to] = image.y[from];
+      sparse.z[to] = image.z[from];
+      sparse.range[to] = image.range[from];
+      sparse.intensity[to] = image.intensity[from];
+      sparse.point_index[to] = image.point_index[from];
+      sparse.label[to] = image.label[from];
+    }
+  }
+  return sparse;
+}
+
+Projection project_image(const Scan& scan, const std::vector<std::uint32_t>* labels, const ImageOptions& options) {
+  Projection projection = project(scan, labels, options.sensor, options.height, options.width);
+  if (options.col_stride != 1 || options.beam_stride != 1) {
+    projection.image = sparsify(projection.image, options.col_stride, options.beam_stride);
+  }
+  return projection;
+}
+
+Scan back_project(const RangeImage& image, std::vector<std::uint32_t>* labels) {
+  Scan points;
+  points.reserve(std::size_t(image.returns()));
+  if (labels) labels->clear();
+  for (int pixel = 0; pixel < image.pixels(); ++pixel) {
+    if (!image.has_return(pixel)) continue;
+    points.push_back({image.x[pixel], image.y[pixel], image.z[pixel], image.intensity[pixel]});
+    if (labels) labels->push_back(image.label[pixel]);
+  }
+  return points;
+}
+
+std::vector<float> to_xyz_chw(const RangeImage& image) {
+  const std::size_t n = std::size_t(image.pixels());
+  std::vector<float> xyz(3 * n);
+  std::copy(image.x.begin(), image.x.end(), xyz.begin());
+  std::copy(image.y.begin(), image.y.end(), xyz.begin() + std::ptrdiff_t(n));
+  std::copy(image.z.begin(), image.z.end(), xyz.begin() + std::ptrdiff_t(2 * n));
+  return xyz;
+}
+
+RangeImage from_xyz_chw(const float* xyz, int height, int width) {
+  RangeImage image(height, width);
+  const std::size_t n = std::size_t(height) * width;
+  for (std::size_t pixel = 0; pixel < n; ++pixel) {
+    const float x = xyz[pixel], y = xyz[n + pixel], z = xyz[2 * n + pixel];
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
+    if (x == 0.f && y == 0.f && z == 0.f) continue;
+    image.x[pixel] = x;
+    image.y[pixel] = y;
+    image.z[pixel] = z;
+    image.range[pixel] = std::sqrt(x * x + y * y + z * z);
+    image.point_index[pixel] = std::int32_t(pixel);
+  }
+  return image;
+}
+
+std::vector<float> polar_to_xyz_chw(const float* polar, int height, int width) {
+  constexpr double kTwoPi = 6.28318530717958647692;
+  const std::size_t n = std::size_t(height) * width;
+  std::vector<float> xyz(3 * n);
+  for (int col = 0; col < width; ++col) {
+    const double azimuth = width > 1 ? kTwoPi * col / (width - 1) : 0.0;
+    const float c = float(std::cos(azimuth)), s = float(std::sin(azimuth));
+    for (int row = 0; row < height; ++row) {
+      const std::size_t pixel = std::size_t(row) * width + col;
+      const float horizontal = polar[pixel];
+      xyz[pixel] = horizontal * c;
+      xyz[n + pixel] = horizontal * s;
+      xyz[2 * n + pixel] = polar[n + pixel];
+    }
+  }
+  return xyz;
+}
+
+}  // namespace glidr::data

@@ -1,0 +1,96 @@
+#pragma once
+// Spherical range-image projection (the KITTI convention of REFERENCE.md):
+//   u = 0.5 * (1 - atan2(y, x) / pi) * W,   v = (1 - (pitch - fov_down) / fov) * H,
+//   pitch = asin(z / r), fov = fov_up - fov_down,
+// so row 0 is the top beam and column 0 looks backwards (-x), the image centre forwards (+x).
+// The nearest point wins a pixel. Non-finite points, points at the origin and points outside the
+// vertical field of view are dropped and counted, never projected silently.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "data/kitti.hpp"
+
+namespace glidr::data {
+
+/// A spinning LiDAR's vertical geometry and default image width.
+struct SensorProfile {
+  std::string name;
+  int beams = 64;              // image height H
+  double fov_up_deg = 3.0;     // elevation of the top edge of row 0
+  double fov_down_deg = -25.0; // elevation of the bottom edge of row H-1
+  int columns = 1024;          // image width W
+};
+
+/// "hdl64": KITTI's Velodyne HDL-64E, 64 beams, +3 to -25 deg, 1024 columns.
+/// "vlp16": Velodyne VLP-16, 16 beams, +15 to -15 deg, 1024 columns.
+/// Throws Error for any other name.
+SensorProfile sensor_profile(const std::string& name);
+
+/// A range image: channels stored row-major [H * W], pixel p = row * W + col.
+struct RangeImage {
+  int height = 0;
+  int width = 0;
+  std::vector<float> x, y, z;             // metres, LiDAR frame; 0 where no return
+  std::vector<float> range;               // metres; 0 where no return
+  std::vector<float> intensity;           // reflectance; 0 where no return
+  std::vector<std::int32_t> point_index;  // index of the winning input point; -1: no return
+  std::vector<std::uint32_t> label;       // SemanticKITTI label of the winner; 0 when unknown
+
+  RangeImage() = default;
+  RangeImage(int height, int width);
+  int pixels() const { return height * width; }
+  bool has_return(int pixel) const { return point_index[pixel] >= 0; }
+  int returns() const;
+};
+
+struct ProjectionStats {
+  std::size_t points = 0;             // input points
+  std::size_t nonfinite = 0;          // NaN or Inf coordinates: dropped
+  std::size_t zero_range = 0;         // at the sensor origin: dropped
+  std::size_t outside_fov = 0;        // above fov_up or below fov_down: dropped
+  std::size_t occluded = 0;           // lost a pixel to a nearer point
+  std::size_t pixels_filled = 0;
+};
+
+struct Projection {
+  RangeImage image;
+  ProjectionStats stats;
+};
+
+/// Projects `scan` onto an H x W image of `sensor`'s field of view (H = sensor.beams and
+/// W = sensor.columns unless given). `labels`, when not null, must have one label per point.
+Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
+                   const SensorProfile& sensor, int height = 0, int width = 0);
+
+/// Keeps every `beam_stride`-th row and every `col_stride`-th column, starting at row 0 and
+/// column 0 (the paper's sparsification: strides 4 and 8 turn 64 x 1024 into 16 x 128).
+RangeImage sparsify(const RangeImage& image, int col_stride, int beam_stride);
+
+/// Everything that turns a raw scan into the network's input image: sensor, image size, strides.
+struct ImageOptions {
+  SensorProfile sensor = sensor_profile("hdl64");
+  int height = 0;       // 0: sensor.beams
+  int width = 0;        // 0: sensor.columns
+  int col_stride = 1;   // the paper's sparse setting: 8
+  int beam_stride = 1;  // the paper's sparse setting: 4
+};
+
+/// project() then sparsify(): the preprocessing of one scan (benchmarked as preprocess_ms).
+Projection project_image(const Scan& scan, const std::vector<std::uint32_t>* labels, const ImageOptions& options);
+
+/// The points of the pixels that have a return, row-major, with their labels when wanted.
+Scan back_project(const RangeImage& image, std::vector<std::uint32_t>* labels = nullptr);
+
+/// [3, H, W] float32 x, y, z (the authors' layout); zeros where there is no return.
+std::vector<float> to_xyz_chw(const RangeImage& image);
+
+/// A range image from a [3, H, W] xyz array. A pixel whose x, y, z are all 0 has no return;
+/// otherwise point_index is the pixel index. Non-finite pixels are treated as no return.
+RangeImage from_xyz_chw(const float* xyz, int height, int width);
+
+/// Converts the authors' CARLA-64 / ARD-16 polar layout [2, H, W] = (horizontal range, z) to
+/// [3, H, W] xyz with azimuth_j = 2 pi j / (W - 1) (numpy linspace(0, 2 pi, W)).
+std::vector<float> polar_to_xyz_chw(const float* polar, int height, int width);
+
+}  // namespace glidr::data

@@ -1,0 +1,19 @@
+include(GoogleTest)
+
+# glidr_test(NAME SOURCES ... DEPS ...): one GoogleTest executable per module.
+function(glidr_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(test_${name} ${ARG_SOURCES})
+  target_link_libraries(test_${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_${name} PRIVATE GLIDR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+                                                  GLIDR_BINARY="$<TARGET_FILE:glidr>")
+  glidr_target_defaults(test_${name})
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+glidr_test(data
+  SOURCES data/test_kitti.cpp data/test_npy.cpp data/test_projection.cpp data/test_files.cpp
+  DEPS glidr_data)
+glidr_test(cli SOURCES test_cli.cpp DEPS glidr_data)
+add_dependencies(test_cli glidr)

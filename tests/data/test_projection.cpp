@@ -1,0 +1,150 @@
+// Spherical projection against a double-precision reference of REFERENCE.md's formula.
+#include <cmath>
+#include <limits>
+
+#include "data/kitti.hpp"
+#include "data/projection.hpp"
+#include "test_util.hpp"
+
+namespace glidr::data {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// The reference pixel of a point: u = 0.5 (1 - atan2(y, x) / pi) W, v = (1 - (pitch - down) / fov) H.
+struct RefPixel {
+  bool inside;
+  int row, col;
+};
+RefPixel reference_pixel(const PointXYZI& p, const SensorProfile& s, int h, int w) {
+  const double r = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
+  const double pitch = std::asin(p.z / r);
+  const double down = s.fov_down_deg * kPi / 180, fov = (s.fov_up_deg - s.fov_down_deg) * kPi / 180;
+  const double u = 0.5 * (1 - std::atan2(p.y, p.x) / kPi) * w;
+  const double v = (1 - (pitch - down) / fov) * h;
+  return {v >= 0 && v < h, std::min(h - 1, int(std::floor(v))), std::min(w - 1, std::max(0, int(std::floor(u))))};
+}
+
+/// A point at the centre of pixel (row, col) at range r.
+PointXYZI point_at(const SensorProfile& s, int h, int w, int row, int col, double r) {
+  const double down = s.fov_down_deg * kPi / 180, fov = (s.fov_up_deg - s.fov_down_deg) * kPi / 180;
+  const double pitch = down + (1 - (row + 0.5) / h) * fov;
+  const double yaw = (1 - 2 * (col + 0.5) / w) * kPi;
+  return {float(r * std::cos(pitch) * std::cos(yaw)), float(r * std::cos(pitch) * std::sin(yaw)),
+          float(r * std::sin(pitch)), 0.25f};
+}
+
+TEST(Projection, PixelCentresLandInTheirPixel) {
+  const auto sensor = sensor_profile("hdl64");
+  Scan scan;
+  for (int row = 0; row < 64; row += 7)
+    for (int col = 0; col < 1024; col += 37) scan.push_back(point_at(sensor, 64, 1024, row, col, 5.0 + row));
+  const auto result = project(scan, nullptr, sensor);
+  ASSERT_EQ(result.stats.pixels_filled, scan.size());
+  std::size_t i = 0;
+  for (int row = 0; row < 64; row += 7)
+    for (int col = 0; col < 1024; col += 37, ++i) {
+      const int pixel = row * 1024 + col;
+      ASSERT_EQ(result.image.point_index[std::size_t(pixel)], int(i)) << row << "," << col;
+      EXPECT_NEAR(result.image.range[std::size_t(pixel)], 5.0 + row, 1e-4);
+    }
+  // Forward (+x) is the image centre, backward the edges, left (+y) the first half.
+  const auto forward = project({{10, 0, 0, 0}}, nullptr, sensor).image;
+  const auto index = std::find(forward.point_index.begin(), forward.point_index.end(), 0) - forward.point_index.begin();
+  EXPECT_EQ(index % 1024, 512);
+}
+
+TEST(Projection, NearestPointWinsAndDroppedPointsAreCounted) {
+  const auto sensor = sensor_profile("hdl64");
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const Scan scan = {{20, 0, 0, 0.1f}, {10, 0, 0, 0.2f}, {30, 0, 0, 0.3f}, {nan, 0, 0, 0}, {1, inf, 0, 0},
+                     {0, 0, 0, 0},     {1, 0, 5, 0},     {1, 0, -5, 0}};
+  const std::vector<std::uint32_t> labels = {10, 40, 50, 0, 0, 0, 0, 0};
+  const auto result = project(scan, &labels, sensor);
+  EXPECT_EQ(result.stats.points, 8u);
+  EXPECT_EQ(result.stats.nonfinite, 2u);
+  EXPECT_EQ(result.stats.zero_range, 1u);
+  EXPECT_EQ(result.stats.outside_fov, 2u);
+  EXPECT_EQ(result.stats.occluded, 2u);
+  ASSERT_EQ(result.image.returns(), 1);
+  const auto winner = back_project(result.image);
+  EXPECT_EQ(winner[0].x, 10.f);
+  EXPECT_EQ(winner[0].intensity, 0.2f);
+  std::vector<std::uint32_t> winner_labels;
+  back_project(result.image, &winner_labels);
+  EXPECT_EQ(winner_labels, std::vector<std::uint32_t>{40});
+  EXPECT_ERROR_MENTIONS(project(scan, &winner_labels, sensor), "label count 1", "8 points");
+}
+
+TEST(Projection, RealScanMatchesTheDoublePrecisionReference) {
+  const auto scan = read_bin(test::kitti_sample() / "velodyne" / "000000.bin");
+  const auto sensor = sensor_profile("hdl64");
+  const auto result = project(scan, nullptr, sensor);
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const auto ref = reference_pixel(scan[i], sensor, 64, 1024);
+    inside += ref.inside;
+  }
+  // More than 95 % of the (all finite) points fall inside the 64 x 1024 image's field of view.
+  EXPECT_GT(double(inside) / double(scan.size()), 0.95);
+  EXPECT_EQ(result.stats.nonfinite, 0u);
+  EXPECT_NEAR(double(result.stats.points - result.stats.outside_fov), double(inside), 5.0);
+  // Every winning point lies in the pixel the reference formula gives it (the fast atan2 may
+  // move a point across a pixel border only within float rounding), and back-projection returns
+  // the winning point to within 1 cm.
+  std::size_t winners = 0, same_pixel = 0;
+  for (int pixel = 0; pixel < result.image.pixels(); ++pixel) {
+    if (!result.image.has_return(pixel)) continue;
+    ++winners;
+    const auto& p = scan[std::size_t(result.image.point_index[std::size_t(pixel)])];
+    const auto ref = reference_pixel(p, sensor, 64, 1024);
+    same_pixel += ref.row * 1024 + ref.col == pixel;
+    const float dx = result.image.x[std::size_t(pixel)] - p.x, dy = result.image.y[std::size_t(pixel)] - p.y,
+                dz = result.image.z[std::size_t(pixel)] - p.z;
+    EXPECT_LT(std::sqrt(dx * dx + dy * dy + dz * dz), 0.01f);
+  }
+  EXPECT_GT(winners, 40000u);
+  EXPECT_GE(double(same_pixel) / double(winners), 0.999);
+}
+
+TEST(Projection, SparsifyKeepsEveryStrideThPixel) {
+  const auto scan = read_bin(test::kitti_sample() / "velodyne" / "000001.bin");
+  const auto full = project(scan, nullptr, sensor_profile("hdl64")).image;
+  const auto sparse = sparsify(full, 8, 4);
+  ASSERT_EQ(sparse.height, 16);
+  ASSERT_EQ(sparse.width, 128);
+  for (int row = 0; row < 16; ++row)
+    for (int col = 0; col < 128; ++col) {
+      const auto from = std::size_t(row * 4 * 1024 + col * 8), to = std::size_t(row * 128 + col);
+      ASSERT_EQ(sparse.point_index[to], full.point_index[from]);
+      ASSERT_EQ(sparse.range[to], full.range[from]);
+    }
+  ImageOptions options;
+  options.col_stride = 8;
+  options.beam_stride = 4;
+  EXPECT_EQ(project_image(scan, nullptr, options).image.point_index, sparse.point_index);
+  EXPECT_ERROR_MENTIONS(sparsify(full, 0, 4), "strides must be positive");
+}
+
+TEST(Projection, Vlp16ProfileAndCustomSizes) {
+  const auto vlp = sensor_profile("vlp16");
+  EXPECT_EQ(vlp.beams, 16);
+  EXPECT_EQ(vlp.fov_up_deg, 15.0);
+  const auto p = point_at(vlp, 16, 512, 3, 100, 12.0);
+  const auto image = project({p}, nullptr, vlp, 16, 512).image;
+  EXPECT_EQ(image.point_index[3 * 512 + 100], 0);
+  EXPECT_ERROR_MENTIONS(sensor_profile("hdl32"), "unknown sensor 'hdl32'");
+}
+
+TEST(Projection, XyzArraysRoundTripThroughRangeImages) {
+  const auto scan = read_bin(test::kitti_sample() / "velodyne" / "000002.bin");
+  const auto image = project(scan, nullptr, sensor_profile("hdl64")).image;
+  const auto xyz = to_xyz_chw(image);
+  const auto back = from_xyz_chw(xyz.data(), image.height, image.width);
+  EXPECT_EQ(back.returns(), image.returns());
+  EXPECT_EQ(to_xyz_chw(back), xyz);
+  for (int pixel = 0; pixel < image.pixels(); pixel += 97) EXPECT_NEAR(back.range[std::size_t(pixel)], image.range[std::size_t(pixel)], 1e-4);
+}
+
+}  // namespace
+}  // namespace glidr::data

@@ -1,0 +1,120 @@
+// The glidr binary driven as a user would: outputs, exit codes and one-line errors.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "data/kitti.hpp"
+#include "data/npy.hpp"
+#include "test_util.hpp"
+
+namespace glidr {
+namespace {
+
+using test::TempDir;
+
+struct Run {
+  int exit_code;
+  std::string out, err;
+};
+
+Run glidr(const std::string& args, const TempDir& dir) {
+  const auto err_path = dir / ".stderr";
+  const std::string command = std::string(GLIDR_BINARY) + " " + args + " 2>" + err_path.string();
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  std::string out;
+  char buffer[4096];
+  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  std::ifstream in(err_path);
+  std::string err{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::filesystem::remove(err_path);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out, err};
+}
+
+std::string scan0() { return (test::kitti_sample() / "velodyne" / "000000.bin").string(); }
+
+/// A failure prints exactly one line on stderr that names `what`.
+void expect_one_line_error(const Run& run, int code, const std::string& what) {
+  EXPECT_EQ(run.exit_code, code) << run.err;
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_NE(run.err.find(what), std::string::npos) << run.err;
+}
+
+TEST(Cli, InfoReportsTheRealScan) {
+  TempDir dir;
+  const auto run = glidr("info " + scan0() + " --json", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto info = nlohmann::json::parse(run.out);
+  EXPECT_EQ(info["points"], 124668);
+  EXPECT_EQ(info["nonfinite"], 0);
+  const auto labels = glidr("info " + (test::kitti_sample() / "labels" / "000000.label").string() + " --json", dir);
+  EXPECT_EQ(nlohmann::json::parse(labels.out)["labels"]["255"], 88);
+  const auto seq = glidr("info " + test::kitti_sample().string() + " --json", dir);
+  EXPECT_EQ(nlohmann::json::parse(seq.out)["frames"], 3);
+}
+
+TEST(Cli, ProjectWritesDenseAndSparseImages) {
+  TempDir dir;
+  auto run = glidr("project --in " + scan0() + " --out " + (dir / "ri.npy").string() + " --png " + (dir / "ri.png").string(), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  auto array = data::read_npy(dir / "ri.npy");
+  EXPECT_EQ(array.dtype, data::DType::Float32);
+  EXPECT_EQ(array.shape, (std::vector<std::size_t>{3, 64, 1024}));
+  EXPECT_TRUE(std::filesystem::exists(dir / "ri.png"));
+  run = glidr("project --in " + scan0() + " --col-stride 8 --beam-stride 4 --out " + (dir / "s.npy").string(), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(data::read_npy(dir / "s.npy").shape, (std::vector<std::size_t>{3, 16, 128}));
+}
+
+TEST(Cli, ConvertRoundTripsThroughPlyAndNpy) {
+  TempDir dir;
+  ASSERT_EQ(glidr("convert --in " + scan0() + " --out " + (dir / "a.ply").string(), dir).exit_code, 0);
+  ASSERT_EQ(glidr("convert --in " + (dir / "a.ply").string() + " --out " + (dir / "a.bin").string(), dir).exit_code, 0);
+  EXPECT_EQ(data::read_bin(dir / "a.bin").size(), 124668u);
+  ASSERT_EQ(glidr("convert --in " + (dir / "a.bin").string() + " --out " + (dir / "a.npy").string(), dir).exit_code, 0);
+  ASSERT_EQ(glidr("convert --in " + (dir / "a.npy").string() + " --out " + (dir / "b.bin").string(), dir).exit_code, 0);
+  EXPECT_GT(data::read_bin(dir / "b.bin").size(), 40000u);
+}
+
+TEST(Cli, BadInputsFailWithOneLineNamingTheFile) {
+  TempDir dir;
+  test::write_bytes(dir / "cut.bin", std::string(33, '\1'));
+  expect_one_line_error(glidr("info " + (dir / "cut.bin").string(), dir), 1, "cut.bin");
+  expect_one_line_error(glidr("project --in " + (dir / "missing.bin").string() + " --out " + (dir / "o.npy").string(), dir), 1,
+                        "missing.bin");
+  data::write_labels(dir / "few.label", {1, 2, 3});
+  expect_one_line_error(glidr("project --in " + scan0() + " --labels " + (dir / "few.label").string() + " --out " +
+                                  (dir / "o.npy").string(), dir),
+                        1, "few.label");
+  expect_one_line_error(glidr("project --in " + scan0() + " --out " + (dir / "no/such/o.npy").string(), dir), 1, "o.npy");
+  expect_one_line_error(glidr("project --in " + scan0() + " --sensor hdl32 --out " + (dir / "o.npy").string(), dir), 2, "hdl32");
+  expect_one_line_error(glidr("project --in " + scan0() + " --col-stride 0 --out " + (dir / "o.npy").string(), dir), 2, "stride");
+  expect_one_line_error(glidr("frobnicate", dir), 2, "unknown command 'frobnicate'");
+  expect_one_line_error(glidr("", dir), 2, "subcommand");
+  // Nothing was written by the failed runs: the folder holds only the test's own inputs.
+  EXPECT_FALSE(std::filesystem::exists(dir / "o.npy"));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), std::filesystem::directory_iterator()), 2);
+}
+
+TEST(Cli, NonFinitePointsAreDroppedAndCounted) {
+  TempDir dir;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  data::write_bin(dir / "nan.bin", {{10, 0, 0, 0}, {nan, 1, 1, 0}, {5, 5, std::numeric_limits<float>::infinity(), 0}});
+  const auto run = glidr("project --in " + (dir / "nan.bin").string() + " --out " + (dir / "o.npy").string() + " --json", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(nlohmann::json::parse(run.out)["nonfinite"], 2);
+  EXPECT_EQ(nlohmann::json::parse(glidr("info " + (dir / "nan.bin").string() + " --json", dir).out)["nonfinite"], 2);
+}
+
+TEST(Cli, HelpExitsZeroForEveryCommand) {
+  TempDir dir;
+  for (const char* command : {"", "info", "project", "convert", "bench"}) {
+    const auto run = glidr(std::string(command) + " --help", dir);
+    EXPECT_EQ(run.exit_code, 0) << command;
+    EXPECT_NE(run.out.find("--help"), std::string::npos) << command;
+  }
+}
+
+}  // namespace
+}  // namespace glidr
