@@ -25,6 +25,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PNG REQUIRED)
 
 add_subdirectory(src/data)
+add_subdirectory(src/sim)
 
 add_subdirectory(apps/glidr)
 

@@ -14,7 +14,7 @@ packages=(
   nlohmann-json3-dev                        # --json outputs, configs, checkpoints' metadata
   libpng-dev zlib1g-dev                     # PNG pictures (range images, bird's-eye views)
   libgtest-dev libgmock-dev libbenchmark-dev  # tests and benchmarks
-  libgudhi-dev libboost-dev libcgal-dev     # GUDHI Rips persistence: test oracle and benchmark
+  libgudhi-dev libboost-dev                 # GUDHI Rips persistence: test oracle and benchmark
   clang libclang-rt-14-dev                  # sanitizers (ASan/UBSan/TSan) and libFuzzer
 )
 

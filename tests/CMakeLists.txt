@@ -15,5 +15,6 @@ endfunction()
 glidr_test(data
   SOURCES data/test_kitti.cpp data/test_npy.cpp data/test_projection.cpp data/test_files.cpp
   DEPS glidr_data)
+glidr_test(sim SOURCES sim/test_sim.cpp DEPS glidr_sim)
 glidr_test(cli SOURCES test_cli.cpp DEPS glidr_data)
 add_dependencies(test_cli glidr)

@@ -9,5 +9,6 @@ void register_info(CLI::App& app);
 void register_project(CLI::App& app);
 void register_convert(CLI::App& app);
 void register_bench(CLI::App& app);
+void register_simulate(CLI::App& app);
 
 }  // namespace glidr::cli

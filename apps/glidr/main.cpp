@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   glidr::cli::register_info(app);
   glidr::cli::register_project(app);
   glidr::cli::register_convert(app);
+  glidr::cli::register_simulate(app);
   glidr::cli::register_bench(app);
   try {
     app.parse(argc, argv);

@@ -1,16 +1,14 @@
 #pragma once
 // Binary little-endian PLY export, readable by CloudCompare, Open3D and MeshLab: vertex x, y, z
 // (float32), optional intensity (float32), label (uint32) and red, green, blue (uint8).
-#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <vector>
 
 #include "data/kitti.hpp"
+#include "data/rgb.hpp"
 
 namespace glidr::data {
-
-using Rgb = std::array<std::uint8_t, 3>;
 
 struct PlyOptions {
   const std::vector<std::uint32_t>* labels = nullptr;  // one per point, or null

@@ -74,4 +74,18 @@ RgbImage range_image_picture(const RangeImage& image, float max_range, int row_s
   return picture;
 }
 
+RgbImage birds_eye_view(const Scan& points, const std::vector<Rgb>& colours, float half_extent, int size) {
+  if (colours.size() != points.size()) throw Error("birds_eye_view: one colour per point needed");
+  RgbImage picture(size, size, {255, 255, 255});
+  const float scale = float(size) / (2.f * half_extent);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto& p = points[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
+    const int row = int((half_extent - p.x) * scale), col = int((half_extent - p.y) * scale);
+    if (row < 0 || col < 0 || row >= size || col >= size) continue;
+    picture.at(col, row) = colours[i];
+  }
+  return picture;
+}
+
 }  // namespace glidr::data

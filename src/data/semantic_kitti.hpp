@@ -6,12 +6,15 @@
 #include <string_view>
 #include <vector>
 
+#include "data/rgb.hpp"
+
 namespace glidr::data {
 
 struct SemanticClass {
   std::uint16_t id;
   std::string_view name;
   bool movable;
+  Rgb colour;  // the SemanticKITTI palette (semantic-kitti.yaml), as RGB
 };
 
 /// Every class, sorted by id.
@@ -19,6 +22,9 @@ const std::vector<SemanticClass>& semantic_classes();
 
 /// The class name, or "unknown" for an id not in the table.
 std::string_view class_name(std::uint16_t semantic);
+
+/// The class colour; grey for an id not in the table.
+Rgb class_colour(std::uint16_t semantic);
 
 /// Movable: car 10, bicycle 11, bus 13, motorcycle 15, on-rails 16, truck 18, other-vehicle 20,
 /// person 30, bicyclist 31, motorcyclist 32 and the moving-* classes 252-259.

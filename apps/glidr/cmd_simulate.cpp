@@ -1,0 +1,64 @@
+// glidr simulate: paired dynamic/static LiDAR sequences from procedural towns.
+#include <nlohmann/json.hpp>
+
+#include <iostream>
+
+#include "commands.hpp"
+#include "data/error.hpp"
+#include "sim/simulate.hpp"
+
+namespace glidr::cli {
+
+void register_simulate(CLI::App& app) {
+  auto* cmd = app.add_subcommand("simulate", "Simulate paired dynamic/static LiDAR sequences with labels and poses");
+  struct Flags {
+    std::string preset = "town-tiny", out, sensor = "hdl64";
+    std::uint64_t seed = 0;
+    int sequences = -1, frames = -1;
+    float noise = 0.02f, dropout = 0.01f, max_range = 120.f;
+    bool preview = false;
+  };
+  auto flags = std::make_shared<Flags>();
+  cmd->add_option("--preset", flags->preset, "town-tiny (seconds) or town (training scale)")->capture_default_str();
+  cmd->add_option("--out", flags->out, "Output folder (layout: README, data formats)")->required();
+  cmd->add_option("--seed", flags->seed, "Seed: the same seed gives the same bytes")->capture_default_str();
+  cmd->add_option("--sensor", flags->sensor, "hdl64, vlp16 or custom:BEAMS:UP_DEG:DOWN_DEG:COLUMNS")->capture_default_str();
+  cmd->add_option("--sequences", flags->sequences, "Simulate only the preset's first N sequences");
+  cmd->add_option("--frames", flags->frames, "Frames per sequence instead of the preset's");
+  cmd->add_option("--noise", flags->noise, "Range noise sigma, metres")->capture_default_str();
+  cmd->add_option("--dropout", flags->dropout, "Probability that a ray returns nothing")->capture_default_str();
+  cmd->add_option("--max-range", flags->max_range, "Maximum range, metres")->capture_default_str();
+  cmd->add_flag("--preview", flags->preview, "Write bird's-eye PNGs coloured by class into OUT/preview");
+  cmd->callback([=] {
+    sim::SimulateOptions options;
+    options.preset = flags->preset;
+    options.out = flags->out;
+    options.seed = flags->seed;
+    try {
+      options.lidar = sim::lidar_model(flags->sensor);
+      options.lidar.range_noise = flags->noise;
+      options.lidar.dropout = flags->dropout;
+      options.lidar.max_range = flags->max_range;
+      options.lidar.validate();
+      sim::make_preset(flags->preset, 0);
+    } catch (const Error& e) {
+      throw CLI::ValidationError(e.what());
+    }
+    if (flags->sequences == 0 || flags->sequences < -1) throw CLI::ValidationError("--sequences", "must be positive");
+    if (flags->frames == 0 || flags->frames < -1) throw CLI::ValidationError("--frames", "must be positive");
+    options.sequences = flags->sequences;
+    options.frames = flags->frames;
+    options.preview = flags->preview;
+    const auto summary = sim::simulate(options);
+    nlohmann::json out = {{"out", flags->out},
+                          {"frames", summary.frames},
+                          {"rays", summary.rays},
+                          {"rays_per_s", summary.cast_seconds > 0 ? double(summary.rays) / summary.cast_seconds : 0.0},
+                          {"cast_seconds", summary.cast_seconds},
+                          {"seconds", summary.total_seconds}};
+    for (const auto& s : summary.sequences) out["sequences"].push_back({{"id", s.id}, {"split", s.split}, {"frames", s.frames}});
+    std::cout << out.dump() << "\n";
+  });
+}
+
+}  // namespace glidr::cli

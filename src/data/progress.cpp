@@ -1,0 +1,39 @@
+#include "data/progress.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace glidr {
+
+Progress::Progress(std::string label, std::size_t total, std::string unit)
+    : label_(std::move(label)), unit_(std::move(unit)), total_(total), tty_(::isatty(2) != 0),
+      start_(std::chrono::steady_clock::now()), last_print_(start_) {}
+
+double Progress::elapsed_seconds() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+void Progress::update(std::size_t done, const std::string& extra) {
+  const auto now = std::chrono::steady_clock::now();
+  const double since = std::chrono::duration<double>(now - last_print_).count();
+  if (since < (tty_ ? 0.2 : 5.0)) return;
+  last_print_ = now;
+  print(done, extra, false);
+}
+
+void Progress::finish(const std::string& extra) { print(total_, extra, true); }
+
+void Progress::print(std::size_t done, const std::string& extra, bool final_line) {
+  const double elapsed = elapsed_seconds();
+  const double rate = elapsed > 0 ? double(done) / elapsed : 0.0;
+  const double eta = rate > 0 && total_ > done ? double(total_ - done) / rate : 0.0;
+  char line[512];
+  std::snprintf(line, sizeof line, "%s  %zu/%zu %s  %.1f %s/s  %s %.0f s%s%s", label_.c_str(), done, total_, unit_.c_str(), rate,
+                unit_.c_str(), final_line ? "took" : "ETA", final_line ? elapsed : eta, extra.empty() ? "" : "  ",
+                extra.c_str());
+  std::fprintf(stderr, tty_ ? "\r\033[K%s%s" : "%s%s", line, final_line || !tty_ ? "\n" : "");
+  std::fflush(stderr);
+}
+
+}  // namespace glidr

@@ -1,0 +1,26 @@
+#pragma once
+// Progress of long work on stderr: "label  done/total  rate  ETA  extra". On a terminal the line
+// is redrawn in place; otherwise a line is printed every few seconds, so logs stay short.
+#include <chrono>
+#include <string>
+
+namespace glidr {
+
+class Progress {
+ public:
+  Progress(std::string label, std::size_t total, std::string unit = "frames");
+  /// Reports `done` items; `extra` is appended (e.g. "loss 0.12").
+  void update(std::size_t done, const std::string& extra = "");
+  /// Prints the final line.
+  void finish(const std::string& extra = "");
+  double elapsed_seconds() const;
+
+ private:
+  void print(std::size_t done, const std::string& extra, bool final_line);
+  std::string label_, unit_;
+  std::size_t total_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_, last_print_;
+};
+
+}  // namespace glidr

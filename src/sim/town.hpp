@@ -1,0 +1,86 @@
+#pragma once
+// A procedural town, fully determined by its options and seed: a grid of streets whose
+// north-south streets bend (sinusoids), kerbed sidewalks, buildings of varied footprints,
+// heights and setbacks, fences, poles and signs, street trees and parks, parked vehicles and
+// moving agents (cars, vans, trucks, cyclists, pedestrians) that follow lanes and sidewalks.
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <random>
+#include <vector>
+
+#include "sim/mesh.hpp"
+#include "sim/path.hpp"
+
+namespace glidr::sim {
+
+struct TownOptions {
+  int blocks_x = 3, blocks_y = 3;            // blocks between the streets
+  float block_min = 55.f, block_max = 90.f;  // street spacing (centre to centre), metres
+  float road_half_width = 5.8f;              // centre line to kerb: a lane and a parking band
+  float sidewalk_width = 3.5f;
+  float kerb_height = 0.15f;
+  float curve_amplitude = 10.f;              // sideways bend of north-south streets
+  float park_probability = 0.2f;             // a block is a park (trees, no buildings)
+  float parked_probability = 0.45f;          // a kerbside parking slot holds a vehicle
+  int moving_cars = 14, moving_trucks = 4, cyclists = 5, pedestrians = 20;
+};
+
+enum class AgentKind { Car, Van, Truck, Cyclist, Pedestrian };
+
+/// A movable object: parked (fixed pose) or moving along `route` at `speed` from `start`.
+struct Agent {
+  AgentKind kind = AgentKind::Car;
+  bool moving = false;
+  std::uint16_t instance = 0;  // SemanticKITTI instance id, unique in the town
+  Eigen::Vector2f position = Eigen::Vector2f::Zero();  // parked pose
+  float yaw = 0.f;
+  Path route;        // moving: the lane or sidewalk path
+  float start = 0.f; // arc length at t = 0
+  float speed = 0.f; // m/s
+
+  /// SemanticKITTI class: plain ids when parked, moving-* ids when moving.
+  std::uint16_t semantic() const;
+  /// Footprint pose at time t (seconds): position and yaw; parks at the end of its route.
+  void pose_at(double t, Eigen::Vector2f& where, float& heading) const;
+};
+
+/// One street: north-south streets are x = offset + amplitude sin(wavenumber y + phase),
+/// east-west streets are y = offset.
+struct Street {
+  bool north_south = true;
+  float offset = 0.f, amplitude = 0.f, wavenumber = 0.f, phase = 0.f;
+  /// The centre-line point whose along-street coordinate (y, or x) is t.
+  Eigen::Vector2f at(float t) const;
+  /// Approximate distance from p to the centre line (exact for straight streets; for the gentle
+  /// bends used, within a few centimetres).
+  float distance(const Eigen::Vector2f& p) const;
+};
+
+struct Town {
+  TownOptions options;
+  std::vector<Street> north_south, east_west;
+  float x_min = 0, x_max = 0, y_min = 0, y_max = 0;  // extent of the ground, metres
+  std::map<std::uint16_t, Mesh> static_meshes;       // by semantic class; the ground is separate
+  std::vector<Agent> agents;                         // parked and moving
+
+  /// Where street i (north-south) meets street j (east-west).
+  Eigen::Vector2f node(int i, int j) const;
+  /// The centre line from node a to the neighbouring node b.
+  Path edge(const Eigen::Vector2i& a, const Eigen::Vector2i& b) const;
+  /// A random drive through the grid without U-turns, at least `min_length` metres long,
+  /// smoothed so that its turns are drivable arcs.
+  Path random_route(std::mt19937_64& rng, float min_length) const;
+  /// Ground class at p on the ground plane: road, parking (kerbside band), lane marking or terrain.
+  std::uint16_t ground_class(const Eigen::Vector2f& p) const;
+  /// Distance from p to the nearest street centre line.
+  float street_distance(const Eigen::Vector2f& p) const;
+};
+
+/// Builds the town of `seed`.
+Town generate_town(const TownOptions& options, std::uint64_t seed);
+
+/// Footprint meshes of the agent shapes at the origin, facing +x (length along x), z from 0.
+Mesh agent_mesh(AgentKind kind);
+
+}  // namespace glidr::sim

@@ -1,0 +1,224 @@
+// generate_town: streets, then the static furniture along them and in the blocks, then agents.
+#include <cmath>
+
+#include "data/error.hpp"
+#include "data/semantic_kitti.hpp"
+#include "sim/town.hpp"
+
+namespace glidr::sim {
+namespace {
+
+namespace sk = data::semantic;
+using Eigen::Vector2f;
+using Eigen::Vector2i;
+
+float uniform(std::mt19937_64& rng, float lo, float hi) { return std::uniform_real_distribution<float>(lo, hi)(rng); }
+bool chance(std::mt19937_64& rng, float p) { return uniform(rng, 0.f, 1.f) < p; }
+
+Vector2f left_of(float heading) { return {-std::sin(heading), std::cos(heading)}; }
+
+/// Street furniture along one edge (both sides): sidewalks, poles, signs, trees, parked vehicles.
+struct EdgeFurnisher {
+  Town& town;
+  std::mt19937_64& rng;
+  std::uint16_t& next_instance;
+
+  void furnish(const Path& centre) {
+    const auto& o = town.options;
+    const float hw = o.road_half_width, sw = o.sidewalk_width;
+    const float margin = hw + sw;  // keep clear of the crossing streets
+    if (centre.length() < 2 * margin + 2) return;
+    // Sidewalk strips on both sides, trimmed at the intersections.
+    std::vector<Vector2f> trimmed;
+    for (float s = margin; s < centre.length() - margin; s += 2.f) trimmed.push_back(centre.point_at(s));
+    trimmed.push_back(centre.point_at(centre.length() - margin));
+    auto& sidewalk = town.static_meshes[sk::kSidewalk];
+    sidewalk.append(raised_strip(trimmed, hw, hw + sw, o.kerb_height));
+    sidewalk.append(raised_strip(trimmed, -hw, -(hw + sw), o.kerb_height));
+
+    for (float side : {1.f, -1.f}) {
+      for (float s = margin + uniform(rng, 0, 10); s < centre.length() - margin; s += uniform(rng, 22, 36)) {
+        const Vector2f p = centre.point_at(s) + side * (hw + 0.35f) * left_of(centre.heading_at(s));
+        town.static_meshes[sk::kPole].append(cylinder(p, 0.12f, 0.f, uniform(rng, 5.f, 8.f), 8));
+        if (chance(rng, 0.3f)) {  // a sign plate facing the road
+          town.static_meshes[sk::kTrafficSign].append(box(p, centre.heading_at(s), 0.06f, 0.7f, 2.2f, 2.9f));
+        }
+      }
+      for (float s = margin + uniform(rng, 2, 8); s < centre.length() - margin; s += uniform(rng, 7, 13)) {
+        if (!chance(rng, 0.75f)) continue;
+        const Vector2f p = centre.point_at(s) + side * (hw + sw - 0.9f) * left_of(centre.heading_at(s));
+        add_tree(p);
+      }
+      for (float s = margin + 2; s + 6.5f < centre.length() - margin; s += 6.5f) {
+        if (!chance(rng, o.parked_probability)) continue;
+        Agent parked;
+        parked.kind = chance(rng, 0.85f) ? AgentKind::Car : AgentKind::Van;
+        parked.instance = next_instance++;
+        parked.position = centre.point_at(s + 3.25f) + side * (hw - 1.15f) * left_of(centre.heading_at(s + 3.25f));
+        parked.yaw = centre.heading_at(s + 3.25f) + (side < 0 ? 0.f : float(M_PI)) + uniform(rng, -0.05f, 0.05f);
+        town.agents.push_back(parked);
+      }
+    }
+  }
+
+  void add_tree(const Vector2f& p) {
+    const float trunk = uniform(rng, 2.2f, 3.5f), crown = uniform(rng, 1.4f, 2.8f);
+    town.static_meshes[sk::kTrunk].append(cylinder(p, uniform(rng, 0.15f, 0.3f), 0.f, trunk + 0.5f * crown, 8));
+    town.static_meshes[sk::kVegetation].append(
+        sphere({p.x(), p.y(), trunk + 0.8f * crown}, crown, 2, 0.15f, rng()));
+  }
+};
+
+/// True when a footprint (centre, yaw, length, width) keeps `clearance` from every street.
+bool clear_of_streets(const Town& town, const Vector2f& centre, float yaw, float length, float width, float clearance) {
+  const Vector2f along(std::cos(yaw), std::sin(yaw)), across = left_of(yaw);
+  for (float a : {-0.5f, 0.f, 0.5f})
+    for (float b : {-0.5f, 0.f, 0.5f}) {
+      if (town.street_distance(centre + a * length * along + b * width * across) < clearance) return false;
+    }
+  return true;
+}
+
+/// Buildings along one side of a street (`inward` = +1: its left), with front hedges, and
+/// fences or walls in some of the gaps.
+void build_along(Town& town, std::mt19937_64& rng, const Path& side, float inward) {
+  const auto& o = town.options;
+  const float clearance = o.road_half_width + o.sidewalk_width + 0.3f;
+  float s = clearance + uniform(rng, 0, 4);
+  while (s < side.length() - clearance) {
+    const float frontage = uniform(rng, 10, 28), depth = uniform(rng, 10, 22), setback = uniform(rng, 0.5f, 7.f);
+    const float mid = s + 0.5f * frontage;
+    const float heading = side.heading_at(mid);
+    const Vector2f kerb_side = side.point_at(mid) + inward * clearance * left_of(heading);
+    const Vector2f centre = kerb_side + inward * (setback + 0.5f * depth) * left_of(heading);
+    if (chance(rng, 0.25f)) {  // a gap, sometimes fenced or walled
+      const Vector2f at = kerb_side + inward * setback * left_of(heading);
+      if (chance(rng, 0.6f) && clear_of_streets(town, at, heading, frontage, 0.2f, clearance - 0.2f)) {
+        town.static_meshes[sk::kFence].append(box(at, heading, frontage, 0.12f, 0.f, uniform(rng, 1.0f, 2.4f)));
+      }
+    } else if (clear_of_streets(town, centre, heading, frontage, depth, clearance)) {
+      const float height = uniform(rng, 5, 24);
+      auto& building = town.static_meshes[sk::kBuilding];
+      building.append(box(centre, heading, frontage, depth, 0.f, height));
+      if (chance(rng, 0.3f)) {  // a wing or a tower: L-shaped or stepped footprints
+        const Vector2f shift = uniform(rng, -0.4f, 0.4f) * frontage * Vector2f(std::cos(heading), std::sin(heading)) +
+                               inward * 0.4f * depth * left_of(heading);
+        building.append(box(centre + shift, heading, 0.5f * frontage, depth, 0.f, height * uniform(rng, 0.6f, 1.6f)));
+      }
+      if (setback > 2.5f && chance(rng, 0.6f)) {  // a front-garden hedge
+        const Vector2f hedge = kerb_side + inward * 0.8f * left_of(heading);
+        town.static_meshes[sk::kVegetation].append(box(hedge, heading, 0.9f * frontage, 0.9f, 0.f, uniform(rng, 0.8f, 1.6f)));
+      }
+    }
+    s += frontage + uniform(rng, 0, 2);
+  }
+}
+
+/// Buildings along the four sides of block (i, j), or a park of trees and bushes.
+void build_block(Town& town, std::mt19937_64& rng, int i, int j, EdgeFurnisher& furnisher) {
+  const auto& o = town.options;
+  const float clearance = o.road_half_width + o.sidewalk_width + 0.3f;
+  if (chance(rng, o.park_probability)) {
+    const Vector2f a = town.node(i, j), b = town.node(i + 1, j + 1);
+    for (int k = 0; k < 40; ++k) {
+      const Vector2f p(uniform(rng, std::min(a.x(), b.x()), std::max(a.x(), b.x())),
+                       uniform(rng, std::min(a.y(), b.y()), std::max(a.y(), b.y())));
+      if (town.street_distance(p) < clearance + 2) continue;
+      if (chance(rng, 0.5f))
+        furnisher.add_tree(p);
+      else  // low vegetation: a bush
+        town.static_meshes[sk::kVegetation].append(sphere({p.x(), p.y(), 0.2f}, uniform(rng, 0.5f, 1.2f), 1, 0.2f, rng()));
+    }
+    return;
+  }
+  // The side streets, each with the sign of the lateral direction that points into the block.
+  build_along(town, rng, town.edge({i, j}, {i + 1, j}), 1.f);
+  build_along(town, rng, town.edge({i, j + 1}, {i + 1, j + 1}), -1.f);
+  build_along(town, rng, town.edge({i, j}, {i, j + 1}), -1.f);
+  build_along(town, rng, town.edge({i + 1, j}, {i + 1, j + 1}), 1.f);
+}
+
+/// The outskirts: buildings along the outer side of the boundary streets, so that no street
+/// looks onto empty land.
+void build_outskirts(Town& town, std::mt19937_64& rng) {
+  const int nx = int(town.north_south.size()), ny = int(town.east_west.size());
+  for (int i = 0; i + 1 < nx; ++i) {
+    build_along(town, rng, town.edge({i, 0}, {i + 1, 0}), -1.f);
+    build_along(town, rng, town.edge({i, ny - 1}, {i + 1, ny - 1}), 1.f);
+  }
+  for (int j = 0; j + 1 < ny; ++j) {
+    build_along(town, rng, town.edge({0, j}, {0, j + 1}), 1.f);
+    build_along(town, rng, town.edge({nx - 1, j}, {nx - 1, j + 1}), -1.f);
+  }
+}
+
+void add_moving_agents(Town& town, std::mt19937_64& rng, std::uint16_t& next_instance) {
+  const auto& o = town.options;
+  const float hw = o.road_half_width, sw = o.sidewalk_width;
+  auto spawn = [&](AgentKind kind, float lateral, float speed_lo, float speed_hi) {
+    Agent agent;
+    agent.kind = kind;
+    agent.moving = true;
+    agent.instance = next_instance++;
+    agent.route = town.random_route(rng, 2500.f).offset(lateral);
+    agent.start = uniform(rng, 0.f, 0.3f * agent.route.length());
+    agent.speed = uniform(rng, speed_lo, speed_hi);
+    town.agents.push_back(std::move(agent));
+  };
+  for (int k = 0; k < o.moving_cars; ++k) spawn(AgentKind::Car, -0.5f * (hw - 2.2f), 6.f, 11.f);
+  for (int k = 0; k < o.moving_trucks; ++k) spawn(chance(rng, 0.5f) ? AgentKind::Truck : AgentKind::Van, -0.5f * (hw - 2.2f), 5.f, 9.f);
+  for (int k = 0; k < o.cyclists; ++k) spawn(AgentKind::Cyclist, -(hw - 2.7f), 3.f, 6.f);
+  for (int k = 0; k < o.pedestrians; ++k) spawn(AgentKind::Pedestrian, (chance(rng, 0.5f) ? 1.f : -1.f) * (hw + 0.5f * sw), 0.9f, 1.6f);
+}
+
+}  // namespace
+
+Town generate_town(const TownOptions& options, std::uint64_t seed) {
+  if (options.blocks_x < 1 || options.blocks_y < 1) throw Error("town: at least one block in each direction");
+  if (options.block_min <= 2 * (options.road_half_width + options.sidewalk_width) || options.block_max < options.block_min) {
+    throw Error("town: blocks must be wider than two streets with their sidewalks");
+  }
+  Town town;
+  town.options = options;
+  std::mt19937_64 rng(seed);
+  float x = 0, y = 0;
+  const float extent_y = options.blocks_y * 0.5f * (options.block_min + options.block_max);
+  for (int i = 0; i <= options.blocks_x; ++i) {
+    Street s;
+    s.north_south = true;
+    s.offset = x;
+    s.amplitude = chance(rng, 0.6f) ? uniform(rng, 0.3f, 1.f) * options.curve_amplitude : 0.f;
+    s.wavenumber = 2.f * float(M_PI) / (extent_y * uniform(rng, 1.2f, 2.5f));
+    s.phase = uniform(rng, 0, 2 * float(M_PI));
+    town.north_south.push_back(s);
+    x += uniform(rng, options.block_min, options.block_max);
+  }
+  for (int j = 0; j <= options.blocks_y; ++j) {
+    Street s;
+    s.north_south = false;
+    s.offset = y;
+    town.east_west.push_back(s);
+    y += uniform(rng, options.block_min, options.block_max);
+  }
+  const float margin = 60.f;
+  town.x_min = -margin - options.curve_amplitude;
+  town.x_max = town.north_south.back().offset + margin + options.curve_amplitude;
+  town.y_min = -margin;
+  town.y_max = town.east_west.back().offset + margin;
+
+  std::uint16_t next_instance = 1;
+  EdgeFurnisher furnisher{town, rng, next_instance};
+  const int nx = int(town.north_south.size()), ny = int(town.east_west.size());
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) {
+      if (i + 1 < nx) furnisher.furnish(town.edge({i, j}, {i + 1, j}));
+      if (j + 1 < ny) furnisher.furnish(town.edge({i, j}, {i, j + 1}));
+    }
+  for (int i = 0; i + 1 < nx; ++i)
+    for (int j = 0; j + 1 < ny; ++j) build_block(town, rng, i, j, furnisher);
+  build_outskirts(town, rng);
+  add_moving_agents(town, rng, next_instance);
+  return town;
+}
+
+}  // namespace glidr::sim

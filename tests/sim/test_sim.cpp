@@ -1,0 +1,256 @@
+// The LiDAR simulator: analytic geometry, static/dynamic consistency, poses, plausibility
+// against the real KITTI scans, determinism and bad input.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+#include "data/atomic_file.hpp"
+#include "data/kitti.hpp"
+#include "data/semantic_kitti.hpp"
+#include "data/sequence.hpp"
+#include "sim/ego.hpp"
+#include "sim/raycaster.hpp"
+#include "sim/simulate.hpp"
+#include "test_util.hpp"
+
+namespace glidr::sim {
+namespace {
+
+namespace sk = data::semantic;
+
+LidarModel noiseless_hdl64() {
+  LidarModel lidar = lidar_model("hdl64");
+  lidar.range_noise = 0.f;
+  lidar.dropout = 0.f;
+  return lidar;
+}
+
+Town empty_town() {
+  Town town;
+  town.x_min = town.y_min = -200.f;
+  town.x_max = town.y_max = 200.f;
+  return town;
+}
+
+Eigen::Matrix4d sensor_at(double x, double y, double z, double yaw = 0) {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.block<3, 3>(0, 0) = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.block<3, 1>(0, 3) = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
+TEST(Sim, GroundPlaneRangesAreAnalytic) {
+  const Town town = empty_town();
+  RayCaster caster(town);
+  const LidarModel lidar = noiseless_hdl64();
+  FramePair frame;
+  caster.set_time(0, {0, 0});
+  caster.cast(lidar, sensor_at(3, -2, 1.73, 0.4), 1, frame);
+  int checked = 0;
+  for (int beam = 0; beam < lidar.beams; ++beam) {
+    const float e = lidar.elevation(beam);
+    for (int column = 0; column < lidar.columns; column += 13) {
+      const float range = frame.static_range[std::size_t(beam * lidar.columns + column)];
+      const float expected = e < 0 ? 1.73f / std::sin(-e) : 0.f;  // upward beams see the sky
+      if (expected > lidar.max_range) continue;
+      ASSERT_NEAR(range, expected, 1e-3f * std::max(1.f, expected)) << "beam " << beam;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 3000);
+}
+
+TEST(Sim, SphereRangesMatchTheRaySphereIntersection) {
+  Town town = empty_town();
+  const LidarModel lidar = noiseless_hdl64();
+  const Eigen::Vector3f origin(0, 0, 1.73f);
+  const Eigen::Vector3f centre = origin + 10.f * lidar.direction(3, 512);  // clear of the ground
+  const float radius = 1.5f;
+  town.static_meshes[sk::kBuilding] = sphere(centre, radius, 5);
+  RayCaster caster(town);
+  FramePair frame;
+  caster.cast(lidar, sensor_at(0, 0, 1.73), 1, frame);
+  int hits = 0;
+  for (int beam = 0; beam < lidar.beams; ++beam)
+    for (int column = 400; column < 624; ++column) {
+      const Eigen::Vector3f d = lidar.direction(beam, column);
+      // |o + t d - c| = r  ->  t = b - sqrt(b^2 - |o - c|^2 + r^2), b = d . (c - o)
+      const float b = d.dot(centre - origin), disc = b * b - (centre - origin).squaredNorm() + radius * radius;
+      if (disc < 0.05f) continue;  // skip grazing rays, where the mesh's facets matter most
+      const std::size_t ray = std::size_t(beam * lidar.columns + column);
+      EXPECT_NEAR(frame.static_range[ray], b - std::sqrt(disc), 0.01f);
+      EXPECT_EQ(data::semantic_id(frame.static_label[ray]), sk::kBuilding);
+      ++hits;
+    }
+  EXPECT_GT(hits, 50);
+}
+
+TEST(Sim, StaticScansHoldNoMovableObjectAndEqualDynamicElsewhere) {
+  const Preset preset = make_preset("town-tiny", 5);
+  const Town town = generate_town(preset.town, preset.sequences[0].town_seed);
+  std::mt19937_64 rng(1);
+  const EgoDrive ego = drive(town, 20, 1.73f, rng);
+  RayCaster caster(town);
+  const LidarModel lidar = lidar_model("hdl64");
+  FramePair frame;
+  std::size_t movable_rays = 0, revealed = 0;
+  for (int f = 0; f < 20; f += 5) {
+    caster.set_time(ego.times[std::size_t(f)], ego.T_world_lidar[std::size_t(f)].block<2, 1>(0, 3).cast<float>());
+    caster.cast(lidar, ego.T_world_lidar[std::size_t(f)], std::uint64_t(f), frame);
+    for (std::size_t ray = 0; ray < frame.rays(); ++ray) {
+      ASSERT_FALSE(data::is_movable(data::semantic_id(frame.static_label[ray])));
+      if (data::is_movable(data::semantic_id(frame.dynamic_label[ray]))) {
+        ++movable_rays;
+        EXPECT_NE(data::instance_id(frame.dynamic_label[ray]), 0);
+        revealed += frame.static_range[ray] > frame.dynamic_range[ray];
+        continue;
+      }
+      ASSERT_EQ(frame.dynamic_range[ray], frame.static_range[ray]);
+      ASSERT_EQ(frame.dynamic_label[ray], frame.static_label[ray]);
+      ASSERT_EQ(frame.dynamic_intensity[ray], frame.static_intensity[ray]);
+    }
+  }
+  EXPECT_GT(movable_rays, 500u);        // the town has vehicles and people in view
+  EXPECT_GT(revealed, movable_rays / 2);  // and the static scan sees what they hid
+}
+
+/// Fraction of `b`'s points within `radius` of some point of `a` (grid hashing).
+double overlap(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b, double radius) {
+  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> grid;
+  auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+    const std::int64_t x = std::int64_t(std::floor(p.x() / radius)) + dx, y = std::int64_t(std::floor(p.y() / radius)) + dy,
+                       z = std::int64_t(std::floor(p.z() / radius)) + dz;
+    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+  };
+  for (const auto& p : a) grid[key(p, 0, 0, 0)].push_back(p);
+  std::size_t near = 0;
+  for (const auto& p : b) {
+    bool found = false;
+    for (int dx = -1; dx <= 1 && !found; ++dx)
+      for (int dy = -1; dy <= 1 && !found; ++dy)
+        for (int dz = -1; dz <= 1 && !found; ++dz) {
+          const auto it = grid.find(key(p, dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (const auto& q : it->second)
+            if ((p - q).norm() < radius) found = true;
+        }
+    near += found;
+  }
+  return double(near) / double(b.size());
+}
+
+TEST(Sim, PosesMapStaticPointsOfTwoFramesOntoTheSameSurfaces) {
+  test::TempDir dir;
+  SimulateOptions options;
+  options.out = dir.path();
+  options.sequences = 1;
+  options.frames = 6;
+  options.lidar.range_noise = 0.f;
+  simulate(options);
+  const auto seq = data::open_sequence(dir / "sequences/00", "static/velodyne");
+  const auto poses = data::read_poses(seq.poses);
+  ASSERT_EQ(poses.size(), 6u);
+  // Structures only: the flat ground would match under any planar motion.
+  auto world = [&](int f, const Eigen::Matrix4d& T_world_lidar) {
+    std::vector<Eigen::Vector3d> points;
+    const auto scan = data::read_bin(seq.scans[std::size_t(f)]);
+    const auto labels = data::read_labels(seq.labels[std::size_t(f)], (long long)scan.size());
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      const auto semantic = data::semantic_id(labels[i]);
+      const bool structure = semantic == sk::kBuilding || semantic == sk::kFence || semantic == sk::kPole ||
+                             semantic == sk::kTrunk || semantic == sk::kVegetation;
+      const auto& p = scan[i];
+      if (structure && std::hypot(p.x, p.y) < 30) points.push_back((T_world_lidar * Eigen::Vector4d(p.x, p.y, p.z, 1)).head<3>());
+    }
+    return points;
+  };
+  const auto first = world(0, poses[0]);
+  const double with_poses = overlap(first, world(5, poses[5]), 0.25);
+  const double without = overlap(first, world(5, poses[0]), 0.25);  // frame 5 left where frame 0 was
+  EXPECT_GT((poses[5].block<3, 1>(0, 3) - poses[0].block<3, 1>(0, 3)).norm(), 2.0);  // the ego moved
+  std::printf("structure points within 25 cm of frame 0's: %.3f with poses, %.3f without\n", with_poses, without);
+  EXPECT_GT(with_poses, 0.9);
+  EXPECT_LT(without, with_poses - 0.2);  // walls along the street still half-match when shifted
+}
+
+struct ScanStats {
+  double median_range, p90_range, road, building, vegetation;
+};
+ScanStats stats_of(const data::Scan& scan, const std::vector<std::uint32_t>& labels) {
+  std::vector<float> ranges;
+  std::map<std::uint16_t, double> share;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    ranges.push_back(std::sqrt(scan[i].x * scan[i].x + scan[i].y * scan[i].y + scan[i].z * scan[i].z));
+    share[data::semantic_id(labels[i])] += 1.0 / double(scan.size());
+  }
+  std::sort(ranges.begin(), ranges.end());
+  return {ranges[ranges.size() / 2], ranges[ranges.size() * 9 / 10], share[sk::kRoad] + share[sk::kParking] + share[sk::kLaneMarking],
+          share[sk::kBuilding], share[sk::kVegetation] + share[sk::kTrunk]};
+}
+
+TEST(Sim, ScansArePlausibleNextToTheRealKittiScans) {
+  const auto real = stats_of(data::read_bin(test::kitti_sample() / "velodyne/000000.bin"),
+                             data::read_labels(test::kitti_sample() / "labels/000000.label"));
+  test::TempDir dir;
+  SimulateOptions options;
+  options.out = dir.path();
+  simulate(options);
+  const auto seq = data::open_sequence(dir / "sequences/02");  // the test split
+  ScanStats sim{0, 0, 0, 0, 0};
+  for (std::size_t f = 0; f < seq.frames(); ++f) {
+    const auto s = stats_of(data::read_bin(seq.scans[f]), data::read_labels(seq.labels[f]));
+    for (auto [total, one] : {std::pair{&sim.median_range, s.median_range}, {&sim.p90_range, s.p90_range}, {&sim.road, s.road},
+                              {&sim.building, s.building}, {&sim.vegetation, s.vegetation}}) {
+      *total += one / double(seq.frames());
+    }
+  }
+  // Broad bounds: the same kind of street scene, not a copy of KITTI (real: median 10.1 m, 90th
+  // percentile 26.1 m, road 30 %, building 15 %, vegetation 23 %).
+  EXPECT_GT(sim.median_range, 0.5 * real.median_range);
+  EXPECT_LT(sim.median_range, 2.0 * real.median_range);
+  EXPECT_LT(sim.p90_range, 2.5 * real.p90_range);
+  EXPECT_GT(sim.road, 0.5 * real.road);
+  EXPECT_LT(sim.road, 2.0 * real.road);
+  EXPECT_GT(sim.building, 0.25 * real.building);
+  EXPECT_GT(sim.vegetation, 0.1 * real.vegetation);
+}
+
+TEST(Sim, SameSeedSameBytesOtherSeedOtherBytes) {
+  test::TempDir dir;
+  auto run = [&](const std::string& name, std::uint64_t seed) {
+    SimulateOptions options;
+    options.out = dir / name;
+    options.seed = seed;
+    options.sequences = 1;
+    options.frames = 3;
+    simulate(options);
+    return read_file(dir / name / "sequences/00/velodyne/000002.bin") + read_file(dir / name / "sequences/00/static/labels/000002.label") +
+           read_file(dir / name / "sequences/00/poses.txt") + read_file(dir / name / "pairs/train/static/0.npy");
+  };
+  const std::string a = run("a", 3), b = run("b", 3), c = run("c", 4);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+}
+
+TEST(Sim, BadParametersAreRefused) {
+  EXPECT_ERROR_MENTIONS(make_preset("city-huge", 0), "unknown preset 'city-huge'");
+  EXPECT_ERROR_MENTIONS(lidar_model("hdl32"), "unknown sensor 'hdl32'");
+  EXPECT_ERROR_MENTIONS(lidar_model("custom:0:2:-20:1024"), "at least one beam");
+  EXPECT_ERROR_MENTIONS(lidar_model("custom:16:2:-20"), "expected custom:");
+  LidarModel lidar;
+  lidar.max_range = -5;
+  EXPECT_ERROR_MENTIONS(lidar.validate(), "max range must be positive");
+  test::TempDir dir;
+  test::write_bytes(dir / "file", "x");
+  SimulateOptions options;
+  options.out = dir / "file" / "sub";
+  EXPECT_ERROR_MENTIONS(simulate(options), "cannot create output folder");
+  const LidarModel custom = lidar_model("custom:32:10:-30:2048");
+  EXPECT_EQ(custom.beams, 32);
+  EXPECT_EQ(custom.columns, 2048);
+}
+
+}  // namespace
+}  // namespace glidr::sim
