@@ -26,6 +26,11 @@ find_package(PNG REQUIRED)
 
 add_subdirectory(src/data)
 add_subdirectory(src/sim)
+add_subdirectory(src/topo)
+if(GLIDR_WITH_TORCH)
+  find_package(Torch REQUIRED)  # imported targets are directory-scoped: found here for all
+  add_subdirectory(src/model)
+endif()
 
 add_subdirectory(apps/glidr)
 

@@ -16,5 +16,10 @@ glidr_test(data
   SOURCES data/test_kitti.cpp data/test_npy.cpp data/test_projection.cpp data/test_files.cpp
   DEPS glidr_data)
 glidr_test(sim SOURCES sim/test_sim.cpp DEPS glidr_sim)
+glidr_test(topo SOURCES topo/test_topo.cpp DEPS glidr_topo glidr_data)
+if(GLIDR_WITH_TORCH)
+  glidr_test(model SOURCES model/test_model.cpp DEPS glidr_model)
+  target_precompile_headers(test_model PRIVATE <torch/torch.h>)
+endif()
 glidr_test(cli SOURCES test_cli.cpp DEPS glidr_data)
 add_dependencies(test_cli glidr)

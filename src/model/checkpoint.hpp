@@ -1,0 +1,40 @@
+#pragma once
+// Checkpoints: the network's weights and buffers, the optimiser's state, and the metadata needed
+// to rebuild and resume (network options, training config, epochs done, best validation loss,
+// RNG state), in one Torch archive written atomically (temporary file, then rename).
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <limits>
+#include <string>
+
+#include "model/glidr_net.hpp"
+
+namespace glidr::model {
+
+nlohmann::json to_json(const NetOptions& options);
+NetOptions net_options_from_json(const nlohmann::json& json, const std::filesystem::path& source);
+
+struct CheckpointMeta {
+  nlohmann::json config;  // the training config; config["net"] holds the NetOptions
+  int epochs_done = 0;
+  double best_val = std::numeric_limits<double>::infinity();
+  std::string rng_state;  // the trainer's std::mt19937_64, as text
+};
+
+void save_checkpoint(const std::filesystem::path& path, Generator& model, torch::optim::Optimizer* optimizer,
+                     const CheckpointMeta& meta);
+
+/// Reads only the metadata (for building the network before loading it).
+CheckpointMeta read_checkpoint_meta(const std::filesystem::path& path);
+
+/// Loads weights (and the optimiser's state when given) into a network built with the
+/// checkpoint's own options. Fails with one line naming the file when it is missing, corrupt or
+/// truncated, or when `model`'s options differ from the checkpoint's.
+CheckpointMeta load_checkpoint(const std::filesystem::path& path, Generator& model, torch::optim::Optimizer* optimizer);
+
+/// A network in eval mode built from a checkpoint's options and weights.
+Generator load_generator(const std::filesystem::path& path);
+
+}  // namespace glidr::model

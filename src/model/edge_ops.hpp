@@ -1,0 +1,25 @@
+#pragma once
+// The graph operations EdgeConv is factorised into, so that the N x k x C edge tensor is never
+// built: k-nearest-neighbour indices in feature space, and reductions of node features over each
+// node's neighbours (max, min, sum) with their gradients.
+#include <torch/torch.h>
+
+namespace glidr::model {
+
+/// Indices [B, N, k] (int64) of the k nearest nodes of every node in `features` [B, N, C]
+/// (squared Euclidean distance, the node itself included, as in DGCNN). Nodes with
+/// valid[b, j] == false are chosen only when fewer than k valid nodes exist. No gradient.
+torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& valid, int k);
+
+/// Over each node's neighbours, the maximum and the minimum of `values` [B, N, C]:
+/// out[b, i, c] = max_j values[b, index[b, i, j], c]. Differentiable in `values` (the gradient
+/// goes to the arg max / arg min).
+struct Extrema {
+  torch::Tensor max, min;  // [B, N, C]
+};
+Extrema neighbour_extrema(const torch::Tensor& values, const torch::Tensor& index);
+
+/// sum_j values[b, index[b, i, j], c], differentiable in `values`.
+torch::Tensor neighbour_sum(const torch::Tensor& values, const torch::Tensor& index);
+
+}  // namespace glidr::model

@@ -1,0 +1,85 @@
+#include "model/edgeconv.hpp"
+
+#include <cmath>
+
+#include "model/edge_ops.hpp"
+
+namespace glidr::model {
+namespace {
+const std::vector<std::int64_t> kBatchAndNodes = {0, 1};
+}  // namespace
+
+EdgeConvImpl::EdgeConvImpl(const EdgeConvOptions& o) : options(o) {
+  weight = register_parameter("weight", torch::empty({o.out_channels(), 2 * o.in_channels()}));
+  // Kaiming-uniform as torch's Conv2d/Linear default.
+  torch::nn::init::kaiming_uniform_(weight, std::sqrt(5.0));
+  gamma = register_parameter("gamma", torch::ones({o.out_channels()}));
+  beta = register_parameter("beta", torch::zeros({o.out_channels()}));
+  running_mean = register_buffer("running_mean", torch::zeros({o.out_channels()}));
+  running_var = register_buffer("running_var", torch::ones({o.out_channels()}));
+}
+
+void EdgeConvImpl::update_running(const torch::Tensor& mean, const torch::Tensor& var, double count) {
+  torch::NoGradGuard no_grad;
+  const double m = options.momentum();
+  running_mean.mul_(1 - m).add_(mean.detach(), m);
+  running_var.mul_(1 - m).add_(var.detach() * (count / std::max(1.0, count - 1)), m);  // unbiased, as BatchNorm
+}
+
+torch::Tensor EdgeConvImpl::activate(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& extreme_max,
+                                     const torch::Tensor& extreme_min, const torch::Tensor& node_term) {
+  const auto extreme = torch::where(a >= 0, extreme_max, extreme_min);
+  return torch::leaky_relu(a * (extreme + node_term) + b, options.negative_slope());
+}
+
+torch::Tensor EdgeConvImpl::forward(const torch::Tensor& features, const torch::Tensor& valid) {
+  const int c_in = options.in_channels();
+  const int k = options.k();
+  const auto index = knn_indices(features, valid, k);
+  const auto w1 = weight.slice(1, 0, c_in), w2 = weight.slice(1, c_in, 2 * c_in);
+  const auto A = torch::matmul(features, w1.t());         // [B, N, C_out]: the neighbour's term
+  const auto node = torch::matmul(features, (w2 - w1).t());  // [B, N, C_out]: the node's own term
+  const double kk = double(index.size(2));
+
+  torch::Tensor mean, var;
+  if (is_training()) {
+    const auto weights = valid.to(A.dtype()).unsqueeze(-1);  // [B, N, 1]
+    const double count = std::max(1.0, weights.sum().item<double>());
+    const auto S = neighbour_sum(A, index), Q = neighbour_sum(A * A, index);
+    mean = ((S / kk + node) * weights).sum(kBatchAndNodes) / count;
+    const auto second = ((Q / kk + 2.0 * node * S / kk + node * node) * weights).sum(kBatchAndNodes) / count;
+    var = (second - mean * mean).clamp_min(0.0);
+    update_running(mean, var, count * kk);
+  } else {
+    mean = running_mean;
+    var = running_var;
+  }
+  const auto a = gamma / torch::sqrt(var + options.eps());
+  const auto b = beta - a * mean;
+  const auto extrema = neighbour_extrema(A, index);
+  return activate(a, b, extrema.max, extrema.min, node);
+}
+
+torch::Tensor EdgeConvImpl::forward_reference(const torch::Tensor& features, const torch::Tensor& valid,
+                                              const torch::Tensor& index) {
+  const std::int64_t B = features.size(0), N = features.size(1), C = features.size(2), K = index.size(2);
+  const auto batch = torch::arange(B, index.options()).view({B, 1, 1}).expand({B, N, K});
+  const auto f_j = features.index({batch, index});                 // [B, N, K, C]
+  const auto f_i = features.unsqueeze(2).expand({B, N, K, C});
+  const auto edges = torch::cat({f_j - f_i, f_i}, -1);              // [B, N, K, 2C]
+  const auto x = torch::matmul(edges, weight.to(features.dtype()).t());  // [B, N, K, C_out]
+  torch::Tensor mean, var;
+  if (is_training()) {
+    const auto keep = valid.to(torch::kBool);
+    const auto kept = x.index({keep});                             // [valid nodes, K, C_out]
+    mean = kept.mean(kBatchAndNodes);
+    var = kept.var(kBatchAndNodes, /*unbiased=*/false);
+  } else {
+    mean = running_mean.to(features.dtype());
+    var = running_var.to(features.dtype());
+  }
+  const auto y = (x - mean) / torch::sqrt(var + options.eps()) * gamma.to(features.dtype()) + beta.to(features.dtype());
+  return std::get<0>(torch::leaky_relu(y, options.negative_slope()).max(2));
+}
+
+}  // namespace glidr::model

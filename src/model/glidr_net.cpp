@@ -1,0 +1,105 @@
+#include "model/glidr_net.hpp"
+
+#include "data/error.hpp"
+
+namespace glidr::model {
+namespace {
+
+/// Linear (no bias) + BatchNorm + LeakyReLU(0.2) on [B * N, C] node features.
+void add_node_block(torch::nn::Sequential& seq, int in, int out) {
+  seq->push_back(torch::nn::Linear(torch::nn::LinearOptions(in, out).bias(false)));
+  seq->push_back(torch::nn::BatchNorm1d(out));
+  seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
+}
+
+void add_conv_block(torch::nn::Sequential& seq, int in, int out, std::vector<std::int64_t> stride) {
+  seq->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)));
+  seq->push_back(torch::nn::BatchNorm2d(out));
+  seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
+}
+
+void add_deconv_block(torch::nn::Sequential& seq, int in, int out, std::vector<std::int64_t> stride) {
+  const std::vector<std::int64_t> output_padding = {stride[0] - 1, stride[1] - 1};
+  seq->push_back(torch::nn::ConvTranspose2d(
+      torch::nn::ConvTranspose2dOptions(in, out, 3).stride(stride).padding(1).output_padding(output_padding).bias(false)));
+  seq->push_back(torch::nn::BatchNorm2d(out));
+  seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
+}
+
+}  // namespace
+
+GlidrNetImpl::GlidrNetImpl(const NetOptions& o) : options(o) {
+  if (o.widths.size() != 4) throw Error("GlidrNet needs four EdgeConv widths");
+  int in = 3;
+  for (std::size_t l = 0; l < o.widths.size(); ++l) {
+    layers_.push_back(register_module("edgeconv" + std::to_string(l + 1), EdgeConv(EdgeConvOptions(in, o.widths[l]).k(o.k))));
+    in = o.widths[l];
+  }
+  decoder_ = torch::nn::Sequential();
+  for (int hidden : o.decoder) {
+    add_node_block(decoder_, in, hidden);
+    in = hidden;
+  }
+  decoder_->push_back(torch::nn::Linear(in, 3));
+  register_module("decoder", decoder_);
+}
+
+NetOutput GlidrNetImpl::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
+  NetOutput out;
+  auto features = xyz;
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    features = layers_[l]->forward(features, valid);
+    if (l == 1) out.embedding_128 = features;
+    if (l == 3) out.embedding_512 = features;
+  }
+  const std::int64_t B = features.size(0), N = features.size(1);
+  out.xyz = decoder_->forward(features.reshape({B * N, features.size(2)})).view({B, N, 3});
+  if (options.residual) out.xyz = out.xyz + xyz;
+  return out;
+}
+
+RangeCnnImpl::RangeCnnImpl(const NetOptions& o) : options(o) {
+  if (o.height % 4 != 0 || o.width % 8 != 0) throw Error("the CNN needs an image height divisible by 4 and width by 8");
+  encoder_ = torch::nn::Sequential();
+  add_conv_block(encoder_, 3, 32, {1, 1});
+  add_conv_block(encoder_, 32, 64, {1, 2});
+  add_conv_block(encoder_, 64, 128, {2, 2});
+  add_conv_block(encoder_, 128, 256, {2, 2});
+  decoder_ = torch::nn::Sequential();
+  add_deconv_block(decoder_, 256, 128, {2, 2});
+  add_deconv_block(decoder_, 128, 64, {2, 2});
+  add_deconv_block(decoder_, 64, 32, {1, 2});
+  decoder_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 3, 3).padding(1)));
+  register_module("encoder", encoder_);
+  register_module("decoder", decoder_);
+}
+
+NetOutput RangeCnnImpl::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
+  const std::int64_t B = xyz.size(0);
+  const auto image = (xyz * valid.unsqueeze(-1).to(xyz.dtype())).view({B, options.height, options.width, 3}).permute({0, 3, 1, 2});
+  auto y = decoder_->forward(encoder_->forward(image.contiguous()));
+  NetOutput out;
+  out.xyz = y.permute({0, 2, 3, 1}).reshape({B, options.height * options.width, 3});
+  if (options.residual) out.xyz = out.xyz + xyz;
+  return out;
+}
+
+Generator::Generator(const NetOptions& options) : options_(options) {
+  if (options.arch == "glidr")
+    glidr_ = GlidrNet(options);
+  else if (options.arch == "cnn")
+    cnn_ = RangeCnn(options);
+  else
+    throw Error("unknown architecture '" + options.arch + "' (known: glidr, cnn)");
+}
+
+NetOutput Generator::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
+  return glidr_ ? glidr_->forward(xyz, valid) : cnn_->forward(xyz, valid);
+}
+
+std::shared_ptr<torch::nn::Module> Generator::module() const {
+  if (glidr_) return glidr_.ptr();
+  return cnn_.ptr();
+}
+
+}  // namespace glidr::model

@@ -1,0 +1,72 @@
+#pragma once
+// GLiDR's generator (paper, Sec. 3): four EdgeConv graph layers whose kNN graphs are rebuilt in
+// each layer's feature space, then a per-node decoder of 1-D convolutions (linear maps) to x, y, z.
+// Also the "ConvNets" baseline of the ablations: a range-image encoder-decoder of comparable size.
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "model/edgeconv.hpp"
+
+namespace glidr::model {
+
+struct NetOptions {
+  std::string arch = "glidr";                   // glidr or cnn
+  std::vector<int> widths = {64, 128, 256, 512};  // EdgeConv outputs: L_128 after layer 2, L_512 after 4
+  std::vector<int> decoder = {256, 128, 64};      // hidden widths of the decoder, then 3
+  int k = 20;
+  bool residual = false;  // predict offsets from the input (not in the paper)
+  int height = 16, width = 128;  // the input range image (N = height * width nodes)
+  float scale = 50.f;            // metres per unit of the normalised coordinates
+};
+
+/// The network's outputs, in normalised units (metres / scale).
+struct NetOutput {
+  torch::Tensor xyz;            // [B, N, 3]
+  torch::Tensor embedding_128;  // [B, N, widths[1]] (GLiDR only)
+  torch::Tensor embedding_512;  // [B, N, widths[3]] (GLiDR only)
+};
+
+class GlidrNetImpl : public torch::nn::Module {
+ public:
+  explicit GlidrNetImpl(const NetOptions& options);
+  /// xyz [B, N, 3] normalised, valid [B, N] bool (pixels with a return).
+  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid);
+
+  NetOptions options;
+
+ private:
+  std::vector<EdgeConv> layers_;
+  torch::nn::Sequential decoder_{nullptr};
+};
+TORCH_MODULE(GlidrNet);
+
+class RangeCnnImpl : public torch::nn::Module {
+ public:
+  explicit RangeCnnImpl(const NetOptions& options);
+  /// Same interface as GlidrNet; nodes are the pixels of the height x width image, row-major.
+  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid);
+
+  NetOptions options;
+
+ private:
+  torch::nn::Sequential encoder_{nullptr}, decoder_{nullptr};
+};
+TORCH_MODULE(RangeCnn);
+
+/// Either network behind one interface, chosen by options.arch.
+class Generator {
+ public:
+  explicit Generator(const NetOptions& options);
+  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid);
+  std::shared_ptr<torch::nn::Module> module() const;
+  const NetOptions& options() const { return options_; }
+
+ private:
+  NetOptions options_;
+  GlidrNet glidr_{nullptr};
+  RangeCnn cnn_{nullptr};
+};
+
+}  // namespace glidr::model

@@ -1,0 +1,199 @@
+// The GLiDR network: kNN against brute force, the factorised EdgeConv against the naive
+// materialised layer in double precision (values and gradients), the topology loss against
+// finite differences, masking of empty pixels, and checkpoints.
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <set>
+
+#include "data/atomic_file.hpp"
+#include "model/checkpoint.hpp"
+#include "model/edge_ops.hpp"
+#include "model/glidr_net.hpp"
+#include "model/loss.hpp"
+#include "test_util.hpp"
+#include "topo/persistence_h0.hpp"
+
+namespace glidr::model {
+namespace {
+
+torch::Tensor valid_mask(std::int64_t B, std::int64_t N, int every_invalid) {
+  auto valid = torch::ones({B, N}, torch::kBool);
+  for (std::int64_t i = 0; i < N; i += every_invalid) valid.index_put_({0, i}, false);
+  return valid;
+}
+
+TEST(Knn, MatchesBruteForceAndAvoidsInvalidNodes) {
+  torch::manual_seed(1);
+  const auto f = torch::randn({2, 200, 7});
+  const auto valid = valid_mask(2, 200, 5);
+  const auto index = knn_indices(f, valid, 10);
+  ASSERT_EQ(index.sizes(), (std::vector<std::int64_t>{2, 200, 10}));
+  for (std::int64_t b = 0; b < 2; ++b)
+    for (std::int64_t i = 0; i < 200; i += 17) {
+      std::vector<std::pair<double, std::int64_t>> all;
+      for (std::int64_t j = 0; j < 200; ++j) {
+        if (!valid[b][j].item<bool>()) continue;
+        all.push_back({(f[b][i] - f[b][j]).pow(2).sum().item<double>(), j});
+      }
+      std::sort(all.begin(), all.end());
+      std::set<std::int64_t> expected, got;
+      for (int t = 0; t < 10; ++t) {
+        expected.insert(all[std::size_t(t)].second);
+        got.insert(index[b][i][t].item<std::int64_t>());
+      }
+      EXPECT_EQ(got, expected) << "batch " << b << " node " << i;
+    }
+}
+
+/// Runs the fast layer (float) and the naive reference (double) on the same input and graph and
+/// compares outputs and the gradients of a fixed random projection of the outputs.
+void compare_fast_and_reference(bool training) {
+  torch::manual_seed(2);
+  EdgeConv layer(EdgeConvOptions(5, 8).k(6));
+  {
+    torch::NoGradGuard no_grad;
+    layer->gamma.copy_(torch::randn({8}));  // some negative scales: the min branch is exercised
+    layer->beta.copy_(torch::randn({8}));
+    layer->running_mean.copy_(torch::randn({8}));
+    layer->running_var.copy_(torch::rand({8}) + 0.5);
+  }
+  layer->train(training);
+  const auto features = torch::randn({2, 64, 5});
+  const auto valid = valid_mask(2, 64, 7);
+  const auto index = knn_indices(features, valid, 6);
+  const auto projection = torch::randn({2, 64, 8}, torch::kFloat64);
+
+  auto x_fast = features.clone().requires_grad_(true);
+  const auto saved_mean = layer->running_mean.clone(), saved_var = layer->running_var.clone();
+  const auto fast = layer->forward(x_fast, valid);
+  (fast.to(torch::kFloat64) * projection).sum().backward();
+  const auto grad_w_fast = layer->weight.grad().clone(), grad_g_fast = layer->gamma.grad().clone();
+  layer->zero_grad();
+  {
+    torch::NoGradGuard no_grad;
+    layer->running_mean.copy_(saved_mean);
+    layer->running_var.copy_(saved_var);
+  }
+  auto x_ref = features.to(torch::kFloat64).requires_grad_(true);
+  const auto reference = layer->forward_reference(x_ref, valid, index);
+  (reference * projection).sum().backward();
+
+  EXPECT_TRUE(torch::allclose(fast.to(torch::kFloat64), reference, 1e-4, 1e-4)) << (fast.to(torch::kFloat64) - reference).abs().max();
+  EXPECT_TRUE(torch::allclose(x_fast.grad().to(torch::kFloat64), x_ref.grad(), 1e-3, 1e-4))
+      << (x_fast.grad().to(torch::kFloat64) - x_ref.grad()).abs().max();
+  EXPECT_TRUE(torch::allclose(grad_w_fast.to(torch::kFloat64), layer->weight.grad().to(torch::kFloat64), 1e-3, 1e-3));
+  EXPECT_TRUE(torch::allclose(grad_g_fast.to(torch::kFloat64), layer->gamma.grad().to(torch::kFloat64), 1e-3, 1e-3));
+}
+
+TEST(EdgeConv, FactorisedLayerEqualsTheNaiveOneInTraining) { compare_fast_and_reference(true); }
+TEST(EdgeConv, FactorisedLayerEqualsTheNaiveOneInEvaluation) { compare_fast_and_reference(false); }
+
+TEST(TopologyLoss, EqualsTheMstLengthAndMatchesFiniteDifferences) {
+  torch::manual_seed(3);
+  const auto points = torch::randn({1, 40, 3}, torch::kFloat64);
+  const auto valid = torch::ones({1, 40}, torch::kBool);
+  auto x = points.clone().requires_grad_(true);
+  const auto loss = topology_loss(x, valid, LossNorm::Scan);
+  const auto host = points.to(torch::kFloat32).contiguous();
+  EXPECT_NEAR(loss.item<double>(), topo::persistence_h0(host.data_ptr<float>(), 40, 3).total_persistence(), 1e-5);
+  loss.backward();
+  const double eps = 1e-6;
+  for (int i = 0; i < 40; i += 3)
+    for (int c = 0; c < 3; ++c) {
+      auto plus = points.clone(), minus = points.clone();
+      plus[0][i][c] += eps;
+      minus[0][i][c] -= eps;
+      const double numeric = (topology_loss(plus, valid, LossNorm::Scan).item<double>() -
+                              topology_loss(minus, valid, LossNorm::Scan).item<double>()) / (2 * eps);
+      EXPECT_NEAR(x.grad()[0][i][c].item<double>(), numeric, 1e-5) << i << "," << c;
+    }
+  EXPECT_NEAR(topology_loss(points, valid, LossNorm::Element).item<double>(), loss.item<double>() / 39, 1e-9);
+}
+
+NetOptions small_net() {
+  NetOptions o;
+  o.widths = {16, 32, 32, 64};
+  o.decoder = {32, 16, 8};
+  o.k = 8;
+  o.height = 8;
+  o.width = 32;
+  return o;
+}
+
+TEST(GlidrNet, OutputsAndEmbeddingsHaveTheirShapesAndIgnoreEmptyPixels) {
+  torch::manual_seed(4);
+  Generator net(small_net());
+  const auto xyz = torch::randn({2, 256, 3});
+  auto valid = valid_mask(2, 256, 9);
+  const auto out = net.forward(xyz, valid);
+  EXPECT_EQ(out.xyz.sizes(), (std::vector<std::int64_t>{2, 256, 3}));
+  EXPECT_EQ(out.embedding_128.size(2), 32);
+  EXPECT_EQ(out.embedding_512.size(2), 64);
+  // In evaluation, what an empty pixel holds cannot change the outputs of valid pixels.
+  net.module()->eval();
+  torch::NoGradGuard no_grad;
+  auto moved = xyz.clone();
+  for (std::int64_t i = 0; i < 256; i += 9) moved[0][i] = torch::tensor({50.f, -20.f, 3.f});
+  const auto a = net.forward(xyz, valid).xyz, b = net.forward(moved, valid).xyz;
+  EXPECT_TRUE(torch::allclose(a.index({valid}), b.index({valid}), 1e-5, 1e-5));
+}
+
+TEST(GlidrNet, LossMasksEmptyPixelsAndCountsEveryTerm) {
+  Generator net(small_net());
+  const auto xyz = torch::randn({2, 256, 3});
+  const auto valid = valid_mask(2, 256, 4);
+  const auto out = net.forward(xyz, valid);
+  auto target = out.xyz.detach().clone();
+  target.index_put_({0, 0}, torch::tensor({100.f, 100.f, 100.f}));  // an invalid pixel: ignored
+  LossOptions options;
+  auto terms = glidr_loss(out, target, valid, options);
+  EXPECT_NEAR(terms.l1, 0.0, 1e-6);
+  EXPECT_GT(terms.topo_out, 0);
+  EXPECT_GT(terms.topo_128, 0);
+  EXPECT_GT(terms.topo_512, 0);
+  terms.total.backward();
+  options.topology = false;
+  EXPECT_EQ(glidr_loss(out, target, valid, options).topo_out, 0.0);
+}
+
+TEST(RangeCnn, MapsTheImageToAnImage) {
+  NetOptions o = small_net();
+  o.arch = "cnn";
+  Generator net(o);
+  EXPECT_EQ(net.forward(torch::randn({2, 256, 3}), valid_mask(2, 256, 3)).xyz.sizes(), (std::vector<std::int64_t>{2, 256, 3}));
+  o.arch = "transformer";
+  EXPECT_ERROR_MENTIONS(Generator{o}, "unknown architecture 'transformer'");
+}
+
+TEST(Checkpoint, RoundTripsAndRejectsCorruptOrMismatchedFiles) {
+  test::TempDir dir;
+  torch::manual_seed(5);
+  Generator net(small_net());
+  torch::optim::Adam adam(net.module()->parameters(), torch::optim::AdamOptions(1e-3));
+  CheckpointMeta meta;
+  meta.config = {{"net", to_json(net.options())}, {"lr", 1e-3}};
+  meta.epochs_done = 3;
+  meta.rng_state = "42";
+  save_checkpoint(dir / "a.pt", net, &adam, meta);
+  const auto loaded = load_generator(dir / "a.pt");
+  const auto reloaded = loaded.module()->named_parameters();
+  for (const auto& item : net.module()->named_parameters()) {
+    EXPECT_TRUE(torch::equal(item.value(), reloaded[item.key()])) << item.key();
+  }
+  EXPECT_EQ(read_checkpoint_meta(dir / "a.pt").epochs_done, 3);
+
+  const std::string bytes = read_file(dir / "a.pt");
+  test::write_bytes(dir / "cut.pt", bytes.substr(0, bytes.size() / 2));
+  EXPECT_ERROR_MENTIONS(load_generator(dir / "cut.pt"), "cut.pt", "corrupt or truncated");
+  test::write_bytes(dir / "junk.pt", "not a checkpoint");
+  EXPECT_ERROR_MENTIONS(load_generator(dir / "junk.pt"), "junk.pt", "corrupt or truncated");
+  EXPECT_ERROR_MENTIONS(load_generator(dir / "missing.pt"), "missing.pt", "no such checkpoint");
+  NetOptions other = small_net();
+  other.widths = {16, 32, 32, 32};
+  Generator different(other);
+  EXPECT_ERROR_MENTIONS(load_checkpoint(dir / "a.pt", different, nullptr), "a.pt", "differs from the requested");
+}
+
+}  // namespace
+}  // namespace glidr::model
