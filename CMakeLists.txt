@@ -23,6 +23,9 @@ include(GlidrTargets)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(TBB REQUIRED)
+find_package(BLAS REQUIRED)
+find_package(embree 3 REQUIRED)
 
 add_subdirectory(src/data)
 add_subdirectory(src/sim)
@@ -30,7 +33,9 @@ add_subdirectory(src/topo)
 if(GLIDR_WITH_TORCH)
   find_package(Torch REQUIRED)  # imported targets are directory-scoped: found here for all
   add_subdirectory(src/model)
+  add_subdirectory(src/train)
 endif()
+add_subdirectory(src/odometry)
 
 add_subdirectory(apps/glidr)
 

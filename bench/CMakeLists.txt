@@ -8,3 +8,4 @@ function(glidr_bench name)
 endfunction()
 
 glidr_bench(data SOURCES bench_data.cpp DEPS glidr_data)
+glidr_bench(odometry SOURCES bench_odometry.cpp DEPS glidr_odometry)

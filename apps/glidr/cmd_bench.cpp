@@ -7,15 +7,15 @@
 #include <iostream>
 #include <vector>
 
+#include "bench_figures.hpp"
 #include "commands.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
+#include "odometry/rate.hpp"
 #include "shared_data.hpp"
 
 namespace glidr::cli {
-namespace {
 
-/// Median wall time of `repeats` calls of `work`, in milliseconds (after one warm-up call).
 double median_ms(const std::function<void()>& work, int repeats) {
   work();
   std::vector<double> times;
@@ -27,6 +27,8 @@ double median_ms(const std::function<void()>& work, int repeats) {
   std::nth_element(times.begin(), times.begin() + repeats / 2, times.end());
   return times[std::size_t(repeats / 2)];
 }
+
+namespace {
 
 /// preprocess_ms: load + project (64 x 1024) + sparsify (16 x 128) of the real KITTI scan, one core.
 double preprocess_ms(const std::filesystem::path& scan_path, int repeats) {
@@ -52,6 +54,17 @@ void register_bench(CLI::App& app) {
     nlohmann::json figures;
     std::cerr << "bench: preprocess_ms ...\n";
     figures["preprocess_ms"] = preprocess_ms(*scan, *repeats);
+    // odometry_hz_*: the 3 real frames registered in order, a fresh pipeline each of `repeats` passes (both cores).
+    for (const auto& [name, beam_stride] : {std::pair{"odometry_hz_dense", 1}, std::pair{"odometry_hz_sparse", 4}}) {
+      std::cerr << "bench: " << name << " ...\n";
+      const auto frames = odometry::load_frames(kitti_sample_sequence(), 3, beam_stride);
+      figures[name] = odometry::measure_odometry_rate(frames, *repeats).hz;
+    }
+    std::cerr << "bench: sim_rays_per_s ...\n";
+    add_simulator_figures(figures, *repeats);
+#ifdef GLIDR_HAS_TORCH
+    add_model_figures(figures, std::max(3, *repeats / 5));
+#endif
     if (*as_json) {
       std::cout << figures.dump() << "\n";
     } else {

@@ -14,6 +14,10 @@ int main(int argc, char** argv) {
   glidr::cli::register_project(app);
   glidr::cli::register_convert(app);
   glidr::cli::register_simulate(app);
+#ifdef GLIDR_HAS_TORCH
+  glidr::cli::register_train(app);
+#endif
+  glidr::cli::register_odometry(app);
   glidr::cli::register_bench(app);
   try {
     app.parse(argc, argv);

@@ -1,7 +1,7 @@
 # glidr_data: LiDAR files and range images. No Torch.
 glidr_library(data
   SOURCES error.cpp allocator.cpp atomic_file.cpp kitti.cpp semantic_kitti.cpp npy.cpp projection.cpp ply.cpp
-          png.cpp progress.cpp sequence.cpp pair_dataset.cpp
+          png.cpp chart.cpp progress.cpp sequence.cpp pair_dataset.cpp
   DEPS Eigen3::Eigen
   PRIVATE_DEPS PNG::PNG)
 # The projection loop is written to vectorise; these let GCC if-convert its float selects (we

@@ -1,6 +1,7 @@
 #include "model/edge_ops.hpp"
 
-#include <ATen/Parallel.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <limits>
@@ -11,11 +12,12 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::tensor_list;
 
-/// For each node i, the k smallest entries of row i of `score` [N, N] (ties: lower index first).
-void select_k_smallest(const float* score, int n, int k, std::int64_t* out) {
-  at::parallel_for(0, n, 16, [&](std::int64_t begin, std::int64_t end) {
-    std::vector<std::pair<float, int>> best(static_cast<std::size_t>(k));
-    for (std::int64_t i = begin; i < end; ++i) {
+/// For each of `rows` rows of `score` [rows, n], the indices of its k smallest entries (ties:
+/// lower index first), written to out[row * k + t].
+void select_k_smallest(const float* score, int rows, int n, int k, std::int64_t* out) {
+  std::vector<std::pair<float, int>> best(static_cast<std::size_t>(k));
+  for (std::int64_t i = 0; i < rows; ++i) {
+    {
       const float* row = score + i * n;
       int filled = 0;
       for (int j = 0; j < n; ++j) {
@@ -30,9 +32,12 @@ void select_k_smallest(const float* score, int n, int k, std::int64_t* out) {
       }
       for (int t = 0; t < k; ++t) out[i * k + t] = best[std::size_t(std::min(t, filled - 1))].second;
     }
-  });
+  }
 }
 
+/// Forward: max / min reductions that also keep the arg max / arg min (first attained), written
+/// so that they vectorise. Backward: each batch scatters its gradients to the arg extremes (batches
+/// own disjoint rows, so in parallel it is race-free and deterministic).
 class ExtremaFunction : public torch::autograd::Function<ExtremaFunction> {
  public:
   static tensor_list forward(AutogradContext* ctx, const torch::Tensor& values, const torch::Tensor& index) {
@@ -45,26 +50,28 @@ class ExtremaFunction : public torch::autograd::Function<ExtremaFunction> {
     const std::int64_t* ip = idx.data_ptr<std::int64_t>();
     float *maxp = max.data_ptr<float>(), *minp = min.data_ptr<float>();
     std::int32_t *amaxp = arg_max.data_ptr<std::int32_t>(), *aminp = arg_min.data_ptr<std::int32_t>();
-    at::parallel_for(0, B * N, 64, [&](std::int64_t begin, std::int64_t end) {
-      for (std::int64_t bi = begin; bi < end; ++bi) {
-        const std::int64_t b = bi / N;
-        float* mx = maxp + bi * C;
-        float* mn = minp + bi * C;
-        std::int32_t* amx = amaxp + bi * C;
-        std::int32_t* amn = aminp + bi * C;
-        for (std::int64_t t = 0; t < K; ++t) {
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, B * N, 32), [&](const tbb::blocked_range<std::int64_t>& nodes) {
+      for (std::int64_t bi = nodes.begin(); bi < nodes.end(); ++bi) {
+        const std::int64_t base = (bi / N) * N;
+        float* __restrict mx = maxp + bi * C;
+        float* __restrict mn = minp + bi * C;
+        std::int32_t* __restrict amx = amaxp + bi * C;
+        std::int32_t* __restrict amn = aminp + bi * C;
+        const std::int32_t first = std::int32_t(ip[bi * K]);
+        std::copy_n(vp + (base + first) * C, C, mx);
+        std::copy_n(vp + (base + first) * C, C, mn);
+        std::fill_n(amx, C, first);
+        std::fill_n(amn, C, first);
+        for (std::int64_t t = 1; t < K; ++t) {
           const std::int32_t j = std::int32_t(ip[bi * K + t]);
-          const float* row = vp + (b * N + j) * C;
-          if (t == 0) {
-            std::copy(row, row + C, mx);
-            std::copy(row, row + C, mn);
-            std::fill(amx, amx + C, j);
-            std::fill(amn, amn + C, j);
-            continue;
-          }
-          for (std::int64_t c = 0; c < C; ++c) {
-            if (row[c] > mx[c]) mx[c] = row[c], amx[c] = j;
-            if (row[c] < mn[c]) mn[c] = row[c], amn[c] = j;
+          const float* __restrict row = vp + (base + j) * C;
+          for (std::int64_t c = 0; c < C; ++c) {  // arithmetic instead of branches: this vectorises
+            const float r = row[c];
+            const std::int32_t above = r > mx[c], below = r < mn[c];
+            amx[c] += above * (j - amx[c]);
+            amn[c] += below * (j - amn[c]);
+            mx[c] = std::max(mx[c], r);
+            mn[c] = std::min(mn[c], r);
           }
         }
       }
@@ -78,23 +85,19 @@ class ExtremaFunction : public torch::autograd::Function<ExtremaFunction> {
   static tensor_list backward(AutogradContext* ctx, tensor_list grads) {
     const auto saved = ctx->get_saved_variables();
     const std::int64_t N = ctx->saved_data["nodes"].toInt();
-    const auto arg_max = saved[0], arg_min = saved[1];
-    const std::int64_t B = arg_max.size(0), C = arg_max.size(2);
+    const std::int64_t B = saved[0].size(0), C = saved[0].size(2);
     auto grad = torch::zeros({B, N, C}, torch::kFloat32);
     float* gp = grad.data_ptr<float>();
-    // Deterministic and race-free: each thread owns a range of (batch, channel) columns.
     for (int which = 0; which < 2; ++which) {
       if (!grads[std::size_t(which)].defined()) continue;
       const auto g = grads[std::size_t(which)].contiguous();
       const float* g_in = g.data_ptr<float>();
-      const std::int32_t* arg = (which == 0 ? arg_max : arg_min).data_ptr<std::int32_t>();
-      at::parallel_for(0, B * C, 16, [&](std::int64_t begin, std::int64_t end) {
-        for (std::int64_t bc = begin; bc < end; ++bc) {
-          const std::int64_t b = bc / C, c = bc % C;
-          for (std::int64_t i = 0; i < N; ++i) {
-            const std::int64_t at = (b * N + i) * C + c;
-            gp[(b * N + arg[at]) * C + c] += g_in[at];
-          }
+      const std::int32_t* arg = saved[std::size_t(which)].data_ptr<std::int32_t>();
+      tbb::parallel_for(std::int64_t(0), B, [&](std::int64_t b) {
+        float* rows = gp + b * N * C;
+        for (std::int64_t i = 0; i < N; ++i) {
+          const std::int64_t at = (b * N + i) * C;
+          for (std::int64_t c = 0; c < C; ++c) rows[std::int64_t(arg[at + c]) * C + c] += g_in[at + c];
         }
       });
     }
@@ -112,10 +115,10 @@ class SumFunction : public torch::autograd::Function<SumFunction> {
     const float* vp = v.data_ptr<float>();
     const std::int64_t* ip = idx.data_ptr<std::int64_t>();
     float* op = out.data_ptr<float>();
-    at::parallel_for(0, B * N, 64, [&](std::int64_t begin, std::int64_t end) {
-      for (std::int64_t bi = begin; bi < end; ++bi) {
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, B * N, 32), [&](const tbb::blocked_range<std::int64_t>& nodes) {
+      for (std::int64_t bi = nodes.begin(); bi < nodes.end(); ++bi) {
         const std::int64_t b = bi / N;
-        float* o = op + bi * C;
+        float* __restrict o = op + bi * C;
         for (std::int64_t t = 0; t < K; ++t) {
           const float* row = vp + (b * N + ip[bi * K + t]) * C;
           for (std::int64_t c = 0; c < C; ++c) o[c] += row[c];
@@ -134,14 +137,13 @@ class SumFunction : public torch::autograd::Function<SumFunction> {
     const float* gp = g.data_ptr<float>();
     const std::int64_t* ip = idx.data_ptr<std::int64_t>();
     float* out = grad.data_ptr<float>();
-    at::parallel_for(0, B, 1, [&](std::int64_t begin, std::int64_t end) {
-      for (std::int64_t b = begin; b < end; ++b)
-        for (std::int64_t i = 0; i < N; ++i)
-          for (std::int64_t t = 0; t < K; ++t) {
-            float* dst = out + (b * N + ip[(b * N + i) * K + t]) * C;
-            const float* src = gp + (b * N + i) * C;
-            for (std::int64_t c = 0; c < C; ++c) dst[c] += src[c];
-          }
+    tbb::parallel_for(std::int64_t(0), B, [&](std::int64_t b) {  // batches own disjoint rows
+      for (std::int64_t i = 0; i < N; ++i)
+        for (std::int64_t t = 0; t < K; ++t) {
+          float* __restrict dst = out + (b * N + ip[(b * N + i) * K + t]) * C;
+          const float* __restrict src = gp + (b * N + i) * C;
+          for (std::int64_t c = 0; c < C; ++c) dst[c] += src[c];
+        }
     });
     return {grad, torch::Tensor()};
   }
@@ -156,13 +158,17 @@ torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& va
   k = int(std::min<std::int64_t>(k, N));
   auto index = torch::empty({B, N, k}, torch::kInt64);
   // score(i, j) = |f_j|^2 - 2 f_i . f_j ranks j by distance from i (|f_i|^2 is constant per row);
-  // invalid nodes are pushed behind every valid one.
-  const auto penalty = (~valid.to(torch::kBool)).to(torch::kFloat32) * 1e30f;  // [B, N]
-  for (std::int64_t b = 0; b < B; ++b) {
+  // invalid nodes are pushed behind every valid one. Blocks of rows run in parallel (TBB), each
+  // with a single-threaded product small enough to stay in cache.
+  const auto column_term = (f * f).sum(2) + (~valid.to(torch::kBool)).to(torch::kFloat32) * 1e30f;  // [B, N]
+  constexpr std::int64_t kRows = 256;
+  const std::int64_t blocks = (N + kRows - 1) / kRows;
+  tbb::parallel_for(std::int64_t(0), B * blocks, [&](std::int64_t task) {
+    const std::int64_t b = task / blocks, row0 = (task % blocks) * kRows, rows = std::min(kRows, N - row0);
     const auto fb = f[b];
-    auto score = torch::addmm((fb * fb).sum(1).unsqueeze(0) + penalty[b].unsqueeze(0), fb, fb.t(), 1.0, -2.0).contiguous();
-    select_k_smallest(score.data_ptr<float>(), int(N), k, index[b].data_ptr<std::int64_t>());
-  }
+    const auto score = torch::addmm(column_term[b].unsqueeze(0), fb.slice(0, row0, row0 + rows), fb.t(), 1.0, -2.0).contiguous();
+    select_k_smallest(score.data_ptr<float>(), int(rows), int(N), k, index[b].data_ptr<std::int64_t>() + row0 * k);
+  });
   return index;
 }
 

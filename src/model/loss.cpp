@@ -1,5 +1,7 @@
 #include "model/loss.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include "data/error.hpp"
 #include "topo/persistence_h0.hpp"
 
@@ -15,21 +17,26 @@ torch::Tensor topology_loss(const torch::Tensor& points, const torch::Tensor& va
   const std::int64_t B = points.size(0), N = points.size(1), D = points.size(2);
   const auto host = points.detach().to(torch::kFloat32).contiguous();
   const auto mask = valid.to(torch::kBool).contiguous();
-  std::vector<torch::Tensor> per_scan;
-  for (std::int64_t b = 0; b < B; ++b) {
+  // The MSTs of the scans, in parallel (no gradient flows through the choice of edges).
+  std::vector<topo::H0Result> h0(static_cast<std::size_t>(B));
+  tbb::parallel_for(std::int64_t(0), B, [&](std::int64_t b) {
     std::vector<bool> keep(static_cast<std::size_t>(N));
     const bool* m = mask[b].data_ptr<bool>();
     for (std::int64_t i = 0; i < N; ++i) keep[std::size_t(i)] = m[i];
-    const auto h0 = topo::persistence_h0(host[b].data_ptr<float>(), int(N), int(D), &keep);
-    if (h0.edges.empty()) {
+    h0[std::size_t(b)] = topo::persistence_h0(host[b].data_ptr<float>(), int(N), int(D), &keep);
+  });
+  std::vector<torch::Tensor> per_scan;
+  for (std::int64_t b = 0; b < B; ++b) {
+    const auto& edges = h0[std::size_t(b)].edges;
+    if (edges.empty()) {
       per_scan.push_back(points.sum() * 0.0);
       continue;
     }
-    auto ends = torch::empty({std::int64_t(h0.edges.size()), 2}, torch::kInt64);
+    auto ends = torch::empty({std::int64_t(edges.size()), 2}, torch::kInt64);
     auto* e = ends.data_ptr<std::int64_t>();
-    for (std::size_t k = 0; k < h0.edges.size(); ++k) {
-      e[2 * k] = h0.edges[k].a;
-      e[2 * k + 1] = h0.edges[k].b;
+    for (std::size_t k = 0; k < edges.size(); ++k) {
+      e[2 * k] = edges[k].a;
+      e[2 * k + 1] = edges[k].b;
     }
     const auto diff = points[b].index_select(0, ends.select(1, 0)) - points[b].index_select(0, ends.select(1, 1));
     // The MST edge lengths; clamped so that coincident points give a zero, not a NaN, gradient.

@@ -1,6 +1,4 @@
 # glidr_sim: the procedural town and the LiDAR simulator (Embree ray casting, TBB). No Torch.
-find_package(embree 3 REQUIRED)
-find_package(TBB REQUIRED)
 glidr_library(sim
   SOURCES mesh.cpp path.cpp town.cpp town_generate.cpp lidar.cpp ego.cpp raycaster.cpp simulate.cpp
   DEPS glidr_data Eigen3::Eigen

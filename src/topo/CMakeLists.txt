@@ -1,3 +1,2 @@
 # glidr_topo: exact 0-dim Rips persistence (MST). No Torch; OpenBLAS for the Gram matrix.
-find_package(BLAS REQUIRED)
 glidr_library(topo SOURCES persistence_h0.cpp PRIVATE_DEPS ${BLAS_LIBRARIES})

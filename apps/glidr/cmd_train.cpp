@@ -1,0 +1,71 @@
+// glidr train: GLiDR and its ablation baselines on paired scans.
+#include <nlohmann/json.hpp>
+
+#include <iostream>
+
+#include "commands.hpp"
+#include "data/error.hpp"
+#include "train/trainer.hpp"
+
+namespace glidr::cli {
+
+void register_train(CLI::App& app) {
+  auto* cmd = app.add_subcommand("train", "Train GLiDR (or a baseline) on paired dynamic/static range images");
+  auto config = std::make_shared<train::TrainConfig>();
+  struct Flags {
+    std::string data, out, norm = "scan";
+    bool no_topo = false, resume = false, json = false;
+  };
+  auto flags = std::make_shared<Flags>();
+  cmd->add_option("--data", flags->data, "Pair data: a simulator output, or a folder with train/ and val/ pair sets")->required();
+  cmd->add_option("--out", flags->out, "Run folder (checkpoints, losses.csv, losses.png)")->required();
+  cmd->add_option("--epochs", config->epochs, "Epochs")->capture_default_str();
+  cmd->add_option("--batch", config->batch, "Scans per batch")->capture_default_str();
+  cmd->add_option("--lr", config->lr, "Adam learning rate")->capture_default_str();
+  cmd->add_option("--weight-decay", config->weight_decay, "Adam weight decay")->capture_default_str();
+  cmd->add_option("--min-lr", config->min_lr, "Cosine annealing floor")->capture_default_str();
+  cmd->add_option("--beams", config->net.height, "Input image rows (16 sparse, 64 dense)")->capture_default_str();
+  cmd->add_option("--width", config->net.width, "Input image columns")->capture_default_str();
+  cmd->add_option("--arch", config->net.arch, "glidr or cnn (the ConvNets baseline)")->capture_default_str();
+  cmd->add_option("--k", config->net.k, "Neighbours per node")->capture_default_str();
+  cmd->add_option("--scale", config->net.scale, "Metres per normalised unit")->capture_default_str();
+  cmd->add_flag("--residual", config->net.residual, "Predict offsets from the input (not in the paper)");
+  cmd->add_flag("--no-topo", flags->no_topo, "L1 only: the 'Graph' ablation");
+  cmd->add_option("--lambda-out", config->loss.lambda_out, "Weight of L_topo(output)")->capture_default_str();
+  cmd->add_option("--lambda-128", config->loss.lambda_128, "Weight of L_topo(L_128)")->capture_default_str();
+  cmd->add_option("--lambda-512", config->loss.lambda_512, "Weight of L_topo(L_512)")->capture_default_str();
+  cmd->add_option("--loss-norm", flags->norm, "scan (per-scan sums) or element (means)")->capture_default_str();
+  cmd->add_option("--max-train", config->max_train_frames, "Use at most N training frames (0: all)");
+  cmd->add_option("--max-val", config->max_val_frames, "Use at most N validation frames (0: all)");
+  cmd->add_option("--threads", config->threads, "Threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--seed", config->seed, "Seed")->capture_default_str();
+  cmd->add_flag("--resume", flags->resume, "Continue the run in --out from its last checkpoint");
+  cmd->add_flag("--json", flags->json, "Print the result as JSON");
+  cmd->callback([=] {
+    train::TrainConfig c = *config;
+    c.data = flags->data;
+    c.out = flags->out;
+    c.loss.topology = !flags->no_topo;
+    try {
+      c.loss.norm = model::parse_loss_norm(flags->norm);
+    } catch (const Error& e) {
+      throw CLI::ValidationError("--loss-norm", e.what());
+    }
+    if (c.epochs < 1 || c.batch < 1) throw CLI::ValidationError("--epochs/--batch", "must be positive");
+    if (c.net.height < 1 || c.net.width < 1) throw CLI::ValidationError("--beams/--width", "must be positive");
+    const auto result = train::train(c, flags->resume);
+    nlohmann::json out = {{"out", flags->out}, {"epochs", result.history.size()}, {"best_epoch", result.best_epoch},
+                          {"best_val", result.best_val}};
+    if (!result.history.empty()) {
+      const auto& last = result.history.back();
+      out["last"] = {{"train_total", last.train_total}, {"val_total", last.val_total}, {"val_l1", last.val_l1},
+                     {"scans_per_s", last.scans_per_s}};
+    }
+    if (flags->json)
+      std::cout << out.dump() << "\n";
+    else
+      std::cout << "trained " << flags->out << ": best validation loss " << result.best_val << " at epoch " << result.best_epoch << "\n";
+  });
+}
+
+}  // namespace glidr::cli

@@ -1,0 +1,6 @@
+# glidr_odometry: KISS-ICP-class LiDAR odometry and trajectory metrics. No Torch.
+find_package(TBB REQUIRED)
+glidr_library(odometry
+  SOURCES se3.cpp voxel_hash_map.cpp preprocessing.cpp adaptive_threshold.cpp registration.cpp pipeline.cpp
+          trajectory_metrics.cpp trajectory_picture.cpp rate.cpp
+  DEPS glidr_data Eigen3::Eigen TBB::tbb)

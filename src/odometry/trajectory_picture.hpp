@@ -1,0 +1,14 @@
+#pragma once
+// A bird's-eye picture of a trajectory over its ground truth, for `glidr odometry --png`.
+#include "data/png.hpp"
+#include "odometry/trajectory_metrics.hpp"
+
+namespace glidr::odometry {
+
+/// The world x-y plane seen from above (x up, y to the left, equal scales, a 5 % margin), `size`
+/// pixels square on white: the ground truth (when given) as a wide grey line, the estimate over it
+/// coloured from dark blue (first frame) to green (last), and a black square at the start.
+/// Pass the estimate already aligned to the ground truth (AbsoluteTrajectoryError::T_gt_estimate).
+data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* ground_truth, int size = 800);
+
+}  // namespace glidr::odometry

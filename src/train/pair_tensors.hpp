@@ -1,0 +1,25 @@
+#pragma once
+// A split of a paired data set in memory, sparsified to the network's input image.
+#include <torch/torch.h>
+
+#include <filesystem>
+
+namespace glidr::train {
+
+struct PairTensors {
+  torch::Tensor dynamic_xyz;  // [F, N, 3] metres, N = beams * width, row-major pixels
+  torch::Tensor static_xyz;   // [F, N, 3] metres
+  torch::Tensor valid;        // [F, N] bool: a return in both scans
+  int beams = 0, width = 0;
+  std::int64_t frames() const { return dynamic_xyz.defined() ? dynamic_xyz.size(0) : 0; }
+};
+
+/// The folder of a split: DIR/pairs/SPLIT (a simulator output) or DIR/SPLIT.
+std::filesystem::path split_dir(const std::filesystem::path& data, const std::string& split);
+
+/// Loads every pair file of the data set at `dir` (layouts of data/pair_dataset.hpp) and keeps
+/// every (H / beams)-th row and (W / width)-th column. At most `max_frames` frames (0: all).
+/// Fails when the image does not divide into beams x width or the split is empty.
+PairTensors load_pairs(const std::filesystem::path& dir, int beams, int width, std::int64_t max_frames = 0);
+
+}  // namespace glidr::train
