@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The main job on built-in data: the real KITTI sample scan, described and projected.
+# The main job on built-in data: the real KITTI sample scan, described and projected; a simulated
+# town-tiny data set; odometry on its test sequence.
 set -euo pipefail
 build=${1:-build}
 glidr="$build/apps/glidr/glidr"
@@ -17,3 +18,12 @@ echo "== glidr project: 64 x 1024 range image (HDL-64E profile) and the paper's 
   --out "$out/000000_sparse.npy" --png "$out/000000_sparse.png"
 echo
 echo "Pictures: $out/000000.png (dense) and $out/000000_sparse.png (sparse), coloured by range."
+echo
+echo "== glidr simulate: a small procedural town, paired dynamic/static sequences with labels and poses"
+"$glidr" simulate --preset town-tiny --out "$out/town-tiny" --preview
+echo
+echo "== glidr odometry on the simulated test sequence (static twin, then the dynamic scans)"
+"$glidr" odometry --in "$out/town-tiny/sequences/02" --source static --png "$out/odometry_static.png"
+"$glidr" odometry --in "$out/town-tiny/sequences/02" --png "$out/odometry_dynamic.png"
+echo
+echo "Pictures: $out/town-tiny/preview/*.png (bird's-eye views by class), $out/odometry_*.png."

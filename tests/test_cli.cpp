@@ -97,6 +97,32 @@ TEST(Cli, BadInputsFailWithOneLineNamingTheFile) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), std::filesystem::directory_iterator()), 2);
 }
 
+TEST(Cli, SimulateWritesTheLayoutAndRefusesBadParameters) {
+  TempDir dir;
+  const auto run = glidr("simulate --preset town-tiny --sequences 1 --frames 2 --out " + (dir / "sim").string(), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto summary = nlohmann::json::parse(run.out);
+  EXPECT_EQ(summary["frames"], 2);
+  EXPECT_GT(summary["rays_per_s"].get<double>(), 0);
+  EXPECT_TRUE(std::filesystem::exists(dir / "sim/sequences/00/static/labels/000001.label"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "sim/pairs/train/dynamic/0.npy"));
+  expect_one_line_error(glidr("simulate --preset city --out " + (dir / "x").string(), dir), 2, "unknown preset 'city'");
+  expect_one_line_error(glidr("simulate --sensor custom:0:2:-20:1024 --out " + (dir / "x").string(), dir), 2, "at least one beam");
+  expect_one_line_error(glidr("simulate --max-range -5 --out " + (dir / "x").string(), dir), 2, "max range");
+  expect_one_line_error(glidr("simulate --frames 2 --out /proc/glidr-cannot-write", dir), 1, "glidr-cannot-write");
+  EXPECT_FALSE(std::filesystem::exists(dir / "x"));
+}
+
+TEST(Cli, ProjectTakesACustomFieldOfView) {
+  TempDir dir;
+  const auto run = glidr("project --in " + scan0() + " --fov-up 10 --fov-down -30 --height 32 --out " + (dir / "a.npy").string() + " --json", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(nlohmann::json::parse(run.out)["outside_fov"], 0);  // the real scan spans +4 to -25 deg
+  EXPECT_EQ(data::read_npy(dir / "a.npy").shape, (std::vector<std::size_t>{3, 32, 1024}));
+  expect_one_line_error(glidr("project --in " + scan0() + " --fov-up -30 --fov-down 10 --out " + (dir / "b.npy").string(), dir), 2,
+                        "fov");
+}
+
 TEST(Cli, NonFinitePointsAreDroppedAndCounted) {
   TempDir dir;
   const float nan = std::numeric_limits<float>::quiet_NaN();

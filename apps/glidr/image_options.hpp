@@ -11,6 +11,7 @@ namespace glidr::cli {
 struct ImageFlags {
   std::string sensor = "hdl64";
   int height = 0, width = 0, col_stride = 1, beam_stride = 1;
+  double fov_up = 0, fov_down = 0;  // degrees; 0 and 0: the sensor's
 
   /// Validates the flags (CLI::ValidationError, exit 2) and resolves the sensor profile.
   data::ImageOptions resolve() const;
