@@ -1,5 +1,4 @@
 // The glidr binary driven as a user would: outputs, exit codes and one-line errors.
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -13,24 +12,9 @@ namespace {
 
 using test::TempDir;
 
-struct Run {
-  int exit_code;
-  std::string out, err;
-};
+using Run = test::GlidrRun;
 
-Run glidr(const std::string& args, const TempDir& dir) {
-  const auto err_path = dir / ".stderr";
-  const std::string command = std::string(GLIDR_BINARY) + " " + args + " 2>" + err_path.string();
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  std::string out;
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  std::ifstream in(err_path);
-  std::string err{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  std::filesystem::remove(err_path);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out, err};
-}
+Run glidr(const std::string& args, const TempDir& dir) { return test::run_glidr(args, dir); }
 
 std::string scan0() { return (test::kitti_sample() / "velodyne" / "000000.bin").string(); }
 

@@ -1,6 +1,10 @@
 #pragma once
 // Helpers shared by the test suites: a scratch folder per test, and the real sample data.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
 
 #include <filesystem>
 #include <fstream>
@@ -32,6 +36,28 @@ inline std::filesystem::path kitti_sample() {
 
 inline void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
+}
+
+/// What a run of the glidr binary (GLIDR_BINARY) printed and returned.
+struct GlidrRun {
+  int exit_code;
+  std::string out, err;
+};
+
+/// Runs `glidr ARGS` as a user would, stderr captured through a file in `dir`.
+inline GlidrRun run_glidr(const std::string& args, const TempDir& dir) {
+  const auto err_path = dir / ".stderr";
+  const std::string command = std::string(GLIDR_BINARY) + " " + args + " 2>" + err_path.string();
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  std::string out;
+  char buffer[4096];
+  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  std::ifstream in(err_path);
+  std::string err{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  in.close();
+  std::filesystem::remove(err_path);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out, err};
 }
 
 /// Expects `statement` to throw an exception whose message contains every one of `parts`.

@@ -1,7 +1,6 @@
 // The odometry module: SE(3), the voxel map, preprocessing, the adaptive threshold, trajectory
 // metrics against hand-computed oracles, ICP on an analytically ray-cast scene, the real KITTI
 // frames, and `glidr odometry` driven as a user would.
-#include <sys/wait.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -542,23 +541,9 @@ TEST(Pipeline, RejectsABadConfig) {
 
 // ---- glidr odometry ---------------------------------------------------------------------------
 
-struct Run {
-  int exit_code;
-  std::string out, err;
-};
+using Run = test::GlidrRun;
 
-Run glidr(const std::string& args, const TempDir& dir) {
-  const auto err_path = dir / ".stderr";
-  const std::string command = std::string(GLIDR_BINARY) + " " + args + " 2>" + err_path.string();
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  std::string out;
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  std::ifstream in(err_path);
-  std::string err{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out, err};
-}
+Run glidr(const std::string& args, const TempDir& dir) { return test::run_glidr(args, dir); }
 
 /// A sequence folder of the simulated drive: scans, poses.txt (T_world_lidar), identity calib.
 std::filesystem::path write_drive(const TempDir& dir, int frames) {
