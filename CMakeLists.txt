@@ -30,6 +30,7 @@ find_package(embree 3 REQUIRED)
 add_subdirectory(src/data)
 add_subdirectory(src/sim)
 add_subdirectory(src/topo)
+add_subdirectory(src/pairs)
 if(GLIDR_WITH_TORCH)
   find_package(Torch REQUIRED)  # imported targets are directory-scoped: found here for all
   add_subdirectory(src/model)

@@ -8,4 +8,5 @@ function(glidr_bench name)
 endfunction()
 
 glidr_bench(data SOURCES bench_data.cpp DEPS glidr_data)
+glidr_bench(pairs SOURCES bench_pairs.cpp DEPS glidr_pairs)
 glidr_bench(odometry SOURCES bench_odometry.cpp DEPS glidr_odometry)

@@ -16,6 +16,7 @@ glidr_test(data
   SOURCES data/test_kitti.cpp data/test_npy.cpp data/test_projection.cpp data/test_files.cpp
   DEPS glidr_data)
 glidr_test(sim SOURCES sim/test_sim.cpp DEPS glidr_sim)
+glidr_test(pairs SOURCES pairs/test_pairs.cpp DEPS glidr_pairs glidr_sim)
 glidr_test(topo SOURCES topo/test_topo.cpp DEPS glidr_topo glidr_data)
 if(GLIDR_WITH_TORCH)
   glidr_test(model SOURCES model/test_model.cpp DEPS glidr_model)

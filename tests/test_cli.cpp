@@ -1,6 +1,7 @@
 // The glidr binary driven as a user would: outputs, exit codes and one-line errors.
 
 #include <cstdio>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "data/kitti.hpp"
@@ -95,6 +96,24 @@ TEST(Cli, SimulateWritesTheLayoutAndRefusesBadParameters) {
   expect_one_line_error(glidr("simulate --max-range -5 --out " + (dir / "x").string(), dir), 2, "max range");
   expect_one_line_error(glidr("simulate --frames 2 --out /proc/glidr-cannot-write", dir), 1, "glidr-cannot-write");
   EXPECT_FALSE(std::filesystem::exists(dir / "x"));
+}
+
+TEST(Cli, PairsPrintOneJsonLinePerFrameAndFailClearly) {
+  TempDir dir;
+  const auto root = test::kitti_sample().parent_path().parent_path().string();
+  const auto run = glidr("pairs --in " + root + " --sequence 00 --out " + (dir / "p").string(), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::istringstream lines(run.out);
+  std::string line;
+  int frames = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["frame"], frames++);
+    for (const char* key : {"source_sector", "target_sector", "objects_moved", "points_moved", "points_occluded"}) EXPECT_TRUE(j.contains(key));
+  }
+  EXPECT_EQ(frames, 3);
+  expect_one_line_error(glidr("pairs --in " + root + " --sequence 05 --out " + (dir / "q").string(), dir), 1, "05");
+  expect_one_line_error(glidr("pairs --in " + root + " --sequence 00 --sectors 1 --out " + (dir / "q").string(), dir), 2, "sectors");
 }
 
 TEST(Cli, ProjectTakesACustomFieldOfView) {

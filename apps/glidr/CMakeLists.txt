@@ -1,8 +1,8 @@
 # The glidr command: thin front ends over the libraries.
 find_package(CLI11 REQUIRED)
-add_executable(glidr main.cpp cmd_info.cpp cmd_project.cpp cmd_convert.cpp cmd_simulate.cpp cmd_odometry.cpp
+add_executable(glidr main.cpp cmd_info.cpp cmd_project.cpp cmd_convert.cpp cmd_simulate.cpp cmd_pairs.cpp cmd_odometry.cpp
                      cmd_bench.cpp bench_simulator.cpp image_options.cpp)
-target_link_libraries(glidr PRIVATE glidr_data glidr_sim glidr_odometry CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(glidr PRIVATE glidr_data glidr_sim glidr_pairs glidr_odometry CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(GLIDR_WITH_TORCH)
   target_sources(glidr PRIVATE cmd_train.cpp bench_model.cpp)
   target_include_directories(glidr PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the GUDHI oracle header

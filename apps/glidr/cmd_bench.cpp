@@ -12,6 +12,7 @@
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 #include "odometry/rate.hpp"
+#include "pairs/pairs.hpp"
 #include "shared_data.hpp"
 
 namespace glidr::cli {
@@ -54,6 +55,13 @@ void register_bench(CLI::App& app) {
     nlohmann::json figures;
     std::cerr << "bench: preprocess_ms ...\n";
     figures["preprocess_ms"] = preprocess_ms(*scan, *repeats);
+    std::cerr << "bench: pairs_ms ...\n";
+    {  // pair generation for the real labelled frame, in memory, one core
+      const auto points = data::read_bin(*scan);
+      const auto labels = data::read_labels(kitti_sample_sequence() / "labels" / "000000.label", (long long)points.size());
+      const pairs::PairOptions options;
+      figures["pairs_ms"] = median_ms([&] { pairs::make_pair(points, labels, options); }, *repeats);
+    }
     // odometry_hz_*: the 3 real frames registered in order, a fresh pipeline each of `repeats` passes (both cores).
     for (const auto& [name, beam_stride] : {std::pair{"odometry_hz_dense", 1}, std::pair{"odometry_hz_sparse", 4}}) {
       std::cerr << "bench: " << name << " ...\n";

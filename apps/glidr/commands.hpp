@@ -10,6 +10,7 @@ void register_project(CLI::App& app);
 void register_convert(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_simulate(CLI::App& app);
+void register_pairs(CLI::App& app);
 void register_train(CLI::App& app);  // GLIDR_HAS_TORCH builds only
 void register_odometry(CLI::App& app);
 

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   glidr::cli::register_project(app);
   glidr::cli::register_convert(app);
   glidr::cli::register_simulate(app);
+  glidr::cli::register_pairs(app);
 #ifdef GLIDR_HAS_TORCH
   glidr::cli::register_train(app);
 #endif

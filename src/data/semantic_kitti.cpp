@@ -47,8 +47,13 @@ Rgb class_colour(std::uint16_t semantic) {
 }
 
 bool is_movable(std::uint16_t semantic) {
-  const auto* c = find_class(semantic);
-  return c && c->movable;
+  // A lookup table: this runs once per point in pair generation and masks.
+  static const std::vector<bool> movable = [] {
+    std::vector<bool> table(semantic_classes().back().id + 1u, false);
+    for (const auto& c : semantic_classes()) table[c.id] = c.movable;
+    return table;
+  }();
+  return semantic < movable.size() && movable[semantic];
 }
 
 }  // namespace glidr::data

@@ -1,0 +1,195 @@
+// Paired-scan generation on the real SemanticKITTI frames and on simulated sequences.
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+#include "data/kitti.hpp"
+#include "data/npy.hpp"
+#include "data/semantic_kitti.hpp"
+#include "data/sequence.hpp"
+#include "pairs/generate.hpp"
+#include "pairs/pairs.hpp"
+#include "sim/simulate.hpp"
+#include "test_util.hpp"
+
+namespace glidr::pairs {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Frame {
+  data::Scan scan;
+  std::vector<std::uint32_t> labels;
+};
+Frame real_frame(int f) {
+  const auto seq = data::open_sequence(test::kitti_sample());
+  Frame frame{data::read_bin(seq.scans[std::size_t(f)]), {}};
+  frame.labels = data::read_labels(seq.labels[std::size_t(f)], (long long)frame.scan.size());
+  return frame;
+}
+
+/// HDL-64E pixel (64 x 1024) of a point, -1 outside the field of view (REFERENCE.md formula).
+int pixel(const data::PointXYZI& p) {
+  const double r = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
+  const double v = (1 - (std::asin(p.z / r) - (-25.0 * kPi / 180)) / (28.0 * kPi / 180)) * 64;
+  const double u = 0.5 * (1 - std::atan2(p.y, p.x) / kPi) * 1024;
+  if (!(v >= 0 && v < 64)) return -1;
+  return int(v) * 1024 + std::clamp(int(u), 0, 1023);
+}
+float range(const data::PointXYZI& p) { return std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z); }
+
+TEST(Pairs, SectorsSplitTheAzimuthEvenly) {
+  EXPECT_EQ(sector_of(-1.f, -0.01f, 8), 0);  // just below -pi
+  EXPECT_EQ(sector_of(1.f, 0.01f, 8), 4);    // just above 0
+  EXPECT_EQ(sector_of(1.f, -0.01f, 8), 3);
+  EXPECT_EQ(sector_of(-1.f, 0.01f, 8), 7);
+  EXPECT_EQ(sector_of(0.f, 1.f, 4), 3);  // +pi/2 starts the last quarter
+}
+
+TEST(Pairs, RealFramesGiveCleanStaticCopiesAndObjectsMovedIntoTheTarget) {
+  const PairOptions options;
+  for (int f = 0; f < 3; ++f) {
+    const Frame frame = real_frame(f);
+    const PairFrame pair = make_pair(frame.scan, frame.labels, options, std::nullopt, 0);
+    ASSERT_GE(pair.choice.target, 0) << "frame " << f;
+    ASSERT_NE(pair.choice.source, pair.choice.target);
+    EXPECT_GT(pair.objects_moved, 0);
+    for (auto label : pair.static_labels) ASSERT_FALSE(data::is_movable(data::semantic_id(label)));
+
+    // Movable points of the dynamic copy: objects whose centroid is in the target sector only.
+    std::map<std::uint32_t, std::pair<double, double>> sums;
+    std::map<std::uint32_t, int> counts;
+    std::vector<int> inserted_pixels;
+    std::unordered_map<int, float> nearest_inserted;
+    for (std::size_t i = 0; i < pair.dynamic_points.size(); ++i) {
+      if (!data::is_movable(data::semantic_id(pair.dynamic_labels[i]))) continue;
+      const auto& p = pair.dynamic_points[i];
+      sums[pair.dynamic_labels[i]].first += p.x;
+      sums[pair.dynamic_labels[i]].second += p.y;
+      ++counts[pair.dynamic_labels[i]];
+      const int px = pixel(p);
+      if (px < 0) continue;
+      auto [it, fresh] = nearest_inserted.emplace(px, range(p));
+      if (!fresh) it->second = std::min(it->second, range(p));
+    }
+    EXPECT_EQ(int(counts.size()), pair.objects_moved);
+    for (const auto& [label, sum] : sums) {
+      EXPECT_EQ(sector_of(float(sum.first / counts[label]), float(sum.second / counts[label]), 8), pair.choice.target);
+    }
+    // No static point survives behind an inserted object's pixel.
+    for (std::size_t i = 0; i < pair.dynamic_points.size(); ++i) {
+      if (data::is_movable(data::semantic_id(pair.dynamic_labels[i]))) continue;
+      const int px = pixel(pair.dynamic_points[i]);
+      const auto it = nearest_inserted.find(px);
+      if (it != nearest_inserted.end()) {
+        ASSERT_LE(range(pair.dynamic_points[i]), it->second + 1e-3f) << "frame " << f;
+      }
+    }
+    EXPECT_GT(pair.points_occluded, 0u);
+    EXPECT_EQ(pair.dynamic_points.size() + pair.points_occluded, pair.static_points.size() + pair.points_moved);
+  }
+}
+
+TEST(Pairs, TheSequenceKeepsOneChoicePerWindowAndWritesThePairLayout) {
+  test::TempDir dir;
+  GenerateOptions options;
+  options.in = test::kitti_sample().parent_path().parent_path();
+  options.sequence = "00";
+  options.out = dir.path();
+  std::vector<FrameReport> reports;
+  const auto summary = generate_pairs(options, [&](const FrameReport& r) { reports.push_back(r); });
+  ASSERT_EQ(reports.size(), 3u);
+  EXPECT_EQ(summary.split, "train");
+  for (const auto& r : reports) {
+    EXPECT_EQ(r.choice.source, reports[0].choice.source);
+    EXPECT_EQ(r.choice.target, reports[0].choice.target);
+    EXPECT_GT(r.objects_moved, 0);
+  }
+  const auto array = data::read_npy(dir / "pairs/train/dynamic/0.npy");
+  EXPECT_EQ(array.shape, (std::vector<std::size_t>{3, 3, 64, 128}));
+  const auto statics = data::open_sequence(dir / "sequences/00", "static/velodyne");
+  EXPECT_EQ(statics.frames(), 3u);
+  EXPECT_TRUE(statics.has_labels());
+}
+
+TEST(Pairs, ASequenceWithoutMovableObjectsGivesEqualCopiesAndBadLabelsFail) {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir / "in/sequences/07/velodyne");
+  std::filesystem::create_directories(dir / "in/sequences/07/labels");
+  const Frame frame = real_frame(0);
+  data::Scan kept;
+  std::vector<std::uint32_t> labels;
+  for (std::size_t i = 0; i < frame.scan.size(); ++i) {
+    if (data::is_movable(data::semantic_id(frame.labels[i]))) continue;
+    kept.push_back(frame.scan[i]);
+    labels.push_back(frame.labels[i]);
+  }
+  data::write_bin(dir / "in/sequences/07/velodyne/000000.bin", kept);
+  data::write_labels(dir / "in/sequences/07/labels/000000.label", labels);
+  GenerateOptions options;
+  options.in = dir / "in";
+  options.sequence = "07";
+  options.out = dir / "out";
+  std::vector<FrameReport> reports;
+  generate_pairs(options, [&](const FrameReport& r) { reports.push_back(r); });
+  ASSERT_EQ(reports.size(), 1u);
+  EXPECT_EQ(reports[0].objects_moved, 0);
+  EXPECT_EQ(reports[0].choice.target, -1);
+  EXPECT_EQ(data::read_bin(dir / "out/sequences/07/velodyne/000000.bin").size(), kept.size());
+
+  data::write_labels(dir / "in/sequences/07/labels/000000.label", {1, 2, 3});
+  EXPECT_ERROR_MENTIONS(generate_pairs(options, [](const FrameReport&) {}), "000000.label", "label count 3");
+  std::filesystem::remove_all(dir / "in/sequences/07/labels");
+  EXPECT_ERROR_MENTIONS(generate_pairs(options, [](const FrameReport&) {}), "labels", "no labels");
+}
+
+/// Fraction of `b`'s points within `radius` of a point of `a` (grid hashing).
+double covered(const data::Scan& a, const data::Scan& b, float radius) {
+  std::unordered_map<std::int64_t, std::vector<data::PointXYZI>> grid;
+  auto key = [&](float x, float y, float z) {
+    return (std::int64_t(std::floor(x / radius)) * 73856093) ^ (std::int64_t(std::floor(y / radius)) * 19349663) ^
+           (std::int64_t(std::floor(z / radius)) * 83492791);
+  };
+  for (const auto& p : a) grid[key(p.x, p.y, p.z)].push_back(p);
+  std::size_t near = 0;
+  for (const auto& p : b) {
+    bool found = false;
+    for (int dx = -1; dx <= 1 && !found; ++dx)
+      for (int dy = -1; dy <= 1 && !found; ++dy)
+        for (int dz = -1; dz <= 1 && !found; ++dz) {
+          const auto it = grid.find(key(p.x + dx * radius, p.y + dy * radius, p.z + dz * radius));
+          if (it == grid.end()) continue;
+          for (const auto& q : it->second)
+            if (std::hypot(p.x - q.x, p.y - q.y, p.z - q.z) < radius) found = true;
+        }
+    near += found;
+  }
+  return b.empty() ? 1.0 : double(near) / double(b.size());
+}
+
+TEST(Pairs, OnSimulatedScansTheStaticCopyIsTheTrueStaticTwinMinusWhatObjectsHid) {
+  test::TempDir dir;
+  sim::SimulateOptions sim;
+  sim.out = dir / "sim";
+  sim.sequences = 1;
+  sim.frames = 3;
+  sim::simulate(sim);
+  const auto dynamic = data::open_sequence(dir / "sim/sequences/00");
+  const auto truth = data::open_sequence(dir / "sim/sequences/00", "static/velodyne");
+  for (std::size_t f = 0; f < dynamic.frames(); ++f) {
+    const auto scan = data::read_bin(dynamic.scans[f]);
+    const auto pair = make_pair(scan, data::read_labels(dynamic.labels[f]), PairOptions{}, std::nullopt, f);
+    const auto twin = data::read_bin(truth.scans[f]);
+    // Every generated static point is a true static point (both come from the same rays), and
+    // the true twin's extra points are those the movable objects hid.
+    const double precision = covered(twin, pair.static_points, 0.05f), recall = covered(pair.static_points, twin, 0.05f);
+    std::printf("frame %zu: generated static copy %zu points, true twin %zu; precision %.4f, recall %.4f\n", f,
+                pair.static_points.size(), twin.size(), precision, recall);
+    EXPECT_GT(precision, 0.999);
+    EXPECT_LT(recall, 1.0);
+    EXPECT_GT(recall, 0.5);
+  }
+}
+
+}  // namespace
+}  // namespace glidr::pairs
