@@ -34,7 +34,9 @@ void register_pairs(CLI::App& app) {
                                    {"points_moved", r.points_moved},
                                    {"points_occluded", r.points_occluded},
                                    {"movable_objects", r.movable_objects}};
-      std::cout << line.dump() << "\n";
+      nlohmann::json out = line;
+      if (r.movable_objects == 0) out["note"] = "no movable objects: the dynamic copy equals the static copy";
+      std::cout << out.dump() << "\n";
     });
   });
 }

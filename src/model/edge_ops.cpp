@@ -17,21 +17,19 @@ using torch::autograd::tensor_list;
 void select_k_smallest(const float* score, int rows, int n, int k, std::int64_t* out) {
   std::vector<std::pair<float, int>> best(static_cast<std::size_t>(k));
   for (std::int64_t i = 0; i < rows; ++i) {
-    {
-      const float* row = score + i * n;
-      int filled = 0;
-      for (int j = 0; j < n; ++j) {
-        const float s = row[j];
-        if (filled == k && !(s < best[std::size_t(k - 1)].first)) continue;
-        int at = filled < k ? filled++ : k - 1;  // insertion into the sorted list
-        while (at > 0 && s < best[std::size_t(at - 1)].first) {
-          best[std::size_t(at)] = best[std::size_t(at - 1)];
-          --at;
-        }
-        best[std::size_t(at)] = {s, j};
+    const float* row = score + i * n;
+    int filled = 0;
+    for (int j = 0; j < n; ++j) {
+      const float s = row[j];
+      if (filled == k && !(s < best[std::size_t(k - 1)].first)) continue;
+      int at = filled < k ? filled++ : k - 1;  // insertion into the sorted list
+      while (at > 0 && s < best[std::size_t(at - 1)].first) {
+        best[std::size_t(at)] = best[std::size_t(at - 1)];
+        --at;
       }
-      for (int t = 0; t < k; ++t) out[i * k + t] = best[std::size_t(std::min(t, filled - 1))].second;
+      best[std::size_t(at)] = {s, j};
     }
+    for (int t = 0; t < k; ++t) out[i * k + t] = best[std::size_t(std::min(t, filled - 1))].second;
   }
 }
 
@@ -149,7 +147,97 @@ class SumFunction : public torch::autograd::Function<SumFunction> {
   }
 };
 
+/// Row ranges of an M-row product: a fixed number of chunks (not the thread count), so that the
+/// weight gradient's sum runs in the same order on any machine.
+std::vector<std::pair<std::int64_t, std::int64_t>> row_chunks(std::int64_t rows) {
+  const std::int64_t chunks = std::max<std::int64_t>(1, std::min<std::int64_t>(8, rows / 256));
+  std::vector<std::pair<std::int64_t, std::int64_t>> out;
+  for (std::int64_t c = 0; c < chunks; ++c) out.push_back({rows * c / chunks, rows * (c + 1) / chunks});
+  return out;
+}
+
+class LinearFunction : public torch::autograd::Function<LinearFunction> {
+ public:
+  static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& x, const torch::Tensor& weight) {
+    const auto x2 = x.reshape({-1, x.size(-1)}).contiguous();
+    const auto w = weight.contiguous();
+    auto out = torch::empty({x2.size(0), w.size(0)}, x2.options());
+    const auto chunks = row_chunks(x2.size(0));
+    tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
+      torch::NoGradGuard no_grad;  // grad mode is per thread: TBB's workers start with it on
+      auto rows = out.slice(0, chunks[c].first, chunks[c].second);
+      at::mm_out(rows, x2.slice(0, chunks[c].first, chunks[c].second), w.t());
+    });
+    ctx->save_for_backward({x2, w});
+    std::vector<std::int64_t> shape(x.sizes().begin(), x.sizes().end());
+    shape.back() = w.size(0);
+    return out.view(shape);
+  }
+
+  static tensor_list backward(AutogradContext* ctx, tensor_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const auto& x2 = saved[0];
+    const auto& w = saved[1];
+    const auto g = grads[0].reshape({-1, w.size(0)}).contiguous();
+    auto grad_x = torch::empty_like(x2);
+    const auto chunks = row_chunks(x2.size(0));
+    std::vector<torch::Tensor> partial(chunks.size());
+    tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
+      torch::NoGradGuard no_grad;
+      const auto gc = g.slice(0, chunks[c].first, chunks[c].second);
+      auto rows = grad_x.slice(0, chunks[c].first, chunks[c].second);
+      at::mm_out(rows, gc, w);
+      partial[c] = torch::mm(gc.t(), x2.slice(0, chunks[c].first, chunks[c].second));
+    });
+    auto grad_w = partial[0];
+    for (std::size_t c = 1; c < partial.size(); ++c) grad_w = grad_w + partial[c];
+    std::vector<std::int64_t> shape(grads[0].sizes().begin(), grads[0].sizes().end());
+    shape.back() = x2.size(1);
+    return {grad_x.view(shape), grad_w};
+  }
+};
+
 }  // namespace
+
+torch::Tensor edge_activation(const torch::Tensor& values, const torch::Tensor& node, const torch::Tensor& index,
+                              const torch::Tensor& a, const torch::Tensor& b, double negative_slope) {
+  const auto v = values.contiguous(), nd = node.contiguous(), idx = index.contiguous();
+  const auto av = a.to(torch::kFloat32).contiguous(), bv = b.to(torch::kFloat32).contiguous();
+  const std::int64_t B = v.size(0), N = v.size(1), C = v.size(2), K = idx.size(2);
+  auto out = torch::empty_like(v);
+  const float *vp = v.data_ptr<float>(), *np = nd.data_ptr<float>(), *ap = av.data_ptr<float>(), *bp = bv.data_ptr<float>();
+  const std::int64_t* ip = idx.data_ptr<std::int64_t>();
+  float* op = out.data_ptr<float>();
+  const float slope = float(negative_slope);
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, B * N, 32), [&](const tbb::blocked_range<std::int64_t>& nodes) {
+    std::vector<float> mx(static_cast<std::size_t>(C)), mn(static_cast<std::size_t>(C));
+    for (std::int64_t bi = nodes.begin(); bi < nodes.end(); ++bi) {
+      const std::int64_t base = (bi / N) * N;
+      const float* first = vp + (base + ip[bi * K]) * C;
+      std::copy_n(first, C, mx.data());
+      std::copy_n(first, C, mn.data());
+      for (std::int64_t t = 1; t < K; ++t) {
+        const float* __restrict row = vp + (base + ip[bi * K + t]) * C;
+        float* __restrict hi = mx.data();
+        float* __restrict lo = mn.data();
+        for (std::int64_t c = 0; c < C; ++c) {
+          hi[c] = std::max(hi[c], row[c]);
+          lo[c] = std::min(lo[c], row[c]);
+        }
+      }
+      const float* n_row = np + bi * C;
+      float* o = op + bi * C;
+      for (std::int64_t c = 0; c < C; ++c) {
+        const float e = ap[c] >= 0 ? mx[std::size_t(c)] : mn[std::size_t(c)];
+        const float y = ap[c] * (e + n_row[c]) + bp[c];
+        o[c] = y >= 0 ? y : slope * y;
+      }
+    }
+  });
+  return out;
+}
+
+torch::Tensor parallel_linear(const torch::Tensor& x, const torch::Tensor& weight) { return LinearFunction::apply(x, weight); }
 
 torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& valid, int k) {
   torch::NoGradGuard no_grad;
@@ -161,9 +249,10 @@ torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& va
   // invalid nodes are pushed behind every valid one. Blocks of rows run in parallel (TBB), each
   // with a single-threaded product small enough to stay in cache.
   const auto column_term = (f * f).sum(2) + (~valid.to(torch::kBool)).to(torch::kFloat32) * 1e30f;  // [B, N]
-  constexpr std::int64_t kRows = 256;
+  constexpr std::int64_t kRows = 128;
   const std::int64_t blocks = (N + kRows - 1) / kRows;
   tbb::parallel_for(std::int64_t(0), B * blocks, [&](std::int64_t task) {
+    torch::NoGradGuard no_grad_here;  // per thread
     const std::int64_t b = task / blocks, row0 = (task % blocks) * kRows, rows = std::min(kRows, N - row0);
     const auto fb = f[b];
     const auto score = torch::addmm(column_term[b].unsqueeze(0), fb.slice(0, row0, row0 + rows), fb.t(), 1.0, -2.0).contiguous();

@@ -37,8 +37,8 @@ torch::Tensor EdgeConvImpl::forward(const torch::Tensor& features, const torch::
   const int k = options.k();
   const auto index = knn_indices(features, valid, k);
   const auto w1 = weight.slice(1, 0, c_in), w2 = weight.slice(1, c_in, 2 * c_in);
-  const auto A = torch::matmul(features, w1.t());         // [B, N, C_out]: the neighbour's term
-  const auto node = torch::matmul(features, (w2 - w1).t());  // [B, N, C_out]: the node's own term
+  const auto A = parallel_linear(features, w1);          // [B, N, C_out]: the neighbour's term
+  const auto node = parallel_linear(features, w2 - w1);  // [B, N, C_out]: the node's own term
   const double kk = double(index.size(2));
 
   torch::Tensor mean, var;
@@ -56,6 +56,9 @@ torch::Tensor EdgeConvImpl::forward(const torch::Tensor& features, const torch::
   }
   const auto a = gamma / torch::sqrt(var + options.eps());
   const auto b = beta - a * mean;
+  if (!is_training() && !torch::GradMode::is_enabled()) {
+    return edge_activation(A, node, index, a, b, options.negative_slope());  // inference: one fused pass
+  }
   const auto extrema = neighbour_extrema(A, index);
   return activate(a, b, extrema.max, extrema.min, node);
 }

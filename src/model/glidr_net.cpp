@@ -1,13 +1,36 @@
 #include "model/glidr_net.hpp"
 
+#include <cmath>
+
 #include "data/error.hpp"
+#include "model/edge_ops.hpp"
 
 namespace glidr::model {
 namespace {
 
+/// A per-node linear map (the decoder's 1-D convolutions) on the TBB pool, with the parameter
+/// names and initialisation of torch::nn::Linear.
+class NodeLinearImpl : public torch::nn::Module {
+ public:
+  NodeLinearImpl(int in, int out, bool with_bias) {
+    weight = register_parameter("weight", torch::empty({out, in}));
+    torch::nn::init::kaiming_uniform_(weight, std::sqrt(5.0));
+    if (with_bias) {
+      bias = register_parameter("bias", torch::empty({out}));
+      torch::nn::init::uniform_(bias, -1.0 / std::sqrt(double(in)), 1.0 / std::sqrt(double(in)));
+    }
+  }
+  torch::Tensor forward(const torch::Tensor& x) {
+    const auto y = parallel_linear(x, weight);
+    return bias.defined() ? y + bias : y;
+  }
+  torch::Tensor weight, bias;
+};
+TORCH_MODULE(NodeLinear);
+
 /// Linear (no bias) + BatchNorm + LeakyReLU(0.2) on [B * N, C] node features.
 void add_node_block(torch::nn::Sequential& seq, int in, int out) {
-  seq->push_back(torch::nn::Linear(torch::nn::LinearOptions(in, out).bias(false)));
+  seq->push_back(NodeLinear(in, out, false));
   seq->push_back(torch::nn::BatchNorm1d(out));
   seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
 }
@@ -40,7 +63,7 @@ GlidrNetImpl::GlidrNetImpl(const NetOptions& o) : options(o) {
     add_node_block(decoder_, in, hidden);
     in = hidden;
   }
-  decoder_->push_back(torch::nn::Linear(in, 3));
+  decoder_->push_back(NodeLinear(in, 3, true));
   register_module("decoder", decoder_);
 }
 

@@ -89,6 +89,37 @@ void compare_fast_and_reference(bool training) {
 TEST(EdgeConv, FactorisedLayerEqualsTheNaiveOneInTraining) { compare_fast_and_reference(true); }
 TEST(EdgeConv, FactorisedLayerEqualsTheNaiveOneInEvaluation) { compare_fast_and_reference(false); }
 
+TEST(EdgeConv, FusedInferencePassEqualsTheNaiveLayer) {
+  torch::manual_seed(6);
+  EdgeConv layer(EdgeConvOptions(5, 8).k(6));
+  torch::NoGradGuard no_grad;
+  layer->gamma.copy_(torch::randn({8}));
+  layer->running_mean.copy_(torch::randn({8}));
+  layer->running_var.copy_(torch::rand({8}) + 0.5);
+  layer->eval();
+  const auto features = torch::randn({2, 64, 5});
+  const auto valid = valid_mask(2, 64, 7);
+  const auto fused = layer->forward(features, valid);  // no grad, eval: the fused kernel
+  const auto reference = layer->forward_reference(features.to(torch::kFloat64), valid, knn_indices(features, valid, 6));
+  EXPECT_TRUE(torch::allclose(fused.to(torch::kFloat64), reference, 1e-4, 1e-4));
+}
+
+TEST(ParallelLinear, EqualsMatmulInValuesAndGradients) {
+  torch::manual_seed(8);
+  auto x = torch::randn({3, 700, 17}, torch::requires_grad());
+  auto w = torch::randn({9, 17}, torch::requires_grad());
+  const auto projection = torch::randn({3, 700, 9});
+  (parallel_linear(x, w) * projection).sum().backward();
+  const auto gx = x.grad().clone(), gw = w.grad().clone();
+  x.grad().zero_();
+  w.grad().zero_();
+  const auto expected = torch::matmul(x, w.t());
+  (expected * projection).sum().backward();
+  EXPECT_TRUE(torch::allclose(parallel_linear(x, w), expected, 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(gx, x.grad(), 1e-4, 1e-4));
+  EXPECT_TRUE(torch::allclose(gw, w.grad(), 1e-3, 1e-4));
+}
+
 TEST(TopologyLoss, EqualsTheMstLengthAndMatchesFiniteDifferences) {
   torch::manual_seed(3);
   const auto points = torch::randn({1, 40, 3}, torch::kFloat64);
