@@ -15,21 +15,34 @@ using torch::autograd::tensor_list;
 /// For each of `rows` rows of `score` [rows, n], the indices of its k smallest entries (ties:
 /// lower index first), written to out[row * k + t].
 void select_k_smallest(const float* score, int rows, int n, int k, std::int64_t* out) {
-  std::vector<std::pair<float, int>> best(static_cast<std::size_t>(k));
+  constexpr int kChunk = 16;
+  std::vector<float> value(static_cast<std::size_t>(k));
+  std::vector<int> index(static_cast<std::size_t>(k));
   for (std::int64_t i = 0; i < rows; ++i) {
     const float* row = score + i * n;
     int filled = 0;
-    for (int j = 0; j < n; ++j) {
-      const float s = row[j];
-      if (filled == k && !(s < best[std::size_t(k - 1)].first)) continue;
+    float threshold = std::numeric_limits<float>::infinity();  // the k-th smallest so far
+    auto insert = [&](float s, int j) {
       int at = filled < k ? filled++ : k - 1;  // insertion into the sorted list
-      while (at > 0 && s < best[std::size_t(at - 1)].first) {
-        best[std::size_t(at)] = best[std::size_t(at - 1)];
+      while (at > 0 && s < value[std::size_t(at - 1)]) {
+        value[std::size_t(at)] = value[std::size_t(at - 1)];
+        index[std::size_t(at)] = index[std::size_t(at - 1)];
         --at;
       }
-      best[std::size_t(at)] = {s, j};
+      value[std::size_t(at)] = s;
+      index[std::size_t(at)] = j;
+      if (filled == k) threshold = value[std::size_t(k - 1)];
+    };
+    for (int j0 = 0; j0 < n; j0 += kChunk) {
+      const int j1 = std::min(n, j0 + kChunk);
+      // Most chunks hold nothing below the threshold: one vectorised minimum skips them whole.
+      float lowest = row[j0];
+      for (int j = j0 + 1; j < j1; ++j) lowest = std::min(lowest, row[j]);
+      if (filled == k && !(lowest < threshold)) continue;
+      for (int j = j0; j < j1; ++j)
+        if (filled < k || row[j] < threshold) insert(row[j], j);
     }
-    for (int t = 0; t < k; ++t) out[i * k + t] = best[std::size_t(std::min(t, filled - 1))].second;
+    for (int t = 0; t < k; ++t) out[i * k + t] = index[std::size_t(std::min(t, filled - 1))];
   }
 }
 
