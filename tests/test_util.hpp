@@ -6,9 +6,14 @@
 
 #include <cstdio>
 
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 namespace glidr::test {
 
@@ -36,6 +41,30 @@ inline std::filesystem::path kitti_sample() {
 
 inline void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
+}
+
+/// Fraction of `b`'s points within `radius` of some point of `a` (grid hashing, exact distances).
+inline double fraction_within(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b, double radius) {
+  auto cell = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+    return (std::int64_t(std::floor(p.x() / radius) + dx) * 73856093) ^ (std::int64_t(std::floor(p.y() / radius) + dy) * 19349663) ^
+           (std::int64_t(std::floor(p.z() / radius) + dz) * 83492791);
+  };
+  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> grid;
+  for (const auto& p : a) grid[cell(p, 0, 0, 0)].push_back(p);
+  std::size_t near = 0;
+  for (const auto& p : b) {
+    bool found = false;
+    for (int dx = -1; dx <= 1 && !found; ++dx)
+      for (int dy = -1; dy <= 1 && !found; ++dy)
+        for (int dz = -1; dz <= 1 && !found; ++dz) {
+          const auto it = grid.find(cell(p, dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (const auto& q : it->second)
+            if ((p - q).norm() < radius) found = true;
+        }
+    near += found;
+  }
+  return b.empty() ? 1.0 : double(near) / double(b.size());
 }
 
 /// What a run of the glidr binary (GLIDR_BINARY) printed and returned.

@@ -143,28 +143,10 @@ TEST(Pairs, ASequenceWithoutMovableObjectsGivesEqualCopiesAndBadLabelsFail) {
   EXPECT_ERROR_MENTIONS(generate_pairs(options, [](const FrameReport&) {}), "labels", "no labels");
 }
 
-/// Fraction of `b`'s points within `radius` of a point of `a` (grid hashing).
-double covered(const data::Scan& a, const data::Scan& b, float radius) {
-  std::unordered_map<std::int64_t, std::vector<data::PointXYZI>> grid;
-  auto key = [&](float x, float y, float z) {
-    return (std::int64_t(std::floor(x / radius)) * 73856093) ^ (std::int64_t(std::floor(y / radius)) * 19349663) ^
-           (std::int64_t(std::floor(z / radius)) * 83492791);
-  };
-  for (const auto& p : a) grid[key(p.x, p.y, p.z)].push_back(p);
-  std::size_t near = 0;
-  for (const auto& p : b) {
-    bool found = false;
-    for (int dx = -1; dx <= 1 && !found; ++dx)
-      for (int dy = -1; dy <= 1 && !found; ++dy)
-        for (int dz = -1; dz <= 1 && !found; ++dz) {
-          const auto it = grid.find(key(p.x + dx * radius, p.y + dy * radius, p.z + dz * radius));
-          if (it == grid.end()) continue;
-          for (const auto& q : it->second)
-            if (std::hypot(p.x - q.x, p.y - q.y, p.z - q.z) < radius) found = true;
-        }
-    near += found;
-  }
-  return b.empty() ? 1.0 : double(near) / double(b.size());
+std::vector<Eigen::Vector3d> as_vectors(const data::Scan& scan) {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& p : scan) out.emplace_back(p.x, p.y, p.z);
+  return out;
 }
 
 TEST(Pairs, OnSimulatedScansTheStaticCopyIsTheTrueStaticTwinMinusWhatObjectsHid) {
@@ -182,7 +164,8 @@ TEST(Pairs, OnSimulatedScansTheStaticCopyIsTheTrueStaticTwinMinusWhatObjectsHid)
     const auto twin = data::read_bin(truth.scans[f]);
     // Every generated static point is a true static point (both come from the same rays), and
     // the true twin's extra points are those the movable objects hid.
-    const double precision = covered(twin, pair.static_points, 0.05f), recall = covered(pair.static_points, twin, 0.05f);
+    const double precision = test::fraction_within(as_vectors(twin), as_vectors(pair.static_points), 0.05);
+    const double recall = test::fraction_within(as_vectors(pair.static_points), as_vectors(twin), 0.05);
     std::printf("frame %zu: generated static copy %zu points, true twin %zu; precision %.4f, recall %.4f\n", f,
                 pair.static_points.size(), twin.size(), precision, recall);
     EXPECT_GT(precision, 0.999);

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <unordered_map>
 
 #include "data/atomic_file.hpp"
 #include "data/kitti.hpp"
@@ -116,31 +115,6 @@ TEST(Sim, StaticScansHoldNoMovableObjectAndEqualDynamicElsewhere) {
   EXPECT_GT(revealed, movable_rays / 2);  // and the static scan sees what they hid
 }
 
-/// Fraction of `b`'s points within `radius` of some point of `a` (grid hashing).
-double overlap(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b, double radius) {
-  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> grid;
-  auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
-    const std::int64_t x = std::int64_t(std::floor(p.x() / radius)) + dx, y = std::int64_t(std::floor(p.y() / radius)) + dy,
-                       z = std::int64_t(std::floor(p.z() / radius)) + dz;
-    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
-  };
-  for (const auto& p : a) grid[key(p, 0, 0, 0)].push_back(p);
-  std::size_t near = 0;
-  for (const auto& p : b) {
-    bool found = false;
-    for (int dx = -1; dx <= 1 && !found; ++dx)
-      for (int dy = -1; dy <= 1 && !found; ++dy)
-        for (int dz = -1; dz <= 1 && !found; ++dz) {
-          const auto it = grid.find(key(p, dx, dy, dz));
-          if (it == grid.end()) continue;
-          for (const auto& q : it->second)
-            if ((p - q).norm() < radius) found = true;
-        }
-    near += found;
-  }
-  return double(near) / double(b.size());
-}
-
 TEST(Sim, PosesMapStaticPointsOfTwoFramesOntoTheSameSurfaces) {
   test::TempDir dir;
   SimulateOptions options;
@@ -167,8 +141,8 @@ TEST(Sim, PosesMapStaticPointsOfTwoFramesOntoTheSameSurfaces) {
     return points;
   };
   const auto first = world(0, poses[0]);
-  const double with_poses = overlap(first, world(5, poses[5]), 0.25);
-  const double without = overlap(first, world(5, poses[0]), 0.25);  // frame 5 left where frame 0 was
+  const double with_poses = test::fraction_within(first, world(5, poses[5]), 0.25);
+  const double without = test::fraction_within(first, world(5, poses[0]), 0.25);  // frame 5 left where frame 0 was
   EXPECT_GT((poses[5].block<3, 1>(0, 3) - poses[0].block<3, 1>(0, 3)).norm(), 2.0);  // the ego moved
   std::printf("structure points within 25 cm of frame 0's: %.3f with poses, %.3f without\n", with_poses, without);
   EXPECT_GT(with_poses, 0.9);
