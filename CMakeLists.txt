@@ -31,6 +31,7 @@ add_subdirectory(src/data)
 add_subdirectory(src/sim)
 add_subdirectory(src/topo)
 add_subdirectory(src/pairs)
+add_subdirectory(src/metrics)
 if(GLIDR_WITH_TORCH)
   find_package(Torch REQUIRED)  # imported targets are directory-scoped: found here for all
   add_subdirectory(src/model)

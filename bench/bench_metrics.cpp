@@ -1,0 +1,55 @@
+// The metrics on scan-sized sets: the real KITTI frames 0 and 1, sparsified to 16 x 128, on the
+// pixels that have a return in both (about 1,900 points, metres).
+#include <benchmark/benchmark.h>
+
+#include "data/kitti.hpp"
+#include "data/projection.hpp"
+#include "metrics/emd.hpp"
+#include "metrics/point_metrics.hpp"
+
+namespace {
+
+struct ScanPair {
+  glidr::metrics::Points a, b;
+};
+
+ScanPair sparse_pair() {
+  const auto dir = std::filesystem::path(GLIDR_SHARED_DIR) / "data/kitti-00-sample/sequences/00/velodyne";
+  glidr::data::ImageOptions options;
+  options.col_stride = 8;
+  options.beam_stride = 4;
+  const auto i0 = glidr::data::project_image(glidr::data::read_bin(dir / "000000.bin"), nullptr, options).image;
+  const auto i1 = glidr::data::project_image(glidr::data::read_bin(dir / "000001.bin"), nullptr, options).image;
+  ScanPair pair;
+  for (int p = 0; p < i0.pixels(); ++p) {
+    if (!i0.has_return(p) || !i1.has_return(p)) continue;
+    pair.a.emplace_back(i0.x[p], i0.y[p], i0.z[p]);
+    pair.b.emplace_back(i1.x[p], i1.y[p], i1.z[p]);
+  }
+  return pair;
+}
+
+void BM_Emd(benchmark::State& state) {
+  const auto pair = sparse_pair();
+  glidr::metrics::EmdResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = glidr::metrics::emd(pair.a, pair.b));
+  state.counters["points"] = double(pair.a.size());
+  state.counters["bids"] = double(r.bids);
+  state.counters["phases"] = r.phases;
+  state.counters["gap"] = (r.cost - r.lower_bound) / r.cost;
+}
+BENCHMARK(BM_Emd)->Unit(benchmark::kMillisecond);
+
+void BM_Chamfer(benchmark::State& state) {
+  const auto pair = sparse_pair();
+  for (auto _ : state) benchmark::DoNotOptimize(glidr::metrics::chamfer(pair.a, pair.b));
+}
+BENCHMARK(BM_Chamfer)->Unit(benchmark::kMillisecond);
+
+void BM_MmdGaussian(benchmark::State& state) {
+  const auto pair = sparse_pair();
+  for (auto _ : state) benchmark::DoNotOptimize(glidr::metrics::mmd_gaussian(pair.a, pair.b, 1.0));
+}
+BENCHMARK(BM_MmdGaussian)->Unit(benchmark::kMillisecond);
+
+}  // namespace

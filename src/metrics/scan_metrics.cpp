@@ -1,0 +1,65 @@
+#include "metrics/scan_metrics.hpp"
+
+#include "data/error.hpp"
+#include "metrics/point_metrics.hpp"
+
+namespace glidr::metrics {
+
+Variant parse_variant(const std::string& name) {
+  if (name == "paper") return Variant::Paper;
+  if (name == "authors-code") return Variant::AuthorsCode;
+  throw Error("unknown metric variant '" + name + "' (known: paper, authors-code)");
+}
+
+std::string variant_name(Variant variant) { return variant == Variant::Paper ? "paper" : "authors-code"; }
+
+void MetricAccumulator::add(const NodeImage& output, const NodeImage& target, const std::vector<std::uint8_t>& valid) {
+  if (output.height != target.height || output.width != target.width || std::int64_t(valid.size()) != output.pixels()) {
+    throw Error("metrics: output, target and mask sizes disagree");
+  }
+  ++scans_;
+  if (options_.variant == Variant::AuthorsCode) {
+    sum_.cd += authors_chamfer(output, target);
+    sum_.jsd += authors_jsd(output, target);
+    sum_.rmse += authors_rmse(output, target);
+    if (options_.with_emd) sum_.emd += authors_emd(output, target);
+    batch_outputs_.push_back(output);
+    batch_targets_.push_back(target);
+    if (int(batch_outputs_.size()) == options_.mmd_batch) flush_mmd_batch();
+    return;
+  }
+  Points a, b;
+  for (std::int64_t p = 0; p < output.pixels(); ++p) {
+    if (!valid[std::size_t(p)]) continue;
+    a.emplace_back(output.xyz + 3 * p);
+    b.emplace_back(target.xyz + 3 * p);
+  }
+  sum_.cd += chamfer(a, b);
+  sum_.jsd += jsd_voxel(a, b, options_.jsd_cell);
+  sum_.mmd += mmd_gaussian(a, b, options_.mmd_sigma);
+  sum_.rmse += rmse(a, b);
+  if (options_.with_emd) sum_.emd += emd(a, b, options_.emd).cost;
+}
+
+void MetricAccumulator::flush_mmd_batch() {
+  if (batch_outputs_.empty()) return;
+  mmd_sum_ += authors_mmd(batch_outputs_, batch_targets_);
+  ++mmd_batches_;
+  batch_outputs_.clear();
+  batch_targets_.clear();
+}
+
+MetricValues MetricAccumulator::finish() {
+  flush_mmd_batch();
+  MetricValues mean;
+  if (scans_ == 0) return mean;
+  const double n = double(scans_);
+  mean.cd = sum_.cd / n;
+  mean.emd = sum_.emd / n;
+  mean.jsd = sum_.jsd / n;
+  mean.rmse = sum_.rmse / n;
+  mean.mmd = options_.variant == Variant::AuthorsCode ? (mmd_batches_ ? mmd_sum_ / double(mmd_batches_) : 0) : sum_.mmd / n;
+  return mean;
+}
+
+}  // namespace glidr::metrics

@@ -1,0 +1,56 @@
+#pragma once
+// The five reconstruction metrics of one evaluation, scan by scan, averaged over scans.
+//
+// variant "paper": the supplementary's definitions on the pixels of the evaluation mask (a return
+// in both the input and the target, the pixels the loss looks at): CD, EMD (certified within
+// 1e-4), JSD over 1 m cells, MMD with a Gaussian kernel (sigma 1 m), RMSE per corresponding point.
+// variant "authors-code": the authors' released code on whole images (authors_metrics.hpp); its
+// MMD is computed per batch of `mmd_batch` scans.
+// All in metres.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "metrics/authors_metrics.hpp"
+#include "metrics/emd.hpp"
+
+namespace glidr::metrics {
+
+enum class Variant { Paper, AuthorsCode };
+Variant parse_variant(const std::string& name);  // "paper" or "authors-code"
+std::string variant_name(Variant variant);
+
+struct MetricOptions {
+  Variant variant = Variant::Paper;
+  double jsd_cell = 1.0;   // metres (paper)
+  double mmd_sigma = 1.0;  // metres (paper)
+  int mmd_batch = 8;       // scans (authors-code)
+  bool with_emd = true;    // EMD is the slow one
+  EmdOptions emd;
+};
+
+struct MetricValues {
+  double cd = 0, emd = 0, jsd = 0, mmd = 0, rmse = 0;
+};
+
+class MetricAccumulator {
+ public:
+  explicit MetricAccumulator(MetricOptions options) : options_(std::move(options)) {}
+  /// One scan: output and target node images [H * W, 3] metres; `valid` [H * W] the evaluation
+  /// mask (used by the paper variant). The arrays must outlive finish() for authors-code MMD.
+  void add(const NodeImage& output, const NodeImage& target, const std::vector<std::uint8_t>& valid);
+  /// Means over the scans added; MMD of a partial last batch included.
+  MetricValues finish();
+  std::int64_t scans() const { return scans_; }
+
+ private:
+  void flush_mmd_batch();
+
+  MetricOptions options_;
+  MetricValues sum_;
+  std::int64_t scans_ = 0, mmd_batches_ = 0;
+  double mmd_sum_ = 0;
+  std::vector<NodeImage> batch_outputs_, batch_targets_;
+};
+
+}  // namespace glidr::metrics

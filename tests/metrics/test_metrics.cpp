@@ -1,0 +1,173 @@
+// Metrics against oracles: brute force for CD, every permutation (tiny sets) and the Hungarian
+// method (larger ones) for EMD, hand-computed values for JSD, MMD and RMSE in both variants.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "data/error.hpp"
+#include "metrics/authors_metrics.hpp"
+#include "metrics/emd.hpp"
+#include "metrics/point_metrics.hpp"
+#include "metrics/scan_metrics.hpp"
+#include "oracles/hungarian.hpp"
+
+namespace glidr::metrics {
+namespace {
+
+Points random_points(std::size_t n, std::uint32_t seed, float extent = 10.f) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-extent, extent);
+  Points p(n);
+  for (auto& x : p) x = Eigen::Vector3f(u(rng), u(rng), u(rng));
+  return p;
+}
+
+double distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return (a.cast<double>() - b.cast<double>()).norm(); }
+
+TEST(Chamfer, MatchesANaiveDoublePrecisionSum) {
+  const auto a = random_points(300, 1), b = random_points(200, 2);
+  double expected = 0;
+  for (const auto& x : a) {
+    double best = 1e300;
+    for (const auto& y : b) best = std::min(best, std::pow(distance(x, y), 2));
+    expected += best;
+  }
+  for (const auto& y : b) {
+    double best = 1e300;
+    for (const auto& x : a) best = std::min(best, std::pow(distance(x, y), 2));
+    expected += best;
+  }
+  EXPECT_NEAR(chamfer(a, b), expected, 1e-4 * expected);
+  EXPECT_EQ(chamfer(a, a), 0.0);
+}
+
+TEST(Chamfer, HandComputed) {
+  // A = {0, (3,0,0)}, B = {(1,0,0)}: A->B 1 + 4, B->A 1.
+  const Points a = {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(3, 0, 0)}, b = {Eigen::Vector3f(1, 0, 0)};
+  EXPECT_DOUBLE_EQ(chamfer(a, b), 6.0);
+  EXPECT_TRUE(std::isinf(chamfer(a, Points{})));
+}
+
+TEST(Emd, EqualsTheBestOfAllPermutationsOnTinySets) {
+  for (std::uint32_t seed = 0; seed < 20; ++seed) {
+    const std::size_t n = 2 + seed % 6;  // 2..7 points
+    const auto a = random_points(n, 100 + seed), b = random_points(n, 200 + seed);
+    std::vector<int> perm(n);
+    std::iota(perm.begin(), perm.end(), 0);
+    double best = 1e300;
+    do {
+      double c = 0;
+      for (std::size_t i = 0; i < n; ++i) c += distance(a[i], b[std::size_t(perm[i])]);
+      best = std::min(best, c);
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    const auto r = emd(a, b);
+    EXPECT_LE(r.cost, best * (1 + 1e-4) + 1e-9) << "seed " << seed;
+    EXPECT_GE(r.cost, best * (1 - 1e-6)) << "seed " << seed;
+    EXPECT_LE(r.lower_bound, best * (1 + 1e-6));
+  }
+}
+
+TEST(Emd, WithinItsCertifiedBoundOfTheHungarianOptimum) {
+  for (std::uint32_t seed : {7u, 8u}) {
+    // Clustered sets (a scan-like structure) of 300 points: a shifted, jittered copy.
+    auto a = random_points(300, seed, 20.f);
+    auto b = a;
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> jitter(0.f, 0.3f);
+    std::shuffle(b.begin(), b.end(), rng);
+    for (auto& p : b) p += Eigen::Vector3f(0.5f + jitter(rng), jitter(rng), jitter(rng));
+    std::vector<std::vector<double>> cost(a.size(), std::vector<double>(b.size()));
+    for (std::size_t i = 0; i < a.size(); ++i)
+      for (std::size_t j = 0; j < b.size(); ++j) cost[i][j] = distance(a[i], b[j]);
+    const double optimum = oracles::hungarian_min_cost(cost);
+    const auto r = emd(a, b);
+    EXPECT_LE(r.cost, optimum * (1 + 1e-4));
+    EXPECT_GE(r.cost, optimum * (1 - 1e-6));
+    EXPECT_LE(r.lower_bound, optimum * (1 + 1e-6));
+    EXPECT_LE(r.cost - r.lower_bound, 1e-4 * r.cost);
+    // The assignment is a permutation and its cost is the reported one.
+    std::vector<int> seen(b.size(), 0);
+    double c = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ++seen[std::size_t(r.assignment[i])];
+      c += distance(a[i], b[std::size_t(r.assignment[i])]);
+    }
+    EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int s) { return s == 1; }));
+    EXPECT_NEAR(c, r.cost, 1e-6 * c);
+  }
+}
+
+TEST(Emd, IdenticalSetsCostNothingAndSizesMustAgree) {
+  const auto a = random_points(50, 3);
+  auto b = a;
+  std::reverse(b.begin(), b.end());
+  EXPECT_NEAR(emd(a, b).cost, 0.0, 1e-6);
+  EXPECT_THROW(emd(a, random_points(49, 4)), Error);
+}
+
+TEST(Jsd, HandComputed) {
+  const Points one_cell = {Eigen::Vector3f(0.2f, 0.2f, 0.2f), Eigen::Vector3f(0.7f, 0.1f, 0.5f)};
+  const Points other_cell = {Eigen::Vector3f(5.5f, 0.2f, 0.2f)};
+  EXPECT_NEAR(jsd_voxel(one_cell, other_cell, 1.0), std::log(2.0), 1e-12);
+  EXPECT_NEAR(jsd_voxel(one_cell, one_cell, 1.0), 0.0, 1e-12);
+  // P = (1, 0), Q = (1/2, 1/2), M = (3/4, 1/4).
+  const Points split = {Eigen::Vector3f(0.5f, 0.5f, 0.5f), Eigen::Vector3f(5.5f, 0.5f, 0.5f)};
+  const double expected = 0.5 * (std::log(1 / 0.75) + 0.5 * std::log(0.5 / 0.75) + 0.5 * std::log(0.5 / 0.25));
+  EXPECT_NEAR(jsd_voxel(one_cell, split, 1.0), expected, 1e-12);
+}
+
+TEST(Mmd, HandComputed) {
+  const Points a = {Eigen::Vector3f(0, 0, 0)}, b = {Eigen::Vector3f(1, 2, 2)};  // |a - b| = 3
+  const double sigma = 2.0;
+  EXPECT_NEAR(mmd_gaussian(a, b, sigma), std::sqrt(2 - 2 * std::exp(-9 / (2 * sigma * sigma))), 1e-12);
+  EXPECT_NEAR(mmd_gaussian(a, a, sigma), 0.0, 1e-12);
+}
+
+TEST(Rmse, HandComputed) {
+  const Points a = {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 1)};
+  const Points b = {Eigen::Vector3f(3, 4, 0), Eigen::Vector3f(1, 1, 1)};
+  EXPECT_NEAR(rmse(a, b), std::sqrt(25.0 / 2), 1e-12);
+  EXPECT_THROW(rmse(a, Points{}), Error);
+}
+
+TEST(AuthorsCode, HandComputed) {
+  // One row of two pixels: output (0,0,0), (1,0,0); target (0,0,0), (0,0,0).
+  const std::vector<float> out = {0, 0, 0, 1, 0, 0}, target(6, 0.f);
+  const NodeImage o{out.data(), 1, 2}, t{target.data(), 1, 2};
+  EXPECT_NEAR(authors_rmse(o, t), std::sqrt(1.0 / 6), 1e-12);  // per element, not per point
+  EXPECT_NEAR(authors_chamfer(o, t), 1.0, 1e-12);              // the zeros are points too
+  EXPECT_NEAR(authors_mmd({o}, {t}), 2 - 2 * std::exp(-1.0), 1e-12);
+  // JSD: x channel P = softmax(0, 1), Q = (1/2, 1/2); y and z identical -> 0.
+  const double e = std::exp(1.0), p0 = 1 / (1 + e), p1 = e / (1 + e);
+  auto kl = [](double a0, double a1, double b0, double b1) { return a0 * std::log(a0 / b0) + a1 * std::log(a1 / b1); };
+  const double m0 = (p0 + 0.5) / 2, m1 = (p1 + 0.5) / 2;
+  EXPECT_NEAR(authors_jsd(o, t), 0.5 * (kl(p0, p1, m0, m1) + kl(0.5, 0.5, m0, m1)) / 3, 1e-12);
+  EXPECT_NEAR(authors_jsd(o, o), 0.0, 1e-12);
+  // EMD over 40 bins of [0, 1]: P has 1/6 of its mass in the last bin, Q none: the CDFs differ
+  // by 1/6 over 39 bins of width 1/40.
+  EXPECT_NEAR(authors_emd(o, t), 39.0 / 40 / 6, 1e-12);
+}
+
+TEST(Accumulator, AveragesScansAndUsesTheMaskInThePaperVariant) {
+  std::vector<float> out = {0, 0, 0, 1, 0, 0, 9, 9, 9}, target = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const NodeImage o{out.data(), 1, 3}, t{target.data(), 1, 3};
+  MetricAccumulator paper(MetricOptions{});
+  paper.add(o, t, {1, 1, 0});  // the third pixel is outside the mask
+  paper.add(o, o, {1, 1, 0});
+  const auto m = paper.finish();
+  EXPECT_NEAR(m.rmse, 0.5 * std::sqrt(0.5), 1e-9);
+  EXPECT_NEAR(m.cd, 0.5 * 1.0, 1e-9);
+  EXPECT_NEAR(m.emd, 0.5 * 1.0, 1e-6);
+  MetricOptions authors_options;
+  authors_options.variant = parse_variant("authors-code");
+  MetricAccumulator authors(authors_options);
+  authors.add(o, t, {1, 1, 0});
+  EXPECT_GT(authors.finish().rmse, 5.0);  // the unmasked third pixel dominates
+  EXPECT_THROW(parse_variant("best"), Error);
+}
+
+}  // namespace
+}  // namespace glidr::metrics
