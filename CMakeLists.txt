@@ -32,6 +32,7 @@ add_subdirectory(src/sim)
 add_subdirectory(src/topo)
 add_subdirectory(src/pairs)
 add_subdirectory(src/metrics)
+add_subdirectory(src/mask)
 if(GLIDR_WITH_TORCH)
   find_package(Torch REQUIRED)  # imported targets are directory-scoped: found here for all
   add_subdirectory(src/model)

@@ -1,0 +1,50 @@
+#include "mask/ground.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+namespace glidr::mask {
+namespace {
+
+std::int64_t cell_key(int cx, int cy) { return (std::int64_t(cx) << 32) ^ std::int64_t(std::uint32_t(cy)); }
+
+}  // namespace
+
+std::vector<std::uint8_t> ground_points(const data::Scan& scan, const GroundOptions& options) {
+  std::vector<std::uint8_t> ground(scan.size(), 0);
+  std::vector<std::int64_t> keys(scan.size());
+  std::unordered_map<std::int64_t, float> lowest;  // cell -> lowest z in it
+  auto cell_of = [&](float v) { return int(std::floor(v / options.cell)); };
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const auto& p = scan[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    keys[i] = cell_key(cell_of(p.x), cell_of(p.y));
+    auto [it, inserted] = lowest.try_emplace(keys[i], p.z);
+    if (!inserted) it->second = std::min(it->second, p.z);
+  }
+  // The local ground height of every occupied cell: the lowest z in its neighbourhood.
+  std::unordered_map<std::int64_t, float> local;
+  local.reserve(lowest.size());
+  const int r = options.radius_cells;
+  for (const auto& [key, z] : lowest) {
+    const int cx = int(key >> 32), cy = int(std::int32_t(key & 0xFFFFFFFF));
+    float low = z;
+    for (int dx = -r; dx <= r; ++dx) {
+      for (int dy = -r; dy <= r; ++dy) {
+        const auto it = lowest.find(cell_key(cx + dx, cy + dy));
+        if (it != lowest.end()) low = std::min(low, it->second);
+      }
+    }
+    local.emplace(key, low);
+  }
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const auto& p = scan[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    ground[i] = p.z - local.at(keys[i]) < options.max_height;
+  }
+  return ground;
+}
+
+}  // namespace glidr::mask

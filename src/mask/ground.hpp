@@ -1,0 +1,24 @@
+#pragma once
+// Label-free ground removal by a grid height test: the x-y plane is cut into square cells, the
+// local ground height of a cell is the lowest point within `radius_cells` cells of it (so a cell
+// covered by a car roof still sees the road around the car), and a point is ground when it lies
+// less than `max_height` above its cell's local ground height. Slopes up to about
+// max_height / (radius_cells * cell) are followed; curbs and the lowest parts of walls are
+// ground too, which is harmless for the mask (they are static).
+#include <cstdint>
+#include <vector>
+
+#include "data/kitti.hpp"
+
+namespace glidr::mask {
+
+struct GroundOptions {
+  float cell = 1.0f;         // metres
+  int radius_cells = 2;      // the local ground height looks this many cells around
+  float max_height = 0.3f;   // metres above the local ground height
+};
+
+/// One flag per point: 1 for ground. Non-finite points are not ground.
+std::vector<std::uint8_t> ground_points(const data::Scan& scan, const GroundOptions& options = {});
+
+}  // namespace glidr::mask

@@ -1,0 +1,156 @@
+// Ground removal and the dynamic mask on an analytic scene (a street with a wall and a car's rear
+// face, ray cast exactly here) and on the real KITTI frame with its labels; mask quality by hand.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "data/error.hpp"
+#include "data/kitti.hpp"
+#include "data/projection.hpp"
+#include "data/semantic_kitti.hpp"
+#include "mask/dynamic_mask.hpp"
+#include "mask/ground.hpp"
+#include "mask/mask_quality.hpp"
+#include "test_util.hpp"
+
+namespace glidr::mask {
+namespace {
+
+constexpr float kGroundZ = -1.7f;
+
+/// Rays of an HDL-64-like pattern (64 beams over +2..-24 deg, 2048 azimuths) against the ground
+/// z = -1.7, a wall x = 20 (|y| < 30, z < 5) and, with `car`, a car's rear face x = 10
+/// (|y| < 1, 0.35 m above the road up to z = -0.2). Labels: 40 road, 50 building, 10 car.
+data::Scan ray_cast(bool car, std::vector<std::uint32_t>& labels) {
+  data::Scan scan;
+  labels.clear();
+  constexpr double kPi = 3.14159265358979323846;
+  for (int b = 0; b < 64; ++b) {
+    const double pitch = (2.0 - 26.0 * b / 63.0) * kPi / 180;
+    for (int a = 0; a < 2048; ++a) {
+      const double yaw = 2 * kPi * a / 2048;
+      const Eigen::Vector3d d(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
+      double best = 80;
+      std::uint32_t label = 0;
+      if (d.z() < 0 && kGroundZ / d.z() < best) best = kGroundZ / d.z(), label = data::semantic::kRoad;
+      auto plane = [&](double x, double half_width, double bottom, double top, std::uint32_t id) {
+        if (d.x() <= 0) return;
+        const double t = x / d.x();
+        const Eigen::Vector3d p = t * d;
+        if (t < best && std::abs(p.y()) < half_width && p.z() < top && p.z() > bottom) best = t, label = id;
+      };
+      plane(20, 30, kGroundZ, 5, data::semantic::kBuilding);
+      if (car) plane(10, 1, kGroundZ + 0.35, -0.2, data::semantic::kCar);
+      if (label == 0) continue;
+      const Eigen::Vector3d p = best * d;
+      scan.push_back({float(p.x()), float(p.y()), float(p.z()), 0.5f});
+      labels.push_back(label);
+    }
+  }
+  return scan;
+}
+
+data::ImageOptions sparse_options() {
+  data::ImageOptions o;
+  o.col_stride = 8;
+  o.beam_stride = 4;
+  return o;
+}
+
+/// The node image of a scan's sparse projection, and its valid flags.
+struct NodeImage {
+  std::vector<float> xyz;
+  std::vector<std::uint8_t> valid;
+  StaticImage view(int h, int w) const { return {xyz.data(), valid.data(), h, w}; }
+};
+
+NodeImage node_image(const data::RangeImage& image) {
+  NodeImage n;
+  for (int p = 0; p < image.pixels(); ++p) {
+    n.xyz.insert(n.xyz.end(), {image.x[p], image.y[p], image.z[p]});
+    n.valid.push_back(image.has_return(p));
+  }
+  return n;
+}
+
+TEST(Ground, FindsTheRoadAndNotTheCarOrTheWall) {
+  std::vector<std::uint32_t> labels;
+  const auto scan = ray_cast(true, labels);
+  const auto ground = ground_points(scan);
+  std::size_t road = 0, road_ground = 0, raised = 0, raised_ground = 0;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    if (labels[i] == data::semantic::kRoad) {
+      ++road, road_ground += ground[i];
+    } else if (scan[i].z > kGroundZ + 0.5f) {
+      ++raised, raised_ground += ground[i];
+    }
+  }
+  EXPECT_EQ(road_ground, road);
+  EXPECT_GT(raised, 1000u);
+  EXPECT_EQ(raised_ground, 0u);
+}
+
+TEST(Ground, FollowsAGentleSlope) {
+  data::Scan slope;
+  for (int i = -30; i <= 30; ++i)
+    for (int j = -30; j <= 30; ++j) slope.push_back({i * 0.5f, j * 0.5f, kGroundZ + 0.05f * i * 0.5f, 0.f});
+  const auto ground = ground_points(slope);
+  EXPECT_EQ(std::count(ground.begin(), ground.end(), 1), std::ptrdiff_t(slope.size()));
+}
+
+TEST(Ground, MatchesTheRealFramesGroundClasses) {
+  const auto scan = data::read_bin(test::kitti_sample() / "velodyne/000000.bin");
+  const auto labels = data::read_labels(test::kitti_sample() / "labels/000000.label", (long long)scan.size());
+  const auto ground = ground_points(scan);
+  std::size_t road = 0, road_ground = 0, cars = 0, car_ground = 0;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const auto id = data::semantic_id(labels[i]);
+    if (id == data::semantic::kRoad) ++road, road_ground += ground[i];
+    if (id == data::semantic::kCar) ++cars, car_ground += ground[i];
+  }
+  EXPECT_GT(double(road_ground) / double(road), 0.9);
+  EXPECT_LT(double(car_ground) / double(cars), 0.25);
+}
+
+TEST(DynamicMask, APerfectStaticOutputRevealsTheCar) {
+  std::vector<std::uint32_t> labels, static_labels;
+  const auto dynamic = ray_cast(true, labels);
+  const auto target = ray_cast(false, static_labels);
+  const auto options = sparse_options();
+  const auto perfect = node_image(data::project_image(target, nullptr, options).image);
+  const auto mask = dynamic_mask(dynamic, perfect.view(16, 128), options);
+  MaskQuality quality;
+  quality.add(mask.labels, labels);
+  EXPECT_GT(quality.recall(), 0.95);
+  EXPECT_GT(quality.precision(), 0.95);
+  EXPECT_GT(mask.ground, 10000u);
+  // Returning the input unchanged explains the car: nothing is found.
+  const auto identity = node_image(data::project_image(dynamic, nullptr, options).image);
+  MaskQuality blind;
+  blind.add(dynamic_mask(dynamic, identity.view(16, 128), options).labels, labels);
+  EXPECT_LT(blind.recall(), 0.1);
+}
+
+TEST(DynamicMask, RejectsAnOutputOfTheWrongSize) {
+  std::vector<std::uint32_t> labels;
+  const auto scan = ray_cast(false, labels);
+  const auto image = node_image(data::project_image(scan, nullptr, sparse_options()).image);
+  EXPECT_THROW(dynamic_mask(scan, image.view(16, 64), sparse_options()), Error);
+}
+
+TEST(MaskQuality, HandCounted) {
+  MaskQuality q;
+  // truth: car car road road; predicted: dyn static dyn static.
+  q.add({kDynamicLabel, kStaticLabel, kDynamicLabel, kUnlabelled},
+        {data::semantic::kCar, data::semantic::kCar, data::semantic::kRoad, data::semantic::kRoad});
+  EXPECT_EQ(q.true_positive, 1);
+  EXPECT_EQ(q.false_positive, 1);
+  EXPECT_EQ(q.false_negative, 1);
+  EXPECT_DOUBLE_EQ(q.precision(), 0.5);
+  EXPECT_DOUBLE_EQ(q.recall(), 0.5);
+  EXPECT_DOUBLE_EQ(q.iou(), 1.0 / 3);
+  EXPECT_THROW(q.add({kStaticLabel}, {}), Error);
+}
+
+}  // namespace
+}  // namespace glidr::mask
