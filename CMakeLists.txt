@@ -37,6 +37,8 @@ if(GLIDR_WITH_TORCH)
   find_package(Torch REQUIRED)  # imported targets are directory-scoped: found here for all
   add_subdirectory(src/model)
   add_subdirectory(src/train)
+  add_subdirectory(src/augment)
+  add_subdirectory(src/eval)
 endif()
 add_subdirectory(src/odometry)
 

@@ -2,6 +2,7 @@
 // The figures of `glidr bench` beyond preprocessing and odometry, each measured in this process.
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <functional>
 
 namespace glidr::cli {
@@ -14,5 +15,8 @@ void add_simulator_figures(nlohmann::json& figures, int repeats);
 
 /// infer_ms, infer_floor_ratio, h0_ms, h0_speedup_vs_gudhi, train_scans_per_s (Torch builds).
 void add_model_figures(nlohmann::json& figures, int repeats);
+
+/// augment_ms (read, project, infer, mask, write the real scan) with `checkpoint`, and emd_ms.
+void add_augment_figures(nlohmann::json& figures, const std::filesystem::path& checkpoint, int repeats);
 
 }  // namespace glidr::cli

@@ -3,6 +3,8 @@
 #include <cblas.h>
 #include <torch/torch.h>
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -12,6 +14,7 @@
 #include "bench_figures.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
+#include "model/checkpoint.hpp"
 #include "model/glidr_net.hpp"
 #include "model/loss.hpp"
 #include "model/threads.hpp"
@@ -75,6 +78,14 @@ void add_model_figures(nlohmann::json& figures, int repeats) {
     figures["infer_ms"] = infer;
     figures["infer_gflop"] = glidr_flops(options, double(input.size(1))) / 1e9;
     figures["infer_floor_ratio"] = infer / sgemm_ms(glidr_flops(options, double(input.size(1))), repeats);
+  }
+  {  // The same network behind the whole augmentation path.
+    const auto checkpoint = std::filesystem::temp_directory_path() / ("glidr-bench-" + std::to_string(::getpid()) + ".pt");
+    model::CheckpointMeta meta;
+    meta.config = {{"net", model::to_json(options)}};
+    model::save_checkpoint(checkpoint, net, nullptr, meta);
+    add_augment_figures(figures, checkpoint, repeats);
+    std::filesystem::remove(checkpoint);
   }
 
   std::cerr << "bench: h0_ms, h0_speedup_vs_gudhi ...\n";

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   glidr::cli::register_pairs(app);
 #ifdef GLIDR_HAS_TORCH
   glidr::cli::register_train(app);
+  glidr::cli::register_augment(app);
+  glidr::cli::register_eval(app);
 #endif
   glidr::cli::register_odometry(app);
   glidr::cli::register_bench(app);

@@ -25,12 +25,9 @@ std::map<long, std::filesystem::path> numbered_files(const std::filesystem::path
   return files;
 }
 
-/// Reads one array as [N, 3, H, W] xyz.
-struct XyzArray {
-  std::vector<std::size_t> shape;  // [N, 3, H, W]
-  std::vector<float> xyz;
-};
-XyzArray read_xyz(const std::filesystem::path& path, PairLayout layout) {
+}  // namespace
+
+XyzImages read_xyz_images(const std::filesystem::path& path, PairLayout layout) {
   const NpyArray array = read_npy(path);
   std::vector<std::size_t> shape = array.shape;
   if (shape.size() == 3) shape.insert(shape.begin(), 1);
@@ -52,8 +49,6 @@ XyzArray read_xyz(const std::filesystem::path& path, PairLayout layout) {
   shape[1] = 3;
   return {shape, std::move(xyz)};
 }
-
-}  // namespace
 
 PairDataset open_pair_dataset(const std::filesystem::path& dir) {
   std::error_code ec;
@@ -83,8 +78,8 @@ PairDataset open_pair_dataset(const std::filesystem::path& dir) {
 }
 
 PairArrays load_pair_file(const PairFile& file, PairLayout layout) {
-  XyzArray dynamic = read_xyz(file.dynamic, layout);
-  XyzArray statics = read_xyz(file.static_, layout);
+  XyzImages dynamic = read_xyz_images(file.dynamic, layout);
+  XyzImages statics = read_xyz_images(file.static_, layout);
   if (dynamic.shape != statics.shape) fail(file.static_, "shape differs from its dynamic twin " + file.dynamic.string());
   for (float v : dynamic.xyz)
     if (!std::isfinite(v)) fail(file.dynamic, "holds non-finite coordinates");

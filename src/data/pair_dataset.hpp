@@ -26,6 +26,14 @@ struct PairDataset {
 /// when a dynamic file has no static twin.
 PairDataset open_pair_dataset(const std::filesystem::path& dir);
 
+/// One array of range images as [N, 3, H, W] xyz metres (a [3, H, W] array is N = 1; polar
+/// arrays are converted). Fails naming the file on another shape or a non-float dtype.
+struct XyzImages {
+  std::vector<std::size_t> shape;  // [N, 3, H, W]
+  std::vector<float> xyz;
+};
+XyzImages read_xyz_images(const std::filesystem::path& path, PairLayout layout);
+
 struct PairArrays {
   int count = 0, height = 0, width = 0;
   std::vector<float> dynamic_xyz;  // [count, 3, H, W] metres

@@ -1,42 +1,52 @@
 #include "mask/dynamic_mask.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "data/error.hpp"
 
 namespace glidr::mask {
 
-DynamicMask dynamic_mask(const data::Scan& scan, const StaticImage& output, const data::ImageOptions& image,
-                         const MaskOptions& options) {
+PixelCoordinates sparse_coordinates(const data::Scan& scan, const data::ImageOptions& image) {
   const int full_height = image.height > 0 ? image.height : image.sensor.beams;
   const int full_width = image.width > 0 ? image.width : image.sensor.columns;
-  if (full_height / image.beam_stride != output.height || full_width / image.col_stride != output.width) {
-    throw Error("mask: the output image " + std::to_string(output.height) + " x " + std::to_string(output.width) +
-                " is not the sparsified " + std::to_string(full_height) + " x " + std::to_string(full_width));
-  }
   constexpr double kPi = 3.14159265358979323846;
   const double fov_down = image.sensor.fov_down_deg * kPi / 180.0;
   const double fov = (image.sensor.fov_up_deg - image.sensor.fov_down_deg) * kPi / 180.0;
+  const double rows = double(full_height / image.beam_stride);
+  PixelCoordinates c;
+  c.u.assign(scan.size(), std::numeric_limits<float>::quiet_NaN());
+  c.v = c.u;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const auto& p = scan[i];
+    const double range = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
+    if (!std::isfinite(range) || range <= 0) continue;
+    // The projection of data/projection.hpp, divided by the strides.
+    const double v = (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height / image.beam_stride;
+    if (v < 0 || v >= rows) continue;
+    c.u[i] = float(0.5 * (1.0 - std::atan2(double(p.y), double(p.x)) / kPi) * full_width / image.col_stride);
+    c.v[i] = float(v);
+  }
+  return c;
+}
+
+DynamicMask dynamic_mask(const data::Scan& scan, const PixelCoordinates& coordinates, const StaticImage& output,
+                         const MaskOptions& options) {
+  if (coordinates.u.size() != scan.size() || coordinates.v.size() != scan.size()) {
+    throw Error("mask: " + std::to_string(coordinates.u.size()) + " pixel coordinates for " + std::to_string(scan.size()) + " points");
+  }
   std::vector<float> output_range(std::size_t(output.height) * output.width, 0.f);
   for (std::size_t p = 0; p < output_range.size(); ++p) {
     const float* q = output.xyz + 3 * p;
     if (output.valid[p]) output_range[p] = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
   }
-
   DynamicMask mask;
   mask.labels.assign(scan.size(), kUnlabelled);
   const auto ground = ground_points(scan, options.ground);
   for (std::size_t i = 0; i < scan.size(); ++i) {
-    const auto& p = scan[i];
-    const double range = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
-    if (!std::isfinite(range) || range <= 0) {
-      ++mask.unlabelled;
-      continue;
-    }
-    // Continuous coordinates in the sparse image (pixel centres at integers).
-    const double u = 0.5 * (1.0 - std::atan2(double(p.y), double(p.x)) / kPi) * full_width / image.col_stride;
-    const double v = (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height / image.beam_stride;
-    if (v < 0 || v >= double(full_height) / image.beam_stride) {
+    const float u = coordinates.u[i], v = coordinates.v[i];
+    if (!std::isfinite(u) || !std::isfinite(v)) {
       ++mask.unlabelled;
       continue;
     }
@@ -45,25 +55,30 @@ DynamicMask dynamic_mask(const data::Scan& scan, const StaticImage& output, cons
       ++mask.ground;
       continue;
     }
-    const int c0 = int(std::floor(u)), r0 = int(std::floor(v));
-    bool compared = false, explained = false;
-    for (int dr = 0; dr <= 1; ++dr) {
-      const int r = std::min(r0 + dr, output.height - 1);
-      for (int dc = 0; dc <= 1; ++dc) {
-        const int c = ((c0 + dc) % output.width + output.width) % output.width;
-        const std::size_t pixel = std::size_t(r) * output.width + c;
-        if (!output.valid[pixel]) continue;
-        compared = true;
-        explained = explained || std::abs(range - double(output_range[pixel])) <= options.tau;
+    const auto& p = scan[i];
+    const double range = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
+    // The two output pixels that bracket the point in azimuth on the nearest row (same elevation,
+    // so comparable ranges); if neither holds a point, those of the other bracketing row.
+    const int c0 = int(std::floor(u)), nearest_row = int(std::lround(v));
+    const int other_row = nearest_row == int(std::floor(v)) ? nearest_row + 1 : nearest_row - 1;
+    double nearest_static = std::numeric_limits<double>::infinity();
+    for (int row : {nearest_row, other_row}) {
+      if (row < 0 || row >= output.height) continue;
+      // A point on a sampled column (a pixel's own point, or a raw point of that column) has one.
+      const int last = u - float(c0) < 1e-3f ? c0 : c0 + 1;
+      for (int c = c0; c <= last; ++c) {
+        const std::size_t pixel = std::size_t(row) * output.width + std::size_t(((c % output.width) + output.width) % output.width);
+        if (output.valid[pixel]) nearest_static = std::min(nearest_static, double(output_range[pixel]));
       }
+      if (std::isfinite(nearest_static)) break;
     }
-    if (!compared) {
+    if (!std::isfinite(nearest_static)) {
       ++mask.unlabelled;
-    } else if (explained) {
-      mask.labels[i] = kStaticLabel;
-    } else {
+    } else if (range < nearest_static - options.tau) {
       mask.labels[i] = kDynamicLabel;
       ++mask.dynamic;
+    } else {
+      mask.labels[i] = kStaticLabel;
     }
   }
   return mask;

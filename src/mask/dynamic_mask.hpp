@@ -1,12 +1,15 @@
 #pragma once
 // The static/dynamic mask (paper, Sec. 4: "subtract the dynamic input from the augmented
 // output"): ground points are removed first (ground.hpp); every other input point is compared
-// with the augmented static scan along its own ray. Its pixel in the network's (sparse) range
-// image has up to four valid neighbouring output pixels (the bilinear neighbours, azimuth wrapping
-// round); the point is static when its range is within `tau` of the range of any of them, and
-// dynamic when it is farther than `tau` from all of them (in front of the static surface, as a
-// car is, or behind it). A point with no valid output pixel around it, or one the projection
-// drops (non-finite, at the origin, outside the field of view), is left unlabelled.
+// with the augmented static scan along its own ray, at the two pixels of the network's (sparse)
+// range image that bracket it in azimuth on the nearest row (one, if it lies on a sampled column;
+// the azimuth wraps round; if neither
+// holds a point, those of the other row around it). Same elevation, so comparable ranges: the
+// point is dynamic when it lies more than `tau` in front of both samples, occluding the static
+// scene there as a car in front of a wall does. Otherwise it is static: on the static surface
+// (within tau), or behind it, which a raw point between the sparse image's rows can be and a real
+// obstacle in front of the static scene never is. A point with no output point around it, or one
+// the projection drops (non-finite, at the origin, outside the field of view), is left unlabelled.
 //
 // Encoding of the written .label files: the LiDAR-MOS convention of SemanticKITTI, so existing
 // viewers show it: 9 static, 251 moving (dynamic), 0 unlabelled.
@@ -39,9 +42,18 @@ struct DynamicMask {
   std::size_t ground = 0, dynamic = 0, unlabelled = 0;
 };
 
-/// `image` is how the raw scan was turned into the network's input (sensor, size, strides):
-/// output pixel (r, c) is full-image pixel (r * beam_stride, c * col_stride).
-DynamicMask dynamic_mask(const data::Scan& scan, const StaticImage& output, const data::ImageOptions& image,
+/// Where each point falls in the network's image, in pixels (pixel (r, c) at (v, u) = (r, c));
+/// NaN for points the projection drops.
+struct PixelCoordinates {
+  std::vector<float> u, v;
+};
+
+/// The coordinates of a raw scan's points in the sparsified image of `image` (sensor, size,
+/// strides): output pixel (r, c) is full-image pixel (r * beam_stride, c * col_stride).
+PixelCoordinates sparse_coordinates(const data::Scan& scan, const data::ImageOptions& image);
+
+/// The mask of `scan`'s points, located in the output image by `coordinates`.
+DynamicMask dynamic_mask(const data::Scan& scan, const PixelCoordinates& coordinates, const StaticImage& output,
                          const MaskOptions& options = {});
 
 }  // namespace glidr::mask

@@ -23,8 +23,10 @@ void MetricAccumulator::add(const NodeImage& output, const NodeImage& target, co
     sum_.jsd += authors_jsd(output, target);
     sum_.rmse += authors_rmse(output, target);
     if (options_.with_emd) sum_.emd += authors_emd(output, target);
-    batch_outputs_.push_back(output);
-    batch_targets_.push_back(target);
+    batch_height_ = output.height;
+    batch_width_ = output.width;
+    batch_outputs_.emplace_back(output.xyz, output.xyz + 3 * output.pixels());
+    batch_targets_.emplace_back(target.xyz, target.xyz + 3 * target.pixels());
     if (int(batch_outputs_.size()) == options_.mmd_batch) flush_mmd_batch();
     return;
   }
@@ -43,7 +45,12 @@ void MetricAccumulator::add(const NodeImage& output, const NodeImage& target, co
 
 void MetricAccumulator::flush_mmd_batch() {
   if (batch_outputs_.empty()) return;
-  mmd_sum_ += authors_mmd(batch_outputs_, batch_targets_);
+  std::vector<NodeImage> outputs, targets;
+  for (std::size_t k = 0; k < batch_outputs_.size(); ++k) {
+    outputs.push_back({batch_outputs_[k].data(), batch_height_, batch_width_});
+    targets.push_back({batch_targets_[k].data(), batch_height_, batch_width_});
+  }
+  mmd_sum_ += authors_mmd(outputs, targets);
   ++mmd_batches_;
   batch_outputs_.clear();
   batch_targets_.clear();

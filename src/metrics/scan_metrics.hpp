@@ -37,7 +37,7 @@ class MetricAccumulator {
  public:
   explicit MetricAccumulator(MetricOptions options) : options_(std::move(options)) {}
   /// One scan: output and target node images [H * W, 3] metres; `valid` [H * W] the evaluation
-  /// mask (used by the paper variant). The arrays must outlive finish() for authors-code MMD.
+  /// mask (used by the paper variant).
   void add(const NodeImage& output, const NodeImage& target, const std::vector<std::uint8_t>& valid);
   /// Means over the scans added; MMD of a partial last batch included.
   MetricValues finish();
@@ -50,7 +50,8 @@ class MetricAccumulator {
   MetricValues sum_;
   std::int64_t scans_ = 0, mmd_batches_ = 0;
   double mmd_sum_ = 0;
-  std::vector<NodeImage> batch_outputs_, batch_targets_;
+  int batch_height_ = 0, batch_width_ = 0;
+  std::vector<std::vector<float>> batch_outputs_, batch_targets_;  // copies, for the batch MMD
 };
 
 }  // namespace glidr::metrics

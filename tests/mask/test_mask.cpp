@@ -118,24 +118,26 @@ TEST(DynamicMask, APerfectStaticOutputRevealsTheCar) {
   const auto target = ray_cast(false, static_labels);
   const auto options = sparse_options();
   const auto perfect = node_image(data::project_image(target, nullptr, options).image);
-  const auto mask = dynamic_mask(dynamic, perfect.view(16, 128), options);
+  const auto mask = dynamic_mask(dynamic, sparse_coordinates(dynamic, options), perfect.view(16, 128));
   MaskQuality quality;
   quality.add(mask.labels, labels);
   EXPECT_GT(quality.recall(), 0.95);
   EXPECT_GT(quality.precision(), 0.95);
   EXPECT_GT(mask.ground, 10000u);
-  // Returning the input unchanged explains the car: nothing is found.
+  // Returning the input unchanged explains the car's sampled pixels: only the raw car points
+  // beyond its last sampled column, in front of wall samples, are found.
   const auto identity = node_image(data::project_image(dynamic, nullptr, options).image);
   MaskQuality blind;
-  blind.add(dynamic_mask(dynamic, identity.view(16, 128), options).labels, labels);
-  EXPECT_LT(blind.recall(), 0.1);
+  blind.add(dynamic_mask(dynamic, sparse_coordinates(dynamic, options), identity.view(16, 128)).labels, labels);
+  EXPECT_LT(blind.recall(), 0.4);
 }
 
-TEST(DynamicMask, RejectsAnOutputOfTheWrongSize) {
+TEST(DynamicMask, RejectsCoordinatesThatDoNotMatchTheScan) {
   std::vector<std::uint32_t> labels;
   const auto scan = ray_cast(false, labels);
   const auto image = node_image(data::project_image(scan, nullptr, sparse_options()).image);
-  EXPECT_THROW(dynamic_mask(scan, image.view(16, 64), sparse_options()), Error);
+  PixelCoordinates none;
+  EXPECT_THROW(dynamic_mask(scan, none, image.view(16, 128)), Error);
 }
 
 TEST(MaskQuality, HandCounted) {

@@ -1,0 +1,58 @@
+// glidr eval: the paper's Table 1 on data we can all run: every model and the identity baseline
+// on a paired split, CD / JSD / MMD / RMSE / EMD per setting, and the quality of the mask.
+#include <iostream>
+
+#include "commands.hpp"
+#include "data/atomic_file.hpp"
+#include "data/error.hpp"
+#include "eval/evaluate.hpp"
+
+namespace glidr::cli {
+
+void register_eval(CLI::App& app) {
+  auto* cmd = app.add_subcommand("eval", "Evaluate models and the identity baseline on a paired split (Table 1 metrics, mask quality)");
+  struct Flags {
+    std::string data, split = "test", models, variant = "paper", json;
+    bool no_emd = false;
+  };
+  auto flags = std::make_shared<Flags>();
+  auto options = std::make_shared<eval::EvalOptions>();
+  cmd->add_option("--data", flags->data, "Pair data: a simulator output (pairs/SPLIT/), a folder with SPLIT/, or a pair set")->required();
+  cmd->add_option("--split", flags->split, "Split to evaluate")->capture_default_str();
+  cmd->add_option("--models", flags->models, "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (identity is always added)");
+  cmd->add_option("--variant", flags->variant, "Metric definitions: paper or authors-code")->capture_default_str();
+  cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
+  cmd->add_option("--max-frames", options->max_frames, "Only the first N frames (0: all)")->capture_default_str();
+  cmd->add_option("--tau", options->mask.tau, "Mask threshold, metres along the ray")->capture_default_str();
+  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
+  cmd->add_flag("--no-emd", flags->no_emd, "Skip EMD (the slow metric)");
+  cmd->add_flag("--with-target", options->with_target, "Add the static target as a method: the best mask from a perfect output");
+  cmd->callback([=] {
+    eval::EvalOptions o = *options;
+    try {
+      o.metrics.variant = metrics::parse_variant(flags->variant);
+      o.models = eval::parse_model_list(flags->models);
+    } catch (const Error& e) {
+      throw CLI::ValidationError(e.what());
+    }
+    if (o.max_frames < 0) throw CLI::ValidationError("--max-frames", "must not be negative");
+    if (!(o.mask.tau > 0)) throw CLI::ValidationError("--tau", "must be positive");
+    o.metrics.with_emd = !flags->no_emd;
+    const std::filesystem::path data = flags->data;
+    std::error_code ec;
+    if (std::filesystem::is_directory(data / "pairs" / flags->split, ec)) {
+      o.split_dir = data / "pairs" / flags->split;
+    } else if (std::filesystem::is_directory(data / flags->split, ec)) {
+      o.split_dir = data / flags->split;
+    } else {
+      o.split_dir = data;
+    }
+    const auto result = eval::evaluate(o);
+    if (!flags->json.empty()) write_text_atomically(flags->json, eval::to_json(result, o).dump(2) + "\n");
+    std::cout << "Metrics (" << metrics::variant_name(o.metrics.variant) << " definitions, metres) on " << o.split_dir.string()
+              << "\n\n"
+              << eval::to_markdown(result, o);
+  });
+}
+
+}  // namespace glidr::cli

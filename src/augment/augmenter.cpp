@@ -1,0 +1,105 @@
+#include "augment/augmenter.hpp"
+
+#include <torch/torch.h>
+
+#include <chrono>
+
+#include "data/error.hpp"
+#include "model/checkpoint.hpp"
+#include "model/threads.hpp"
+
+namespace glidr::augment {
+
+struct Augmenter::Model {
+  model::ComputeThreads threads;
+  model::Generator net;
+  Model(const std::filesystem::path& checkpoint, int thread_count)
+      : threads(thread_count), net(model::load_generator(checkpoint)) {}
+};
+
+Augmenter::Augmenter(const std::filesystem::path& checkpoint, AugmentOptions options)
+    : model_(std::make_unique<Model>(checkpoint, options.threads)), options_(std::move(options)) {
+  auto& image = options_.image;
+  const int full_height = image.height > 0 ? image.height : image.sensor.beams;
+  const int full_width = image.width > 0 ? image.width : image.sensor.columns;
+  if (image.beam_stride == 1 && image.col_stride == 1 && full_height % height() == 0 && full_width % width() == 0) {
+    image.beam_stride = full_height / height();
+    image.col_stride = full_width / width();
+  }
+  if (full_height / image.beam_stride != height() || full_width / image.col_stride != width()) {
+    fail(checkpoint, "the model takes " + std::to_string(height()) + " x " + std::to_string(width()) + " images, but " +
+                         std::to_string(full_height) + " x " + std::to_string(full_width) + " with strides " +
+                         std::to_string(image.beam_stride) + " and " + std::to_string(image.col_stride) + " gives " +
+                         std::to_string(full_height / image.beam_stride) + " x " + std::to_string(full_width / image.col_stride));
+  }
+}
+
+Augmenter::~Augmenter() = default;
+
+int Augmenter::height() const { return model_->net.options().height; }
+int Augmenter::width() const { return model_->net.options().width; }
+
+std::vector<float> Augmenter::infer(const std::vector<float>& xyz, const std::vector<std::uint8_t>& valid, int batch) {
+  const std::int64_t n = std::int64_t(height()) * width();
+  if (std::int64_t(xyz.size()) != batch * n * 3 || std::int64_t(valid.size()) != batch * n) {
+    throw Error("augment: " + std::to_string(batch) + " images of " + std::to_string(n) + " nodes expected");
+  }
+  torch::NoGradGuard no_grad;
+  const float scale = model_->net.options().scale;
+  const auto input = torch::from_blob(const_cast<float*>(xyz.data()), {batch, n, 3}, torch::kFloat32) / scale;
+  const auto mask = torch::from_blob(const_cast<std::uint8_t*>(valid.data()), {batch, n}, torch::kUInt8).to(torch::kBool);
+  const auto output = (model_->net.forward(input, mask).xyz * scale).contiguous();
+  return std::vector<float>(output.data_ptr<float>(), output.data_ptr<float>() + output.numel());
+}
+
+Augmented Augmenter::finish(const data::RangeImage& sparse, const data::Scan& points, const mask::PixelCoordinates& where) {
+  Augmented a;
+  a.height = sparse.height;
+  a.width = sparse.width;
+  const auto pixels = std::size_t(sparse.pixels());
+  a.input_xyz.resize(3 * pixels);
+  a.valid.resize(pixels);
+  for (std::size_t p = 0; p < pixels; ++p) {
+    a.input_xyz[3 * p] = sparse.x[p];
+    a.input_xyz[3 * p + 1] = sparse.y[p];
+    a.input_xyz[3 * p + 2] = sparse.z[p];
+    a.valid[p] = sparse.has_return(int(p));
+  }
+  const auto start = std::chrono::steady_clock::now();
+  a.output_xyz = infer(a.input_xyz, a.valid, 1);
+  a.infer_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  for (std::size_t p = 0; p < pixels; ++p) {
+    if (!a.valid[p]) continue;
+    const float* q = a.output_xyz.data() + 3 * p;
+    a.points.push_back({q[0], q[1], q[2], sparse.intensity[p]});
+  }
+  a.mask = mask::dynamic_mask(points, where, {a.output_xyz.data(), a.valid.data(), a.height, a.width}, options_.mask);
+  return a;
+}
+
+Augmented Augmenter::raw_scan(const data::Scan& scan) {
+  const auto projection = data::project_image(scan, nullptr, options_.image);
+  auto a = finish(projection.image, scan, mask::sparse_coordinates(scan, options_.image));
+  a.stats = projection.stats;
+  return a;
+}
+
+Augmented Augmenter::range_image(const data::RangeImage& image) {
+  if (image.height % height() != 0 || image.width % width() != 0) {
+    throw Error("augment: a " + std::to_string(image.height) + " x " + std::to_string(image.width) +
+                " image does not divide into the model's " + std::to_string(height()) + " x " + std::to_string(width()));
+  }
+  const auto sparse = data::sparsify(image, image.width / width(), image.height / height());
+  // The sparse image's own points, each at its pixel.
+  data::Scan points;
+  mask::PixelCoordinates where;
+  for (int p = 0; p < sparse.pixels(); ++p) {
+    if (!sparse.has_return(p)) continue;
+    points.push_back({sparse.x[p], sparse.y[p], sparse.z[p], sparse.intensity[p]});
+    where.u.push_back(float(p % sparse.width));
+    where.v.push_back(float(p / sparse.width));
+  }
+  return finish(sparse, points, where);
+}
+
+}  // namespace glidr::augment

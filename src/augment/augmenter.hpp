@@ -1,0 +1,66 @@
+#pragma once
+// GLiDR at inference: a raw scan (or a range image) in, the augmented static scan and the
+// static/dynamic mask of the input points out. Torch stays behind the implementation.
+//
+// Pixels without a return in the network's input are not trusted in the output (the loss never
+// sees them, model/loss.hpp): the augmented scan holds the output points of the input's valid
+// pixels, in which the dynamic objects have been replaced by the static scene behind them.
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "data/kitti.hpp"
+#include "data/projection.hpp"
+#include "mask/dynamic_mask.hpp"
+
+namespace glidr::augment {
+
+struct AugmentOptions {
+  /// How a raw scan becomes the network's input. Strides left at 1 are derived from the model:
+  /// full size / model size (the paper's 8 and 4 for a 16 x 128 model on 64 x 1024).
+  data::ImageOptions image;
+  mask::MaskOptions mask;
+  int threads = 0;  // 0: all cores
+};
+
+struct Augmented {
+  int height = 0, width = 0;        // the network's image
+  std::vector<float> input_xyz;     // [height * width, 3] metres; zeros where there is no return
+  std::vector<float> output_xyz;    // [height * width, 3] metres
+  std::vector<std::uint8_t> valid;  // [height * width]: pixels with an input return
+  data::Scan points;                // the augmented static scan (valid pixels; the input's intensity)
+  mask::DynamicMask mask;           // one label per input point
+  data::ProjectionStats stats;      // of the raw scan's projection
+  double infer_ms = 0;
+};
+
+class Augmenter {
+ public:
+  /// Loads the model; fails with one line naming the checkpoint, or when `options.image` does not
+  /// sparsify to the model's input size.
+  Augmenter(const std::filesystem::path& checkpoint, AugmentOptions options);
+  ~Augmenter();
+  Augmenter(const Augmenter&) = delete;
+  Augmenter& operator=(const Augmenter&) = delete;
+
+  /// A raw scan: projected and sparsified per the options; the mask covers every input point.
+  Augmented raw_scan(const data::Scan& scan);
+  /// A range image at any size that divides into the model's: sparsified by the quotient; the
+  /// mask covers the sparse image's points, in pixel order.
+  Augmented range_image(const data::RangeImage& image);
+  /// The network alone: node images [batch, N, 3] metres (zeros: no return) -> [batch, N, 3] metres.
+  std::vector<float> infer(const std::vector<float>& xyz, const std::vector<std::uint8_t>& valid, int batch);
+
+  int height() const;
+  int width() const;
+  const data::ImageOptions& image_options() const { return options_.image; }
+
+ private:
+  Augmented finish(const data::RangeImage& sparse, const data::Scan& points, const mask::PixelCoordinates& where);
+
+  struct Model;
+  std::unique_ptr<Model> model_;
+  AugmentOptions options_;
+};
+
+}  // namespace glidr::augment

@@ -1,0 +1,180 @@
+#include "eval/evaluate.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "augment/augmenter.hpp"
+#include "data/error.hpp"
+#include "data/pair_dataset.hpp"
+#include "data/progress.hpp"
+
+namespace glidr::eval {
+namespace {
+
+std::string setting_name(int height, int width) {
+  if (height == 16 && width == 128) return "sparse";
+  if (height == 64 && width == 128) return "dense";
+  return std::to_string(height) + "x" + std::to_string(width);
+}
+
+/// One batch of pairs at a model's image size, node-major [B, N, 3] metres.
+struct Batch {
+  int count = 0, height = 0, width = 0;
+  std::vector<float> input, target;
+  std::vector<std::uint8_t> input_valid, both_valid;
+};
+
+Batch sparsify_batch(const data::PairArrays& pairs, int first, int count, int height, int width,
+                     const std::filesystem::path& file) {
+  if (pairs.height % height != 0 || pairs.width % width != 0) {
+    fail(file, "image " + std::to_string(pairs.height) + " x " + std::to_string(pairs.width) + " does not divide into a model's " +
+                   std::to_string(height) + " x " + std::to_string(width));
+  }
+  const int rs = pairs.height / height, cs = pairs.width / width;
+  const std::size_t plane = std::size_t(pairs.height) * pairs.width, n = std::size_t(height) * width;
+  Batch b;
+  b.count = count;
+  b.height = height;
+  b.width = width;
+  b.input.resize(count * n * 3);
+  b.target.resize(count * n * 3);
+  b.input_valid.resize(count * n);
+  b.both_valid.resize(count * n);
+  for (int k = 0; k < count; ++k) {
+    const float* dyn = pairs.dynamic_xyz.data() + std::size_t(first + k) * 3 * plane;
+    const float* sta = pairs.static_xyz.data() + std::size_t(first + k) * 3 * plane;
+    for (int r = 0; r < height; ++r) {
+      for (int c = 0; c < width; ++c) {
+        const std::size_t src = std::size_t(r * rs) * pairs.width + std::size_t(c * cs), node = k * n + std::size_t(r) * width + c;
+        bool in_valid = false, target_valid = false;
+        for (std::size_t ch = 0; ch < 3; ++ch) {
+          const float d = dyn[ch * plane + src], s = sta[ch * plane + src];
+          b.input[3 * node + ch] = std::isfinite(d) ? d : 0.f;
+          b.target[3 * node + ch] = std::isfinite(s) ? s : 0.f;
+          in_valid = in_valid || b.input[3 * node + ch] != 0.f;
+          target_valid = target_valid || b.target[3 * node + ch] != 0.f;
+        }
+        b.input_valid[node] = in_valid;
+        b.both_valid[node] = in_valid && target_valid;
+      }
+    }
+  }
+  return b;
+}
+
+/// The mask of one scan's input points against its output, and its ground truth.
+void score_mask(const Batch& b, int k, const std::vector<float>& output, const EvalOptions& options, mask::MaskQuality& quality) {
+  const std::size_t n = std::size_t(b.height) * b.width, base = k * n;
+  data::Scan points;
+  mask::PixelCoordinates where;
+  std::vector<std::uint32_t> truth;
+  for (std::size_t p = 0; p < n; ++p) {
+    if (!b.input_valid[base + p]) continue;
+    const float* in = b.input.data() + 3 * (base + p);
+    const float* st = b.target.data() + 3 * (base + p);
+    points.push_back({in[0], in[1], in[2], 0.f});
+    where.u.push_back(float(p % std::size_t(b.width)));
+    where.v.push_back(float(p / std::size_t(b.width)));
+    const double in_range = std::sqrt(double(in[0]) * in[0] + double(in[1]) * in[1] + double(in[2]) * in[2]);
+    const double target_range = std::sqrt(double(st[0]) * st[0] + double(st[1]) * st[1] + double(st[2]) * st[2]);
+    const bool dynamic = !b.both_valid[base + p] || in_range < target_range - options.changed_m;
+    truth.push_back(dynamic ? 252u /* moving-car: a movable class */ : 40u /* road */);
+  }
+  const mask::StaticImage image{output.data() + 3 * base, b.input_valid.data() + base, b.height, b.width};
+  quality.add(mask::dynamic_mask(points, where, image, options.mask).labels, truth);
+}
+
+}  // namespace
+
+std::vector<ModelSpec> parse_model_list(const std::string& list) {
+  std::vector<ModelSpec> models;
+  std::set<std::string> names = {"identity", "target"};
+  std::size_t start = 0;
+  while (start <= list.size() && !list.empty()) {
+    const std::size_t end = std::min(list.find(',', start), list.size());
+    const std::string item = list.substr(start, end - start);
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size()) {
+      throw Error("--models: '" + item + "' is not NAME=CHECKPOINT");
+    }
+    ModelSpec m{item.substr(0, eq), item.substr(eq + 1)};
+    if (!names.insert(m.name).second) throw Error("--models: the name '" + m.name + "' is used twice (or is 'identity' or 'target')");
+    models.push_back(m);
+    start = end + 1;
+  }
+  return models;
+}
+
+EvalResult evaluate(const EvalOptions& options) {
+  const auto dataset = data::open_pair_dataset(options.split_dir);
+  struct Method {
+    std::string name, setting;
+    std::unique_ptr<augment::Augmenter> model;  // null: identity or target
+    int height, width;
+    metrics::MetricAccumulator metrics;
+    MethodResult result;
+  };
+  std::vector<Method> methods;
+  std::set<std::pair<int, int>> sizes;
+  for (const auto& spec : options.models) {
+    augment::AugmentOptions a;
+    a.threads = options.threads;
+    auto model = std::make_unique<augment::Augmenter>(spec.checkpoint, a);
+    const int h = model->height(), w = model->width();
+    sizes.insert({h, w});
+    methods.push_back({spec.name, setting_name(h, w), std::move(model), h, w, metrics::MetricAccumulator(options.metrics), {}});
+  }
+  if (sizes.empty()) sizes.insert({options.height, options.width});
+  for (const auto& [h, w] : sizes) {
+    methods.push_back({"identity", setting_name(h, w), nullptr, h, w, metrics::MetricAccumulator(options.metrics), {}});
+    if (options.with_target) {
+      methods.push_back({"target", setting_name(h, w), nullptr, h, w, metrics::MetricAccumulator(options.metrics), {}});
+    }
+  }
+
+  Progress progress("eval", dataset.files.size(), "files");
+  std::int64_t frames = 0;
+  for (std::size_t f = 0; f < dataset.files.size(); ++f) {
+    if (options.max_frames > 0 && frames >= options.max_frames) break;
+    const auto pairs = data::load_pair_file(dataset.files[f], dataset.layout);
+    int count = pairs.count;
+    if (options.max_frames > 0) count = int(std::min<std::int64_t>(count, options.max_frames - frames));
+    for (int first = 0; first < count; first += options.batch) {
+      const int b = std::min(options.batch, count - first);
+      for (auto& m : methods) {
+        const Batch batch = sparsify_batch(pairs, first, b, m.height, m.width, dataset.files[f].dynamic);
+        std::vector<float> output = m.name == "target" ? batch.target : batch.input;
+        if (m.model) {
+          const auto start = std::chrono::steady_clock::now();
+          output = m.model->infer(batch.input, batch.input_valid, b);
+          m.result.infer_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        }
+        const std::size_t n = std::size_t(m.height) * m.width;
+        for (int k = 0; k < b; ++k) {
+          const metrics::NodeImage out{output.data() + 3 * k * n, m.height, m.width};
+          const metrics::NodeImage target{batch.target.data() + 3 * k * n, m.height, m.width};
+          const std::vector<std::uint8_t> valid(batch.both_valid.begin() + std::ptrdiff_t(k * n),
+                                                batch.both_valid.begin() + std::ptrdiff_t((k + 1) * n));
+          m.metrics.add(out, target, valid);
+          score_mask(batch, k, output, options, m.result.mask);
+        }
+        m.result.frames += b;
+      }
+      frames += b;
+    }
+    progress.update(f + 1, std::to_string(frames) + " frames");
+  }
+  progress.finish(std::to_string(frames) + " frames");
+  if (frames == 0) fail(options.split_dir, "split holds no frames");
+
+  EvalResult result;
+  for (auto& m : methods) {
+    m.result.values = m.metrics.finish();
+    if (m.result.frames > 0) m.result.infer_ms /= double(m.result.frames);
+    result[m.setting][m.name] = m.result;
+  }
+  return result;
+}
+
+}  // namespace glidr::eval

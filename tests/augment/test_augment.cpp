@@ -1,0 +1,96 @@
+// Inference on the real KITTI frame with small networks: shapes and counts, an identity network
+// (a residual model whose last layer is zero) that must return its input exactly and find
+// almost nothing dynamic, determinism, and bad checkpoints and image sizes.
+#include <torch/torch.h>
+
+#include "augment/augmenter.hpp"
+#include "data/error.hpp"
+#include "model/checkpoint.hpp"
+#include "test_util.hpp"
+
+namespace glidr::augment {
+namespace {
+
+/// Saves a small 16 x 128 network; with `identity`, a residual one whose output layer is zero.
+std::filesystem::path small_model(const test::TempDir& dir, bool identity) {
+  torch::manual_seed(3);
+  model::NetOptions net;
+  net.widths = {8, 16, 16, 32};
+  net.decoder = {16, 8, 8};
+  net.k = 6;
+  net.residual = true;
+  model::Generator generator(net);
+  if (identity) {
+    torch::NoGradGuard no_grad;
+    for (auto& p : generator.module()->named_parameters()) {
+      if (p.key().rfind("decoder.9.", 0) == 0) p.value().zero_();
+    }
+  }
+  model::CheckpointMeta meta;
+  meta.config = {{"net", model::to_json(net)}};
+  const auto path = dir / (identity ? "identity.pt" : "random.pt");
+  model::save_checkpoint(path, generator, nullptr, meta);
+  return path;
+}
+
+data::Scan real_scan() { return data::read_bin(test::kitti_sample() / "velodyne/000000.bin"); }
+
+TEST(Augmenter, RawScanGivesOnePointPerValidPixelAndOneLabelPerInputPoint) {
+  test::TempDir dir;
+  AugmentOptions options;
+  options.threads = 2;
+  Augmenter augmenter(small_model(dir, false), options);
+  EXPECT_EQ(augmenter.image_options().col_stride, 8);  // derived from the model: 1024 / 128
+  EXPECT_EQ(augmenter.image_options().beam_stride, 4);
+  const auto scan = real_scan();
+  const auto a = augmenter.raw_scan(scan);
+  ASSERT_EQ(a.height, 16);
+  ASSERT_EQ(a.width, 128);
+  const auto valid = std::count(a.valid.begin(), a.valid.end(), 1);
+  EXPECT_GT(valid, 1500);
+  EXPECT_EQ(std::ptrdiff_t(a.points.size()), valid);
+  ASSERT_EQ(a.mask.labels.size(), scan.size());
+  EXPECT_GE(a.mask.unlabelled, a.stats.outside_fov);
+  EXPECT_GT(a.mask.ground, scan.size() / 3);
+  const auto again = augmenter.raw_scan(scan);
+  EXPECT_EQ(again.output_xyz, a.output_xyz);
+}
+
+TEST(Augmenter, AnIdentityNetworkReturnsItsInputAndFindsAlmostNothingDynamic) {
+  test::TempDir dir;
+  Augmenter augmenter(small_model(dir, true), {});
+  const auto a = augmenter.raw_scan(real_scan());
+  for (std::size_t p = 0; p < a.valid.size(); ++p) {
+    if (!a.valid[p]) continue;
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(a.output_xyz[3 * p + c], a.input_xyz[3 * p + c], 1e-4) << "pixel " << p;
+  }
+  // Only raw points between the sampled columns that lie in front of both samples beside them
+  // (thin structures, object edges) can be flagged: 1.9 % of the frame.
+  EXPECT_LT(double(a.mask.dynamic), 0.025 * double(a.mask.labels.size())) << a.mask.dynamic;
+}
+
+TEST(Augmenter, RangeImagesAreSparsifiedToTheModel) {
+  test::TempDir dir;
+  Augmenter augmenter(small_model(dir, true), {});
+  const auto full = data::project(real_scan(), nullptr, data::sensor_profile("hdl64")).image;
+  const auto a = augmenter.range_image(full);
+  const auto sparse = data::sparsify(full, 8, 4);
+  EXPECT_EQ(int(a.points.size()), sparse.returns());
+  EXPECT_EQ(a.mask.labels.size(), a.points.size());
+  EXPECT_ERROR_MENTIONS(augmenter.range_image(data::RangeImage(65, 1024)), "65 x 1024", "16 x 128");
+}
+
+TEST(Augmenter, BadCheckpointsAndImageSizesFailNamingTheFile) {
+  test::TempDir dir;
+  const auto model = small_model(dir, false);
+  AugmentOptions options;
+  options.image.col_stride = 4;
+  options.image.beam_stride = 4;
+  EXPECT_ERROR_MENTIONS(Augmenter(model, options), "random.pt", "16 x 128", "16 x 256");
+  test::write_bytes(dir / "corrupt.pt", "not a checkpoint");
+  EXPECT_ERROR_MENTIONS(Augmenter(dir / "corrupt.pt", {}), "corrupt.pt");
+  EXPECT_ERROR_MENTIONS(Augmenter(dir / "absent.pt", {}), "absent.pt");
+}
+
+}  // namespace
+}  // namespace glidr::augment

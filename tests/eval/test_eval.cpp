@@ -1,0 +1,95 @@
+// Evaluation on real data: pairs made by glidr_pairs from the three KITTI frames (objects moved
+// into an empty sector), scored for the identity baseline and for the static target itself.
+#include <gtest/gtest.h>
+
+#include "data/error.hpp"
+#include "eval/evaluate.hpp"
+#include "pairs/generate.hpp"
+#include "test_util.hpp"
+
+namespace glidr::eval {
+namespace {
+
+std::filesystem::path kitti_pairs(const test::TempDir& dir) {
+  pairs::GenerateOptions g;
+  g.in = test::kitti_sample().parent_path().parent_path();
+  g.sequence = "00";
+  g.out = dir / "pairs-data";
+  g.split = "test";
+  pairs::generate_pairs(g, [](const pairs::FrameReport&) {});
+  return g.out / "pairs" / "test";
+}
+
+TEST(Eval, TargetScoresZeroAndIdentityDoesNot) {
+  test::TempDir dir;
+  EvalOptions options;
+  options.split_dir = kitti_pairs(dir);
+  options.with_target = true;
+  options.threads = 2;
+  const auto result = evaluate(options);
+  ASSERT_EQ(result.size(), 1u);
+  const auto& sparse = result.at("sparse");
+  const auto& target = sparse.at("target");
+  const auto& identity = sparse.at("identity");
+  EXPECT_EQ(target.frames, 3);
+  EXPECT_EQ(target.values.cd, 0.0);
+  EXPECT_EQ(target.values.rmse, 0.0);
+  EXPECT_NEAR(target.values.emd, 0.0, 1e-6);
+  EXPECT_NEAR(target.values.jsd, 0.0, 1e-12);
+  EXPECT_NEAR(target.values.mmd, 0.0, 1e-6);
+  // The moved objects make the input differ from the target.
+  EXPECT_GT(identity.values.cd, 1.0);
+  EXPECT_GT(identity.values.rmse, 0.1);
+  EXPECT_GT(identity.values.emd, 1.0);
+  // Returning the input explains every input point: no mask. The perfect output finds most of
+  // the moved objects and nothing else.
+  EXPECT_EQ(identity.mask.true_positive + identity.mask.false_positive, 0);
+  EXPECT_GT(target.mask.recall(), 0.5);
+  EXPECT_GT(target.mask.precision(), 0.9);
+
+  const auto json = to_json(result, options);
+  EXPECT_EQ(json["variant"], "paper");
+  EXPECT_TRUE(json["sparse"]["methods"]["identity"]["cd"].is_number());
+  EXPECT_TRUE(json["sparse"]["methods"]["target"]["mask_iou"].is_number());
+  const auto md = to_markdown(result, options);
+  EXPECT_NE(md.find("| Method | CD sparse | JSD sparse | MMD sparse | RMSE sparse | EMD sparse |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| identity |"), std::string::npos);
+}
+
+TEST(Eval, AuthorsCodeVariantScoresTheWholeImage) {
+  test::TempDir dir;
+  EvalOptions options;
+  options.split_dir = kitti_pairs(dir);
+  options.metrics.variant = metrics::Variant::AuthorsCode;
+  options.metrics.mmd_batch = 2;
+  const auto identity = evaluate(options).at("sparse").at("identity");
+  EXPECT_GT(identity.values.rmse, 0.0);
+  EXPECT_GT(identity.values.jsd, 0.0);
+  // Three scans in batches of two: the MMD averages two batches, each at most 2.
+  EXPECT_GT(identity.values.mmd, 0.0);
+  EXPECT_LE(identity.values.mmd, 2.0);
+}
+
+TEST(Eval, ModelListsAreParsedStrictly) {
+  const auto models = parse_model_list("glidr=a.pt,graph=b.pt");
+  ASSERT_EQ(models.size(), 2u);
+  EXPECT_EQ(models[1].name, "graph");
+  EXPECT_EQ(models[1].checkpoint, "b.pt");
+  EXPECT_TRUE(parse_model_list("").empty());
+  EXPECT_ERROR_MENTIONS(parse_model_list("glidr"), "NAME=CHECKPOINT");
+  EXPECT_ERROR_MENTIONS(parse_model_list("a=x.pt,a=y.pt"), "used twice");
+  EXPECT_ERROR_MENTIONS(parse_model_list("identity=x.pt"), "used twice");
+}
+
+TEST(Eval, AnEmptyOrMissingSplitFailsNamingIt) {
+  test::TempDir dir;
+  EvalOptions options;
+  options.split_dir = dir / "nothing";
+  EXPECT_ERROR_MENTIONS(evaluate(options), "nothing");
+  options.split_dir = kitti_pairs(dir);
+  options.models = {{"glidr", dir / "missing.pt"}};
+  EXPECT_ERROR_MENTIONS(evaluate(options), "missing.pt");
+}
+
+}  // namespace
+}  // namespace glidr::eval
