@@ -13,7 +13,8 @@ void register_simulate(CLI::App& app);
 void register_pairs(CLI::App& app);
 void register_train(CLI::App& app);    // GLIDR_HAS_TORCH builds only
 void register_augment(CLI::App& app);  // GLIDR_HAS_TORCH builds only
-void register_eval(CLI::App& app);     // GLIDR_HAS_TORCH builds only
+void register_eval(CLI::App& app);       // GLIDR_HAS_TORCH builds only
+void register_slam_eval(CLI::App& app);  // GLIDR_HAS_TORCH builds only
 void register_odometry(CLI::App& app);
 
 }  // namespace glidr::cli

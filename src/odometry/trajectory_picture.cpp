@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "data/chart.hpp"
+
 namespace glidr::odometry {
 namespace {
 
@@ -22,45 +24,81 @@ void draw_segment(data::RgbImage& image, double x0, double y0, double x1, double
   }
 }
 
+/// World x-y to picture pixels: seen from above with x up the picture and y to the left
+/// (data::birds_eye_view's convention), equal scales, a 5 % margin, at least 1 m across.
+struct PictureFrame {
+  double scale = 1, cx = 0, cy = 0;
+  int size = 0;
+  PictureFrame(const std::vector<const Trajectory*>& trajectories, int picture_size) : size(picture_size) {
+    double min_x = 1e300, max_x = -1e300, min_y = 1e300, max_y = -1e300;
+    for (const Trajectory* t : trajectories) {
+      if (!t) continue;
+      for (const Eigen::Matrix4d& T : *t) {
+        min_x = std::min(min_x, T(0, 3));
+        max_x = std::max(max_x, T(0, 3));
+        min_y = std::min(min_y, T(1, 3));
+        max_y = std::max(max_y, T(1, 3));
+      }
+    }
+    const double span = std::max({max_x - min_x, max_y - min_y, 1.0});
+    scale = 0.9 * (size - 2) / span;
+    cx = 0.5 * (min_x + max_x);
+    cy = 0.5 * (min_y + max_y);
+  }
+  double px(const Eigen::Matrix4d& T) const { return 0.5 * size - scale * (T(1, 3) - cy); }
+  double py(const Eigen::Matrix4d& T) const { return 0.5 * size - scale * (T(0, 3) - cx); }
+};
+
+void draw_ground_truth(data::RgbImage& image, const PictureFrame& f, const Trajectory* ground_truth) {
+  if (!ground_truth) return;
+  for (std::size_t i = 1; i < ground_truth->size(); ++i) {
+    const auto &a = (*ground_truth)[i - 1], &b = (*ground_truth)[i];
+    draw_segment(image, f.px(a), f.py(a), f.px(b), f.py(b), {150, 150, 150}, 6);  // wider: shows beside the estimate
+  }
+}
+
+void draw_start(data::RgbImage& image, const PictureFrame& f, const Eigen::Matrix4d& T) {
+  const int sx = int(f.px(T)), sy = int(f.py(T));
+  for (int dy = -4; dy <= 4; ++dy) {
+    for (int dx = -4; dx <= 4; ++dx) {
+      if (sx + dx >= 0 && sx + dx < f.size && sy + dy >= 0 && sy + dy < f.size) image.at(sx + dx, sy + dy) = {0, 0, 0};
+    }
+  }
+}
+
 }  // namespace
 
 data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* ground_truth, int size) {
   if (size < 16) throw std::invalid_argument("trajectory_picture: size must be at least 16 pixels");
   data::RgbImage image(size, size, {255, 255, 255});
   if (estimate.empty()) return image;
-  double min_x = estimate[0](0, 3), max_x = min_x, min_y = estimate[0](1, 3), max_y = min_y;
-  for (const Trajectory* t : {&estimate, ground_truth}) {
-    if (!t) continue;
-    for (const Eigen::Matrix4d& T : *t) {
-      min_x = std::min(min_x, T(0, 3));
-      max_x = std::max(max_x, T(0, 3));
-      min_y = std::min(min_y, T(1, 3));
-      max_y = std::max(max_y, T(1, 3));
-    }
-  }
-  const double span = std::max({max_x - min_x, max_y - min_y, 1.0});  // at least 1 m across
-  const double scale = 0.9 * (size - 2) / span, cx = 0.5 * (min_x + max_x), cy = 0.5 * (min_y + max_y);
-  // Seen from above with x up the picture and y to the left (data::birds_eye_view's convention).
-  const auto px = [&](const Eigen::Matrix4d& T) { return 0.5 * size - scale * (T(1, 3) - cy); };
-  const auto py = [&](const Eigen::Matrix4d& T) { return 0.5 * size - scale * (T(0, 3) - cx); };
-
-  if (ground_truth) {
-    for (std::size_t i = 1; i < ground_truth->size(); ++i) {
-      const auto &a = (*ground_truth)[i - 1], &b = (*ground_truth)[i];
-      draw_segment(image, px(a), py(a), px(b), py(b), {150, 150, 150}, 6);  // wider: shows beside the estimate
-    }
-  }
+  const PictureFrame f({&estimate, ground_truth}, size);
+  draw_ground_truth(image, f, ground_truth);
   for (std::size_t i = 1; i < estimate.size(); ++i) {
     const float t = float(i) / float(estimate.size());
-    draw_segment(image, px(estimate[i - 1]), py(estimate[i - 1]), px(estimate[i]), py(estimate[i]),
+    draw_segment(image, f.px(estimate[i - 1]), f.py(estimate[i - 1]), f.px(estimate[i]), f.py(estimate[i]),
                  data::colour_map(0.7f * t), 2);  // 0.7: stop at green, yellow is faint on white
   }
-  const int sx = int(px(estimate[0])), sy = int(py(estimate[0]));
-  for (int dy = -4; dy <= 4; ++dy) {
-    for (int dx = -4; dx <= 4; ++dx) {
-      if (sx + dx >= 0 && sx + dx < size && sy + dy >= 0 && sy + dy < size) image.at(sx + dx, sy + dy) = {0, 0, 0};
+  draw_start(image, f, estimate[0]);
+  return image;
+}
+
+data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimates, const Trajectory* ground_truth, int size) {
+  if (size < 64) throw std::invalid_argument("trajectories_picture: size must be at least 64 pixels");
+  data::RgbImage image(size, size, {255, 255, 255});
+  std::vector<const Trajectory*> all = {ground_truth};
+  for (const auto& e : estimates) all.push_back(&e.poses);
+  const PictureFrame f(all, size);
+  draw_ground_truth(image, f, ground_truth);
+  for (std::size_t k = 0; k < estimates.size(); ++k) {
+    const auto& poses = estimates[k].poses;
+    for (std::size_t i = 1; i < poses.size(); ++i) {
+      draw_segment(image, f.px(poses[i - 1]), f.py(poses[i - 1]), f.px(poses[i]), f.py(poses[i]), estimates[k].colour, 2);
     }
+    data::draw_text(image, 10, 10 + 16 * int(k), estimates[k].name, estimates[k].colour, 2);
   }
+  if (ground_truth) data::draw_text(image, 10, 10 + 16 * int(estimates.size()), "ground truth", {150, 150, 150}, 2);
+  if (!estimates.empty() && !estimates[0].poses.empty()) draw_start(image, f, estimates[0].poses[0]);
   return image;
 }
 

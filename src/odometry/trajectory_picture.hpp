@@ -1,5 +1,8 @@
 #pragma once
 // A bird's-eye picture of a trajectory over its ground truth, for `glidr odometry --png`.
+#include <string>
+#include <vector>
+
 #include "data/png.hpp"
 #include "odometry/trajectory_metrics.hpp"
 
@@ -10,5 +13,15 @@ namespace glidr::odometry {
 /// coloured from dark blue (first frame) to green (last), and a black square at the start.
 /// Pass the estimate already aligned to the ground truth (AbsoluteTrajectoryError::T_gt_estimate).
 data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* ground_truth, int size = 800);
+
+struct NamedTrajectory {
+  std::string name;
+  Trajectory poses;  // aligned to the ground truth
+  data::Rgb colour;
+};
+
+/// Several estimates over one ground truth (grey), each in its colour, with a legend.
+data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimates, const Trajectory* ground_truth,
+                                    int size = 800);
 
 }  // namespace glidr::odometry

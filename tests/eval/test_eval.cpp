@@ -4,7 +4,9 @@
 
 #include "data/error.hpp"
 #include "eval/evaluate.hpp"
+#include "eval/slam_eval.hpp"
 #include "pairs/generate.hpp"
+#include "sim/simulate.hpp"
 #include "test_util.hpp"
 
 namespace glidr::eval {
@@ -89,6 +91,39 @@ TEST(Eval, AnEmptyOrMissingSplitFailsNamingIt) {
   options.split_dir = kitti_pairs(dir);
   options.models = {{"glidr", dir / "missing.pt"}};
   EXPECT_ERROR_MENTIONS(evaluate(options), "missing.pt");
+}
+
+TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFrames) {
+  test::TempDir dir;
+  sim::SimulateOptions sim;
+  sim.out = dir / "sim";
+  sim.sequences = 1;
+  sim.frames = 100;
+  sim::simulate(sim);
+  SlamEvalOptions options;
+  options.root = sim.out;
+  options.sequences = {"00"};
+  options.png_dir = dir / "png";
+  const auto result = slam_evaluate(options);
+  const auto& methods = result.at("00");
+  ASSERT_EQ(methods.size(), 3u);  // dense-static, dynamic, segmented-out
+  EXPECT_EQ(methods.at("dense-static").frames, 100u);
+  EXPECT_LT(methods.at("dense-static").ate_m, 0.05);
+  EXPECT_LT(methods.at("dense-static").rpe_trans_m, 0.03);
+  // The sparse versions (16 x 128) track too, worse than the dense upper bound.
+  EXPECT_LT(methods.at("dynamic").ate_m, 2.0);
+  EXPECT_GT(methods.at("dynamic").ate_m, methods.at("dense-static").ate_m);
+  EXPECT_TRUE(std::filesystem::is_regular_file(dir / "png/slam-00.png"));
+  const auto md = to_markdown(result, options);
+  EXPECT_NE(md.find("| segmented-out |"), std::string::npos) << md;
+}
+
+TEST(SlamEval, MissingLabelsOrPosesFailNamingTheFile) {
+  test::TempDir dir;
+  SlamEvalOptions options;
+  options.root = test::kitti_sample().parent_path().parent_path();
+  options.sequences = {"07"};
+  EXPECT_ERROR_MENTIONS(slam_evaluate(options), "07");
 }
 
 }  // namespace

@@ -1,0 +1,49 @@
+// glidr slam-eval: odometry on dense static, dynamic sparse, segmented-out sparse and augmented
+// sparse versions of simulated sequences; the paper's ATE and RPE tables.
+#include <iostream>
+
+#include "commands.hpp"
+#include "data/atomic_file.hpp"
+#include "data/error.hpp"
+#include "eval/slam_eval.hpp"
+
+namespace glidr::cli {
+
+void register_slam_eval(CLI::App& app) {
+  auto* cmd = app.add_subcommand("slam-eval", "Odometry on static, dynamic, segmented-out and augmented sequences (ATE/RPE tables)");
+  struct Flags {
+    std::string data, sequences, models, json;
+  };
+  auto flags = std::make_shared<Flags>();
+  auto options = std::make_shared<eval::SlamEvalOptions>();
+  cmd->add_option("--data", flags->data, "A simulator output (sequences/XX with labels, static twins and poses)")->required();
+  cmd->add_option("--sequences", flags->sequences, "Sequence ids, comma separated (e.g. 10,11)")->required();
+  cmd->add_option("--model", flags->models, "Augmentation models: CHECKPOINT or NAME=CHECKPOINT[,NAME=CHECKPOINT...]");
+  cmd->add_option("--max-frames", options->max_frames, "Only the first N frames of each sequence (0: all)")->capture_default_str();
+  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--png", options->png_dir, "Folder for one trajectory picture per sequence");
+  cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
+  cmd->callback([=] {
+    eval::SlamEvalOptions o = *options;
+    o.root = flags->data;
+    std::size_t start = 0;
+    while (start < flags->sequences.size()) {
+      const std::size_t end = std::min(flags->sequences.find(',', start), flags->sequences.size());
+      if (end > start) o.sequences.push_back(flags->sequences.substr(start, end - start));
+      start = end + 1;
+    }
+    if (o.sequences.empty()) throw CLI::ValidationError("--sequences", "needs at least one sequence id");
+    const std::string models = flags->models.empty() || flags->models.find('=') != std::string::npos ? flags->models
+                                                                                                     : "glidr=" + flags->models;
+    try {
+      o.models = eval::parse_model_list(models);
+    } catch (const Error& e) {
+      throw CLI::ValidationError(e.what());
+    }
+    const auto result = eval::slam_evaluate(o);
+    if (!flags->json.empty()) write_text_atomically(flags->json, eval::to_json(result).dump(2) + "\n");
+    std::cout << eval::to_markdown(result, o);
+  });
+}
+
+}  // namespace glidr::cli

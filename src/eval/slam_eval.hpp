@@ -1,0 +1,52 @@
+#pragma once
+// Does augmentation help navigation? (paper, Sec. 5.3, Tables 3-4.) For each simulated sequence,
+// KISS-ICP-class odometry (odometry/pipeline.hpp) on
+//   dense-static   the dense static twin (the upper bound);
+//   dynamic        the original dynamic scans, sparsified to the network's input;
+//   segmented-out  the same sparse scans with the movable classes removed by the labels;
+//   NAME           the model's augmented static scans (every model given);
+// each scored against the ground-truth poses: ATE, RPE (delta 1 frame) and KITTI segment errors.
+// Every method's scans lose their ground first (mask/ground.hpp; see slam_eval.cpp for why).
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "eval/evaluate.hpp"
+#include "odometry/pipeline.hpp"
+#include "odometry/trajectory_metrics.hpp"
+
+namespace glidr::eval {
+
+struct SlamEvalOptions {
+  std::filesystem::path root;          // a simulator output: sequences/XX/{velodyne,labels,static/velodyne,poses.txt}
+  std::vector<std::string> sequences;  // XX
+  std::vector<ModelSpec> models;
+  std::size_t max_frames = 0;          // 0: all
+  odometry::OdometryConfig odometry;
+  int threads = 0;
+  std::filesystem::path png_dir;       // one trajectory picture per sequence when not empty
+};
+
+struct SlamScore {
+  std::size_t frames = 0;
+  double ate_m = 0, rpe_trans_m = 0, rpe_rot_deg = 0;
+  double kitti_t_err_pct = 0;  // NaN without a full segment
+  odometry::Trajectory poses;  // aligned to the ground truth
+};
+
+/// sequence -> method -> score; methods in the order of slam_methods().
+using SlamResult = std::map<std::string, std::map<std::string, SlamScore>>;
+
+std::vector<std::string> slam_methods(const SlamEvalOptions& options);
+
+/// Progress on stderr; one-line errors for a missing sequence, labels or poses, or a checkpoint.
+SlamResult slam_evaluate(const SlamEvalOptions& options);
+
+nlohmann::json to_json(const SlamResult& result);
+/// The paper's two tables: ATE by method and sequence, and RPE (translation / rotation).
+std::string to_markdown(const SlamResult& result, const SlamEvalOptions& options);
+
+}  // namespace glidr::eval
