@@ -10,7 +10,11 @@ namespace glidr::data {
 SensorProfile sensor_profile(const std::string& name) {
   if (name == "hdl64") return {"hdl64", 64, 3.0, -25.0, 1024};
   if (name == "vlp16") return {"vlp16", 16, 15.0, -15.0, 1024};
-  throw Error("unknown sensor '" + name + "' (known: hdl64, vlp16)");
+  if (name == "sim-hdl64") {
+    const double half_spacing = 0.5 * (2.0 + 24.9) / 63.0;
+    return {"sim-hdl64", 64, 2.0 + half_spacing, -24.9 - half_spacing, 1024};
+  }
+  throw Error("unknown sensor '" + name + "' (known: hdl64, vlp16, sim-hdl64)");
 }
 
 RangeImage::RangeImage(int h, int w)

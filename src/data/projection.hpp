@@ -24,6 +24,8 @@ struct SensorProfile {
 
 /// "hdl64": KITTI's Velodyne HDL-64E, 64 beams, +3 to -25 deg, 1024 columns.
 /// "vlp16": Velodyne VLP-16, 16 beams, +15 to -15 deg, 1024 columns.
+/// "sim-hdl64": our simulator's HDL-64E (beams from +2 to -24.9 deg, sim/lidar.hpp), with the
+/// image edges half a beam spacing beyond the outer beams, so that beam b lands in row b.
 /// Throws Error for any other name.
 SensorProfile sensor_profile(const std::string& name);
 

@@ -66,13 +66,16 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
   for (const auto& spec : options.models) {
     augment::AugmentOptions a;
     a.threads = options.threads;
+    a.image.sensor = data::sensor_profile("sim-hdl64");
     models.push_back(std::make_unique<augment::Augmenter>(spec.checkpoint, a));
   }
-  // Every method sees the sparsification of the first model's input (16 x 128 without models).
+  // Every method sees the sparsification of the first model's input (16 x 128 without models),
+  // through the simulator's sensor profile.
   data::ImageOptions sparse;
   if (!models.empty()) {
     sparse = models[0]->image_options();
   } else {
+    sparse.sensor = data::sensor_profile("sim-hdl64");
     sparse.col_stride = 8;
     sparse.beam_stride = 4;
   }

@@ -7,6 +7,7 @@
 
 #include "data/atomic_file.hpp"
 #include "data/kitti.hpp"
+#include "data/projection.hpp"
 #include "data/semantic_kitti.hpp"
 #include "data/sequence.hpp"
 #include "sim/ego.hpp"
@@ -38,6 +39,24 @@ Eigen::Matrix4d sensor_at(double x, double y, double z, double yaw = 0) {
   T.block<3, 3>(0, 0) = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   T.block<3, 1>(0, 3) = Eigen::Vector3d(x, y, z);
   return T;
+}
+
+TEST(Sim, TheSimSensorProfileProjectsBeamBIntoRowB) {
+  const sim::LidarModel lidar;
+  data::Scan rays;
+  for (int b = 0; b < lidar.beams; ++b) {
+    for (int c = 0; c < lidar.columns; c += 37) {
+      const Eigen::Vector3f p = 10.f * lidar.direction(b, c);
+      rays.push_back({p.x(), p.y(), p.z(), 0.f});
+    }
+  }
+  const auto image = data::project(rays, nullptr, data::sensor_profile("sim-hdl64")).image;
+  std::size_t i = 0;
+  for (int b = 0; b < lidar.beams; ++b) {
+    for (int c = 0; c < lidar.columns; c += 37, ++i) {
+      ASSERT_EQ(image.point_index[std::size_t(b) * 1024 + std::size_t(c)], std::int32_t(i)) << "beam " << b << " column " << c;
+    }
+  }
 }
 
 TEST(Sim, GroundPlaneRangesAreAnalytic) {
