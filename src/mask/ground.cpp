@@ -8,14 +8,15 @@
 namespace glidr::mask {
 namespace {
 
-std::int64_t cell_key(int cx, int cy) { return (std::int64_t(cx) << 32) ^ std::int64_t(std::uint32_t(cy)); }
+/// A cell's two signed indices packed into 64 bits (as unsigned: no shift of a negative value).
+std::uint64_t cell_key(int cx, int cy) { return (std::uint64_t(std::uint32_t(cx)) << 32) | std::uint32_t(cy); }
 
 }  // namespace
 
 std::vector<std::uint8_t> ground_points(const data::Scan& scan, const GroundOptions& options) {
   std::vector<std::uint8_t> ground(scan.size(), 0);
-  std::vector<std::int64_t> keys(scan.size());
-  std::unordered_map<std::int64_t, float> lowest;  // cell -> lowest z in it
+  std::vector<std::uint64_t> keys(scan.size());
+  std::unordered_map<std::uint64_t, float> lowest;  // cell -> lowest z in it
   auto cell_of = [&](float v) { return int(std::floor(v / options.cell)); };
   for (std::size_t i = 0; i < scan.size(); ++i) {
     const auto& p = scan[i];
@@ -25,11 +26,11 @@ std::vector<std::uint8_t> ground_points(const data::Scan& scan, const GroundOpti
     if (!inserted) it->second = std::min(it->second, p.z);
   }
   // The local ground height of every occupied cell: the lowest z in its neighbourhood.
-  std::unordered_map<std::int64_t, float> local;
+  std::unordered_map<std::uint64_t, float> local;
   local.reserve(lowest.size());
   const int r = options.radius_cells;
   for (const auto& [key, z] : lowest) {
-    const int cx = int(key >> 32), cy = int(std::int32_t(key & 0xFFFFFFFF));
+    const int cx = int(std::int32_t(std::uint32_t(key >> 32))), cy = int(std::int32_t(std::uint32_t(key & 0xFFFFFFFFu)));
     float low = z;
     for (int dx = -r; dx <= r; ++dx) {
       for (int dy = -r; dy <= r; ++dy) {
