@@ -74,7 +74,7 @@ RgbImage range_image_picture(const RangeImage& image, float max_range, int row_s
   return picture;
 }
 
-RgbImage birds_eye_view(const Scan& points, const std::vector<Rgb>& colours, float half_extent, int size) {
+RgbImage birds_eye_view(const Scan& points, const std::vector<Rgb>& colours, float half_extent, int size, int dot) {
   if (colours.size() != points.size()) throw Error("birds_eye_view: one colour per point needed");
   RgbImage picture(size, size, {255, 255, 255});
   const float scale = float(size) / (2.f * half_extent);
@@ -82,8 +82,9 @@ RgbImage birds_eye_view(const Scan& points, const std::vector<Rgb>& colours, flo
     const auto& p = points[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
     const int row = int((half_extent - p.x) * scale), col = int((half_extent - p.y) * scale);
-    if (row < 0 || col < 0 || row >= size || col >= size) continue;
-    picture.at(col, row) = colours[i];
+    for (int dr = 0; dr < dot; ++dr)
+      for (int dc = 0; dc < dot; ++dc)
+        if (row + dr >= 0 && col + dc >= 0 && row + dr < size && col + dc < size) picture.at(col + dc, row + dr) = colours[i];
   }
   return picture;
 }

@@ -29,7 +29,9 @@ Rgb colour_map(float t);
 RgbImage range_image_picture(const RangeImage& image, float max_range = 50.f, int row_scale = 0);
 
 /// A bird's-eye view (x up the picture, y to the left, as seen from above the sensor) of the
-/// points within +-`half_extent` metres, `size` x `size` pixels, each point drawn in its colour.
-RgbImage birds_eye_view(const Scan& points, const std::vector<Rgb>& colours, float half_extent = 50.f, int size = 800);
+/// points within +-`half_extent` metres, `size` x `size` pixels, each point drawn in its colour as
+/// a `dot` x `dot` square.
+RgbImage birds_eye_view(const Scan& points, const std::vector<Rgb>& colours, float half_extent = 50.f, int size = 800,
+                        int dot = 1);
 
 }  // namespace glidr::data

@@ -30,7 +30,7 @@ data::RgbImage augmentation_picture(const data::Scan& input, const data::Scan& a
     mask_ordered[k] = mask[order[k]];
   }
   const data::RgbImage views[3] = {data::birds_eye_view(input, grey, half_extent, panel),
-                                   data::birds_eye_view(augmented, height, half_extent, panel),
+                                   data::birds_eye_view(augmented, height, half_extent, panel, 3),
                                    data::birds_eye_view(dynamic_last, mask_ordered, half_extent, panel)};
   const int gap = 8;
   data::RgbImage picture(3 * panel + 2 * gap, panel, {255, 255, 255});
