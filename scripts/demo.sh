@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # The main job on built-in data: the real KITTI sample scan, described and projected; a simulated
-# town-tiny data set; the shipped GLiDR model on its test split (metrics and mask quality against
-# the identity baseline) and on the real KITTI frames (mask against their SemanticKITTI labels);
-# odometry on static, dynamic, segmented-out and augmented versions of the test sequence.
+# town-tiny data set; the shipped models on its test split (metrics and mask quality against the
+# identity baseline); augmentation of its test sequence and of the real KITTI frames (mask against
+# their SemanticKITTI labels); odometry on static, dynamic, segmented-out and augmented versions
+# of the test sequence.
 set -euo pipefail
 build=${1:-build}
 glidr="$build/apps/glidr/glidr"
 sample=../shared/data/kitti-00-sample/sequences/00
 out=demo-output
-model=models/glidr-sparse-town/model.pt
+glidr_model=models/glidr-sparse-town/model.pt  # GLiDR, the paper's loss weights
+model=models/graph-sparse-town/model.pt        # the same network without the topology terms: our best
 rm -rf "$out"
 mkdir -p "$out"
 
@@ -26,15 +28,15 @@ echo
 echo "== glidr simulate: a small procedural town, paired dynamic/static sequences with labels and poses"
 "$glidr" simulate --preset town-tiny --out "$out/town-tiny" --preview
 echo
-echo "== glidr eval: the shipped GLiDR model ($model) on the simulated test split, 16 x 128 sparse"
-"$glidr" eval --data "$out/town-tiny" --split test --models "glidr=$model" --with-target --json "$out/eval.json"
+echo "== glidr eval: the shipped models on the simulated test split, 16 x 128 sparse"
+"$glidr" eval --data "$out/town-tiny" --split test --models "glidr=$glidr_model,graph=$model" --with-target --json "$out/eval.json"
 echo
-echo "== glidr augment: the simulated test sequence (simulator sensor profile), then the real KITTI frames"
+echo "== glidr augment ($model): the simulated test sequence (simulator sensor profile), then the real KITTI frames"
 "$glidr" augment --model "$model" --in "$out/town-tiny/sequences/02" --sensor sim-hdl64 --out "$out/augment-town" --png
 "$glidr" augment --model "$model" --in "$sample" --out "$out/augment-kitti" --png
 echo
-echo "== glidr slam-eval: odometry on the test sequence, dense static / dynamic / segmented-out / GLiDR"
-"$glidr" slam-eval --data "$out/town-tiny" --sequences 02 --model "$model" --png "$out/slam"
+echo "== glidr slam-eval: odometry on the test sequence, dense static / dynamic / segmented-out / both models"
+"$glidr" slam-eval --data "$out/town-tiny" --sequences 02 --model "glidr=$glidr_model,graph=$model" --png "$out/slam"
 echo
 echo "Pictures: $out/town-tiny/preview/*.png (bird's-eye views by class); $out/augment-*/png/*.png"
 echo "(input, augmented static scan, mask: dynamic blue, static red); $out/slam/slam-02.png (trajectories)."
