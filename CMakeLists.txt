@@ -6,6 +6,7 @@ option(GLIDR_WITH_TORCH "Build the Torch-linked model, training and evaluation t
 option(GLIDR_WERROR "Treat warnings as errors (CI)" OFF)
 option(GLIDR_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GLIDR_BUILD_BENCH "Build the Google Benchmark targets" ON)
+option(GLIDR_BUILD_FUZZ "Build the libFuzzer targets (clang; see scripts/fuzz.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -53,4 +54,8 @@ endif()
 if(GLIDR_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(GLIDR_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -4,7 +4,7 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: setup configure build test demo bench clean
+.PHONY: setup configure build test demo bench fuzz clean
 
 setup:
 	@bash scripts/setup.sh
@@ -23,6 +23,9 @@ demo: build
 
 bench: build
 	@$(BUILD)/apps/glidr/glidr bench --json
+
+fuzz: setup
+	@bash scripts/fuzz.sh $(FUZZ_SECONDS)
 
 clean:
 	@rm -rf $(BUILD)

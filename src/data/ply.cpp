@@ -59,7 +59,7 @@ Scan read_ply(const std::filesystem::path& path) {
   std::istringstream header(file.substr(0, end));
   std::string line;
   std::size_t vertices = 0, stride = 0;
-  long x_at = -1, intensity_at = -1;
+  long x_at = -1, y_at = -1, z_at = -1, intensity_at = -1;
   bool in_vertex = false, binary_le = false;
   while (std::getline(header, line)) {
     std::istringstream words(line);
@@ -80,12 +80,15 @@ Scan read_ply(const std::filesystem::path& path) {
         if (type != "float" && type != "float32") fail(path, "PLY x must be float");
         x_at = long(stride);
       }
+      if (name == "y" && (type == "float" || type == "float32")) y_at = long(stride);
+      if (name == "z" && (type == "float" || type == "float32")) z_at = long(stride);
       if (name == "intensity" && (type == "float" || type == "float32")) intensity_at = long(stride);
       stride += size;
     }
   }
   if (!binary_le) fail(path, "only binary_little_endian PLY is supported");
-  if (x_at < 0) fail(path, "PLY has no float x, y, z");
+  // x, y, z must be consecutive floats (12 bytes copied at once), within each vertex's bytes.
+  if (x_at < 0 || y_at != x_at + 4 || z_at != x_at + 8) fail(path, "PLY has no consecutive float x, y, z");
   const std::size_t body = end + std::strlen("end_header\n");
   if (stride == 0 || vertices > (file.size() - body) / stride) fail(path, "PLY body is truncated");
   Scan points(vertices);

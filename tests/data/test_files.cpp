@@ -64,6 +64,9 @@ TEST(Ply, RoundTripsPointsWithLabelsAndColours) {
   EXPECT_ERROR_MENTIONS(read_ply(dir / "cut.ply"), "cut.ply", "truncated");
   const std::vector<std::uint32_t> one_label = {1};
   EXPECT_ERROR_MENTIONS(write_ply(dir / "b.ply", points, {&one_label, nullptr, true}), "labels do not match");
+  // Found by fuzz_ply: x as the last property made the reader copy y and z from past the vertex.
+  write_text_atomically(dir / "x-last.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nend_header\nabcd");
+  EXPECT_ERROR_MENTIONS(read_ply(dir / "x-last.ply"), "x-last.ply", "consecutive float x, y, z");
 }
 
 TEST(Png, WritesAPictureLibpngReadsBack) {
