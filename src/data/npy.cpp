@@ -141,7 +141,9 @@ std::string NpyArray::shape_string() const {
 std::vector<float> NpyArray::to_float32() const {
   std::vector<float> out(size());
   switch (dtype) {
-    case DType::Float32: std::memcpy(out.data(), bytes.data(), bytes.size()); break;
+    case DType::Float32:
+      if (!bytes.empty()) std::memcpy(out.data(), bytes.data(), bytes.size());  // an empty array has no buffer
+      break;
     case DType::Float64: convert_to_float<double>(bytes.data(), out.size(), out.data()); break;
     case DType::UInt8: convert_to_float<std::uint8_t>(bytes.data(), out.size(), out.data()); break;
     case DType::Int32: convert_to_float<std::int32_t>(bytes.data(), out.size(), out.data()); break;

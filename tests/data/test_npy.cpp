@@ -28,6 +28,15 @@ std::string raw(std::initializer_list<T> values) {
   return bytes;
 }
 
+// Found by fuzz_npy: an empty float32 array has no buffer to copy from.
+TEST(Npy, AnEmptyArrayConvertsToNoFloats) {
+  TempDir dir;
+  write_npy(dir / "empty.npy", {0, 3}, std::vector<float>{});
+  const auto array = read_npy(dir / "empty.npy");
+  EXPECT_EQ(array.shape, (std::vector<std::size_t>{0, 3}));
+  EXPECT_TRUE(array.to_float32().empty());
+}
+
 TEST(Npy, ReadsAHandWrittenFloat32File) {
   TempDir dir;
   test::write_bytes(dir / "a.npy", npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }",
