@@ -142,8 +142,14 @@ EvalResult evaluate(const EvalOptions& options) {
     if (options.max_frames > 0) count = int(std::min<std::int64_t>(count, options.max_frames - frames));
     for (int first = 0; first < count; first += options.batch) {
       const int b = std::min(options.batch, count - first);
+      // One sparsified batch per image size, shared by the methods of that setting.
+      std::map<std::pair<int, int>, Batch> batches;
       for (auto& m : methods) {
-        const Batch batch = sparsify_batch(pairs, first, b, m.height, m.width, dataset.files[f].dynamic);
+        auto it = batches.find({m.height, m.width});
+        if (it == batches.end()) {
+          it = batches.emplace(std::pair{m.height, m.width}, sparsify_batch(pairs, first, b, m.height, m.width, dataset.files[f].dynamic)).first;
+        }
+        const Batch& batch = it->second;
         std::vector<float> output = m.name == "target" ? batch.target : batch.input;
         if (m.model) {
           const auto start = std::chrono::steady_clock::now();
