@@ -1,5 +1,6 @@
 #include "model/edge_ops.hpp"
 
+#include <cblas.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -12,38 +13,65 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::tensor_list;
 
-/// For each of `rows` rows of `score` [rows, n], the indices of its k smallest entries (ties:
-/// lower index first), written to out[row * k + t].
-void select_k_smallest(const float* score, int rows, int n, int k, std::int64_t* out) {
+/// The k nearest columns seen so far of one row, sorted by (score, index): ties go to the lower
+/// index whatever order the columns arrive in, so the result does not depend on the schedule.
+struct Nearest {
+  float* value;          // [k]
+  std::int32_t* index;   // [k]
+  int filled = 0;
+};
+
+constexpr int kTileRows = 128;  // rows and columns of a Gram tile
+
+/// Offers `count` (<= kTileRows) columns j0.. to a row: score(j) = column_term[j] - 2 gram[j],
+/// which ranks j by squared distance (|f_i|^2 is the same for the whole row).
+void offer(Nearest& row, int k, const float* gram, const float* column_term, std::int32_t j0, int count) {
+  float score[kTileRows];
+  for (int t = 0; t < count; ++t) score[t] = column_term[t] - 2.f * gram[t];
   constexpr int kChunk = 16;
-  std::vector<float> value(static_cast<std::size_t>(k));
-  std::vector<int> index(static_cast<std::size_t>(k));
-  for (std::int64_t i = 0; i < rows; ++i) {
-    const float* row = score + i * n;
-    int filled = 0;
-    float threshold = std::numeric_limits<float>::infinity();  // the k-th smallest so far
-    auto insert = [&](float s, int j) {
-      int at = filled < k ? filled++ : k - 1;  // insertion into the sorted list
-      while (at > 0 && s < value[std::size_t(at - 1)]) {
-        value[std::size_t(at)] = value[std::size_t(at - 1)];
-        index[std::size_t(at)] = index[std::size_t(at - 1)];
-        --at;
-      }
-      value[std::size_t(at)] = s;
-      index[std::size_t(at)] = j;
-      if (filled == k) threshold = value[std::size_t(k - 1)];
-    };
-    for (int j0 = 0; j0 < n; j0 += kChunk) {
-      const int j1 = std::min(n, j0 + kChunk);
-      // Most chunks hold nothing below the threshold: one vectorised minimum skips them whole.
-      float lowest = row[j0];
-      for (int j = j0 + 1; j < j1; ++j) lowest = std::min(lowest, row[j]);
-      if (filled == k && !(lowest < threshold)) continue;
-      for (int j = j0; j < j1; ++j)
-        if (filled < k || row[j] < threshold) insert(row[j], j);
+  for (int c0 = 0; c0 < count; c0 += kChunk) {
+    const int c1 = std::min(count, c0 + kChunk);
+    if (row.filled == k) {
+      // Most chunks hold nothing within the k-th distance so far: a vectorised count skips them.
+      const float bound = row.value[k - 1];
+      int within = 0;
+      for (int t = c0; t < c1; ++t) within += score[t] <= bound;
+      if (within == 0) continue;
     }
-    for (int t = 0; t < k; ++t) out[i * k + t] = index[std::size_t(std::min(t, filled - 1))];
+    for (int t = c0; t < c1; ++t) {
+      const float s = score[t];
+      const std::int32_t j = j0 + t;
+      auto before = [&](int at) { return s < row.value[at] || (s == row.value[at] && j < row.index[at]); };
+      if (row.filled == k && !before(k - 1)) continue;
+      int at = row.filled < k ? row.filled++ : k - 1;
+      for (; at > 0 && before(at - 1); --at) {
+        row.value[at] = row.value[at - 1];
+        row.index[at] = row.index[at - 1];
+      }
+      row.value[at] = s;
+      row.index[at] = j;
+    }
   }
+}
+
+/// The pairs of blocks (I <= J) of a symmetric tiling, in rounds whose pairs share no block, so
+/// that one round's tiles update disjoint rows in parallel: the circle method's n - 1 rounds of
+/// n / 2 pairs (n made even with a dummy block), after a first round of the diagonal tiles: nodes
+/// near in index are mostly near in space, so each row starts with a tight k-th distance and the
+/// later tiles' chunks are mostly skipped.
+std::vector<std::vector<std::pair<int, int>>> tile_rounds(int blocks) {
+  const int n = blocks + blocks % 2;
+  std::vector<std::vector<std::pair<int, int>>> rounds(1);
+  for (int i = 0; i < blocks; ++i) rounds[0].push_back({i, i});
+  for (int r = 0; r < n - 1; ++r) {
+    std::vector<std::pair<int, int>> round;
+    for (int i = 0; i < n / 2; ++i) {
+      const int a = i == 0 ? n - 1 : (r + i) % (n - 1), b = i == 0 ? r : (r - i + n - 1) % (n - 1);
+      if (a < blocks && b < blocks) round.push_back({std::min(a, b), std::max(a, b)});
+    }
+    rounds.push_back(round);
+  }
+  return rounds;
 }
 
 /// Forward: max / min reductions that also keep the arg max / arg min (first attained), written
@@ -212,37 +240,28 @@ class LinearFunction : public torch::autograd::Function<LinearFunction> {
 
 }  // namespace
 
-torch::Tensor edge_activation(const torch::Tensor& values, const torch::Tensor& node, const torch::Tensor& index,
-                              const torch::Tensor& a, const torch::Tensor& b, double negative_slope) {
+torch::Tensor edge_max_activation(const torch::Tensor& values, const torch::Tensor& node, const torch::Tensor& index,
+                                  const torch::Tensor& bias, double negative_slope) {
   const auto v = values.contiguous(), nd = node.contiguous(), idx = index.contiguous();
-  const auto av = a.to(torch::kFloat32).contiguous(), bv = b.to(torch::kFloat32).contiguous();
+  const auto bv = bias.to(torch::kFloat32).contiguous();
   const std::int64_t B = v.size(0), N = v.size(1), C = v.size(2), K = idx.size(2);
   auto out = torch::empty_like(v);
-  const float *vp = v.data_ptr<float>(), *np = nd.data_ptr<float>(), *ap = av.data_ptr<float>(), *bp = bv.data_ptr<float>();
+  const float *vp = v.data_ptr<float>(), *np = nd.data_ptr<float>(), *bp = bv.data_ptr<float>();
   const std::int64_t* ip = idx.data_ptr<std::int64_t>();
   float* op = out.data_ptr<float>();
   const float slope = float(negative_slope);
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, B * N, 32), [&](const tbb::blocked_range<std::int64_t>& nodes) {
-    std::vector<float> mx(static_cast<std::size_t>(C)), mn(static_cast<std::size_t>(C));
     for (std::int64_t bi = nodes.begin(); bi < nodes.end(); ++bi) {
       const std::int64_t base = (bi / N) * N;
-      const float* first = vp + (base + ip[bi * K]) * C;
-      std::copy_n(first, C, mx.data());
-      std::copy_n(first, C, mn.data());
+      float* __restrict o = op + bi * C;
+      std::copy_n(vp + (base + ip[bi * K]) * C, C, o);
       for (std::int64_t t = 1; t < K; ++t) {
         const float* __restrict row = vp + (base + ip[bi * K + t]) * C;
-        float* __restrict hi = mx.data();
-        float* __restrict lo = mn.data();
-        for (std::int64_t c = 0; c < C; ++c) {
-          hi[c] = std::max(hi[c], row[c]);
-          lo[c] = std::min(lo[c], row[c]);
-        }
+        for (std::int64_t c = 0; c < C; ++c) o[c] = std::max(o[c], row[c]);
       }
-      const float* n_row = np + bi * C;
-      float* o = op + bi * C;
+      const float* __restrict n_row = np + bi * C;
       for (std::int64_t c = 0; c < C; ++c) {
-        const float e = ap[c] >= 0 ? mx[std::size_t(c)] : mn[std::size_t(c)];
-        const float y = ap[c] * (e + n_row[c]) + bp[c];
+        const float y = o[c] + n_row[c] + bp[c];
         o[c] = y >= 0 ? y : slope * y;
       }
     }
@@ -254,23 +273,57 @@ torch::Tensor parallel_linear(const torch::Tensor& x, const torch::Tensor& weigh
 
 torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& valid, int k) {
   torch::NoGradGuard no_grad;
-  const auto f = features.contiguous().to(torch::kFloat32);
-  const std::int64_t B = f.size(0), N = f.size(1);
+  const auto f = features.to(torch::kFloat32).contiguous();
+  const auto ok = valid.to(torch::kBool).contiguous();
+  const std::int64_t B = f.size(0), N = f.size(1), C = f.size(2);
   k = int(std::min<std::int64_t>(k, N));
+  // The Gram matrix f f^T is symmetric: each tile of it above the diagonal is computed once (a
+  // single-threaded sgemm, small enough to stay in cache) and offered to the rows of both of its
+  // blocks, so the products cost half of the full N x N. Invalid nodes get a column term of 1e30,
+  // behind every valid node.
+  std::vector<float> column_term(std::size_t(B * N));
+  const float* fp = f.data_ptr<float>();
+  const bool* vp = ok.data_ptr<bool>();
+  for (std::int64_t i = 0; i < B * N; ++i) {
+    double norm = 0;
+    for (std::int64_t c = 0; c < C; ++c) norm += double(fp[i * C + c]) * fp[i * C + c];
+    column_term[std::size_t(i)] = float(norm) + (vp[i] ? 0.f : 1e30f);
+  }
+  std::vector<float> values(std::size_t(B * N * k));
+  std::vector<std::int32_t> indices(std::size_t(B * N * k));
+  std::vector<Nearest> rows(std::size_t(B * N));
+  for (std::int64_t i = 0; i < B * N; ++i) rows[std::size_t(i)] = {&values[std::size_t(i * k)], &indices[std::size_t(i * k)], 0};
+
+  constexpr int kRows = kTileRows;
+  const int blocks = int((N + kRows - 1) / kRows);
+  for (const auto& round : tile_rounds(blocks)) {
+    const std::int64_t tasks = B * std::int64_t(round.size());
+    tbb::parallel_for(std::int64_t(0), tasks, [&](std::int64_t task) {
+      thread_local std::vector<float> tile, transposed;
+      tile.resize(std::size_t(kRows) * kRows);
+      transposed.resize(tile.size());
+      const std::int64_t b = task / std::int64_t(round.size());
+      const auto [I, J] = round[std::size_t(task % std::int64_t(round.size()))];
+      const int i0 = I * kRows, j0 = J * kRows;
+      const int ni = int(std::min<std::int64_t>(kRows, N - i0)), nj = int(std::min<std::int64_t>(kRows, N - j0));
+      const float* fb = fp + b * N * C;
+      const float* terms = column_term.data() + b * N;
+      Nearest* row = rows.data() + b * N;
+      // tile[ni, nj] = f_I f_J^T
+      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, ni, nj, int(C), 1.f, fb + i0 * C, int(C), fb + j0 * C, int(C), 0.f,
+                  tile.data(), nj);
+      for (int r = 0; r < ni; ++r) offer(row[i0 + r], k, tile.data() + r * nj, terms + j0, j0, nj);
+      if (I == J) return;
+      constexpr int kSquare = 16;  // transposed in squares: a plain loop's 512-byte strides thrash the cache
+      for (int r0 = 0; r0 < ni; r0 += kSquare)
+        for (int c0 = 0; c0 < nj; c0 += kSquare)
+          for (int r = r0; r < std::min(ni, r0 + kSquare); ++r)
+            for (int c = c0; c < std::min(nj, c0 + kSquare); ++c) transposed[std::size_t(c * ni + r)] = tile[std::size_t(r * nj + c)];
+      for (int c = 0; c < nj; ++c) offer(row[j0 + c], k, transposed.data() + c * ni, terms + i0, i0, ni);
+    });
+  }
   auto index = torch::empty({B, N, k}, torch::kInt64);
-  // score(i, j) = |f_j|^2 - 2 f_i . f_j ranks j by distance from i (|f_i|^2 is constant per row);
-  // invalid nodes are pushed behind every valid one. Blocks of rows run in parallel (TBB), each
-  // with a single-threaded product small enough to stay in cache.
-  const auto column_term = (f * f).sum(2) + (~valid.to(torch::kBool)).to(torch::kFloat32) * 1e30f;  // [B, N]
-  constexpr std::int64_t kRows = 128;
-  const std::int64_t blocks = (N + kRows - 1) / kRows;
-  tbb::parallel_for(std::int64_t(0), B * blocks, [&](std::int64_t task) {
-    torch::NoGradGuard no_grad_here;  // per thread
-    const std::int64_t b = task / blocks, row0 = (task % blocks) * kRows, rows = std::min(kRows, N - row0);
-    const auto fb = f[b];
-    const auto score = torch::addmm(column_term[b].unsqueeze(0), fb.slice(0, row0, row0 + rows), fb.t(), 1.0, -2.0).contiguous();
-    select_k_smallest(score.data_ptr<float>(), int(rows), int(N), k, index[b].data_ptr<std::int64_t>() + row0 * k);
-  });
+  std::copy(indices.begin(), indices.end(), index.data_ptr<std::int64_t>());
   return index;
 }
 

@@ -22,11 +22,11 @@ Extrema neighbour_extrema(const torch::Tensor& values, const torch::Tensor& inde
 /// sum_j values[b, index[b, i, j], c], differentiable in `values`.
 torch::Tensor neighbour_sum(const torch::Tensor& values, const torch::Tensor& index);
 
-/// Evaluation only (no gradient): EdgeConv's output LReLU(a (ext_j A_j + node) + b) per channel,
-/// ext = max where a >= 0 and min where a < 0, in one pass without intermediate tensors.
-/// values, node [B, N, C]; index [B, N, k]; a, b [C].
-torch::Tensor edge_activation(const torch::Tensor& values, const torch::Tensor& node, const torch::Tensor& index,
-                              const torch::Tensor& a, const torch::Tensor& b, double negative_slope);
+/// Evaluation only (no gradient): EdgeConv's output LReLU(max_j values_j + node + bias) per
+/// channel, in one pass without intermediate tensors (the BatchNorm scale folded into `values`
+/// and `node` by the caller). values, node [B, N, C]; index [B, N, k]; bias [C].
+torch::Tensor edge_max_activation(const torch::Tensor& values, const torch::Tensor& node, const torch::Tensor& index,
+                                  const torch::Tensor& bias, double negative_slope);
 
 /// x [..., C_in] times weight [C_out, C_in] transposed (a linear map without bias), its rows
 /// split into tasks on the TBB pool, each a single-threaded product. Differentiable in both.

@@ -37,6 +37,14 @@ torch::Tensor EdgeConvImpl::forward(const torch::Tensor& features, const torch::
   const int k = options.k();
   const auto index = knn_indices(features, valid, k);
   const auto w1 = weight.slice(1, 0, c_in), w2 = weight.slice(1, c_in, 2 * c_in);
+  if (!is_training() && !torch::GradMode::is_enabled()) {
+    // Inference: the BatchNorm scale a folded into the weights, a (A_j + B_i) = (a W1) f_j +
+    // (a (W2 - W1)) f_i, turns the min of the channels with a < 0 into a max as well.
+    const auto a = (gamma / torch::sqrt(running_var + options.eps())).unsqueeze(1);  // [C_out, 1]
+    const auto scaled = parallel_linear(features, a * w1);
+    const auto node = parallel_linear(features, a * (w2 - w1));
+    return edge_max_activation(scaled, node, index, beta - a.squeeze(1) * running_mean, options.negative_slope());
+  }
   const auto A = parallel_linear(features, w1);          // [B, N, C_out]: the neighbour's term
   const auto node = parallel_linear(features, w2 - w1);  // [B, N, C_out]: the node's own term
   const double kk = double(index.size(2));
@@ -56,9 +64,6 @@ torch::Tensor EdgeConvImpl::forward(const torch::Tensor& features, const torch::
   }
   const auto a = gamma / torch::sqrt(var + options.eps());
   const auto b = beta - a * mean;
-  if (!is_training() && !torch::GradMode::is_enabled()) {
-    return edge_activation(A, node, index, a, b, options.negative_slope());  // inference: one fused pass
-  }
   const auto extrema = neighbour_extrema(A, index);
   return activate(a, b, extrema.max, extrema.min, node);
 }

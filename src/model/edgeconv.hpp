@@ -8,7 +8,8 @@
 // LeakyReLU is increasing, so max_j LReLU(a (A_j + B_i) + b) = LReLU(a (max_j A_j + B_i) + b)
 // for a >= 0 (min_j for a < 0). The edge statistics of BatchNorm come from neighbour sums:
 // E[x] = E_i[S_i / k + B_i], E[x^2] = E_i[Q_i / k + 2 B_i S_i / k + B_i^2] with S = sum_j A_j,
-// Q = sum_j A_j^2. Nothing of size N x k x C is ever built.
+// Q = sum_j A_j^2. At inference a is folded into W1 and W2 - W1, so that a max serves every
+// channel. Nothing of size N x k x C is ever built.
 #include <torch/torch.h>
 
 namespace glidr::model {

@@ -23,27 +23,68 @@ torch::Tensor valid_mask(std::int64_t B, std::int64_t N, int every_invalid) {
   return valid;
 }
 
+/// Checks knn_indices on f [B, N, C] against brute force in double: each row's neighbours, in
+/// order, are at the k smallest distances among the valid nodes (compared by distance, so that
+/// float near-ties at the k-th place cannot fail it), all distinct and valid.
+void expect_knn_matches_brute_force(const torch::Tensor& f, const torch::Tensor& valid, int k) {
+  const auto index = knn_indices(f, valid, k);
+  const std::int64_t B = f.size(0), N = f.size(1);
+  ASSERT_EQ(index.sizes(), (std::vector<std::int64_t>{B, N, k}));
+  const auto fd = f.to(torch::kFloat64);
+  for (std::int64_t b = 0; b < B; ++b)
+    for (std::int64_t i = 0; i < N; i += 13) {
+      const auto d2 = (fd[b] - fd[b][i]).pow(2).sum(1);  // [N]
+      std::vector<double> all;
+      for (std::int64_t j = 0; j < N; ++j)
+        if (valid[b][j].item<bool>()) all.push_back(d2[j].item<double>());
+      std::sort(all.begin(), all.end());
+      std::set<std::int64_t> distinct;
+      for (int t = 0; t < k; ++t) {
+        const std::int64_t j = index[b][i][t].item<std::int64_t>();
+        ASSERT_TRUE(valid[b][j].item<bool>()) << "batch " << b << " node " << i << " neighbour " << t;
+        EXPECT_NEAR(d2[j].item<double>(), all[std::size_t(t)], 1e-4 * (1 + all[std::size_t(t)])) << "batch " << b << " node " << i << " rank " << t;
+        distinct.insert(j);
+      }
+      EXPECT_EQ(distinct.size(), std::size_t(k)) << "batch " << b << " node " << i;
+    }
+}
+
 TEST(Knn, MatchesBruteForceAndAvoidsInvalidNodes) {
   torch::manual_seed(1);
-  const auto f = torch::randn({2, 200, 7});
-  const auto valid = valid_mask(2, 200, 5);
-  const auto index = knn_indices(f, valid, 10);
-  ASSERT_EQ(index.sizes(), (std::vector<std::int64_t>{2, 200, 10}));
-  for (std::int64_t b = 0; b < 2; ++b)
-    for (std::int64_t i = 0; i < 200; i += 17) {
-      std::vector<std::pair<double, std::int64_t>> all;
-      for (std::int64_t j = 0; j < 200; ++j) {
-        if (!valid[b][j].item<bool>()) continue;
-        all.push_back({(f[b][i] - f[b][j]).pow(2).sum().item<double>(), j});
-      }
-      std::sort(all.begin(), all.end());
-      std::set<std::int64_t> expected, got;
-      for (int t = 0; t < 10; ++t) {
-        expected.insert(all[std::size_t(t)].second);
-        got.insert(index[b][i][t].item<std::int64_t>());
-      }
-      EXPECT_EQ(got, expected) << "batch " << b << " node " << i;
-    }
+  expect_knn_matches_brute_force(torch::randn({2, 200, 7}), valid_mask(2, 200, 5), 10);
+}
+
+TEST(Knn, MatchesBruteForceAcrossManyTiles) {
+  // 600 nodes: five 128-row tiles, the last one partial, an odd count for the round schedule.
+  torch::manual_seed(11);
+  for (int channels : {3, 40}) expect_knn_matches_brute_force(torch::randn({2, 600, channels}), valid_mask(2, 600, 9), 20);
+  // Spatially coherent features (a smooth curve), as the network's are: the fast path that skips
+  // whole chunks of a tile is taken.
+  const auto s = torch::linspace(0, 20, 600).view({1, 600, 1});
+  expect_knn_matches_brute_force(torch::cat({torch::cos(s), torch::sin(s), 0.1 * s}, 2), valid_mask(1, 600, 7), 20);
+}
+
+TEST(Knn, TiesGoToTheLowerIndexAndFewValidNodesFillWithInvalidOnes) {
+  // Four copies of each of 150 distinct grid points (integers: every product is exact, so the
+  // copies' scores are equal bit for bit): every node's 4 nearest are its copies, at distance 0,
+  // and the ties are broken by index whatever tile they come from.
+  const auto i = torch::arange(150);
+  const auto base = torch::stack({i % 5, (i / 5) % 6, i / 30}, 1).to(torch::kFloat32).unsqueeze(0);
+  const auto f = base.repeat({1, 4, 1});  // node j = copy j / 150 of point j % 150
+  const auto index = knn_indices(f, torch::ones({1, 600}, torch::kBool), 4);
+  for (std::int64_t node = 0; node < 600; node += 37)
+    for (std::int64_t t = 0; t < 4; ++t) EXPECT_EQ(index[0][node][t].item<std::int64_t>(), node % 150 + 150 * t) << "node " << node;
+  // Only 3 valid nodes and k = 5: the 3 valid ones first, then invalid ones by index.
+  auto valid = torch::zeros({1, 300}, torch::kBool);
+  for (int j : {5, 140, 290}) valid.index_put_({0, j}, true);
+  const auto few = knn_indices(torch::randn({1, 300, 4}), valid, 5);
+  for (std::int64_t i = 0; i < 300; i += 29) {
+    std::set<std::int64_t> first3;
+    for (int t = 0; t < 3; ++t) first3.insert(few[0][i][t].item<std::int64_t>());
+    EXPECT_EQ(first3, (std::set<std::int64_t>{5, 140, 290})) << "node " << i;
+    EXPECT_EQ(few[0][i][3].item<std::int64_t>(), 0);
+    EXPECT_EQ(few[0][i][4].item<std::int64_t>(), 1);
+  }
 }
 
 /// Runs the fast layer (float) and the naive reference (double) on the same input and graph and
@@ -94,6 +135,7 @@ TEST(EdgeConv, FusedInferencePassEqualsTheNaiveLayer) {
   EdgeConv layer(EdgeConvOptions(5, 8).k(6));
   torch::NoGradGuard no_grad;
   layer->gamma.copy_(torch::randn({8}));
+  layer->beta.copy_(torch::randn({8}));
   layer->running_mean.copy_(torch::randn({8}));
   layer->running_var.copy_(torch::rand({8}) + 0.5);
   layer->eval();
