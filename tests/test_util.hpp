@@ -73,10 +73,11 @@ struct GlidrRun {
   std::string out, err;
 };
 
-/// Runs `glidr ARGS` as a user would, stderr captured through a file in `dir`.
-inline GlidrRun run_glidr(const std::string& args, const TempDir& dir) {
+/// Runs `glidr ARGS` as a user would, stderr captured through a file in `dir`; `shell_prefix`
+/// (sh commands, e.g. a ulimit) runs first in the same shell.
+inline GlidrRun run_glidr(const std::string& args, const TempDir& dir, const std::string& shell_prefix = "") {
   const auto err_path = dir / ".stderr";
-  const std::string command = std::string(GLIDR_BINARY) + " " + args + " 2>" + err_path.string();
+  const std::string command = shell_prefix + std::string(GLIDR_BINARY) + " " + args + " 2>" + err_path.string();
   std::FILE* pipe = ::popen(command.c_str(), "r");
   std::string out;
   char buffer[4096];

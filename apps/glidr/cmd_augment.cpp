@@ -210,14 +210,14 @@ void register_augment(CLI::App& app) {
     std::error_code ec;
     if (!fs::exists(in, ec)) fail(in, "no such file or folder");
     augment::Augmenter augmenter(flags->model, options);
-    fs::create_directories(flags->out, ec);
-    if (ec) fail(flags->out, "cannot create the output folder: " + ec.message());
+    OutputFolder out(flags->out);
     Totals totals;
     if (in.extension() == ".npy") {
       augment_images(augmenter, in, *flags, totals);
     } else {
       augment_scans(augmenter, in, *flags, totals);
     }
+    out.keep();
     const auto j = report(totals, *flags);
     if (flags->json) {
       std::cout << j.dump() << "\n";

@@ -18,6 +18,9 @@ data::Scan load_points(const std::filesystem::path& path) {
   if (ext == ".ply") return data::read_ply(path);
   if (ext == ".npy") {
     const auto array = data::read_npy(path);
+    if (array.dtype != data::DType::Float32 && array.dtype != data::DType::Float64) {
+      fail(path, "expected float32 or float64 coordinates, found " + data::dtype_name(array.dtype));
+    }
     if (array.shape.size() != 3 || array.shape[0] != 3) {
       fail(path, "expected a (3, H, W) x, y, z range image, found " + array.shape_string());
     }
@@ -45,6 +48,7 @@ void register_convert(CLI::App& app) {
     }
     const data::ImageOptions options = image->resolve();
     const data::Scan points = load_points(*in);
+    if (points.empty()) fail(*in, "no points (an empty scan, or an image without a return)");
     if (ext == ".bin") {
       data::write_bin(out_path, points);
     } else if (ext == ".ply") {

@@ -29,6 +29,7 @@ void register_eval(CLI::App& app) {
   cmd->add_flag("--with-target", options->with_target, "Add the static target as a method: the best mask from a perfect output");
   cmd->callback([=] {
     eval::EvalOptions o = *options;
+    if (!flags->json.empty()) check_output_target(flags->json);
     try {
       o.metrics.variant = metrics::parse_variant(flags->variant);
       o.models = eval::parse_model_list(flags->models);

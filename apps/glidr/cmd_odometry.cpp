@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "data/atomic_file.hpp"
 #include "data/error.hpp"
 #include "data/kitti.hpp"
 #include "data/png.hpp"
@@ -78,6 +79,8 @@ void register_odometry(CLI::App& app) {
   cmd->add_option("--voxel-size", flags->voxel_size, "Map voxel size, metres (0: max range / 100)")->capture_default_str();
   add_image_flags(cmd, image);  // --beam-stride / --col-stride sparsify through the projection
   cmd->callback([=] {
+    for (const auto& target : {flags->out, flags->png})
+      if (!target.empty()) check_output_target(target);
     const data::ImageOptions options = image->resolve();
     const bool sparsify = options.col_stride > 1 || options.beam_stride > 1;
     odometry::OdometryConfig config;

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "data/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
 #include "data/png.hpp"
@@ -31,6 +32,11 @@ void register_project(CLI::App& app) {
     std::vector<std::uint32_t> labels;
     if (!flags->labels.empty()) labels = data::read_labels(flags->labels, (long long)scan.size());
     const auto projection = data::project_image(scan, flags->labels.empty() ? nullptr : &labels, options);
+    if (projection.stats.pixels_filled == 0) {
+      fail(flags->in, scan.empty() ? "empty scan (no points)"
+                                   : "no point of the scan falls in the image (" + std::to_string(projection.stats.nonfinite) +
+                                         " of " + std::to_string(scan.size()) + " points are NaN or Inf)");
+    }
     const auto& ri = projection.image;
     const std::vector<std::size_t> shape = {3, std::size_t(ri.height), std::size_t(ri.width)};
     data::write_npy(flags->out, shape, data::to_xyz_chw(ri));

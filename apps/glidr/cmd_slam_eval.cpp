@@ -25,6 +25,7 @@ void register_slam_eval(CLI::App& app) {
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->callback([=] {
     eval::SlamEvalOptions o = *options;
+    if (!flags->json.empty()) check_output_target(flags->json);
     o.root = flags->data;
     std::size_t start = 0;
     while (start < flags->sequences.size()) {

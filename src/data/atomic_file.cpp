@@ -1,5 +1,6 @@
 #include "data/atomic_file.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -58,6 +59,58 @@ void AtomicFile::commit() {
   }
 }
 
+namespace {
+/// Removes the folders under and including `folder` that hold no file; true if `folder` went.
+bool remove_empty_folders(const std::filesystem::path& folder) {
+  std::error_code ec;
+  bool empty = true;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec))
+    empty &= entry.is_directory(ec) && !entry.is_symlink(ec) && remove_empty_folders(entry.path());
+  return !ec && empty && std::filesystem::remove(folder, ec);
+}
+}  // namespace
+
+OutputFolder::OutputFolder(const std::filesystem::path& folder) {
+  std::error_code ec;
+  auto outermost = folder;
+  while (!outermost.empty() && !std::filesystem::exists(outermost, ec) && outermost.has_parent_path() &&
+         !std::filesystem::exists(outermost.parent_path(), ec))
+    outermost = outermost.parent_path();
+  const bool existed = std::filesystem::exists(folder, ec);
+  std::filesystem::create_directories(folder, ec);
+  if (ec || !std::filesystem::is_directory(folder)) fail(folder, "cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
+  if (!existed) created_ = outermost;
+}
+
+OutputFolder::~OutputFolder() {
+  if (created_) remove_empty_folders(*created_);
+}
+
+int remove_stale_temporaries(const std::filesystem::path& folder) {
+  std::error_code ec;
+  int removed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    // ".NAME.tmp-PID-COUNTER", as AtomicFile names them.
+    const std::string name = entry.path().filename().string();
+    const std::size_t tag = name.rfind(".tmp-");
+    if (name.empty() || name[0] != '.' || tag == std::string::npos || !entry.is_regular_file(ec)) continue;
+    const std::string rest = name.substr(tag + 5);
+    const std::size_t dash = rest.find('-');
+    if (dash == 0 || dash > 9 || dash == std::string::npos || rest.find_first_not_of("0123456789-") != std::string::npos) continue;
+    const long pid = std::stol(rest.substr(0, dash));
+    if (pid == ::getpid() || ::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;
+    removed += std::filesystem::remove(entry.path(), ec);
+  }
+  return removed;
+}
+
+void check_output_target(const std::filesystem::path& target) {
+  const auto parent = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(parent, ec)) fail(target, "output directory does not exist");
+  if (::access(parent.c_str(), W_OK) != 0) fail(target, std::string("cannot write: ") + std::strerror(errno));
+}
+
 void write_text_atomically(const std::filesystem::path& target, const std::string& text) {
   AtomicFile file(target);
   file.write(text);
@@ -68,6 +121,10 @@ std::string read_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) fail(path, "no such file");
   if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, expected a file");
+  // Resource bound: the text and PLY files read whole are refused above 1 GiB, before reading.
+  constexpr std::uintmax_t kMaxBytes = std::uintmax_t(1) << 30;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxBytes) fail(path, std::to_string(size) + " bytes is more than the 1 GiB this reader accepts");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream contents;

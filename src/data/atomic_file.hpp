@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace glidr {
@@ -28,6 +29,29 @@ class AtomicFile {
   std::filesystem::path temporary_;
   std::FILE* file_ = nullptr;
 };
+
+/// An output folder made for one run: created (with its missing parents) on construction, and
+/// unless keep() is called, removed again on destruction as far as it holds no file, so that a
+/// run that fails leaves the file system as it found it (whole files already written stay).
+class OutputFolder {
+ public:
+  explicit OutputFolder(const std::filesystem::path& folder);
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+  void keep() { created_.reset(); }
+
+ private:
+  std::optional<std::filesystem::path> created_;  // the outermost folder this made, if any
+};
+
+/// Removes the temporaries that AtomicFiles of processes no longer running left in `folder`
+/// (a run killed while writing); returns how many. Another live process's are kept.
+int remove_stale_temporaries(const std::filesystem::path& folder);
+
+/// Fails naming `target` unless its folder exists and is writable: checked before a long run, so
+/// that it does not end in an error it could have given at the start.
+void check_output_target(const std::filesystem::path& target);
 
 /// Writes `text` to `target` through an AtomicFile.
 void write_text_atomically(const std::filesystem::path& target, const std::string& text);

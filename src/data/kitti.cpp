@@ -35,6 +35,14 @@ std::vector<Record> read_records(const std::filesystem::path& path, const char* 
     fail(path, "truncated or misaligned " + std::string(what) + ": " + std::to_string(size) +
                    " bytes is not a multiple of " + std::to_string(sizeof(Record)));
   }
+  // Resource bound: a file that claims more than any LiDAR scan holds is refused before the
+  // allocation (a real scan has about 120,000 points; a sparse file can claim billions).
+  constexpr std::size_t kMaxRecords = std::size_t(1) << 26;
+  if (size / sizeof(Record) > kMaxRecords) {
+    std::fclose(file);
+    fail(path, std::string(what) + " of " + std::to_string(size / sizeof(Record)) + " points is more than the " +
+                   std::to_string(kMaxRecords) + " this reader accepts");
+  }
   std::vector<Record> records(size / sizeof(Record));
   const std::size_t read = records.empty() ? 0 : std::fread(records.data(), sizeof(Record), records.size(), file);
   std::fclose(file);

@@ -1,5 +1,7 @@
 #include "data/npy.hpp"
 
+#include <unistd.h>
+
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -208,6 +210,12 @@ NpyArray read_npy(const std::filesystem::path& path) {
   if (available != expected) {
     fail(path, "npy data is " + std::to_string(available) + " bytes, shape " + array.shape_string() +
                    " of " + dtype_name(array.dtype) + " needs " + std::to_string(expected));
+  }
+  // Resource bound: an array larger than this machine's memory is refused before the allocation.
+  const std::size_t memory = std::size_t(::sysconf(_SC_PHYS_PAGES)) * std::size_t(::sysconf(_SC_PAGE_SIZE));
+  if (expected > memory) {
+    fail(path, "npy array of " + std::to_string(expected) + " bytes is more than this machine's " + std::to_string(memory) +
+                   " bytes of memory");
   }
   array.bytes.resize(expected);
   in.read(reinterpret_cast<char*>(array.bytes.data()), std::streamsize(expected));

@@ -3,12 +3,19 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 
 namespace glidr {
 
 Progress::Progress(std::string label, std::size_t total, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total), tty_(::isatty(2) != 0),
-      start_(std::chrono::steady_clock::now()), last_print_(start_) {}
+    : label_(std::move(label)), unit_(std::move(unit)), total_(total), tty_(::isatty(2) != 0), interval_s_(tty_ ? 0.2 : 5.0),
+      start_(std::chrono::steady_clock::now()), last_print_(start_) {
+  if (const char* env = std::getenv("GLIDR_PROGRESS_SECONDS")) {  // a log's own pace, e.g. 0 for every step
+    char* end = nullptr;
+    const double seconds = std::strtod(env, &end);
+    if (end != env && seconds >= 0) interval_s_ = seconds;
+  }
+}
 
 double Progress::elapsed_seconds() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -17,7 +24,7 @@ double Progress::elapsed_seconds() const {
 void Progress::update(std::size_t done, const std::string& extra) {
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_print_).count();
-  if (since < (tty_ ? 0.2 : 5.0)) return;
+  if (since < interval_s_) return;
   last_print_ = now;
   print(done, extra, false);
 }

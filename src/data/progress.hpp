@@ -20,6 +20,7 @@ class Progress {
   std::string label_, unit_;
   std::size_t total_;
   bool tty_;
+  double interval_s_;  // between lines: 0.2 s on a terminal, else 5 s or $GLIDR_PROGRESS_SECONDS
   std::chrono::steady_clock::time_point start_, last_print_;
 };
 

@@ -1,6 +1,8 @@
 #include "model/checkpoint.hpp"
 
+#include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "data/atomic_file.hpp"
 #include "data/error.hpp"
@@ -43,17 +45,44 @@ nlohmann::json to_json(const NetOptions& o) {
           {"residual", o.residual}, {"height", o.height}, {"width", o.width}, {"scale", o.scale}};
 }
 
+long long bounded_int(const nlohmann::json& j, const char* key, long long lo, long long hi) {
+  const auto& value = j.at(key);
+  if (!value.is_number_integer() || (value.is_number_unsigned() && value.get<unsigned long long>() > (unsigned long long)hi) ||
+      value.get<long long>() < lo || value.get<long long>() > hi) {
+    throw std::invalid_argument(std::string(key) + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return value.get<long long>();
+}
+
+double bounded_number(const nlohmann::json& j, const char* key, double lo, double hi) {
+  const auto& value = j.at(key);
+  if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < lo || value.get<double>() > hi) {
+    throw std::invalid_argument(std::string(key) + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return value.get<double>();
+}
+
 NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem::path& source) {
+  constexpr int kMaxWidth = 4096;
   NetOptions o;
   try {
     o.arch = j.at("arch").get<std::string>();
-    o.widths = j.at("widths").get<std::vector<int>>();
-    o.decoder = j.at("decoder").get<std::vector<int>>();
-    o.k = j.at("k").get<int>();
+    if (o.arch != "glidr" && o.arch != "cnn") throw std::invalid_argument("arch must be glidr or cnn");
+    auto widths = [&](const char* key, std::size_t lo, std::size_t hi) {
+      const auto& list = j.at(key);
+      if (!list.is_array() || list.size() < lo || list.size() > hi) throw std::invalid_argument(std::string(key) + " has the wrong length");
+      std::vector<int> out;
+      for (std::size_t i = 0; i < list.size(); ++i) out.push_back(int(bounded_int(nlohmann::json{{key, list[i]}}, key, 1, kMaxWidth)));
+      return out;
+    };
+    o.widths = widths("widths", 4, 4);
+    o.decoder = widths("decoder", 0, 8);
+    o.k = int(bounded_int(j, "k", 1, 256));
     o.residual = j.at("residual").get<bool>();
-    o.height = j.at("height").get<int>();
-    o.width = j.at("width").get<int>();
-    o.scale = j.at("scale").get<float>();
+    o.height = int(bounded_int(j, "height", 1, 1024));
+    o.width = int(bounded_int(j, "width", 1, 8192));
+    if (o.height * o.width > (1 << 20)) throw std::invalid_argument("height x width is more than 2^20 nodes");
+    o.scale = float(bounded_number(j, "scale", 1e-3, 1e6));
   } catch (const std::exception& e) {
     fail(source, std::string("bad network options (") + e.what() + ")");
   }

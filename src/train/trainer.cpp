@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -138,21 +139,23 @@ json TrainConfig::to_json() const {
 TrainConfig TrainConfig::from_json(const json& j, const std::filesystem::path& source) {
   TrainConfig c;
   try {
+    using model::bounded_int;
+    using model::bounded_number;
     c.data = j.at("data").get<std::string>();
-    c.epochs = j.at("epochs");
-    c.batch = j.at("batch");
-    c.lr = j.at("lr");
-    c.weight_decay = j.at("weight_decay");
-    c.min_lr = j.at("min_lr");
-    c.max_train_frames = j.at("max_train_frames");
-    c.max_val_frames = j.at("max_val_frames");
-    c.seed = j.at("seed");
+    c.epochs = int(bounded_int(j, "epochs", 0, 1 << 20));
+    c.batch = int(bounded_int(j, "batch", 1, 1 << 16));
+    c.lr = bounded_number(j, "lr", 0, 1e3);
+    c.weight_decay = bounded_number(j, "weight_decay", 0, 1e3);
+    c.min_lr = bounded_number(j, "min_lr", 0, 1e3);
+    c.max_train_frames = decltype(c.max_train_frames)(bounded_int(j, "max_train_frames", 0, 1LL << 40));
+    c.max_val_frames = decltype(c.max_val_frames)(bounded_int(j, "max_val_frames", 0, 1LL << 40));
+    c.seed = decltype(c.seed)(bounded_int(j, "seed", 0, std::numeric_limits<long long>::max()));
     c.net = model::net_options_from_json(j.at("net"), source);
     const auto& l = j.at("loss");
-    c.loss.topology = l.at("topology");
-    c.loss.lambda_out = l.at("lambda_out");
-    c.loss.lambda_128 = l.at("lambda_128");
-    c.loss.lambda_512 = l.at("lambda_512");
+    c.loss.topology = l.at("topology").get<bool>();
+    c.loss.lambda_out = bounded_number(l, "lambda_out", 0, 1e6);
+    c.loss.lambda_128 = bounded_number(l, "lambda_128", 0, 1e6);
+    c.loss.lambda_512 = bounded_number(l, "lambda_512", 0, 1e6);
     c.loss.norm = model::parse_loss_norm(l.at("norm").get<std::string>());
   } catch (const Error&) {
     throw;
@@ -167,6 +170,7 @@ TrainResult train(TrainConfig config, bool resume) {
   std::error_code ec;
   model::CheckpointMeta meta;
   if (resume) {
+    remove_stale_temporaries(config.out);  // a killed run's half-written checkpoint
     meta = model::read_checkpoint_meta(last_path);
     TrainConfig saved = TrainConfig::from_json(meta.config, last_path);
     saved.out = config.out;
@@ -177,8 +181,7 @@ TrainResult train(TrainConfig config, bool resume) {
     fail(config.out, "already holds a run (last.pt); use --resume to continue it or choose another --out");
   }
   if (config.batch < 1 || config.epochs < 1) throw Error("train: --batch and --epochs must be positive");
-  std::filesystem::create_directories(config.out, ec);
-  if (!std::filesystem::is_directory(config.out)) fail(config.out, "cannot create the run folder");
+  OutputFolder run_folder(config.out);  // gone again if the data or the checkpoint fail
   const model::ComputeThreads threads(config.threads);
 
   const PairTensors train_set = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
@@ -194,6 +197,7 @@ TrainResult train(TrainConfig config, bool resume) {
     std::istringstream(meta.rng_state) >> rng;
     for (const auto& r : meta.config.value("history", json::array())) result.history.push_back(record_from_json(r));
   }
+  run_folder.keep();
   meta.config = config.to_json();
   write_text_atomically(config.out / "config.json", meta.config.dump(2) + "\n");
 

@@ -2,6 +2,8 @@
 #include <png.h>
 
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 
@@ -43,6 +45,20 @@ TEST(AtomicFile, UnwritableTargetsFailNamingThePath) {
     EXPECT_ERROR_MENTIONS(write_text_atomically(dir / "locked/x.txt", "x"), "x.txt", "cannot write");
   }
   ::chmod((dir / "locked").c_str(), 0700);
+}
+
+TEST(AtomicFile, StaleTemporariesOfDeadProcessesAreRemoved) {
+  TempDir dir;
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);  // now a pid no process holds
+  const std::string dead = std::to_string(child), self = std::to_string(::getpid());
+  for (const std::string& name : std::vector<std::string>{".last.pt.tmp-" + dead + "-3", ".keep.tmp-" + self + "-0", ".init.tmp-1-0",
+                                                          "plain.tmp-" + dead + "-0", ".odd.tmp-x-0", "last.pt"})
+    test::write_bytes(dir / name, "x");
+  EXPECT_EQ(remove_stale_temporaries(dir.path()), 1);
+  EXPECT_FALSE(std::filesystem::exists(dir / (".last.pt.tmp-" + dead + "-3")));
+  EXPECT_EQ(files_in(dir.path()), 5u);  // this process's, init's, and the names AtomicFile never makes
 }
 
 TEST(Ply, RoundTripsPointsWithLabelsAndColours) {

@@ -1,5 +1,6 @@
 // KITTI and SemanticKITTI files: round trips, the real sample scans, bad input.
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <map>
 
@@ -33,6 +34,20 @@ TEST(Kitti, BinOfMisalignedSizeIsRefusedNamingTheFile) {
   EXPECT_ERROR_MENTIONS(read_bin(dir / "bad.bin"), "bad.bin", "17 bytes", "multiple of 16");
   EXPECT_ERROR_MENTIONS(read_bin(dir / "missing.bin"), "missing.bin", "no such file");
   EXPECT_ERROR_MENTIONS(read_bin(dir.path()), "not a regular file");
+}
+
+TEST(Kitti, AScanClaimingBillionsOfPointsIsRefusedBeforeAllocation) {
+  TempDir dir;
+  // Sparse files: 4 billion points of a scan, 2^27 + 1 labels; nothing of them is on disk.
+  { std::ofstream(dir / "huge.bin"); }
+  std::filesystem::resize_file(dir / "huge.bin", std::uintmax_t(4) << 34);
+  EXPECT_ERROR_MENTIONS(read_bin(dir / "huge.bin"), "huge.bin", "4294967296 points", "more than");
+  { std::ofstream(dir / "huge.label"); }
+  std::filesystem::resize_file(dir / "huge.label", ((std::uintmax_t(1) << 27) + 1) * 4);
+  EXPECT_ERROR_MENTIONS(read_labels(dir / "huge.label"), "huge.label", "more than");
+  { std::ofstream(dir / "poses.txt"); }
+  std::filesystem::resize_file(dir / "poses.txt", std::uintmax_t(3) << 30);
+  EXPECT_ERROR_MENTIONS(read_poses(dir / "poses.txt"), "poses.txt", "more than the 1 GiB");
 }
 
 TEST(Kitti, EmptyBinIsAnEmptyScan) {

@@ -122,6 +122,11 @@ TEST(Npy, AHugeClaimedShapeIsRefusedBeforeAllocation) {
   EXPECT_ERROR_MENTIONS(read_npy(dir / "huge.npy"), "huge.npy", "needs");
   test::write_bytes(dir / "overflow.npy", npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999, 99999999999, 99999999999), }", ""));
   EXPECT_ERROR_MENTIONS(read_npy(dir / "overflow.npy"), "overflows");
+  // A header whose shape the (sparse) file really holds, but more than this machine's memory.
+  const std::string header = npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (4096, 1048576, 16), }", "");
+  test::write_bytes(dir / "memory.npy", header);
+  std::filesystem::resize_file(dir / "memory.npy", header.size() + (std::uintmax_t(1) << 38));  // 256 GiB
+  EXPECT_ERROR_MENTIONS(read_npy(dir / "memory.npy"), "memory.npy", "more than this machine's");
 }
 
 TEST(PairDataset, LoadsTheAuthorsKittiLayout) {

@@ -2,6 +2,10 @@
 // identical results, and bad runs.
 #include <torch/torch.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "data/npy.hpp"
 #include "model/checkpoint.hpp"
 #include "sim/simulate.hpp"
@@ -101,6 +105,81 @@ TEST(Train, RefusesToOverwriteARunAndReportsCorruptCheckpoints) {
   config.out = dir / "other";
   config.net.width = 100;
   EXPECT_ERROR_MENTIONS(train(config, false), "does not divide");
+}
+
+/// Starts `glidr ARGS`, reads its stderr until `marker` appears and kills it there with SIGKILL.
+/// True when the marker was seen and the run died of the signal (it had not finished).
+bool kill_train_at(const std::vector<std::string>& args, const std::string& marker) {
+  int err[2];
+  if (::pipe(err) != 0) return false;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setenv("GLIDR_PROGRESS_SECONDS", "0", 1);  // a progress line after every batch
+    ::dup2(err[1], 2);
+    ::close(err[0]);
+    ::close(err[1]);
+    std::vector<char*> argv = {const_cast<char*>(GLIDR_BINARY)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(GLIDR_BINARY, argv.data());
+    ::_exit(127);
+  }
+  ::close(err[1]);
+  std::string seen;
+  char buffer[4096];
+  while (seen.find(marker) == std::string::npos) {
+    const ssize_t n = ::read(err[0], buffer, sizeof buffer);
+    if (n <= 0) break;
+    seen.append(buffer, std::size_t(n));
+  }
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ::close(err[0]);
+  return seen.find(marker) != std::string::npos && WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+}
+
+TEST(Train, AKilledRunResumesToTheCheckpointOfAnUninterruptedOne) {
+  test::TempDir dir;
+  tiny_config(dir);  // the data set
+  auto args = [&](const std::string& out) {
+    return std::vector<std::string>{"train", "--data", (dir / "data").string(), "--out", (dir / out).string(), "--epochs", "3",
+                                    "--batch", "2", "--k", "6", "--threads", "2", "--seed", "7"};
+  };
+  auto command = [&](const std::string& out) {
+    std::string line;
+    for (const auto& a : args(out)) line += a + " ";
+    return line;
+  };
+  const auto straight = test::run_glidr(command("straight"), dir);
+  ASSERT_EQ(straight.exit_code, 0) << straight.err;
+  // SIGKILL one batch into epoch 2, then --resume.
+  ASSERT_TRUE(kill_train_at(args("killed"), "epoch 2/3  1/")) << "the run was not killed mid-epoch";
+  EXPECT_EQ(model::read_checkpoint_meta(dir / "killed/last.pt").epochs_done, 1);
+  const auto resumed = test::run_glidr(command("killed") + "--resume", dir);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+
+  const auto reference = weights(dir / "straight/last.pt"), after = weights(dir / "killed/last.pt");
+  ASSERT_EQ(after.size(), reference.size());
+  for (const auto& [name, tensor] : reference) EXPECT_TRUE(torch::equal(tensor, after.at(name))) << name;
+  EXPECT_EQ(model::read_checkpoint_meta(dir / "killed/last.pt").rng_state, model::read_checkpoint_meta(dir / "straight/last.pt").rng_state);
+  // Every epoch's losses, without its timing columns (seconds, scans_per_s).
+  auto losses = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    std::vector<std::string> rows;
+    for (std::string row; std::getline(in, row);) {
+      std::vector<std::string> cells;
+      std::stringstream cut(row);
+      for (std::string cell; std::getline(cut, cell, ',');) cells.push_back(cell);
+      if (cells.size() > 3) cells.erase(cells.begin() + 2, cells.begin() + 4);
+      rows.push_back(::testing::PrintToString(cells));
+    }
+    return rows;
+  };
+  EXPECT_EQ(losses(dir / "killed/losses.csv"), losses(dir / "straight/losses.csv"));
+  EXPECT_EQ(losses(dir / "killed/losses.csv").size(), 4u);
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "killed"))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
 }
 
 }  // namespace

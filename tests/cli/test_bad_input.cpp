@@ -1,0 +1,249 @@
+// The bad-input suite, through the real glidr binary: for every command and each class of bad
+// input (truncated, misaligned, wrong dtype, wrong shape, NaN/Inf, empty, missing, unwritable,
+// mismatched counts, corrupt or truncated checkpoint), the exit code, exactly one line on stderr
+// naming the file, and an output folder left exactly as it was. Then the disk-full cases: a
+// small tmpfs (or, where mounting is not allowed, a file-size limit) under `simulate` and
+// `augment`, which must fail clearly and leave no partial file.
+#include <sys/mount.h>
+
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "data/kitti.hpp"
+#include "data/npy.hpp"
+#include "test_util.hpp"
+
+namespace glidr {
+namespace {
+
+using test::TempDir;
+
+std::string model_path() { return std::string(GLIDR_SOURCE_DIR) + "/models/graph-sparse-town/model.pt"; }
+std::string scan0() { return (test::kitti_sample() / "velodyne" / "000000.bin").string(); }
+
+/// Every file under `folder` with its size: what "left exactly as it was" compares.
+std::map<std::string, std::uintmax_t> listing(const std::filesystem::path& folder) {
+  std::map<std::string, std::uintmax_t> out;
+  std::error_code ec;
+  for (auto it = std::filesystem::recursive_directory_iterator(folder, ec); it != std::filesystem::recursive_directory_iterator(); ++it)
+    out[std::filesystem::relative(it->path(), folder).string()] = it->is_regular_file() ? it->file_size() : 0;
+  return out;
+}
+
+std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// The bad inputs, made once per test in `dir/in`.
+struct BadInputs {
+  explicit BadInputs(const TempDir& dir) : root(dir / "in") {
+    std::filesystem::create_directories(root);
+    const auto real = data::read_bin(scan0());
+    test::write_bytes(root / "truncated.bin", slurp(scan0()).substr(0, 1000 * 16 + 7));
+    test::write_bytes(root / "misaligned.bin", std::string(16 * 5 + 3, '\0'));
+    test::write_bytes(root / "empty.bin", "");
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    data::write_bin(root / "nonfinite.bin", data::Scan(500, {nan, inf, nan, 0}));
+    data::write_labels(root / "few.label", std::vector<std::uint32_t>(10, 40));
+    test::write_bytes(root / "truncated.label", std::string(4 * 10 + 2, '\0'));
+    const std::vector<float> image(3 * 16 * 128, 1.f);
+    std::vector<std::int32_t> ints(image.size(), 1);
+    data::write_npy(root / "int32.npy", data::DType::Int32, {3, 16, 128}, ints.data());
+    data::write_npy(root / "shape.npy", data::DType::Float32, {5, 7}, image.data());
+    data::write_npy(root / "good.npy", data::DType::Float32, {3, 16, 128}, image.data());
+    test::write_bytes(root / "truncated.npy", slurp(root / "good.npy").substr(0, 3000));
+    std::vector<float> nans(image.size(), nan);
+    data::write_npy(root / "nan.npy", data::DType::Float32, {3, 16, 128}, nans.data());
+    test::write_bytes(root / "corrupt.pt", std::string(4096, 'x'));
+    test::write_bytes(root / "truncated.pt", slurp(model_path()).substr(0, 100000));
+    test::write_bytes(root / "empty.pt", "");
+    // A sequence whose labels do not match its scans in number, one whose poses are cut short.
+    for (const char* name : {"seq-labels", "seq-poses"}) {
+      std::filesystem::create_directories(root / name / "velodyne");
+      std::filesystem::create_directories(root / name / "labels");
+      for (int i = 0; i < 2; ++i) std::filesystem::copy_file(scan0(), root / name / "velodyne" / ("00000" + std::to_string(i) + ".bin"));
+      std::filesystem::copy_file(test::kitti_sample() / "labels" / "000000.label", root / name / "labels" / "000000.label");
+    }
+    std::filesystem::copy_file(test::kitti_sample() / "labels" / "000001.label", root / "seq-poses" / "labels" / "000001.label");
+    test::write_bytes(root / "seq-poses" / "poses.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0.5 0 1 0\n");
+    std::filesystem::create_directories(root / "pairs-root" / "sequences");
+    std::filesystem::copy(root / "seq-labels", root / "pairs-root" / "sequences" / "00", std::filesystem::copy_options::recursive);
+    std::filesystem::create_directories(root / "corrupt-run");
+    test::write_bytes(root / "corrupt-run" / "last.pt", "PK\3\4 not really a zip");
+    std::filesystem::create_directories(root / "empty-dir");
+  }
+  std::string operator/(const std::string& name) const { return (root / name).string(); }
+  std::filesystem::path root;
+};
+
+struct Case {
+  std::string what;    // the class of bad input
+  std::string args;    // the command line, with IN/ for the inputs and OUT/ for the output folder
+  int exit_code;
+  std::string names;   // what the one line must name
+};
+
+std::string expand(std::string text, const BadInputs& in, const std::filesystem::path& out) {
+  for (std::size_t at; (at = text.find("IN/")) != std::string::npos;) text.replace(at, 3, in.root.string() + "/");
+  for (std::size_t at; (at = text.find("OUT/")) != std::string::npos;) text.replace(at, 4, out.string() + "/");
+  for (std::size_t at; (at = text.find("MODEL")) != std::string::npos;) text.replace(at, 5, model_path());
+  for (std::size_t at; (at = text.find("SCAN")) != std::string::npos;) text.replace(at, 4, scan0());
+  for (std::size_t at; (at = text.find("KITTI")) != std::string::npos;) text.replace(at, 5, test::kitti_sample().string());
+  return text;
+}
+
+void run_cases(const std::vector<Case>& cases) {
+  TempDir dir;
+  const BadInputs in(dir);
+  const auto out = dir / "out";
+  std::filesystem::create_directories(out / "kept");
+  test::write_bytes(out / "kept" / "earlier-result.txt", "an earlier run's output\n");
+  const auto before = listing(out);
+  for (const auto& c : cases) {
+    const auto run = test::run_glidr(expand(c.args, in, out), dir);
+    SCOPED_TRACE(c.what + ": glidr " + c.args + "\n  stderr: " + run.err);
+    EXPECT_EQ(run.exit_code, c.exit_code);
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1);
+    EXPECT_NE(run.err.find(c.names), std::string::npos) << "the message does not name '" << c.names << "'";
+    EXPECT_EQ(listing(out), before) << "the output folder changed";
+    // The next case starts from the same folder whatever this one did.
+    std::filesystem::remove_all(out);
+    std::filesystem::create_directories(out / "kept");
+    test::write_bytes(out / "kept" / "earlier-result.txt", "an earlier run's output\n");
+  }
+}
+
+TEST(BadInput, ScanAndLabelFiles) {
+  run_cases({
+      {"truncated scan", "info IN/truncated.bin", 1, "truncated.bin"},
+      {"misaligned scan", "info IN/misaligned.bin", 1, "misaligned.bin"},
+      {"missing scan", "info IN/missing.bin", 1, "missing.bin"},
+      {"truncated labels", "info SCAN --labels IN/truncated.label", 1, "truncated.label"},
+      {"mismatched label count", "info SCAN --labels IN/few.label", 1, "few.label"},
+      {"truncated scan", "project --in IN/truncated.bin --out OUT/ri.npy", 1, "truncated.bin"},
+      {"empty scan", "project --in IN/empty.bin --out OUT/ri.npy", 1, "empty.bin"},
+      {"only NaN/Inf points", "project --in IN/nonfinite.bin --out OUT/ri.npy", 1, "nonfinite.bin"},
+      {"mismatched label count", "project --in SCAN --labels IN/few.label --out OUT/ri.npy", 1, "few.label"},
+      {"unwritable output", "project --in SCAN --out /proc/glidr-no/ri.npy", 1, "ri.npy"},
+      {"misaligned scan", "convert --in IN/misaligned.bin --out OUT/a.ply", 1, "misaligned.bin"},
+      {"empty scan", "convert --in IN/empty.bin --out OUT/a.ply", 1, "empty.bin"},
+  });
+}
+
+TEST(BadInput, ArraysAndSequences) {
+  run_cases({
+      {"truncated npy", "info IN/truncated.npy", 1, "truncated.npy"},
+      {"truncated npy", "convert --in IN/truncated.npy --out OUT/a.bin", 1, "truncated.npy"},
+      {"wrong npy dtype", "convert --in IN/int32.npy --out OUT/a.bin", 1, "int32.npy"},
+      {"wrong npy shape", "convert --in IN/shape.npy --out OUT/a.bin", 1, "shape.npy"},
+      {"only NaN pixels", "convert --in IN/nan.npy --out OUT/a.bin", 1, "nan.npy"},
+      {"mismatched label count", "pairs --in IN/pairs-root --sequence 00 --out OUT/p", 1, "labels"},
+      {"missing sequence", "odometry --in IN/no-such-seq --out OUT/poses.txt", 1, "no-such-seq"},
+      {"empty sequence", "odometry --in IN/empty-dir --out OUT/poses.txt", 1, "empty-dir"},
+      {"truncated poses", "odometry --in IN/seq-poses --out OUT/poses.txt", 1, "poses.txt"},
+      {"unwritable output", "odometry --in KITTI --out /proc/glidr-no/p.txt", 1, "p.txt"},
+      {"unwritable output", "simulate --preset town-tiny --frames 1 --sequences 1 --out /proc/glidr-no", 1, "glidr-no"},
+  });
+}
+
+TEST(BadInput, ModelsAndCheckpoints) {
+  run_cases({
+      {"corrupt checkpoint", "augment --model IN/corrupt.pt --in SCAN --out OUT/a", 1, "corrupt.pt"},
+      {"truncated checkpoint", "augment --model IN/truncated.pt --in SCAN --out OUT/a", 1, "truncated.pt"},
+      {"empty checkpoint", "augment --model IN/empty.pt --in SCAN --out OUT/a", 1, "empty.pt"},
+      {"missing checkpoint", "augment --model IN/none.pt --in SCAN --out OUT/a", 1, "none.pt"},
+      {"truncated scan", "augment --model MODEL --in IN/truncated.bin --out OUT/a", 1, "truncated.bin"},
+      {"empty scan", "augment --model MODEL --in IN/empty.bin --out OUT/a", 1, "empty.bin"},
+      {"only NaN/Inf points", "augment --model MODEL --in IN/nonfinite.bin --out OUT/a", 1, "nonfinite.bin"},
+      {"wrong image shape", "augment --model MODEL --in IN/shape.npy --out OUT/a", 1, "shape.npy"},
+      {"wrong npy dtype", "augment --model MODEL --in IN/int32.npy --out OUT/a", 1, "int32.npy"},
+      {"mismatched label count", "augment --model MODEL --in IN/seq-labels --out OUT/a", 1, "labels"},
+      {"unwritable output", "augment --model MODEL --in SCAN --out /proc/glidr-no", 1, "glidr-no"},
+      {"empty split", "eval --data IN/empty-dir --models g=MODEL", 1, "empty-dir"},
+      {"corrupt checkpoint", "train --data IN/empty-dir --out IN/corrupt-run --resume", 1, "last.pt"},
+      {"missing checkpoint", "train --data IN/empty-dir --out OUT/kept --resume", 1, "last.pt"},
+      {"empty data set", "train --data IN/empty-dir --out OUT/run", 1, "empty-dir"},
+      {"missing sequence", "slam-eval --data IN/empty-dir --sequences 00 --model MODEL", 1, "00"},
+      {"unwritable output", "eval --data IN/empty-dir --models g=MODEL --json /proc/glidr-no/e.json", 1, "e.json"},
+      {"unwritable output", "slam-eval --data IN/empty-dir --sequences 00 --json /proc/glidr-no/s.json", 1, "s.json"},
+  });
+}
+
+// ---- A full disk ------------------------------------------------------------------------------
+
+/// A folder where writes run out of space after `bytes`: a tmpfs of that size where this process
+/// may mount one (root, as CI runs), else a plain folder and a file-size limit (RLIMIT_FSIZE, with
+/// SIGXFSZ ignored so that the write fails with EFBIG) applied to the command's shell.
+class SmallDisk {
+ public:
+  SmallDisk(const TempDir& dir, std::size_t bytes) : path_(dir / "small"), bytes_(bytes) {
+    std::filesystem::create_directories(path_);
+    mounted_ = ::mount("tmpfs", path_.c_str(), "tmpfs", 0, ("size=" + std::to_string(bytes)).c_str()) == 0;
+    std::printf("[ full disk: %s ]\n", mounted_ ? "a tmpfs" : "RLIMIT_FSIZE (no permission to mount)");
+  }
+  ~SmallDisk() {
+    if (mounted_) ::umount2(path_.c_str(), MNT_DETACH);
+  }
+  const std::filesystem::path& path() const { return path_; }
+  std::string shell_prefix() const { return mounted_ ? "" : "trap '' XFSZ; ulimit -f " + std::to_string(bytes_ / 512) + "; "; }
+
+ private:
+  std::filesystem::path path_;
+  std::size_t bytes_;
+  bool mounted_ = false;
+};
+
+/// No partial file under `folder`: no temporaries, and every scan, label file and array whole
+/// (labels as many as their scan's points, where the scan is there too).
+void expect_only_whole_files(const std::filesystem::path& folder) {
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(folder)) {
+    if (!entry.is_regular_file()) continue;
+    const auto& path = entry.path();
+    SCOPED_TRACE(path.string());
+    EXPECT_EQ(path.filename().string().find(".tmp-"), std::string::npos) << "a temporary was left";
+    const auto ext = path.extension();
+    if (ext == ".bin") {
+      EXPECT_NO_THROW(data::read_bin(path));
+    } else if (ext == ".npy") {
+      EXPECT_NO_THROW(data::read_npy(path));
+    } else if (ext == ".json") {
+      EXPECT_TRUE(nlohmann::json::accept(slurp(path)));
+    }
+    if (ext == ".label") {
+      std::vector<std::uint32_t> labels;
+      ASSERT_NO_THROW(labels = data::read_labels(path));
+      auto scan = path.parent_path().parent_path() / "velodyne" / path.filename().replace_extension(".bin");
+      if (std::filesystem::exists(scan)) {
+        EXPECT_EQ(labels.size(), data::read_bin(scan).size());
+      }
+    }
+  }
+}
+
+TEST(FullDisk, SimulateFailsClearlyAndLeavesNoPartialFile) {
+  TempDir dir;
+  const SmallDisk disk(dir, 3 << 20);  // a few of the 2 MB scans
+  const auto run = test::run_glidr("simulate --preset town-tiny --sequences 1 --frames 4 --out " + (disk.path() / "sim").string(), dir,
+                                   disk.shell_prefix());
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_NE(run.err.find(disk.path().string()), std::string::npos) << run.err;
+  EXPECT_TRUE(run.err.find("No space") != std::string::npos || run.err.find("too large") != std::string::npos) << run.err;
+  expect_only_whole_files(disk.path());
+}
+
+TEST(FullDisk, AugmentFailsClearlyAndLeavesNoPartialFile) {
+  TempDir dir;
+  const SmallDisk disk(dir, 256 << 10);  // the 32 kB scan fits, its 500 kB of labels do not
+  const auto run = test::run_glidr("augment --model " + model_path() + " --in " + test::kitti_sample().string() + " --out " +
+                                       (disk.path() / "aug").string(), dir, disk.shell_prefix());
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_NE(run.err.find(disk.path().string()), std::string::npos) << run.err;
+  expect_only_whole_files(disk.path());
+}
+
+}  // namespace
+}  // namespace glidr
