@@ -10,14 +10,48 @@
 namespace glidr::model {
 namespace {
 
+// The file is our envelope around the Torch archive: a 16-byte magic, the archive's size and its
+// 64-bit FNV-1a hash (little endian), then the archive. libtorch's unpickler can crash on a
+// damaged archive (fuzz_checkpoint found a SIGSEGV in its type parser), so no byte reaches it
+// before the size and the hash say the archive is the one we wrote.
+constexpr char kMagic[16] = {'G', 'L', 'i', 'D', 'R', '-', 'c', 'h', 'e', 'c', 'k', 'p', 'o', 'i', 'n', 't'};
+constexpr std::size_t kHeader = 32;
+
+std::uint64_t fnv1a(const char* bytes, std::size_t size) {
+  std::uint64_t hash = 14695981039346656037ull;
+  for (std::size_t i = 0; i < size; ++i) hash = (hash ^ std::uint8_t(bytes[i])) * 1099511628211ull;
+  return hash;
+}
+
+void put_u64(std::string& out, std::uint64_t value) {
+  for (int i = 0; i < 8; ++i) out += char((value >> (8 * i)) & 0xFF);
+}
+
+std::uint64_t get_u64(const std::string& in, std::size_t at) {
+  std::uint64_t value = 0;
+  for (int i = 0; i < 8; ++i) value |= std::uint64_t(std::uint8_t(in[at + std::size_t(i)])) << (8 * i);
+  return value;
+}
+
 torch::serialize::InputArchive open_archive(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such checkpoint");
+  const std::string file = read_file(path);
+  if (file.size() < kHeader || file.compare(0, sizeof kMagic, kMagic, sizeof kMagic) != 0) {
+    fail(path, "not a glidr checkpoint (no GLiDR-checkpoint header)");
+  }
+  const std::uint64_t size = get_u64(file, 16), hash = get_u64(file, 24);
+  if (size != file.size() - kHeader) {
+    fail(path, "truncated checkpoint: the header promises " + std::to_string(size) + " bytes, the file holds " +
+                   std::to_string(file.size() - kHeader));
+  }
+  if (fnv1a(file.data() + kHeader, file.size() - kHeader) != hash) fail(path, "corrupt checkpoint (checksum mismatch)");
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path.string());
+    std::istringstream bytes(file.substr(kHeader));
+    archive.load_from(bytes);
   } catch (const std::exception&) {
-    fail(path, "corrupt or truncated checkpoint (not a readable Torch archive)");
+    fail(path, "corrupt checkpoint (not a readable Torch archive)");
   }
   return archive;
 }
@@ -105,7 +139,11 @@ void save_checkpoint(const std::filesystem::path& path, Generator& model, torch:
   archive.write("meta", c10::IValue(json.dump()));
   std::ostringstream bytes;
   archive.save_to(bytes);
-  write_text_atomically(path, bytes.str());
+  const std::string payload = bytes.str();
+  std::string file(kMagic, sizeof kMagic);
+  put_u64(file, payload.size());
+  put_u64(file, fnv1a(payload.data(), payload.size()));
+  write_text_atomically(path, file + payload);
 }
 
 CheckpointMeta read_checkpoint_meta(const std::filesystem::path& path) {

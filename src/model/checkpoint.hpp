@@ -1,7 +1,8 @@
 #pragma once
 // Checkpoints: the network's weights and buffers, the optimiser's state, and the metadata needed
 // to rebuild and resume (network options, training config, epochs done, best validation loss,
-// RNG state), in one Torch archive written atomically (temporary file, then rename).
+// RNG state), in one Torch archive written atomically (temporary file, then rename), behind a
+// header with the archive's size and checksum that is verified before Torch reads a byte.
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 

@@ -148,6 +148,7 @@ TEST(BadInput, ArraysAndSequences) {
   });
 }
 
+#ifdef GLIDR_HAS_TORCH
 TEST(BadInput, ModelsAndCheckpoints) {
   run_cases({
       {"corrupt checkpoint", "augment --model IN/corrupt.pt --in SCAN --out OUT/a", 1, "corrupt.pt"},
@@ -170,6 +171,8 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"unwritable output", "slam-eval --data IN/empty-dir --sequences 00 --json /proc/glidr-no/s.json", 1, "s.json"},
   });
 }
+
+#endif  // GLIDR_HAS_TORCH
 
 // ---- A full disk ------------------------------------------------------------------------------
 
@@ -234,6 +237,7 @@ TEST(FullDisk, SimulateFailsClearlyAndLeavesNoPartialFile) {
   expect_only_whole_files(disk.path());
 }
 
+#ifdef GLIDR_HAS_TORCH
 TEST(FullDisk, AugmentFailsClearlyAndLeavesNoPartialFile) {
   TempDir dir;
   const SmallDisk disk(dir, 256 << 10);  // the 32 kB scan fits, its 500 kB of labels do not
@@ -244,6 +248,7 @@ TEST(FullDisk, AugmentFailsClearlyAndLeavesNoPartialFile) {
   EXPECT_NE(run.err.find(disk.path().string()), std::string::npos) << run.err;
   expect_only_whole_files(disk.path());
 }
+#endif  // GLIDR_HAS_TORCH
 
 }  // namespace
 }  // namespace glidr

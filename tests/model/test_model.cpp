@@ -258,9 +258,20 @@ TEST(Checkpoint, RoundTripsAndRejectsCorruptOrMismatchedFiles) {
 
   const std::string bytes = read_file(dir / "a.pt");
   test::write_bytes(dir / "cut.pt", bytes.substr(0, bytes.size() / 2));
-  EXPECT_ERROR_MENTIONS(load_generator(dir / "cut.pt"), "cut.pt", "corrupt or truncated");
+  EXPECT_ERROR_MENTIONS(load_generator(dir / "cut.pt"), "cut.pt", "truncated checkpoint");
   test::write_bytes(dir / "junk.pt", "not a checkpoint");
-  EXPECT_ERROR_MENTIONS(load_generator(dir / "junk.pt"), "junk.pt", "corrupt or truncated");
+  EXPECT_ERROR_MENTIONS(load_generator(dir / "junk.pt"), "junk.pt", "not a glidr checkpoint");
+  // One flipped byte anywhere in the archive is caught by the checksum before Torch reads it
+  // (fuzz_checkpoint crashed libtorch's unpickler with such files).
+  for (std::size_t at : {std::size_t(40), bytes.size() / 2, bytes.size() - 1}) {
+    std::string flipped = bytes;
+    flipped[at] = char(flipped[at] ^ 0x20);
+    test::write_bytes(dir / "flipped.pt", flipped);
+    EXPECT_ERROR_MENTIONS(load_generator(dir / "flipped.pt"), "flipped.pt", "checksum mismatch");
+  }
+  // The bare Torch archive (the envelope stripped) is refused too.
+  test::write_bytes(dir / "bare.pt", bytes.substr(32));
+  EXPECT_ERROR_MENTIONS(load_generator(dir / "bare.pt"), "bare.pt", "not a glidr checkpoint");
   EXPECT_ERROR_MENTIONS(load_generator(dir / "missing.pt"), "missing.pt", "no such checkpoint");
   NetOptions other = small_net();
   other.widths = {16, 32, 32, 32};

@@ -515,7 +515,9 @@ void expect_forward_motion(const std::vector<Eigen::Matrix4d>& deltas, double mi
 // KITTI's camera ground truth for frames 0-2 of sequence 00 says 0.859 m and 0.858 m a frame, but
 // these three scans themselves align at about 0.70 m a frame: ICP with dense maps, the brute-force
 // overlap oracle above (0.65 m) and the registration of frame 0 to frame 2 directly (1.45 m) all
-// agree. The tests pin the scans' own motion and check it against the oracle.
+// agree, and so do ICP and the oracle on the points above the ground only (z > -1.3, -0.5 or
+// +0.5 m: 0.69-0.70 m and 0.65-0.68 m) and ICP after KISS-ICP's KITTI vertical-angle correction
+// (0.205 deg, 0.70 m). The tests pin the scans' own motion and check it against the oracle.
 TEST(Pipeline, RealKittiFramesMoveForwardAsTheScansThemselvesAlign) {
   const auto scans = kitti_scans(1);
   const auto deltas = motions(scans);

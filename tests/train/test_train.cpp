@@ -101,7 +101,7 @@ TEST(Train, RefusesToOverwriteARunAndReportsCorruptCheckpoints) {
   train(config, false);
   EXPECT_ERROR_MENTIONS(train(config, false), "run", "already holds a run");
   test::write_bytes(dir / "run/last.pt", "garbage");
-  EXPECT_ERROR_MENTIONS(train(config, true), "last.pt", "corrupt or truncated");
+  EXPECT_ERROR_MENTIONS(train(config, true), "last.pt", "not a glidr checkpoint");
   config.out = dir / "other";
   config.net.width = 100;
   EXPECT_ERROR_MENTIONS(train(config, false), "does not divide");
