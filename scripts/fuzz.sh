@@ -22,7 +22,7 @@ run() {  # BUILD_DIR TARGET RSS_MB
     set -- "$@" -max_total_time="$mode"
   fi
   echo "== fuzz_$2 ${*:4}"
-  (cd "$1" && ./fuzz/fuzz_$2 -max_len=65536 -rss_limit_mb="$3" "${@:4}" "../$work" "../$seeds" 2>&1 | tail -3)
+  (cd "$1" && LSAN_OPTIONS="suppressions=$PWD/../fuzz/lsan.supp" ./fuzz/fuzz_$2 -max_len=65536 -rss_limit_mb="$3" "${@:4}" "../$work" "../$seeds" 2>&1 | tail -3)
 }
 parsers="bin label npy poses calib times ply"
 configure build-fuzz OFF
