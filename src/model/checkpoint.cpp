@@ -72,6 +72,39 @@ CheckpointMeta read_meta(torch::serialize::InputArchive& archive, const std::fil
   return meta;
 }
 
+/// `value` (named `key` in messages) as an integer in [lo, hi].
+long long int_in_range(const nlohmann::json& value, const char* key, long long lo, long long hi) {
+  if (!value.is_number_integer() || (value.is_number_unsigned() && value.get<unsigned long long>() > (unsigned long long)hi) ||
+      value.get<long long>() < lo || value.get<long long>() > hi) {
+    throw std::invalid_argument(std::string(key) + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return value.get<long long>();
+}
+
+/// Loads the weights (and the optimiser's state when given) of an opened checkpoint into
+/// `model`, which must have the checkpoint's own network options.
+void load_state(torch::serialize::InputArchive& archive, const CheckpointMeta& meta, const std::filesystem::path& path,
+                Generator& model, torch::optim::Optimizer* optimizer) {
+  const NetOptions saved = net_options_from_json(meta.config.at("net"), path);
+  if (to_json(saved) != to_json(model.options())) {
+    fail(path, "checkpoint network " + to_json(saved).dump() + " differs from the requested " + to_json(model.options()).dump());
+  }
+  try {
+    torch::serialize::InputArchive weights;
+    archive.read("model", weights);
+    model.module()->load(weights);
+    if (optimizer) {
+      torch::serialize::InputArchive optimiser_state;
+      archive.read("optimizer", optimiser_state);
+      optimizer->load(optimiser_state);
+    }
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    what = what.substr(0, what.find('\n'));
+    fail(path, "checkpoint does not fit the network (" + what + ")");
+  }
+}
+
 }  // namespace
 
 nlohmann::json to_json(const NetOptions& o) {
@@ -80,12 +113,7 @@ nlohmann::json to_json(const NetOptions& o) {
 }
 
 long long bounded_int(const nlohmann::json& j, const char* key, long long lo, long long hi) {
-  const auto& value = j.at(key);
-  if (!value.is_number_integer() || (value.is_number_unsigned() && value.get<unsigned long long>() > (unsigned long long)hi) ||
-      value.get<long long>() < lo || value.get<long long>() > hi) {
-    throw std::invalid_argument(std::string(key) + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
-  return value.get<long long>();
+  return int_in_range(j.at(key), key, lo, hi);
 }
 
 double bounded_number(const nlohmann::json& j, const char* key, double lo, double hi) {
@@ -106,7 +134,7 @@ NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem:
       const auto& list = j.at(key);
       if (!list.is_array() || list.size() < lo || list.size() > hi) throw std::invalid_argument(std::string(key) + " has the wrong length");
       std::vector<int> out;
-      for (std::size_t i = 0; i < list.size(); ++i) out.push_back(int(bounded_int(nlohmann::json{{key, list[i]}}, key, 1, kMaxWidth)));
+      for (const auto& width : list) out.push_back(int(int_in_range(width, key, 1, kMaxWidth)));
       return out;
     };
     o.widths = widths("widths", 4, 4);
@@ -153,32 +181,16 @@ CheckpointMeta read_checkpoint_meta(const std::filesystem::path& path) {
 
 CheckpointMeta load_checkpoint(const std::filesystem::path& path, Generator& model, torch::optim::Optimizer* optimizer) {
   auto archive = open_archive(path);
-  CheckpointMeta meta = read_meta(archive, path);
-  const NetOptions saved = net_options_from_json(meta.config.at("net"), path);
-  if (to_json(saved) != to_json(model.options())) {
-    fail(path, "checkpoint network " + to_json(saved).dump() + " differs from the requested " + to_json(model.options()).dump());
-  }
-  try {
-    torch::serialize::InputArchive weights;
-    archive.read("model", weights);
-    model.module()->load(weights);
-    if (optimizer) {
-      torch::serialize::InputArchive optimiser_state;
-      archive.read("optimizer", optimiser_state);
-      optimizer->load(optimiser_state);
-    }
-  } catch (const std::exception& e) {
-    std::string what = e.what();
-    what = what.substr(0, what.find('\n'));
-    fail(path, "checkpoint does not fit the network (" + what + ")");
-  }
+  const CheckpointMeta meta = read_meta(archive, path);
+  load_state(archive, meta, path, model, optimizer);
   return meta;
 }
 
 Generator load_generator(const std::filesystem::path& path) {
-  const CheckpointMeta meta = read_checkpoint_meta(path);
+  auto archive = open_archive(path);  // read and verified once
+  const CheckpointMeta meta = read_meta(archive, path);
   Generator model(net_options_from_json(meta.config.at("net"), path));
-  load_checkpoint(path, model, nullptr);
+  load_state(archive, meta, path, model, nullptr);
   model.module()->eval();
   return model;
 }

@@ -294,18 +294,17 @@ torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& va
   std::vector<Nearest> rows(std::size_t(B * N));
   for (std::int64_t i = 0; i < B * N; ++i) rows[std::size_t(i)] = {&values[std::size_t(i * k)], &indices[std::size_t(i * k)], 0};
 
-  constexpr int kRows = kTileRows;
-  const int blocks = int((N + kRows - 1) / kRows);
+  const int blocks = int((N + kTileRows - 1) / kTileRows);
   for (const auto& round : tile_rounds(blocks)) {
     const std::int64_t tasks = B * std::int64_t(round.size());
     tbb::parallel_for(std::int64_t(0), tasks, [&](std::int64_t task) {
       thread_local std::vector<float> tile, transposed;
-      tile.resize(std::size_t(kRows) * kRows);
+      tile.resize(std::size_t(kTileRows) * kTileRows);
       transposed.resize(tile.size());
       const std::int64_t b = task / std::int64_t(round.size());
       const auto [I, J] = round[std::size_t(task % std::int64_t(round.size()))];
-      const int i0 = I * kRows, j0 = J * kRows;
-      const int ni = int(std::min<std::int64_t>(kRows, N - i0)), nj = int(std::min<std::int64_t>(kRows, N - j0));
+      const int i0 = I * kTileRows, j0 = J * kTileRows;
+      const int ni = int(std::min<std::int64_t>(kTileRows, N - i0)), nj = int(std::min<std::int64_t>(kTileRows, N - j0));
       const float* fb = fp + b * N * C;
       const float* terms = column_term.data() + b * N;
       Nearest* row = rows.data() + b * N;

@@ -213,8 +213,7 @@ void expect_only_whole_files(const std::filesystem::path& folder) {
       EXPECT_NO_THROW(data::read_npy(path));
     } else if (ext == ".json") {
       EXPECT_TRUE(nlohmann::json::accept(slurp(path)));
-    }
-    if (ext == ".label") {
+    } else if (ext == ".label") {
       std::vector<std::uint32_t> labels;
       ASSERT_NO_THROW(labels = data::read_labels(path));
       auto scan = path.parent_path().parent_path() / "velodyne" / path.filename().replace_extension(".bin");
