@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 
 namespace glidr::topo {
@@ -24,35 +25,76 @@ double exact_distance(const float* a, const float* b, int dim) {
 
 /// Prim's algorithm over the complete graph. `row(i)` returns a monotone function of the
 /// distance from i to every j (the squared distance). Returns the tree's edges, lengths unset.
+/// Each step is branch-free passes that vectorise: relax every vertex against the newest tree
+/// vertex, take the least key, then find the first vertex holding it. Tree vertices carry
+/// an infinite penalty, so they are never relaxed or chosen; ties go to the lowest index.
 template <class RowFn>
 std::vector<MstEdge> prim(int n, RowFn row) {
-  std::vector<float> best(std::size_t(n), std::numeric_limits<float>::infinity());
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  constexpr int kLanes = 8;
+  std::vector<float> key(std::size_t(n), kInf), penalty(std::size_t(n), 0.f);
   std::vector<std::int32_t> parent(std::size_t(n), -1);
-  std::vector<char> in_tree(std::size_t(n), 0);
   std::vector<MstEdge> edges;
   edges.reserve(std::size_t(n - 1));
   int current = 0;
-  in_tree[0] = 1;
+  penalty[0] = kInf;
   for (int step = 1; step < n; ++step) {
-    const float* distances = row(current);
-    int next = -1;
-    float next_best = std::numeric_limits<float>::infinity();
-    for (int j = 0; j < n; ++j) {
-      if (in_tree[std::size_t(j)]) continue;
-      if (distances[j] < best[std::size_t(j)]) {
-        best[std::size_t(j)] = distances[j];
-        parent[std::size_t(j)] = current;
-      }
-      if (best[std::size_t(j)] < next_best || next < 0) {
-        next_best = best[std::size_t(j)];
-        next = j;
-      }
+    const float* __restrict distances = row(current);
+    float* __restrict k = key.data();
+    const float* __restrict pen = penalty.data();
+    std::int32_t* __restrict par = parent.data();
+    for (int j = 0; j < n; ++j) {  // arithmetic instead of branches: this vectorises
+      const float d = distances[j] + pen[j];
+      const std::int32_t closer = d < k[j];
+      par[j] += closer * (current - par[j]);
+      k[j] = std::min(k[j], d);
     }
-    in_tree[std::size_t(next)] = 1;
-    edges.push_back({parent[std::size_t(next)], next, 0.f});
+    float least[kLanes];
+    std::fill_n(least, kLanes, kInf);
+    int j = 0;
+    for (; j + kLanes <= n; j += kLanes)
+      for (int l = 0; l < kLanes; ++l) least[l] = std::min(least[l], k[j + l]);
+    for (; j < n; ++j) least[0] = std::min(least[0], k[j]);
+    const float minimum = *std::min_element(least, least + kLanes);
+    int next = 0;
+    while (next < n && (pen[next] != 0.f || !(k[next] <= minimum))) ++next;
+    if (next == n)  // every key infinite (overflowing distances): take the first vertex outside
+      next = int(std::find(penalty.begin(), penalty.end(), 0.f) - penalty.begin());
+    penalty[std::size_t(next)] = kInf;
+    k[next] = kInf;
+    edges.push_back({parent[std::size_t(next)] < 0 ? current : parent[std::size_t(next)], next, 0.f});
     current = next;
   }
   return edges;
+}
+
+/// The full symmetric matrix of squared distances, [m, m] row-major, from the upper triangle of
+/// the Gram matrix (diagonal included) that `gram` holds: d2(i, j) = |x_i|^2 + |x_j|^2 - 2 x_i . x_j.
+/// Block by block: each upper block is finished in place and transposed through a small buffer,
+/// so the lower block is written in contiguous rows (a column-wise write strides 4 m bytes and
+/// misses the cache and TLB on every element).
+void gram_to_squared_distances(float* gram, int m) {
+  constexpr int kBlock = 64;
+  std::vector<float> norm(static_cast<std::size_t>(m));
+  for (int i = 0; i < m; ++i) norm[std::size_t(i)] = gram[std::size_t(i) * std::size_t(m) + std::size_t(i)];
+  std::vector<float> transposed(std::size_t(kBlock) * kBlock);
+  const auto at = [&](int i, int j) -> float& { return gram[std::size_t(i) * std::size_t(m) + std::size_t(j)]; };
+  for (int i0 = 0; i0 < m; i0 += kBlock) {
+    const int i1 = std::min(m, i0 + kBlock);
+    for (int j0 = i0; j0 < m; j0 += kBlock) {
+      const int j1 = std::min(m, j0 + kBlock), rows = i1 - i0;
+      for (int i = i0; i < i1; ++i)
+        for (int j = std::max(i, j0); j < j1; ++j) {
+          const float value = norm[std::size_t(i)] + norm[std::size_t(j)] - 2.f * at(i, j);
+          at(i, j) = value;
+          transposed[std::size_t(j - j0) * std::size_t(rows) + std::size_t(i - i0)] = value;
+        }
+      for (int j = j0; j < j1; ++j) {
+        const int end = std::min(i1, j);  // strictly below the diagonal
+        if (end > i0) std::copy_n(&transposed[std::size_t(j - j0) * std::size_t(rows)], end - i0, &at(j, i0));
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -84,37 +126,27 @@ H0Result persistence_h0(const float* points, int n, int dim, const std::vector<b
 
   std::vector<MstEdge> edges;
   if (dim <= kDirectMaxDim) {
-    std::vector<float> buffer(static_cast<std::size_t>(m));
+    // Coordinates by column, so that each row of distances is a loop over points that vectorises.
+    std::vector<float> columns(x.size()), buffer(static_cast<std::size_t>(m));
+    for (int i = 0; i < m; ++i)
+      for (int c = 0; c < dim; ++c) columns[std::size_t(c) * std::size_t(m) + std::size_t(i)] = x[std::size_t(i) * std::size_t(dim) + std::size_t(c)];
     edges = prim(m, [&](int i) {
-      float* out = buffer.data();
-      const float* a = &x[std::size_t(i) * std::size_t(dim)];
-      for (int j = 0; j < m; ++j) {
-        const float* b = &x[std::size_t(j) * std::size_t(dim)];
-        float sum = 0;
-        for (int c = 0; c < dim; ++c) sum += (a[c] - b[c]) * (a[c] - b[c]);
-        out[j] = sum;
+      float* __restrict out = buffer.data();
+      std::fill_n(out, m, 0.f);
+      for (int c = 0; c < dim; ++c) {
+        const float* __restrict column = &columns[std::size_t(c) * std::size_t(m)];
+        const float a = column[i];
+        for (int j = 0; j < m; ++j) out[j] += (a - column[j]) * (a - column[j]);
       }
       return static_cast<const float*>(out);
     });
   } else {
-    // d2(i, j) = |x_i|^2 + |x_j|^2 - 2 x_i . x_j: the Gram matrix from one syrk (half an sgemm),
-    // then turned into the full symmetric matrix of squared distances, block by block, so that
-    // Prim reads contiguous rows.
-    std::vector<float> d2(std::size_t(m) * std::size_t(m));
-    cblas_ssyrk(CblasRowMajor, CblasUpper, CblasNoTrans, m, dim, 1.f, x.data(), dim, 0.f, d2.data(), m);
-    std::vector<float> norm(static_cast<std::size_t>(m));
-    for (int i = 0; i < m; ++i) norm[std::size_t(i)] = d2[std::size_t(i) * std::size_t(m) + std::size_t(i)];
-    constexpr int kBlock = 64;
-    for (int i0 = 0; i0 < m; i0 += kBlock)
-      for (int j0 = i0; j0 < m; j0 += kBlock)
-        for (int i = i0; i < std::min(m, i0 + kBlock); ++i)
-          for (int j = std::max(i, j0); j < std::min(m, j0 + kBlock); ++j) {
-            const std::size_t upper = std::size_t(i) * std::size_t(m) + std::size_t(j);
-            const float value = norm[std::size_t(i)] + norm[std::size_t(j)] - 2.f * d2[upper];
-            d2[upper] = value;
-            d2[std::size_t(j) * std::size_t(m) + std::size_t(i)] = value;
-          }
-    edges = prim(m, [&](int i) { return static_cast<const float*>(&d2[std::size_t(i) * std::size_t(m)]); });
+    // The Gram matrix from one syrk (half an sgemm), then the squared distances, so that Prim
+    // reads contiguous rows. Left uninitialised: syrk writes every element Prim reads.
+    std::unique_ptr<float[]> d2(new float[std::size_t(m) * std::size_t(m)]);
+    cblas_ssyrk(CblasRowMajor, CblasUpper, CblasNoTrans, m, dim, 1.f, x.data(), dim, 0.f, d2.get(), m);
+    gram_to_squared_distances(d2.get(), m);
+    edges = prim(m, [&](int i) { return static_cast<const float*>(d2.get() + std::size_t(i) * std::size_t(m)); });
   }
   for (auto& e : edges) {
     e.length = float(exact_distance(&x[std::size_t(e.a) * std::size_t(dim)], &x[std::size_t(e.b) * std::size_t(dim)], dim));

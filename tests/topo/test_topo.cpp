@@ -38,6 +38,32 @@ TEST(PersistenceH0, MatchesGudhiIn128And512Dimensions) {
   expect_matches_gudhi(random_points(200, 512, 4), 200, 512);
 }
 
+TEST(PersistenceH0, MatchesGudhiWithCoincidentPoints) {
+  // Every point twice (zero deaths, exact ties in Prim's keys), over several Gram blocks.
+  auto points = random_points(150, 128, 5);
+  points.insert(points.end(), points.begin(), points.end());
+  const auto ours = persistence_h0(points.data(), 300, 128);
+  const auto theirs = test::gudhi_h0_deaths(points.data(), 300, 128);  // GUDHI omits empty pairs
+  ASSERT_EQ(ours.pairs.size(), 299u);
+  ASSERT_EQ(theirs.size(), 149u);
+  for (std::size_t k = 0; k < 150; ++k) EXPECT_EQ(ours.pairs[k].death, 0.f) << k;
+  for (std::size_t k = 0; k < theirs.size(); ++k)
+    EXPECT_NEAR(ours.pairs[150 + k].death, theirs[k], 1e-5 * theirs[k]) << "death " << k;
+}
+
+TEST(PersistenceH0, OverflowingSquaredDistancesStillGiveASpanningTree) {
+  // Squared distances overflow float (every key infinite): the tree is still spanning, and its
+  // lengths are recomputed in double.
+  const std::vector<float> points = {0, 0, 0, 3e19f, 0, 0, 0, 3e19f, 0};
+  const auto h0 = persistence_h0(points.data(), 3, 3);
+  ASSERT_EQ(h0.edges.size(), 2u);
+  std::vector<int> degree(3);
+  for (const auto& e : h0.edges) ++degree[std::size_t(e.a)], ++degree[std::size_t(e.b)];
+  EXPECT_EQ(degree[0] + degree[1] + degree[2], 4);
+  for (int d : degree) EXPECT_GE(d, 1);
+  for (const auto& e : h0.edges) EXPECT_TRUE(std::isfinite(e.length) && e.length > 2.9e19f) << e.length;
+}
+
 TEST(PersistenceH0, MatchesGudhiOnRealScanSubsets) {
   const auto scan = data::read_bin(test::kitti_sample() / "velodyne/000000.bin");
   for (std::size_t start : {std::size_t(0), std::size_t(60000)}) {
