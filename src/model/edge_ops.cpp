@@ -5,7 +5,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <limits>
+#include <cmath>
+
+#include "model/spatial_knn.hpp"
+#include "model/top_k.hpp"
 
 namespace glidr::model {
 namespace {
@@ -13,44 +16,42 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::tensor_list;
 
-/// The k nearest columns seen so far of one row, sorted by (score, index): ties go to the lower
-/// index whatever order the columns arrive in, so the result does not depend on the schedule.
-struct Nearest {
-  float* value;          // [k]
-  std::int32_t* index;   // [k]
-  int filled = 0;
-};
-
 constexpr int kTileRows = 128;  // rows and columns of a Gram tile
 
 /// Offers `count` (<= kTileRows) columns j0.. to a row: score(j) = column_term[j] - 2 gram[j],
 /// which ranks j by squared distance (|f_i|^2 is the same for the whole row).
-void offer(Nearest& row, int k, const float* gram, const float* column_term, std::int32_t j0, int count) {
+void offer(TopK& row, const float* gram, const float* column_term, std::int32_t j0, int count) {
   float score[kTileRows];
   for (int t = 0; t < count; ++t) score[t] = column_term[t] - 2.f * gram[t];
   constexpr int kChunk = 16;
   for (int c0 = 0; c0 < count; c0 += kChunk) {
     const int c1 = std::min(count, c0 + kChunk);
-    if (row.filled == k) {
-      // Most chunks hold nothing within the k-th distance so far: a vectorised count skips them.
-      const float bound = row.value[k - 1];
-      int within = 0;
-      for (int t = c0; t < c1; ++t) within += score[t] <= bound;
-      if (within == 0) continue;
+    // Most chunks hold nothing within the k-th score so far: a vectorised count skips them.
+    const float bound = row.bound();
+    int within = 0;
+    for (int t = c0; t < c1; ++t) within += score[t] <= bound;
+    if (within == 0) continue;
+    for (int t = c0; t < c1; ++t) row.offer(score[t], j0 + t);
+  }
+}
+
+/// One pass over an off-diagonal tile [ni, nj] = f_I f_J^T: which of its rows (nodes of I) and
+/// which of its columns (nodes of J) hold a score within that node's bound (its k-th score so far,
+/// +inf while its list is not full). Only those are offered: bounds only shrink, so nothing that
+/// could enter a list is passed over, and the rest of the tile costs one compare per side.
+void screen_tile(const float* tile, int ni, int nj, const float* terms_i, const float* terms_j, const float* bound_i,
+                 const float* bound_j, std::int32_t* row_hit, std::int32_t* column_hit) {
+  std::fill_n(column_hit, nj, 0);
+  for (int r = 0; r < ni; ++r) {
+    const float* __restrict gram = tile + r * nj;
+    const float bound = bound_i[r], term = terms_i[r];
+    std::int32_t any = 0;
+    for (int c = 0; c < nj; ++c) {  // this vectorises
+      const float twice = 2.f * gram[c];
+      any |= std::int32_t(terms_j[c] - twice <= bound);
+      column_hit[c] |= std::int32_t(term - twice <= bound_j[c]);
     }
-    for (int t = c0; t < c1; ++t) {
-      const float s = score[t];
-      const std::int32_t j = j0 + t;
-      auto before = [&](int at) { return s < row.value[at] || (s == row.value[at] && j < row.index[at]); };
-      if (row.filled == k && !before(k - 1)) continue;
-      int at = row.filled < k ? row.filled++ : k - 1;
-      for (; at > 0 && before(at - 1); --at) {
-        row.value[at] = row.value[at - 1];
-        row.index[at] = row.index[at - 1];
-      }
-      row.value[at] = s;
-      row.index[at] = j;
-    }
+    row_hit[r] = any;
   }
 }
 
@@ -277,52 +278,73 @@ torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& va
   const auto ok = valid.to(torch::kBool).contiguous();
   const std::int64_t B = f.size(0), N = f.size(1), C = f.size(2);
   k = int(std::min<std::int64_t>(k, N));
-  // The Gram matrix f f^T is symmetric: each tile of it above the diagonal is computed once (a
-  // single-threaded sgemm, small enough to stay in cache) and offered to the rows of both of its
-  // blocks, so the products cost half of the full N x N. Invalid nodes get a column term of 1e30,
-  // behind every valid node.
-  std::vector<float> column_term(std::size_t(B * N));
   const float* fp = f.data_ptr<float>();
   const bool* vp = ok.data_ptr<bool>();
+  // Squared norms (the Gram route's column terms), which also find any NaN or Inf feature.
+  // Invalid nodes get a column term of 1e30, behind every valid node.
+  std::vector<float> column_term(std::size_t(B * N));
+  bool finite = true;
   for (std::int64_t i = 0; i < B * N; ++i) {
     double norm = 0;
     for (std::int64_t c = 0; c < C; ++c) norm += double(fp[i * C + c]) * fp[i * C + c];
+    finite = finite && std::isfinite(norm);
     column_term[std::size_t(i)] = float(norm) + (vp[i] ? 0.f : 1e30f);
   }
-  std::vector<float> values(std::size_t(B * N * k));
-  std::vector<std::int32_t> indices(std::size_t(B * N * k));
-  std::vector<Nearest> rows(std::size_t(B * N));
-  for (std::int64_t i = 0; i < B * N; ++i) rows[std::size_t(i)] = {&values[std::size_t(i * k)], &indices[std::size_t(i * k)], 0};
+  if (!finite) {  // such a node would poison its tiles' scores (inf - inf): invalid, at the origin
+    const auto usable = torch::isfinite(f).all(2);
+    return knn_indices(torch::where(usable.unsqueeze(2), f, torch::zeros_like(f)), ok & usable, k);
+  }
+  auto index = torch::empty({B, N, k}, torch::kInt64);
+  if (C <= kSpatialKnnMaxDim) {  // the first layer's x, y, z: a k-d tree, no all-pairs selection
+    std::vector<std::int32_t> indices(std::size_t(B * N * k));
+    for (std::int64_t b = 0; b < B; ++b) spatial_knn(fp + b * N * C, vp + b * N, int(N), int(C), k, &indices[std::size_t(b * N * k)]);
+    std::copy(indices.begin(), indices.end(), index.data_ptr<std::int64_t>());
+    return index;
+  }
+  // The Gram matrix f f^T is symmetric: each tile of it above the diagonal is computed once (a
+  // single-threaded sgemm, small enough to stay in cache) and offered to the rows of both of its
+  // blocks, so the products cost half of the full N x N.
+  std::vector<std::uint64_t> keys(std::size_t(B * N * k));
+  std::vector<TopK> rows(std::size_t(B * N));
+  for (std::int64_t i = 0; i < B * N; ++i) rows[std::size_t(i)] = TopK(&keys[std::size_t(i * k)], k);
 
   const int blocks = int((N + kTileRows - 1) / kTileRows);
   for (const auto& round : tile_rounds(blocks)) {
     const std::int64_t tasks = B * std::int64_t(round.size());
     tbb::parallel_for(std::int64_t(0), tasks, [&](std::int64_t task) {
-      thread_local std::vector<float> tile, transposed;
+      thread_local std::vector<float> tile;
       tile.resize(std::size_t(kTileRows) * kTileRows);
-      transposed.resize(tile.size());
       const std::int64_t b = task / std::int64_t(round.size());
       const auto [I, J] = round[std::size_t(task % std::int64_t(round.size()))];
       const int i0 = I * kTileRows, j0 = J * kTileRows;
       const int ni = int(std::min<std::int64_t>(kTileRows, N - i0)), nj = int(std::min<std::int64_t>(kTileRows, N - j0));
       const float* fb = fp + b * N * C;
       const float* terms = column_term.data() + b * N;
-      Nearest* row = rows.data() + b * N;
+      TopK* row = rows.data() + b * N;
       // tile[ni, nj] = f_I f_J^T
       cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, ni, nj, int(C), 1.f, fb + i0 * C, int(C), fb + j0 * C, int(C), 0.f,
                   tile.data(), nj);
-      for (int r = 0; r < ni; ++r) offer(row[i0 + r], k, tile.data() + r * nj, terms + j0, j0, nj);
-      if (I == J) return;
-      constexpr int kSquare = 16;  // transposed in squares: a plain loop's 512-byte strides thrash the cache
-      for (int r0 = 0; r0 < ni; r0 += kSquare)
-        for (int c0 = 0; c0 < nj; c0 += kSquare)
-          for (int r = r0; r < std::min(ni, r0 + kSquare); ++r)
-            for (int c = c0; c < std::min(nj, c0 + kSquare); ++c) transposed[std::size_t(c * ni + r)] = tile[std::size_t(r * nj + c)];
-      for (int c = 0; c < nj; ++c) offer(row[j0 + c], k, transposed.data() + c * ni, terms + i0, i0, ni);
+      if (I == J) {
+        for (int r = 0; r < ni; ++r) offer(row[i0 + r], tile.data() + r * nj, terms + j0, j0, nj);
+        return;
+      }
+      float bound_i[kTileRows], bound_j[kTileRows], column[kTileRows];
+      std::int32_t row_hit[kTileRows], column_hit[kTileRows];
+      for (int r = 0; r < ni; ++r) bound_i[r] = row[i0 + r].bound();
+      for (int c = 0; c < nj; ++c) bound_j[c] = row[j0 + c].bound();
+      screen_tile(tile.data(), ni, nj, terms + i0, terms + j0, bound_i, bound_j, row_hit, column_hit);
+      for (int r = 0; r < ni; ++r)
+        if (row_hit[r]) offer(row[i0 + r], tile.data() + r * nj, terms + j0, j0, nj);
+      for (int c = 0; c < nj; ++c) {
+        if (!column_hit[c]) continue;
+        for (int r = 0; r < ni; ++r) column[r] = tile[std::size_t(r * nj + c)];
+        offer(row[j0 + c], column, terms + i0, i0, ni);
+      }
     });
   }
-  auto index = torch::empty({B, N, k}, torch::kInt64);
-  std::copy(indices.begin(), indices.end(), index.data_ptr<std::int64_t>());
+  std::int64_t* out = index.data_ptr<std::int64_t>();
+  for (std::int64_t i = 0; i < B * N; ++i)
+    for (int t = 0; t < k; ++t) out[i * k + t] = rows[std::size_t(i)].index(t);
   return index;
 }
 

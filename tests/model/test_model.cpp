@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <limits>
 #include <set>
 
 #include "data/atomic_file.hpp"
@@ -74,17 +75,48 @@ TEST(Knn, TiesGoToTheLowerIndexAndFewValidNodesFillWithInvalidOnes) {
   const auto index = knn_indices(f, torch::ones({1, 600}, torch::kBool), 4);
   for (std::int64_t node = 0; node < 600; node += 37)
     for (std::int64_t t = 0; t < 4; ++t) EXPECT_EQ(index[0][node][t].item<std::int64_t>(), node % 150 + 150 * t) << "node " << node;
-  // Only 3 valid nodes and k = 5: the 3 valid ones first, then invalid ones by index.
+  // Only 3 valid nodes and k = 5: the 3 valid ones first, then invalid ones by index. In 3-d
+  // (the k-d tree) and in 4-d (the Gram route).
   auto valid = torch::zeros({1, 300}, torch::kBool);
   for (int j : {5, 140, 290}) valid.index_put_({0, j}, true);
-  const auto few = knn_indices(torch::randn({1, 300, 4}), valid, 5);
-  for (std::int64_t i = 0; i < 300; i += 29) {
-    std::set<std::int64_t> first3;
-    for (int t = 0; t < 3; ++t) first3.insert(few[0][i][t].item<std::int64_t>());
-    EXPECT_EQ(first3, (std::set<std::int64_t>{5, 140, 290})) << "node " << i;
-    EXPECT_EQ(few[0][i][3].item<std::int64_t>(), 0);
-    EXPECT_EQ(few[0][i][4].item<std::int64_t>(), 1);
+  for (int channels : {3, 4}) {
+    const auto few = knn_indices(torch::randn({1, 300, channels}), valid, 5);
+    for (std::int64_t i = 0; i < 300; i += 29) {
+      std::set<std::int64_t> first3;
+      for (int t = 0; t < 3; ++t) first3.insert(few[0][i][t].item<std::int64_t>());
+      EXPECT_EQ(first3, (std::set<std::int64_t>{5, 140, 290})) << "node " << i << ", " << channels << "-d";
+      EXPECT_EQ(few[0][i][3].item<std::int64_t>(), 0);
+      EXPECT_EQ(few[0][i][4].item<std::int64_t>(), 1);
+    }
   }
+}
+
+TEST(Knn, NonFiniteNodesAreLeftOutAndTheKdTreeMatchesTheGramRoute) {
+  // Scan-like coordinates (metres / 50) with one NaN and one Inf node: in both routes neither is
+  // anyone's neighbour (an Inf feature once made every node's nearest the Inf node in the Gram
+  // route). Elsewhere the tree's neighbours (3-d) are the Gram route's (the same points padded to
+  // 4-d with a zero, which leaves every distance unchanged) as sets, up to float near-ties at the
+  // k-th place: the two round differently.
+  torch::manual_seed(5);
+  auto f = torch::randn({1, 700, 3}) * torch::tensor({20.f, 20.f, 1.f}) / 50.f;
+  f.index_put_({0, 10, 1}, std::numeric_limits<float>::quiet_NaN());
+  f.index_put_({0, 20, 0}, std::numeric_limits<float>::infinity());
+  const auto valid = torch::ones({1, 700}, torch::kBool);
+  const auto tree = knn_indices(f, valid, 20);
+  EXPECT_FALSE((tree == 10).any().item<bool>());
+  EXPECT_FALSE((tree == 20).any().item<bool>());
+  const auto gram = knn_indices(torch::cat({f, torch::zeros({1, 700, 1})}, 2), valid, 20);
+  EXPECT_FALSE((gram == 10).any().item<bool>());
+  EXPECT_FALSE((gram == 20).any().item<bool>());
+  std::int64_t same = 0, rows = 0;
+  for (std::int64_t i = 0; i < 700; ++i) {
+    if (i == 10 || i == 20) continue;
+    ++rows;
+    const bool eq = std::get<0>(tree[0][i].sort()).equal(std::get<0>(gram[0][i].sort()));
+    same += eq;
+  }
+  EXPECT_GE(same, rows - 2) << same << " of " << rows << " rows agree";
+  expect_knn_matches_brute_force(f.slice(1, 21, 700), valid.slice(1, 21, 700), 20);
 }
 
 /// Runs the fast layer (float) and the naive reference (double) on the same input and graph and
