@@ -37,7 +37,9 @@ std::pair<torch::Tensor, torch::Tensor> sample_input(const model::NetOptions& op
 }
 
 /// Multiply-add FLOPs of one GlidrNet forward over N nodes: the kNN Gram products of every layer,
-/// its node-wise linear maps (the neighbour and the node term) and the decoder.
+/// its node-wise linear maps (the neighbour and the node term) and the decoder. Nominal: the full
+/// N x N products over all N nodes. Inference does less (each Gram tile once for its symmetric
+/// pair, the valid nodes only), so the floor ratio can fall below 1.
 double glidr_flops(const model::NetOptions& o, double n) {
   double flops = 0, in = 3;
   for (int width : o.widths) {
@@ -74,10 +76,14 @@ void add_model_figures(nlohmann::json& figures, int repeats) {
   {
     torch::NoGradGuard no_grad;
     std::cerr << "bench: infer_ms ...\n";
-    const double infer = median_ms([&] { net.forward(input, valid); }, repeats);
+    const int infer_repeats = 3 * repeats;  // ~50 ms each: a steadier median for little time
+    const double infer = median_ms([&] { net.forward(input, valid); }, infer_repeats);
     figures["infer_ms"] = infer;
-    figures["infer_gflop"] = glidr_flops(options, double(input.size(1))) / 1e9;
-    figures["infer_floor_ratio"] = infer / sgemm_ms(glidr_flops(options, double(input.size(1))), repeats);
+    figures["infer_gflop"] = glidr_flops(options, double(input.size(1))) / 1e9;  // all 2,048 nodes
+    figures["infer_valid_nodes"] = valid.sum().item<std::int64_t>();  // the ones inference runs
+    figures["infer_floor_ratio"] = infer / sgemm_ms(glidr_flops(options, double(input.size(1))), infer_repeats);
+    // The kernels OpenBLAS chose for this CPU (OPENBLAS_CORETYPE overrides it): the floor's speed.
+    figures["blas_core"] = openblas_get_corename();
   }
   {  // The same network behind the whole augmentation path.
     const auto checkpoint = std::filesystem::temp_directory_path() / ("glidr-bench-" + std::to_string(::getpid()) + ".pt");
@@ -116,7 +122,7 @@ void add_model_figures(nlohmann::json& figures, int repeats) {
         terms.total.backward();
         adam.step();
       },
-      std::max(2, repeats / 4));
+      std::max(5, repeats / 2));
   figures["train_scans_per_s"] = 8.0 / (step / 1000.0);
 }
 

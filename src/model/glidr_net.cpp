@@ -68,6 +68,29 @@ GlidrNetImpl::GlidrNetImpl(const NetOptions& o) : options(o) {
 }
 
 NetOutput GlidrNetImpl::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
+  if (is_training() || torch::GradMode::is_enabled()) return forward_all_nodes(xyz, valid);
+  const auto keep = valid.to(torch::kBool);
+  const std::int64_t B = xyz.size(0), N = xyz.size(1);
+  NetOutput out{torch::zeros({B, N, 3}, xyz.options()), torch::zeros({B, N, options.widths[1]}, xyz.options()),
+                torch::zeros({B, N, options.widths[3]}, xyz.options())};
+  for (std::int64_t b = 0; b < B; ++b) {
+    const auto nodes = keep[b].nonzero().squeeze(1);  // [M] the valid nodes
+    if (nodes.size(0) < options.k) {  // then invalid nodes are neighbours too: the whole scan
+      const auto whole = forward_all_nodes(xyz.slice(0, b, b + 1), valid.slice(0, b, b + 1));
+      out.xyz[b].copy_(whole.xyz[0]);
+      out.embedding_128[b].copy_(whole.embedding_128[0]);
+      out.embedding_512[b].copy_(whole.embedding_512[0]);
+      continue;
+    }
+    const auto part = forward_all_nodes(xyz[b].index_select(0, nodes).unsqueeze(0), torch::ones({1, nodes.size(0)}, torch::kBool));
+    out.xyz[b].index_copy_(0, nodes, part.xyz[0]);
+    out.embedding_128[b].index_copy_(0, nodes, part.embedding_128[0]);
+    out.embedding_512[b].index_copy_(0, nodes, part.embedding_512[0]);
+  }
+  return out;
+}
+
+NetOutput GlidrNetImpl::forward_all_nodes(const torch::Tensor& xyz, const torch::Tensor& valid) {
   NetOutput out;
   auto features = xyz;
   for (std::size_t l = 0; l < layers_.size(); ++l) {

@@ -31,8 +31,16 @@ struct NetOutput {
 class GlidrNetImpl : public torch::nn::Module {
  public:
   explicit GlidrNetImpl(const NetOptions& options);
-  /// xyz [B, N, 3] normalised, valid [B, N] bool (pixels with a return).
+  /// xyz [B, N, 3] normalised, valid [B, N] bool (pixels with a return). Outputs at invalid
+  /// nodes are not defined by the method and are never used (losses, metrics and the augmented
+  /// scan read valid nodes only). At inference (eval mode, no gradient), each scan's valid nodes
+  /// are run alone, which gives them the same outputs, since an invalid node is nobody's
+  /// neighbour and BatchNorm uses its running statistics: the work falls with the empty pixels
+  /// (the kNN quadratically), and the outputs at invalid nodes are zero (but for a scan with fewer
+  /// than k valid nodes, which is run whole).
   NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid);
+  /// Every node through every layer, as in training.
+  NetOutput forward_all_nodes(const torch::Tensor& xyz, const torch::Tensor& valid);
 
   NetOptions options;
 

@@ -244,6 +244,28 @@ TEST(GlidrNet, OutputsAndEmbeddingsHaveTheirShapesAndIgnoreEmptyPixels) {
   EXPECT_TRUE(torch::allclose(a.index({valid}), b.index({valid}), 1e-5, 1e-5));
 }
 
+TEST(GlidrNet, InferenceOnTheValidNodesAloneEqualsTheWholeNetwork) {
+  // Inference runs each scan's valid nodes alone: the outputs at valid nodes are those of all
+  // nodes through every layer, zeros elsewhere; a scan with fewer than k valid nodes runs whole.
+  torch::manual_seed(6);
+  GlidrNet net(small_net());
+  const auto xyz = torch::randn({2, 300, 3});
+  auto valid = valid_mask(2, 300, 5);  // scan 0: every 5th node empty
+  valid[1].fill_(false);
+  for (int j : {3, 50, 100, 150, 200, 250, 299}) valid.index_put_({1, j}, true);  // scan 1: 7 < k = 8
+  torch::NoGradGuard no_grad;
+  net->train();
+  net->forward(xyz, valid);  // running statistics away from their initial values
+  net->eval();
+  const auto fast = net->forward(xyz, valid), whole = net->forward_all_nodes(xyz, valid);
+  const auto kept = valid[0], empty = ~valid[0];
+  for (const auto& [a, b] : {std::pair{fast.xyz, whole.xyz}, {fast.embedding_128, whole.embedding_128}, {fast.embedding_512, whole.embedding_512}}) {
+    EXPECT_TRUE(torch::allclose(a[0].index({kept}), b[0].index({kept}), 1e-5, 1e-6));
+    EXPECT_EQ(a[0].index({empty}).abs().max().item<float>(), 0.f);
+    EXPECT_TRUE(a[1].equal(b[1]));
+  }
+}
+
 TEST(GlidrNet, LossMasksEmptyPixelsAndCountsEveryTerm) {
   Generator net(small_net());
   const auto xyz = torch::randn({2, 256, 3});
