@@ -36,7 +36,7 @@ void Progress::print(std::size_t done, const std::string& extra, bool final_line
   const double rate = elapsed > 0 ? double(done) / elapsed : 0.0;
   const double eta = rate > 0 && total_ > done ? double(total_ - done) / rate : 0.0;
   char line[512];
-  std::snprintf(line, sizeof line, "%s  %zu/%zu %s  %.1f %s/s  %s %.0f s%s%s", label_.c_str(), done, total_, unit_.c_str(), rate,
+  std::snprintf(line, sizeof line, "%s  %zu/%zu %s  %.3g %s/s  %s %.0f s%s%s", label_.c_str(), done, total_, unit_.c_str(), rate,
                 unit_.c_str(), final_line ? "took" : "ETA", final_line ? elapsed : eta, extra.empty() ? "" : "  ",
                 extra.c_str());
   std::fprintf(stderr, tty_ ? "\r\033[K%s%s" : "%s%s", line, final_line || !tty_ ? "\n" : "");
