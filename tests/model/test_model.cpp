@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <memory>
+#include <random>
 #include <set>
 
 #include "data/atomic_file.hpp"
@@ -12,6 +14,8 @@
 #include "model/edge_ops.hpp"
 #include "model/glidr_net.hpp"
 #include "model/loss.hpp"
+#include "model/spatial_knn.hpp"
+#include "model/top_k.hpp"
 #include "test_util.hpp"
 #include "topo/persistence_h0.hpp"
 
@@ -117,6 +121,40 @@ TEST(Knn, NonFiniteNodesAreLeftOutAndTheKdTreeMatchesTheGramRoute) {
   }
   EXPECT_GE(same, rows - 2) << same << " of " << rows << " rows agree";
   expect_knn_matches_brute_force(f.slice(1, 21, 700), valid.slice(1, 21, 700), 20);
+}
+
+TEST(Knn, KdTreeEqualsBruteForceExactly) {
+  // The k-d tree against a brute-force scan with the same float distance and the same (distance,
+  // index) order: identical rows, over random sizes, dimensions 1-3, k, masks, and integer
+  // coordinates full of exact ties.
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 120; ++trial) {
+    const int n = 1 + int(rng() % 300), dim = 1 + int(rng() % 3), k = 1 + int(rng() % std::min(n, 25));
+    std::vector<float> p(std::size_t(n * dim));
+    std::uniform_int_distribution<int> grid(0, 5);
+    std::normal_distribution<float> normal;
+    for (auto& v : p) v = trial % 2 ? float(grid(rng)) : normal(rng);
+    std::unique_ptr<bool[]> valid(new bool[std::size_t(n)]);
+    for (int i = 0; i < n; ++i) valid[std::size_t(i)] = trial % 3 == 0 || rng() % 4 != 0;
+    std::vector<std::int32_t> out(std::size_t(n * k));
+    spatial_knn(p.data(), valid.get(), n, dim, k, out.data());
+    for (int i = 0; i < n; ++i) {
+      std::vector<std::uint64_t> keys(static_cast<std::size_t>(k));
+      TopK brute(keys.data(), k);
+      for (int j = 0; j < n; ++j) {
+        if (!valid[std::size_t(j)]) continue;
+        float d = 0.f;
+        for (int c = 0; c < dim; ++c) d += (p[std::size_t(i * dim + c)] - p[std::size_t(j * dim + c)]) * (p[std::size_t(i * dim + c)] - p[std::size_t(j * dim + c)]);
+        brute.offer(d, j);
+      }
+      std::vector<std::int32_t> expected;
+      for (int t = 0; t < brute.filled(); ++t) expected.push_back(brute.index(t));
+      for (int j = 0; int(expected.size()) < k; ++j)  // then the invalid nodes by index
+        if (std::find(expected.begin(), expected.end(), j) == expected.end()) expected.push_back(j);
+      ASSERT_EQ(std::vector<std::int32_t>(out.begin() + i * k, out.begin() + (i + 1) * k), expected)
+          << "trial " << trial << " (n " << n << ", dim " << dim << ", k " << k << ") node " << i;
+    }
+  }
 }
 
 /// Runs the fast layer (float) and the naive reference (double) on the same input and graph and
