@@ -36,6 +36,17 @@ std::pair<torch::Tensor, torch::Tensor> sample_input(const model::NetOptions& op
   return {t.unsqueeze(0), t.abs().sum(1).gt(0).unsqueeze(0)};
 }
 
+/// The same scan with every pixel valid: each empty pixel holds a copy of a random valid point
+/// moved by up to 0.25 m along each axis (fixed seed). Inference then runs all N nodes.
+torch::Tensor every_pixel_valid(const torch::Tensor& input, const torch::Tensor& valid, const model::NetOptions& options) {
+  torch::manual_seed(1);
+  const auto kept = valid[0].nonzero().squeeze(1), empty = (~valid[0]).nonzero().squeeze(1);
+  const auto source = kept.index({torch::randint(kept.size(0), {empty.size(0)}, torch::kLong)});
+  auto full = input.clone();
+  full[0].index_put_({empty}, input[0].index({source}) + (torch::rand({empty.size(0), 3}) - 0.5) * 0.5 / options.scale);
+  return full;
+}
+
 /// Multiply-add FLOPs of one GlidrNet forward over N nodes: the kNN Gram products of every layer,
 /// its node-wise linear maps (the neighbour and the node term) and the decoder. Nominal: the full
 /// N x N products over all N nodes. Inference does less (each Gram tile once for its symmetric
@@ -81,7 +92,13 @@ void add_model_figures(nlohmann::json& figures, int repeats) {
     figures["infer_ms"] = infer;
     figures["infer_gflop"] = glidr_flops(options, double(input.size(1))) / 1e9;  // all 2,048 nodes
     figures["infer_valid_nodes"] = valid.sum().item<std::int64_t>();  // the ones inference runs
-    figures["infer_floor_ratio"] = infer / sgemm_ms(glidr_flops(options, double(input.size(1))), infer_repeats);
+    const double floor = sgemm_ms(glidr_flops(options, double(input.size(1))), infer_repeats);
+    figures["infer_floor_ratio"] = infer / floor;
+    const auto full = every_pixel_valid(input, valid, options);
+    const auto all = torch::ones_like(valid);
+    const double infer_all = median_ms([&] { net.forward(full, all); }, infer_repeats);
+    figures["infer_all_valid_ms"] = infer_all;  // a scan with a return in every pixel
+    figures["infer_all_valid_floor_ratio"] = infer_all / floor;
     // The kernels OpenBLAS chose for this CPU (OPENBLAS_CORETYPE overrides it): the floor's speed.
     figures["blas_core"] = openblas_get_corename();
   }

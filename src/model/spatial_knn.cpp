@@ -1,7 +1,5 @@
 #include "model/spatial_knn.hpp"
 
-#include "model/top_k.hpp"
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -9,12 +7,14 @@
 #include <limits>
 #include <vector>
 
+#include "model/top_k.hpp"
+
 namespace glidr::model {
 namespace {
 
 constexpr int kLeafSize = 16;
 
-/// A k-d tree over the qualifying points, stored in tree order: node ranges are contiguous in
+/// A k-d tree over the valid points, stored in tree order: node ranges are contiguous in
 /// `coords` [count, dim] and `ids` (the original indices).
 struct KdTree {
   struct Node {
