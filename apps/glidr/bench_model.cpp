@@ -1,5 +1,6 @@
 // Model figures: inference against the machine's sgemm floor, exact H0 against GUDHI, and
 // training throughput with all three topology terms.
+#include <ATen/CPUGeneratorImpl.h>
 #include <cblas.h>
 #include <torch/torch.h>
 
@@ -39,11 +40,11 @@ std::pair<torch::Tensor, torch::Tensor> sample_input(const model::NetOptions& op
 /// The same scan with every pixel valid: each empty pixel holds a copy of a random valid point
 /// moved by up to 0.25 m along each axis (fixed seed). Inference then runs all N nodes.
 torch::Tensor every_pixel_valid(const torch::Tensor& input, const torch::Tensor& valid, const model::NetOptions& options) {
-  torch::manual_seed(1);
+  auto generator = at::detail::createCPUGenerator(1);  // its own: the global seed stays as it was
   const auto kept = valid[0].nonzero().squeeze(1), empty = (~valid[0]).nonzero().squeeze(1);
-  const auto source = kept.index({torch::randint(kept.size(0), {empty.size(0)}, torch::kLong)});
+  const auto source = kept.index({torch::randint(kept.size(0), {empty.size(0)}, generator, torch::kLong)});
   auto full = input.clone();
-  full[0].index_put_({empty}, input[0].index({source}) + (torch::rand({empty.size(0), 3}) - 0.5) * 0.5 / options.scale);
+  full[0].index_put_({empty}, input[0].index({source}) + (torch::rand({empty.size(0), 3}, generator) - 0.5) * 0.5 / options.scale);
   return full;
 }
 
