@@ -1,5 +1,5 @@
 // Model figures: inference against the machine's sgemm floor, exact H0 against GUDHI, and
-// training throughput with all three topology terms.
+// training throughput with all three topology terms (the paper's and the matched ones).
 #include <ATen/CPUGeneratorImpl.h>
 #include <cblas.h>
 #include <torch/torch.h>
@@ -127,21 +127,30 @@ void add_model_figures(nlohmann::json& figures, int repeats) {
   figures["h0_gudhi_ms"] = gudhi;
   figures["h0_speedup_vs_gudhi"] = gudhi / ours;
 
-  std::cerr << "bench: train_scans_per_s ...\n";
+  // Training: batch 8 of the scan with a little noise, the paper's three terms and the matched ones.
   net.module()->train();
   torch::optim::Adam adam(net.module()->parameters(), torch::optim::AdamOptions(1e-3).weight_decay(1e-4));
   const auto batch = input.repeat({8, 1, 1}) + 0.001 * torch::randn({8, input.size(1), 3});
   const auto batch_valid = valid.repeat({8, 1});
-  const model::LossOptions loss;
-  const double step = median_ms(
-      [&] {
-        const auto terms = model::glidr_loss(net.forward(batch, batch_valid), batch, batch_valid, loss);
-        adam.zero_grad();
-        terms.total.backward();
-        adam.step();
-      },
-      std::max(5, repeats / 2));
-  figures["train_scans_per_s"] = 8.0 / (step / 1000.0);
+  model::LossTarget target{batch, batch_valid, batch_valid, {}};
+  std::vector<topo::H0Result> target_h0;  // computed once per pair in training
+  for (std::int64_t b = 0; b < 8; ++b) target_h0.push_back(model::target_h0(batch[b], batch_valid[b]));
+  for (const auto& h0 : target_h0) target.h0.push_back(&h0);
+  for (const auto& [name, topology] : {std::pair{"train_scans_per_s", model::Topology::Paper},
+                                       {"train_scans_per_s_matched", model::Topology::Matched}}) {
+    std::cerr << "bench: " << name << " ...\n";
+    model::LossOptions loss;
+    loss.topology = topology;
+    const double step = median_ms(
+        [&] {
+          const auto terms = model::glidr_loss(net.forward(batch, batch_valid), target, loss);
+          adam.zero_grad();
+          terms.total.backward();
+          adam.step();
+        },
+        std::max(5, repeats / 2));
+    figures[name] = 8.0 / (step / 1000.0);
+  }
 }
 
 }  // namespace glidr::cli

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "augment/augmenter.hpp"
+#include "augment/default_model.hpp"
 #include "commands.hpp"
 #include "data/atomic_file.hpp"
 #include "data/error.hpp"
@@ -54,11 +55,11 @@ void write_frame(const fs::path& out, const std::string& stem, const data::Scan&
   data::write_labels(out / "labels" / (stem + ".label"), a.mask.labels);
   if (flags.ply) data::write_ply(out / "ply" / (stem + ".ply"), a.points);
   if (flags.npy) {
-    // [3, H, W], zeros where the input had no return.
+    // [3, H, W], zeros where the augmented scan has no point.
     std::vector<float> chw(a.output_xyz.size(), 0.f);
     const std::size_t pixels = a.valid.size();
     for (std::size_t p = 0; p < pixels; ++p)
-      for (std::size_t c = 0; c < 3; ++c) chw[c * pixels + p] = a.valid[p] ? a.output_xyz[3 * p + c] : 0.f;
+      for (std::size_t c = 0; c < 3; ++c) chw[c * pixels + p] = a.has_output(p) ? a.output_xyz[3 * p + c] : 0.f;
     data::write_npy(out / "npy" / (stem + ".npy"), {3, std::size_t(a.height), std::size_t(a.width)}, chw);
   }
   if (flags.png) data::write_png(out / "png" / (stem + ".png"), mask::augmentation_picture(input, a.points, a.mask.labels));
@@ -140,7 +141,8 @@ void augment_images(augment::Augmenter& augmenter, const fs::path& in, const Fla
     std::size_t point = 0;
     for (std::size_t p = 0; p < pixels; ++p) {
       if (!a.valid[p]) continue;
-      for (std::size_t c = 0; c < 3; ++c) augmented[(i * 3 + c) * pixels + p] = a.output_xyz[3 * p + c];
+      if (a.has_output(p))
+        for (std::size_t c = 0; c < 3; ++c) augmented[(i * 3 + c) * pixels + p] = a.output_xyz[3 * p + c];
       mask[i * pixels + p] = a.mask.labels[point++];
     }
     data::Scan input;
@@ -189,7 +191,7 @@ void register_augment(CLI::App& app) {
   auto* cmd = app.add_subcommand("augment", "Augmented static scan and static/dynamic mask from a sparse dynamic scan");
   auto flags = std::make_shared<Flags>();
   auto image = std::make_shared<ImageFlags>();
-  cmd->add_option("--model", flags->model, "Checkpoint (e.g. models/glidr-sparse-town/model.pt)")->required();
+  cmd->add_option("--model", flags->model, "Checkpoint (default: $GLIDR_MODEL, else the shipped models/glidr-sparse-town/model.pt)");
   cmd->add_option("--in", flags->in, "A scan (.bin), range images (.npy, [N,]3,H,W xyz) or a sequence folder")->required();
   cmd->add_option("--out", flags->out, "Output folder (velodyne/, labels/, and ply/ npy/ png/ on request)")->required();
   cmd->add_flag("--png", flags->png, "Bird's-eye pictures: input, augmented scan, mask (dynamic blue, static red)");
@@ -209,7 +211,7 @@ void register_augment(CLI::App& app) {
     const fs::path in = flags->in;
     std::error_code ec;
     if (!fs::exists(in, ec)) fail(in, "no such file or folder");
-    augment::Augmenter augmenter(flags->model, options);
+    augment::Augmenter augmenter(flags->model.empty() ? augment::default_model() : std::filesystem::path(flags->model), options);
     OutputFolder out(flags->out);
     Totals totals;
     if (in.extension() == ".npy") {

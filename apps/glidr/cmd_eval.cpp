@@ -2,6 +2,7 @@
 // on a paired split, CD / JSD / MMD / RMSE / EMD per setting, and the quality of the mask.
 #include <iostream>
 
+#include "augment/default_model.hpp"
 #include "commands.hpp"
 #include "data/atomic_file.hpp"
 #include "data/error.hpp"
@@ -19,7 +20,8 @@ void register_eval(CLI::App& app) {
   auto options = std::make_shared<eval::EvalOptions>();
   cmd->add_option("--data", flags->data, "Pair data: a simulator output (pairs/SPLIT/), a folder with SPLIT/, or a pair set")->required();
   cmd->add_option("--split", flags->split, "Split to evaluate")->capture_default_str();
-  cmd->add_option("--models", flags->models, "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (identity is always added)");
+  cmd->add_option("--models", flags->models,
+                  "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (identity is always added; default: glidr=the default model, see augment --help)");
   cmd->add_option("--variant", flags->variant, "Metric definitions: paper or authors-code")->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->add_option("--max-frames", options->max_frames, "Only the first N frames (0: all)")->capture_default_str();
@@ -27,6 +29,7 @@ void register_eval(CLI::App& app) {
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
   cmd->add_flag("--no-emd", flags->no_emd, "Skip EMD (the slow metric)");
   cmd->add_flag("--with-target", options->with_target, "Add the static target as a method: the best mask from a perfect output");
+  cmd->add_flag("--per-scan", options->per_scan, "The JSON also holds every scan's metrics and mask counts (for paired bootstraps)");
   cmd->callback([=] {
     eval::EvalOptions o = *options;
     if (!flags->json.empty()) check_output_target(flags->json);
@@ -36,6 +39,7 @@ void register_eval(CLI::App& app) {
     } catch (const Error& e) {
       throw CLI::ValidationError(e.what());
     }
+    if (o.models.empty()) o.models.push_back({"glidr", augment::default_model()});
     if (o.max_frames < 0) throw CLI::ValidationError("--max-frames", "must not be negative");
     if (!(o.mask.tau > 0)) throw CLI::ValidationError("--tau", "must be positive");
     o.metrics.with_emd = !flags->no_emd;

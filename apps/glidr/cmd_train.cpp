@@ -1,6 +1,7 @@
 // glidr train: GLiDR and its ablation baselines on paired scans.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <iostream>
 
 #include "commands.hpp"
@@ -13,8 +14,8 @@ void register_train(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train GLiDR (or a baseline) on paired dynamic/static range images");
   auto config = std::make_shared<train::TrainConfig>();
   struct Flags {
-    std::string data, out, norm = "scan";
-    bool no_topo = false, resume = false, json = false;
+    std::string data, out, norm = "scan", topo = "paper";
+    bool no_topo = false, no_return_head = false, resume = false, json = false;
   };
   auto flags = std::make_shared<Flags>();
   cmd->add_option("--data", flags->data, "Pair data: a simulator output, or a folder with train/ and val/ pair sets")->required();
@@ -30,10 +31,18 @@ void register_train(CLI::App& app) {
   cmd->add_option("--k", config->net.k, "Neighbours per node")->capture_default_str();
   cmd->add_option("--scale", config->net.scale, "Metres per normalised unit")->capture_default_str();
   cmd->add_flag("--residual", config->net.residual, "Predict offsets from the input (not in the paper)");
-  cmd->add_flag("--no-topo", flags->no_topo, "L1 only: the 'Graph' ablation");
+  cmd->add_option("--topo", flags->topo, "Topology loss: paper, authors-code, matched or none")->capture_default_str();
+  cmd->add_flag("--no-topo", flags->no_topo, "L1 only: the 'Graph' ablation (--topo none)");
+  cmd->add_flag("--no-return-head", flags->no_return_head, "No return/no-return output per node (the paper's network)");
   cmd->add_option("--lambda-out", config->loss.lambda_out, "Weight of L_topo(output)")->capture_default_str();
   cmd->add_option("--lambda-128", config->loss.lambda_128, "Weight of L_topo(L_128)")->capture_default_str();
   cmd->add_option("--lambda-512", config->loss.lambda_512, "Weight of L_topo(L_512)")->capture_default_str();
+  cmd->add_option("--lambda-return", config->loss.lambda_return, "Weight of the return head's cross-entropy")->capture_default_str();
+  cmd->add_option("--lambda-auto", config->lambda_auto,
+                  "Set each topology weight to F x |grad L1| / |grad term| at initialisation (the lambdas then only switch terms on or off)");
+  cmd->add_option("--bn-calibration", config->bn_calibration,
+                  "Training frames over which BatchNorm's statistics are recomputed before each validation (0: none)")
+      ->capture_default_str();
   cmd->add_option("--loss-norm", flags->norm, "scan (per-scan sums) or element (means)")->capture_default_str();
   cmd->add_option("--max-train", config->max_train_frames, "Use at most N training frames (0: all)");
   cmd->add_option("--max-val", config->max_val_frames, "Use at most N validation frames (0: all)");
@@ -45,17 +54,31 @@ void register_train(CLI::App& app) {
     train::TrainConfig c = *config;
     c.data = flags->data;
     c.out = flags->out;
-    c.loss.topology = !flags->no_topo;
+    c.net.return_head = !flags->no_return_head;
     try {
       c.loss.norm = model::parse_loss_norm(flags->norm);
     } catch (const Error& e) {
       throw CLI::ValidationError("--loss-norm", e.what());
     }
+    try {
+      c.loss.topology = flags->no_topo ? model::Topology::None : model::parse_topology(flags->topo);
+    } catch (const Error& e) {
+      throw CLI::ValidationError("--topo", e.what());
+    }
+    for (const auto& [name, value] : {std::pair{"--lambda-out", c.loss.lambda_out}, {"--lambda-128", c.loss.lambda_128},
+                                      {"--lambda-512", c.loss.lambda_512}, {"--lambda-return", c.loss.lambda_return},
+                                      {"--lambda-auto", c.lambda_auto}}) {
+      if (!std::isfinite(value) || value < 0) throw CLI::ValidationError(name, "must be a finite number >= 0");
+    }
+    const bool any_topology = c.loss.topology != model::Topology::None &&
+                              (c.loss.lambda_out > 0 || c.loss.lambda_128 > 0 || c.loss.lambda_512 > 0);
+    if (c.lambda_auto > 0 && !any_topology) throw CLI::ValidationError("--lambda-auto", "needs a topology term (--topo, a lambda > 0)");
+    if (c.bn_calibration < 0) throw CLI::ValidationError("--bn-calibration", "must be >= 0");
     if (c.epochs < 1 || c.batch < 1) throw CLI::ValidationError("--epochs/--batch", "must be positive");
     if (c.net.height < 1 || c.net.width < 1) throw CLI::ValidationError("--beams/--width", "must be positive");
     const auto result = train::train(c, flags->resume);
     nlohmann::json out = {{"out", flags->out}, {"epochs", result.history.size()}, {"best_epoch", result.best_epoch},
-                          {"best_val", result.best_val}};
+                          {"best_val_l1", result.best_val_l1}};
     if (!result.history.empty()) {
       const auto& last = result.history.back();
       out["last"] = {{"train_total", last.train_total}, {"val_total", last.val_total}, {"val_l1", last.val_l1},
@@ -64,7 +87,7 @@ void register_train(CLI::App& app) {
     if (flags->json)
       std::cout << out.dump() << "\n";
     else
-      std::cout << "trained " << flags->out << ": best validation loss " << result.best_val << " at epoch " << result.best_epoch << "\n";
+      std::cout << "trained " << flags->out << ": best validation L1 " << result.best_val_l1 << " at epoch " << result.best_epoch << "\n";
   });
 }
 

@@ -39,7 +39,7 @@ Augmenter::~Augmenter() = default;
 int Augmenter::height() const { return model_->net.options().height; }
 int Augmenter::width() const { return model_->net.options().width; }
 
-std::vector<float> Augmenter::infer(const std::vector<float>& xyz, const std::vector<std::uint8_t>& valid, int batch) {
+Inference Augmenter::infer(const std::vector<float>& xyz, const std::vector<std::uint8_t>& valid, int batch) {
   const std::int64_t n = std::int64_t(height()) * width();
   if (std::int64_t(xyz.size()) != batch * n * 3 || std::int64_t(valid.size()) != batch * n) {
     throw Error("augment: " + std::to_string(batch) + " images of " + std::to_string(n) + " nodes expected");
@@ -48,8 +48,16 @@ std::vector<float> Augmenter::infer(const std::vector<float>& xyz, const std::ve
   const float scale = model_->net.options().scale;
   const auto input = torch::from_blob(const_cast<float*>(xyz.data()), {batch, n, 3}, torch::kFloat32) / scale;
   const auto mask = torch::from_blob(const_cast<std::uint8_t*>(valid.data()), {batch, n}, torch::kUInt8).to(torch::kBool);
-  const auto output = (model_->net.forward(input, mask).xyz * scale).contiguous();
-  return std::vector<float>(output.data_ptr<float>(), output.data_ptr<float>() + output.numel());
+  const auto net_output = model_->net.forward(input, mask);
+  const auto output = (net_output.xyz * scale).contiguous();
+  Inference result;
+  result.xyz.assign(output.data_ptr<float>(), output.data_ptr<float>() + output.numel());
+  result.empty.assign(std::size_t(batch * n), 0);
+  if (net_output.return_logit.defined()) {  // logit < 0: p(return) < 1/2
+    const auto empty = (mask & net_output.return_logit.lt(0)).to(torch::kUInt8).contiguous();
+    result.empty.assign(empty.data_ptr<std::uint8_t>(), empty.data_ptr<std::uint8_t>() + empty.numel());
+  }
+  return result;
 }
 
 Augmented Augmenter::finish(const data::RangeImage& sparse, const data::Scan& points, const mask::PixelCoordinates& where) {
@@ -66,14 +74,19 @@ Augmented Augmenter::finish(const data::RangeImage& sparse, const data::Scan& po
     a.valid[p] = sparse.has_return(int(p));
   }
   const auto start = std::chrono::steady_clock::now();
-  a.output_xyz = infer(a.input_xyz, a.valid, 1);
+  auto inference = infer(a.input_xyz, a.valid, 1);
   a.infer_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  a.output_xyz = std::move(inference.xyz);
+  a.empty = std::move(inference.empty);
+  std::vector<std::uint8_t> output_valid(pixels);
   for (std::size_t p = 0; p < pixels; ++p) {
-    if (!a.valid[p]) continue;
+    output_valid[p] = a.has_output(p);
+    if (!output_valid[p]) continue;
     const float* q = a.output_xyz.data() + 3 * p;
     a.points.push_back({q[0], q[1], q[2], sparse.intensity[p]});
   }
-  a.mask = mask::dynamic_mask(points, where, {a.output_xyz.data(), a.valid.data(), a.height, a.width}, options_.mask);
+  a.mask = mask::dynamic_mask(points, where, {a.output_xyz.data(), output_valid.data(), a.height, a.width, a.empty.data()},
+                              options_.mask);
   return a;
 }
 

@@ -23,15 +23,26 @@ struct AugmentOptions {
   int threads = 0;  // 0: all cores
 };
 
+/// The network's outputs for node images.
+struct Inference {
+  std::vector<float> xyz;           // [batch, N, 3] metres
+  /// [batch, N]: input returns where the model's return head says the static scene has none
+  /// (always 0 for a model without one).
+  std::vector<std::uint8_t> empty;
+};
+
 struct Augmented {
   int height = 0, width = 0;        // the network's image
   std::vector<float> input_xyz;     // [height * width, 3] metres; zeros where there is no return
   std::vector<float> output_xyz;    // [height * width, 3] metres
   std::vector<std::uint8_t> valid;  // [height * width]: pixels with an input return
-  data::Scan points;                // the augmented static scan (valid pixels; the input's intensity)
+  std::vector<std::uint8_t> empty;  // [height * width]: of those, no static return (Inference::empty)
+  data::Scan points;                // the augmented static scan (valid, non-empty pixels; the input's intensity)
   mask::DynamicMask mask;           // one label per input point
   data::ProjectionStats stats;      // of the raw scan's projection
   double infer_ms = 0;
+  /// Pixel p holds a point of the augmented static scan.
+  bool has_output(std::size_t p) const { return valid[p] && !empty[p]; }
 };
 
 class Augmenter {
@@ -48,8 +59,8 @@ class Augmenter {
   /// A range image at any size that divides into the model's: sparsified by the quotient; the
   /// mask covers the sparse image's points, in pixel order.
   Augmented range_image(const data::RangeImage& image);
-  /// The network alone: node images [batch, N, 3] metres (zeros: no return) -> [batch, N, 3] metres.
-  std::vector<float> infer(const std::vector<float>& xyz, const std::vector<std::uint8_t>& valid, int batch);
+  /// The network alone: node images [batch, N, 3] metres with their returns [batch, N].
+  Inference infer(const std::vector<float>& xyz, const std::vector<std::uint8_t>& valid, int batch);
 
   int height() const;
   int width() const;

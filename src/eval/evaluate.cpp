@@ -63,8 +63,10 @@ Batch sparsify_batch(const data::PairArrays& pairs, int first, int count, int he
   return b;
 }
 
-/// The mask of one scan's input points against its output, and its ground truth.
-void score_mask(const Batch& b, int k, const std::vector<float>& output, const EvalOptions& options, mask::MaskQuality& quality) {
+/// The mask of one scan's input points against its output (`empty`: input pixels the method says
+/// have no static return), and its ground truth.
+void score_mask(const Batch& b, int k, const std::vector<float>& output, const std::vector<std::uint8_t>& empty,
+                const EvalOptions& options, mask::MaskQuality& quality) {
   const std::size_t n = std::size_t(b.height) * b.width, base = k * n;
   data::Scan points;
   mask::PixelCoordinates where;
@@ -81,7 +83,9 @@ void score_mask(const Batch& b, int k, const std::vector<float>& output, const E
     const bool dynamic = !b.both_valid[base + p] || in_range < target_range - options.changed_m;
     truth.push_back(dynamic ? 252u /* moving-car: a movable class */ : 40u /* road */);
   }
-  const mask::StaticImage image{output.data() + 3 * base, b.input_valid.data() + base, b.height, b.width};
+  std::vector<std::uint8_t> has_point(n);
+  for (std::size_t p = 0; p < n; ++p) has_point[p] = b.input_valid[base + p] && !empty[base + p];
+  const mask::StaticImage image{output.data() + 3 * base, has_point.data(), b.height, b.width, empty.data() + base};
   quality.add(mask::dynamic_mask(points, where, image, options.mask).labels, truth);
 }
 
@@ -150,12 +154,20 @@ EvalResult evaluate(const EvalOptions& options) {
           it = batches.emplace(std::pair{m.height, m.width}, sparsify_batch(pairs, first, b, m.height, m.width, dataset.files[f].dynamic)).first;
         }
         const Batch& batch = it->second;
-        std::vector<float> output = m.name == "target" ? batch.target : batch.input;
+        augment::Inference inference;
         if (m.model) {
           const auto start = std::chrono::steady_clock::now();
-          output = m.model->infer(batch.input, batch.input_valid, b);
+          inference = m.model->infer(batch.input, batch.input_valid, b);
           m.result.infer_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        } else if (m.name == "target") {  // the static scene itself, empty where it has no return
+          inference.xyz = batch.target;
+          for (std::size_t p = 0; p < batch.input_valid.size(); ++p)
+            inference.empty.push_back(batch.input_valid[p] && !batch.both_valid[p]);
+        } else {
+          inference.xyz = batch.input;
+          inference.empty.assign(batch.input_valid.size(), 0);
         }
+        const auto& output = inference.xyz;
         const std::size_t n = std::size_t(m.height) * m.width;
         for (int k = 0; k < b; ++k) {
           const metrics::NodeImage out{output.data() + 3 * k * n, m.height, m.width};
@@ -163,7 +175,13 @@ EvalResult evaluate(const EvalOptions& options) {
           const std::vector<std::uint8_t> valid(batch.both_valid.begin() + std::ptrdiff_t(k * n),
                                                 batch.both_valid.begin() + std::ptrdiff_t((k + 1) * n));
           m.metrics.add(out, target, valid);
-          score_mask(batch, k, output, options, m.result.mask);
+          mask::MaskQuality scan_mask;
+          score_mask(batch, k, output, inference.empty, options, scan_mask);
+          m.result.mask.true_positive += scan_mask.true_positive;
+          m.result.mask.false_positive += scan_mask.false_positive;
+          m.result.mask.false_negative += scan_mask.false_negative;
+          m.result.mask.points += scan_mask.points;
+          m.result.mask_per_scan.push_back(scan_mask);
         }
         m.result.frames += b;
       }
@@ -177,6 +195,7 @@ EvalResult evaluate(const EvalOptions& options) {
   EvalResult result;
   for (auto& m : methods) {
     m.result.values = m.metrics.finish();
+    m.result.per_scan = m.metrics.per_scan();
     if (m.result.frames > 0) m.result.infer_ms /= double(m.result.frames);
     result[m.setting][m.name] = m.result;
   }

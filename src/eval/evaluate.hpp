@@ -41,12 +41,16 @@ struct EvalOptions {
   int batch = 8;
   int threads = 0;
   bool with_target = false;
+  bool per_scan = false;  // to_json adds every scan's metrics and mask counts
   int height = 16, width = 128;  // the setting of identity and target when no model is given
 };
 
 struct MethodResult {
   metrics::MetricValues values;
   mask::MaskQuality mask;
+  /// Scan by scan (paper metrics only), in the split's order: for paired comparisons.
+  std::vector<metrics::MetricValues> per_scan;
+  std::vector<mask::MaskQuality> mask_per_scan;
   std::int64_t frames = 0;
   double infer_ms = 0;  // per scan, batched
 };

@@ -52,6 +52,19 @@ nlohmann::json to_json(const EvalResult& result, const EvalOptions& options) {
                      {"mask_recall", r.mask.recall()},
                      {"mask_iou", r.mask.iou()},
                      {"infer_ms", r.infer_ms}};
+      if (options.per_scan) {
+        nlohmann::json scans = nlohmann::json::array();
+        for (std::size_t k = 0; k < r.mask_per_scan.size(); ++k) {
+          const auto& q = r.mask_per_scan[k];
+          nlohmann::json scan = {{"mask_tp", q.true_positive}, {"mask_fp", q.false_positive}, {"mask_fn", q.false_negative}};
+          if (k < r.per_scan.size()) {
+            const auto& v = r.per_scan[k];
+            scan.update({{"cd", v.cd}, {"emd", v.emd}, {"jsd", v.jsd}, {"mmd", v.mmd}, {"rmse", v.rmse}});
+          }
+          scans.push_back(scan);
+        }
+        block[name]["per_scan"] = scans;
+      }
     }
     j[setting] = {{"methods", block}};
   }

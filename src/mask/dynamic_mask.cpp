@@ -62,6 +62,7 @@ DynamicMask dynamic_mask(const data::Scan& scan, const PixelCoordinates& coordin
     const int c0 = int(std::floor(u)), nearest_row = int(std::lround(v));
     const int other_row = nearest_row == int(std::floor(v)) ? nearest_row + 1 : nearest_row - 1;
     double nearest_static = std::numeric_limits<double>::infinity();
+    bool sampled = false;
     for (int row : {nearest_row, other_row}) {
       if (row < 0 || row >= output.height) continue;
       // A point on a sampled column (a pixel's own point, or a raw point of that column) has one.
@@ -69,10 +70,11 @@ DynamicMask dynamic_mask(const data::Scan& scan, const PixelCoordinates& coordin
       for (int c = c0; c <= last; ++c) {
         const std::size_t pixel = std::size_t(row) * output.width + std::size_t(((c % output.width) + output.width) % output.width);
         if (output.valid[pixel]) nearest_static = std::min(nearest_static, double(output_range[pixel]));
+        sampled = sampled || output.valid[pixel] || (output.empty && output.empty[pixel]);
       }
-      if (std::isfinite(nearest_static)) break;
+      if (sampled) break;
     }
-    if (!std::isfinite(nearest_static)) {
+    if (!sampled) {
       ++mask.unlabelled;
     } else if (range < nearest_static - options.tau) {
       mask.labels[i] = kDynamicLabel;

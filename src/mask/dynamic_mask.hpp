@@ -4,7 +4,8 @@
 // with the augmented static scan along its own ray, at the two pixels of the network's (sparse)
 // range image that bracket it in azimuth on the nearest row (one, if it lies on a sampled column;
 // the azimuth wraps round; if neither
-// holds a point, those of the other row around it). Same elevation, so comparable ranges: the
+// holds a sample, those of the other row around it). A pixel the network calls empty (no static
+// return) is a sample at infinite range. Same elevation, so comparable ranges: the
 // point is dynamic when it lies more than `tau` in front of both samples, occluding the static
 // scene there as a car in front of a wall does. Otherwise it is static: on the static surface
 // (within tau), or behind it, which a raw point between the sparse image's rows can be and a real
@@ -29,12 +30,15 @@ struct MaskOptions {
   GroundOptions ground;
 };
 
-/// The augmented static scan as the network's image: node-major [height * width, 3] metres, and
-/// which pixels hold a point (returns of the network's input).
+/// The augmented static scan as the network's image: node-major [height * width, 3] metres, which
+/// pixels hold a point, and (optional) which pixels the network says have no static return at
+/// all (sky, or beyond range, behind a dynamic object): samples at infinite range, so that an
+/// input point there lies in front of the static scene.
 struct StaticImage {
   const float* xyz = nullptr;
   const std::uint8_t* valid = nullptr;
   int height = 0, width = 0;
+  const std::uint8_t* empty = nullptr;
 };
 
 struct DynamicMask {

@@ -36,11 +36,18 @@ void MetricAccumulator::add(const NodeImage& output, const NodeImage& target, co
     a.emplace_back(output.xyz + 3 * p);
     b.emplace_back(target.xyz + 3 * p);
   }
-  sum_.cd += chamfer(a, b);
-  sum_.jsd += jsd_voxel(a, b, options_.jsd_cell);
-  sum_.mmd += mmd_gaussian(a, b, options_.mmd_sigma);
-  sum_.rmse += rmse(a, b);
-  if (options_.with_emd) sum_.emd += emd(a, b, options_.emd).cost;
+  MetricValues scan;
+  scan.cd = chamfer(a, b);
+  scan.jsd = jsd_voxel(a, b, options_.jsd_cell);
+  scan.mmd = mmd_gaussian(a, b, options_.mmd_sigma);
+  scan.rmse = rmse(a, b);
+  if (options_.with_emd) scan.emd = emd(a, b, options_.emd).cost;
+  sum_.cd += scan.cd;
+  sum_.jsd += scan.jsd;
+  sum_.mmd += scan.mmd;
+  sum_.rmse += scan.rmse;
+  sum_.emd += scan.emd;
+  per_scan_.push_back(scan);
 }
 
 void MetricAccumulator::flush_mmd_batch() {

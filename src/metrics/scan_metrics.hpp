@@ -42,12 +42,16 @@ class MetricAccumulator {
   /// Means over the scans added; MMD of a partial last batch included.
   MetricValues finish();
   std::int64_t scans() const { return scans_; }
+  /// Each scan's values, in the order added (the paper variant; empty for authors-code, whose MMD
+  /// is a batch's): what a paired bootstrap over scans resamples.
+  const std::vector<MetricValues>& per_scan() const { return per_scan_; }
 
  private:
   void flush_mmd_batch();
 
   MetricOptions options_;
   MetricValues sum_;
+  std::vector<MetricValues> per_scan_;
   std::int64_t scans_ = 0, mmd_batches_ = 0;
   double mmd_sum_ = 0;
   int batch_height_ = 0, batch_width_ = 0;

@@ -109,7 +109,7 @@ void load_state(torch::serialize::InputArchive& archive, const CheckpointMeta& m
 
 nlohmann::json to_json(const NetOptions& o) {
   return {{"arch", o.arch}, {"widths", o.widths}, {"decoder", o.decoder}, {"k", o.k},
-          {"residual", o.residual}, {"height", o.height}, {"width", o.width}, {"scale", o.scale}};
+          {"residual", o.residual}, {"return_head", o.return_head}, {"height", o.height}, {"width", o.width}, {"scale", o.scale}};
 }
 
 long long bounded_int(const nlohmann::json& j, const char* key, long long lo, long long hi) {
@@ -141,6 +141,7 @@ NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem:
     o.decoder = widths("decoder", 0, 8);
     o.k = int(bounded_int(j, "k", 1, 256));
     o.residual = j.at("residual").get<bool>();
+    o.return_head = j.value("return_head", false);  // checkpoints before the return head have none
     o.height = int(bounded_int(j, "height", 1, 1024));
     o.width = int(bounded_int(j, "width", 1, 8192));
     if (o.height * o.width > (1 << 20)) throw std::invalid_argument("height x width is more than 2^20 nodes");

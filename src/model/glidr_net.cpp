@@ -49,6 +49,15 @@ void add_deconv_block(torch::nn::Sequential& seq, int in, int out, std::vector<s
   seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
 }
 
+int output_channels(const NetOptions& o) { return o.return_head ? 4 : 3; }
+
+/// The decoder's [B, N, 3 or 4] into x, y, z (plus the input, when residual) and the return logit.
+void split_outputs(const torch::Tensor& y, const torch::Tensor& xyz, const NetOptions& o, NetOutput& out) {
+  out.xyz = y.slice(2, 0, 3);
+  if (o.residual) out.xyz = out.xyz + xyz;
+  if (o.return_head) out.return_logit = y.select(2, 3);
+}
+
 }  // namespace
 
 GlidrNetImpl::GlidrNetImpl(const NetOptions& o) : options(o) {
@@ -63,7 +72,7 @@ GlidrNetImpl::GlidrNetImpl(const NetOptions& o) : options(o) {
     add_node_block(decoder_, in, hidden);
     in = hidden;
   }
-  decoder_->push_back(NodeLinear(in, 3, true));
+  decoder_->push_back(NodeLinear(in, output_channels(o), true));
   register_module("decoder", decoder_);
 }
 
@@ -71,21 +80,32 @@ NetOutput GlidrNetImpl::forward(const torch::Tensor& xyz, const torch::Tensor& v
   if (is_training() || torch::GradMode::is_enabled()) return forward_all_nodes(xyz, valid);
   const auto keep = valid.to(torch::kBool);
   const std::int64_t B = xyz.size(0), N = xyz.size(1);
-  NetOutput out{torch::zeros({B, N, 3}, xyz.options()), torch::zeros({B, N, options.widths[1]}, xyz.options()),
-                torch::zeros({B, N, options.widths[3]}, xyz.options())};
+  NetOutput out;
+  // Each output of scan b's part (rows: its nodes) into the whole batch's (zeros elsewhere).
+  auto place = [&](std::int64_t b, const NetOutput& part, const torch::Tensor& nodes) {
+    for (auto [whole, piece] : {std::pair{&out.xyz, &part.xyz}, {&out.return_logit, &part.return_logit},
+                                {&out.embedding_64, &part.embedding_64}, {&out.embedding_128, &part.embedding_128},
+                                {&out.embedding_512, &part.embedding_512}}) {
+      if (!piece->defined()) continue;
+      if (!whole->defined()) {
+        auto sizes = piece->sizes().vec();
+        sizes[0] = B;
+        sizes[1] = N;
+        *whole = torch::zeros(sizes, piece->options());
+      }
+      if (nodes.defined())
+        (*whole)[b].index_copy_(0, nodes, (*piece)[0]);
+      else
+        (*whole)[b].copy_((*piece)[0]);
+    }
+  };
   for (std::int64_t b = 0; b < B; ++b) {
     const auto nodes = keep[b].nonzero().squeeze(1);  // [M] the valid nodes
     if (nodes.size(0) < options.k) {  // then invalid nodes are neighbours too: the whole scan
-      const auto whole = forward_all_nodes(xyz.slice(0, b, b + 1), valid.slice(0, b, b + 1));
-      out.xyz[b].copy_(whole.xyz[0]);
-      out.embedding_128[b].copy_(whole.embedding_128[0]);
-      out.embedding_512[b].copy_(whole.embedding_512[0]);
+      place(b, forward_all_nodes(xyz.slice(0, b, b + 1), valid.slice(0, b, b + 1)), {});
       continue;
     }
-    const auto part = forward_all_nodes(xyz[b].index_select(0, nodes).unsqueeze(0), torch::ones({1, nodes.size(0)}, torch::kBool));
-    out.xyz[b].index_copy_(0, nodes, part.xyz[0]);
-    out.embedding_128[b].index_copy_(0, nodes, part.embedding_128[0]);
-    out.embedding_512[b].index_copy_(0, nodes, part.embedding_512[0]);
+    place(b, forward_all_nodes(xyz[b].index_select(0, nodes).unsqueeze(0), torch::ones({1, nodes.size(0)}, torch::kBool)), nodes);
   }
   return out;
 }
@@ -95,12 +115,12 @@ NetOutput GlidrNetImpl::forward_all_nodes(const torch::Tensor& xyz, const torch:
   auto features = xyz;
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     features = layers_[l]->forward(features, valid);
+    if (l == 0) out.embedding_64 = features;
     if (l == 1) out.embedding_128 = features;
     if (l == 3) out.embedding_512 = features;
   }
   const std::int64_t B = features.size(0), N = features.size(1);
-  out.xyz = decoder_->forward(features.reshape({B * N, features.size(2)})).view({B, N, 3});
-  if (options.residual) out.xyz = out.xyz + xyz;
+  split_outputs(decoder_->forward(features.reshape({B * N, features.size(2)})).view({B, N, -1}), xyz, options, out);
   return out;
 }
 
@@ -115,7 +135,7 @@ RangeCnnImpl::RangeCnnImpl(const NetOptions& o) : options(o) {
   add_deconv_block(decoder_, 256, 128, {2, 2});
   add_deconv_block(decoder_, 128, 64, {2, 2});
   add_deconv_block(decoder_, 64, 32, {1, 2});
-  decoder_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 3, 3).padding(1)));
+  decoder_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(32, output_channels(o), 3).padding(1)));
   register_module("encoder", encoder_);
   register_module("decoder", decoder_);
 }
@@ -123,10 +143,9 @@ RangeCnnImpl::RangeCnnImpl(const NetOptions& o) : options(o) {
 NetOutput RangeCnnImpl::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
   const std::int64_t B = xyz.size(0);
   const auto image = (xyz * valid.unsqueeze(-1).to(xyz.dtype())).view({B, options.height, options.width, 3}).permute({0, 3, 1, 2});
-  auto y = decoder_->forward(encoder_->forward(image.contiguous()));
+  const auto y = decoder_->forward(encoder_->forward(image.contiguous()));
   NetOutput out;
-  out.xyz = y.permute({0, 2, 3, 1}).reshape({B, options.height * options.width, 3});
-  if (options.residual) out.xyz = out.xyz + xyz;
+  split_outputs(y.permute({0, 2, 3, 1}).reshape({B, options.height * options.width, -1}), xyz, options, out);
   return out;
 }
 

@@ -17,6 +17,9 @@ struct NetOptions {
   std::vector<int> decoder = {256, 128, 64};      // hidden widths of the decoder, then 3
   int k = 20;
   bool residual = false;  // predict offsets from the input (not in the paper)
+  /// A fourth output per node: the logit that the static scene has a return at the node's pixel
+  /// (not in the paper; it makes a dynamic object in front of the sky "no static point here").
+  bool return_head = true;
   int height = 16, width = 128;  // the input range image (N = height * width nodes)
   float scale = 50.f;            // metres per unit of the normalised coordinates
 };
@@ -24,8 +27,10 @@ struct NetOptions {
 /// The network's outputs, in normalised units (metres / scale).
 struct NetOutput {
   torch::Tensor xyz;            // [B, N, 3]
-  torch::Tensor embedding_128;  // [B, N, widths[1]] (GLiDR only)
-  torch::Tensor embedding_512;  // [B, N, widths[3]] (GLiDR only)
+  torch::Tensor return_logit;   // [B, N] (with a return head): the static scene has a return
+  torch::Tensor embedding_64;   // [B, N, widths[0]] (GLiDR only): the 1st layer's output
+  torch::Tensor embedding_128;  // [B, N, widths[1]] (GLiDR only): L_128, the 2nd layer's
+  torch::Tensor embedding_512;  // [B, N, widths[3]] (GLiDR only): L_512, the 4th layer's
 };
 
 class GlidrNetImpl : public torch::nn::Module {

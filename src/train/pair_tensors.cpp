@@ -1,5 +1,7 @@
 #include "train/pair_tensors.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include "data/error.hpp"
 #include "data/pair_dataset.hpp"
 
@@ -43,9 +45,22 @@ PairTensors load_pairs(const std::filesystem::path& dir, int beams, int width, s
     out.static_xyz = out.static_xyz.slice(0, 0, max_frames).clone();
   }
   // A pixel has a return when its point is not the origin.
-  out.valid = out.dynamic_xyz.abs().sum(2).gt(0) & out.static_xyz.abs().sum(2).gt(0);
+  out.input_valid = out.dynamic_xyz.abs().sum(2).gt(0);
+  out.both_valid = out.input_valid & out.static_xyz.abs().sum(2).gt(0);
   if (out.frames() == 0) fail(dir, "split holds no frames");
   return out;
+}
+
+void compute_target_h0(PairTensors& data, float scale) {
+  data.target_h0.assign(std::size_t(data.frames()), {});
+  const auto xyz = (data.static_xyz / scale).contiguous();
+  const auto valid = data.both_valid.contiguous();
+  const int n = int(xyz.size(1));
+  tbb::parallel_for(std::int64_t(0), data.frames(), [&](std::int64_t f) {
+    const bool* m = valid[f].data_ptr<bool>();
+    const std::vector<bool> keep(m, m + n);
+    data.target_h0[std::size_t(f)] = topo::persistence_h0(xyz[f].data_ptr<float>(), n, 3, &keep);
+  });
 }
 
 }  // namespace glidr::train

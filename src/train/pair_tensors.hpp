@@ -3,13 +3,20 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <vector>
+
+#include "topo/persistence_h0.hpp"
 
 namespace glidr::train {
 
 struct PairTensors {
   torch::Tensor dynamic_xyz;  // [F, N, 3] metres, N = beams * width, row-major pixels
   torch::Tensor static_xyz;   // [F, N, 3] metres
-  torch::Tensor valid;        // [F, N] bool: a return in both scans
+  torch::Tensor input_valid;  // [F, N] bool: a return in the dynamic scan (the network's nodes)
+  torch::Tensor both_valid;   // [F, N] bool: a return in both scans (the loss's pixels)
+  /// The static scans' H0 over both_valid (node indices), for the `matched` topology loss; empty
+  /// until compute_target_h0.
+  std::vector<topo::H0Result> target_h0;
   int beams = 0, width = 0;
   std::int64_t frames() const { return dynamic_xyz.defined() ? dynamic_xyz.size(0) : 0; }
 };
@@ -21,5 +28,8 @@ std::filesystem::path split_dir(const std::filesystem::path& data, const std::st
 /// every (H / beams)-th row and (W / width)-th column. At most `max_frames` frames (0: all).
 /// Fails when the image does not divide into beams x width or the split is empty.
 PairTensors load_pairs(const std::filesystem::path& dir, int beams, int width, std::int64_t max_frames = 0);
+
+/// Fills data.target_h0 (every frame, in parallel) at the network's scale (metres / `scale`).
+void compute_target_h0(PairTensors& data, float scale);
 
 }  // namespace glidr::train

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -12,75 +11,18 @@
 #include "data/chart.hpp"
 #include "data/error.hpp"
 #include "data/progress.hpp"
+#include "model/batchnorm.hpp"
 #include "model/checkpoint.hpp"
 #include "model/threads.hpp"
-#include "train/pair_tensors.hpp"
+#include "train/batches.hpp"
 
 namespace glidr::train {
 namespace {
 
 using nlohmann::json;
 
-struct Batch {
-  torch::Tensor input, target, valid;  // normalised [B, N, 3], [B, N, 3], [B, N]
-};
-
-Batch make_batch(const PairTensors& data, const torch::Tensor& index, float scale) {
-  return {data.dynamic_xyz.index_select(0, index) / scale, data.static_xyz.index_select(0, index) / scale,
-          data.valid.index_select(0, index)};
-}
-
-struct Sums {
-  double total = 0, l1 = 0, topo_out = 0, topo_128 = 0, topo_512 = 0;
-  int batches = 0;
-  void add(const model::LossTerms& t) {
-    total += t.total.item<double>();
-    l1 += t.l1;
-    topo_out += t.topo_out;
-    topo_128 += t.topo_128;
-    topo_512 += t.topo_512;
-    ++batches;
-  }
-  double mean(double v) const { return batches ? v / batches : 0.0; }
-};
-
-json record_json(const EpochRecord& r) {
-  return {{"epoch", r.epoch},         {"lr", r.lr},                   {"seconds", r.seconds},
-          {"scans_per_s", r.scans_per_s}, {"train_total", r.train_total}, {"train_l1", r.train_l1},
-          {"train_topo_out", r.train_topo_out}, {"train_topo_128", r.train_topo_128}, {"train_topo_512", r.train_topo_512},
-          {"val_total", r.val_total}, {"val_l1", r.val_l1},           {"val_topo_out", r.val_topo_out},
-          {"val_topo_128", r.val_topo_128}, {"val_topo_512", r.val_topo_512}};
-}
-
-EpochRecord record_from_json(const json& j) {
-  EpochRecord r;
-  r.epoch = j.at("epoch");
-  r.lr = j.at("lr");
-  r.seconds = j.at("seconds");
-  r.scans_per_s = j.at("scans_per_s");
-  r.train_total = j.at("train_total");
-  r.train_l1 = j.at("train_l1");
-  r.train_topo_out = j.at("train_topo_out");
-  r.train_topo_128 = j.at("train_topo_128");
-  r.train_topo_512 = j.at("train_topo_512");
-  r.val_total = j.at("val_total");
-  r.val_l1 = j.at("val_l1");
-  r.val_topo_out = j.at("val_topo_out");
-  r.val_topo_128 = j.at("val_topo_128");
-  r.val_topo_512 = j.at("val_topo_512");
-  return r;
-}
-
 void write_history(const std::filesystem::path& out, const std::vector<EpochRecord>& history) {
-  std::ostringstream csv;
-  csv << "epoch,lr,seconds,scans_per_s,train_total,train_l1,train_topo_out,train_topo_128,train_topo_512,"
-         "val_total,val_l1,val_topo_out,val_topo_128,val_topo_512\n";
-  for (const auto& r : history) {
-    csv << r.epoch << ',' << r.lr << ',' << r.seconds << ',' << r.scans_per_s << ',' << r.train_total << ',' << r.train_l1
-        << ',' << r.train_topo_out << ',' << r.train_topo_128 << ',' << r.train_topo_512 << ',' << r.val_total << ','
-        << r.val_l1 << ',' << r.val_topo_out << ',' << r.val_topo_128 << ',' << r.val_topo_512 << '\n';
-  }
-  write_text_atomically(out / "losses.csv", csv.str());
+  write_text_atomically(out / "losses.csv", history_csv(history));
   std::vector<data::Series> series(4);
   series[0] = {"train total", {}, {31, 119, 180}};
   series[1] = {"val total", {}, {255, 127, 14}};
@@ -95,23 +37,19 @@ void write_history(const std::filesystem::path& out, const std::vector<EpochReco
   data::write_png(out / "losses.png", data::line_chart("GLIDR TRAINING LOSS", "EPOCH", series, true));
 }
 
-/// Mean loss terms over `data` in evaluation mode.
-Sums evaluate(model::Generator& net, const PairTensors& data, const TrainConfig& config) {
-  torch::NoGradGuard no_grad;
-  net.module()->eval();
-  Sums sums;
-  for (std::int64_t start = 0; start < data.frames(); start += config.batch) {
-    const auto index = torch::arange(start, std::min(data.frames(), start + config.batch));
-    const Batch b = make_batch(data, index, config.net.scale);
-    sums.add(model::glidr_loss(net.forward(b.input, b.valid), b.target, b.valid, config.loss));
-  }
-  return sums;
-}
-
 std::string rng_text(const std::mt19937_64& rng) {
   std::ostringstream out;
   out << rng;
   return out.str();
+}
+
+double gradient_norm(const torch::Tensor& term, const std::vector<torch::Tensor>& parameters) {
+  const auto grads = torch::autograd::grad({term}, parameters, {}, /*retain_graph=*/true, /*create_graph=*/false,
+                                           /*allow_unused=*/true);
+  double sum = 0;
+  for (const auto& g : grads)
+    if (g.defined()) sum += g.pow(2).sum().item<double>();
+  return std::sqrt(sum);
 }
 
 }  // namespace
@@ -121,48 +59,22 @@ double cosine_lr(double lr, double min_lr, int epoch, int epochs) {
   return min_lr + 0.5 * (lr - min_lr) * (1 + std::cos(kPi * epoch / std::max(1, epochs)));
 }
 
-json TrainConfig::to_json() const {
-  return {{"data", data.string()},
-          {"epochs", epochs},
-          {"batch", batch},
-          {"lr", lr},
-          {"weight_decay", weight_decay},
-          {"min_lr", min_lr},
-          {"max_train_frames", max_train_frames},
-          {"max_val_frames", max_val_frames},
-          {"seed", seed},
-          {"net", model::to_json(net)},
-          {"loss", {{"topology", loss.topology}, {"lambda_out", loss.lambda_out}, {"lambda_128", loss.lambda_128},
-                    {"lambda_512", loss.lambda_512}, {"norm", loss.norm == model::LossNorm::Scan ? "scan" : "element"}}}};
-}
-
-TrainConfig TrainConfig::from_json(const json& j, const std::filesystem::path& source) {
-  TrainConfig c;
-  try {
-    using model::bounded_int;
-    using model::bounded_number;
-    c.data = j.at("data").get<std::string>();
-    c.epochs = int(bounded_int(j, "epochs", 0, 1 << 20));
-    c.batch = int(bounded_int(j, "batch", 1, 1 << 16));
-    c.lr = bounded_number(j, "lr", 0, 1e3);
-    c.weight_decay = bounded_number(j, "weight_decay", 0, 1e3);
-    c.min_lr = bounded_number(j, "min_lr", 0, 1e3);
-    c.max_train_frames = decltype(c.max_train_frames)(bounded_int(j, "max_train_frames", 0, 1LL << 40));
-    c.max_val_frames = decltype(c.max_val_frames)(bounded_int(j, "max_val_frames", 0, 1LL << 40));
-    c.seed = decltype(c.seed)(bounded_int(j, "seed", 0, std::numeric_limits<long long>::max()));
-    c.net = model::net_options_from_json(j.at("net"), source);
-    const auto& l = j.at("loss");
-    c.loss.topology = l.at("topology").get<bool>();
-    c.loss.lambda_out = bounded_number(l, "lambda_out", 0, 1e6);
-    c.loss.lambda_128 = bounded_number(l, "lambda_128", 0, 1e6);
-    c.loss.lambda_512 = bounded_number(l, "lambda_512", 0, 1e6);
-    c.loss.norm = model::parse_loss_norm(l.at("norm").get<std::string>());
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    fail(source, std::string("bad training config (") + e.what() + ")");
+void auto_lambdas(model::Generator& net, const torch::Tensor& input, const model::LossTarget& target, model::LossOptions& loss,
+                  double fraction) {
+  std::vector<torch::Tensor> saved;
+  for (const auto& b : net.module()->buffers()) saved.push_back(b.clone());
+  net.module()->train();
+  const auto t = model::loss_tensors(net.forward(input, target.input_valid), target, loss);
+  const auto parameters = net.module()->parameters();
+  const double l1 = gradient_norm(t.l1, parameters);
+  for (auto [term, lambda] : {std::pair{&t.topo_out, &loss.lambda_out}, {&t.topo_128, &loss.lambda_128}, {&t.topo_512, &loss.lambda_512}}) {
+    if (!term->defined()) continue;
+    const double g = gradient_norm(*term, parameters);
+    *lambda = g > 0 && std::isfinite(g) ? fraction * l1 / g : 0.0;
   }
-  return c;
+  torch::NoGradGuard no_grad;
+  const auto buffers = net.module()->buffers();
+  for (std::size_t i = 0; i < buffers.size(); ++i) buffers[i].copy_(saved[i]);
 }
 
 TrainResult train(TrainConfig config, bool resume) {
@@ -184,18 +96,32 @@ TrainResult train(TrainConfig config, bool resume) {
   OutputFolder run_folder(config.out);  // gone again if the data or the checkpoint fail
   const model::ComputeThreads threads(config.threads);
 
-  const PairTensors train_set = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
-  const PairTensors val_set = load_pairs(split_dir(config.data, "val"), config.net.height, config.net.width, config.max_val_frames);
+  PairTensors train_set = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
+  PairTensors val_set = load_pairs(split_dir(config.data, "val"), config.net.height, config.net.width, config.max_val_frames);
+  if (config.loss.topology == model::Topology::Matched) {  // the targets' diagrams, once per pair
+    compute_target_h0(train_set, config.net.scale);
+    compute_target_h0(val_set, config.net.scale);
+  }
 
   torch::manual_seed(config.seed);
   model::Generator net(config.net);
-  torch::optim::Adam adam(net.module()->parameters(), torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
+  const auto groups = model::parameter_groups(net);
+  std::vector<torch::optim::OptimizerParamGroup> adam_groups;
+  adam_groups.emplace_back(groups.decayed, std::make_unique<torch::optim::AdamOptions>(
+                                               torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay)));
+  adam_groups.emplace_back(groups.batchnorm, std::make_unique<torch::optim::AdamOptions>(torch::optim::AdamOptions(config.lr).weight_decay(0)));
+  torch::optim::Adam adam(std::move(adam_groups), torch::optim::AdamOptions(config.lr));
   std::mt19937_64 rng(config.seed);
   TrainResult result;
   if (resume) {
     meta = model::load_checkpoint(last_path, net, &adam);
     std::istringstream(meta.rng_state) >> rng;
-    for (const auto& r : meta.config.value("history", json::array())) result.history.push_back(record_from_json(r));
+    for (const auto& r : meta.config.value("history", json::array())) result.history.push_back(EpochRecord::from_json(r));
+  } else if (config.lambda_auto > 0) {
+    const Batch first = make_batch(train_set, torch::arange(std::min<std::int64_t>(config.batch, train_set.frames())), config.net.scale);
+    auto_lambdas(net, first.input, first.target, config.loss, config.lambda_auto);
+    std::fprintf(stderr, "train: --lambda-auto %g: lambda_out %.4g, lambda_128 %.4g, lambda_512 %.4g\n", config.lambda_auto,
+                 config.loss.lambda_out, config.loss.lambda_128, config.loss.lambda_512);
   }
   run_folder.keep();
   meta.config = config.to_json();
@@ -211,13 +137,12 @@ TrainResult train(TrainConfig config, bool resume) {
     const auto shuffled = torch::tensor(order, torch::kInt64);
 
     net.module()->train();
-    Sums sums;
+    LossSums sums;
     Progress progress("train epoch " + std::to_string(epoch + 1) + "/" + std::to_string(config.epochs), std::size_t(batches), "batches");
     const auto start = std::chrono::steady_clock::now();
     for (std::int64_t b = 0; b < batches; ++b) {
       const auto index = shuffled.slice(0, b * config.batch, std::min(train_set.frames(), (b + 1) * config.batch));
-      const Batch batch = make_batch(train_set, index, config.net.scale);
-      const auto terms = model::glidr_loss(net.forward(batch.input, batch.valid), batch.target, batch.valid, config.loss);
+      const auto terms = batch_loss(net, make_batch(train_set, index, config.net.scale), config.loss);
       if (!std::isfinite(terms.total.item<double>())) {
         fail(config.out, "training diverged: non-finite loss at epoch " + std::to_string(epoch + 1) + " batch " +
                              std::to_string(b + 1) + "; the last good checkpoint is kept in last.pt");
@@ -226,13 +151,15 @@ TrainResult train(TrainConfig config, bool resume) {
       terms.total.backward();
       adam.step();
       sums.add(terms);
-      char extra[160];
-      std::snprintf(extra, sizeof extra, "loss %.4g (l1 %.4g, topo %.3g/%.3g/%.3g)", sums.mean(sums.total), sums.mean(sums.l1),
-                    sums.mean(sums.topo_out), sums.mean(sums.topo_128), sums.mean(sums.topo_512));
+      char extra[200];
+      std::snprintf(extra, sizeof extra, "loss %.4g (l1 %.4g, topo %.3g/%.3g/%.3g, return %.3g)", sums.mean(sums.total),
+                    sums.mean(sums.l1), sums.mean(sums.topo_out), sums.mean(sums.topo_128), sums.mean(sums.topo_512),
+                    sums.mean(sums.return_bce));
       progress.update(std::size_t(b + 1), extra);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const Sums val = evaluate(net, val_set, config);
+    calibrate(net, train_set, config.bn_calibration, config);
+    const LossSums val = evaluate(net, val_set, config);
     EpochRecord r;
     r.epoch = epoch + 1;
     r.lr = lr;
@@ -243,30 +170,33 @@ TrainResult train(TrainConfig config, bool resume) {
     r.train_topo_out = sums.mean(sums.topo_out);
     r.train_topo_128 = sums.mean(sums.topo_128);
     r.train_topo_512 = sums.mean(sums.topo_512);
+    r.train_return = sums.mean(sums.return_bce);
     r.val_total = val.mean(val.total);
     r.val_l1 = val.mean(val.l1);
     r.val_topo_out = val.mean(val.topo_out);
     r.val_topo_128 = val.mean(val.topo_128);
     r.val_topo_512 = val.mean(val.topo_512);
+    r.val_return = val.mean(val.return_bce);
     result.history.push_back(r);
     char summary[200];
-    std::snprintf(summary, sizeof summary, "train %.4g  val %.4g (l1 %.4g)  %.2f scans/s", r.train_total, r.val_total, r.val_l1, r.scans_per_s);
+    std::snprintf(summary, sizeof summary, "train %.4g  val %.4g (l1 %.4g)  %.3g scans/s", r.train_total, r.val_total, r.val_l1, r.scans_per_s);
     progress.finish(summary);
 
     json history = json::array();
-    for (const auto& h : result.history) history.push_back(record_json(h));
+    for (const auto& h : result.history) history.push_back(h.to_json());
     meta.config["history"] = history;
     meta.epochs_done = epoch + 1;
     meta.rng_state = rng_text(rng);
-    const bool best = r.val_total < meta.best_val;
-    if (best) meta.best_val = r.val_total;
+    // The best checkpoint by reconstruction alone: the topology terms reward small embeddings.
+    const bool best = r.val_l1 < meta.best_val;
+    if (best) meta.best_val = r.val_l1;
     model::save_checkpoint(last_path, net, &adam, meta);
     if (best) model::save_checkpoint(best_path, net, &adam, meta);
     write_history(config.out, result.history);
   }
-  result.best_val = meta.best_val;
+  result.best_val_l1 = meta.best_val;
   for (const auto& r : result.history)
-    if (r.val_total == meta.best_val) result.best_epoch = r.epoch;
+    if (r.val_l1 == meta.best_val) result.best_epoch = r.epoch;
   return result;
 }
 

@@ -11,8 +11,9 @@
 namespace glidr::augment {
 namespace {
 
-/// Saves a small 16 x 128 network; with `identity`, a residual one whose output layer is zero.
-std::filesystem::path small_model(const test::TempDir& dir, bool identity) {
+/// Saves a small 16 x 128 network; with `identity`, a residual one whose output layer is zero
+/// (but for the return head's bias, `return_logit`: every pixel then has, or lacks, a static return).
+std::filesystem::path small_model(const test::TempDir& dir, bool identity, float return_logit = 10.f) {
   torch::manual_seed(3);
   model::NetOptions net;
   net.widths = {8, 16, 16, 32};
@@ -20,15 +21,16 @@ std::filesystem::path small_model(const test::TempDir& dir, bool identity) {
   net.k = 6;
   net.residual = true;
   model::Generator generator(net);
-  if (identity) {
+  {
     torch::NoGradGuard no_grad;
     for (auto& p : generator.module()->named_parameters()) {
-      if (p.key().rfind("decoder.9.", 0) == 0) p.value().zero_();
+      if (identity && p.key().rfind("decoder.9.", 0) == 0) p.value().zero_();
+      if (p.key() == "decoder.9.bias") p.value()[3] = return_logit;
     }
   }
   model::CheckpointMeta meta;
   meta.config = {{"net", model::to_json(net)}};
-  const auto path = dir / (identity ? "identity.pt" : "random.pt");
+  const auto path = dir / ((identity ? "identity" : "random") + std::to_string(int(return_logit)) + ".pt");
   model::save_checkpoint(path, generator, nullptr, meta);
   return path;
 }
@@ -69,6 +71,17 @@ TEST(Augmenter, AnIdentityNetworkReturnsItsInputAndFindsAlmostNothingDynamic) {
   EXPECT_LT(double(a.mask.dynamic), 0.025 * double(a.mask.labels.size())) << a.mask.dynamic;
 }
 
+TEST(Augmenter, WhereTheReturnHeadSeesNoStaticReturnTheInputIsDynamic) {
+  test::TempDir dir;
+  Augmenter augmenter(small_model(dir, true, -10.f), {});
+  const auto a = augmenter.raw_scan(real_scan());
+  // No pixel keeps a static point, so every point off the ground lies in front of "nothing".
+  EXPECT_TRUE(a.points.empty());
+  EXPECT_EQ(std::count(a.empty.begin(), a.empty.end(), 1), std::count(a.valid.begin(), a.valid.end(), 1));
+  EXPECT_EQ(a.mask.dynamic + a.mask.ground + a.mask.unlabelled, a.mask.labels.size());
+  EXPECT_GT(a.mask.dynamic, a.mask.labels.size() / 4);
+}
+
 TEST(Augmenter, RangeImagesAreSparsifiedToTheModel) {
   test::TempDir dir;
   Augmenter augmenter(small_model(dir, true), {});
@@ -86,7 +99,7 @@ TEST(Augmenter, BadCheckpointsAndImageSizesFailNamingTheFile) {
   AugmentOptions options;
   options.image.col_stride = 4;
   options.image.beam_stride = 4;
-  EXPECT_ERROR_MENTIONS(Augmenter(model, options), "random.pt", "16 x 128", "16 x 256");
+  EXPECT_ERROR_MENTIONS(Augmenter(model, options), "random10.pt", "16 x 128", "16 x 256");
   test::write_bytes(dir / "corrupt.pt", "not a checkpoint");
   EXPECT_ERROR_MENTIONS(Augmenter(dir / "corrupt.pt", {}), "corrupt.pt");
   EXPECT_ERROR_MENTIONS(Augmenter(dir / "absent.pt", {}), "absent.pt");

@@ -1,6 +1,6 @@
 // The GLiDR network: kNN against brute force, the factorised EdgeConv against the naive
-// materialised layer in double precision (values and gradients), the topology loss against
-// finite differences, masking of empty pixels, and checkpoints.
+// materialised layer in double precision (values and gradients), masking of empty pixels, the
+// return head, and checkpoints. The loss: test_loss.cpp.
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -13,11 +13,9 @@
 #include "model/checkpoint.hpp"
 #include "model/edge_ops.hpp"
 #include "model/glidr_net.hpp"
-#include "model/loss.hpp"
 #include "model/spatial_knn.hpp"
 #include "model/top_k.hpp"
 #include "test_util.hpp"
-#include "topo/persistence_h0.hpp"
 
 namespace glidr::model {
 namespace {
@@ -232,28 +230,6 @@ TEST(ParallelLinear, EqualsMatmulInValuesAndGradients) {
   EXPECT_TRUE(torch::allclose(gw, w.grad(), 1e-3, 1e-4));
 }
 
-TEST(TopologyLoss, EqualsTheMstLengthAndMatchesFiniteDifferences) {
-  torch::manual_seed(3);
-  const auto points = torch::randn({1, 40, 3}, torch::kFloat64);
-  const auto valid = torch::ones({1, 40}, torch::kBool);
-  auto x = points.clone().requires_grad_(true);
-  const auto loss = topology_loss(x, valid, LossNorm::Scan);
-  const auto host = points.to(torch::kFloat32).contiguous();
-  EXPECT_NEAR(loss.item<double>(), topo::persistence_h0(host.data_ptr<float>(), 40, 3).total_persistence(), 1e-5);
-  loss.backward();
-  const double eps = 1e-6;
-  for (int i = 0; i < 40; i += 3)
-    for (int c = 0; c < 3; ++c) {
-      auto plus = points.clone(), minus = points.clone();
-      plus[0][i][c] += eps;
-      minus[0][i][c] -= eps;
-      const double numeric = (topology_loss(plus, valid, LossNorm::Scan).item<double>() -
-                              topology_loss(minus, valid, LossNorm::Scan).item<double>()) / (2 * eps);
-      EXPECT_NEAR(x.grad()[0][i][c].item<double>(), numeric, 1e-5) << i << "," << c;
-    }
-  EXPECT_NEAR(topology_loss(points, valid, LossNorm::Element).item<double>(), loss.item<double>() / 39, 1e-9);
-}
-
 NetOptions small_net() {
   NetOptions o;
   o.widths = {16, 32, 32, 64};
@@ -271,6 +247,8 @@ TEST(GlidrNet, OutputsAndEmbeddingsHaveTheirShapesAndIgnoreEmptyPixels) {
   auto valid = valid_mask(2, 256, 9);
   const auto out = net.forward(xyz, valid);
   EXPECT_EQ(out.xyz.sizes(), (std::vector<std::int64_t>{2, 256, 3}));
+  EXPECT_EQ(out.return_logit.sizes(), (std::vector<std::int64_t>{2, 256}));
+  EXPECT_EQ(out.embedding_64.size(2), 16);
   EXPECT_EQ(out.embedding_128.size(2), 32);
   EXPECT_EQ(out.embedding_512.size(2), 64);
   // In evaluation, what an empty pixel holds cannot change the outputs of valid pixels.
@@ -297,36 +275,35 @@ TEST(GlidrNet, InferenceOnTheValidNodesAloneEqualsTheWholeNetwork) {
   net->eval();
   const auto fast = net->forward(xyz, valid), whole = net->forward_all_nodes(xyz, valid);
   const auto kept = valid[0], empty = ~valid[0];
-  for (const auto& [a, b] : {std::pair{fast.xyz, whole.xyz}, {fast.embedding_128, whole.embedding_128}, {fast.embedding_512, whole.embedding_512}}) {
+  for (const auto& [a, b] : {std::pair{fast.xyz, whole.xyz}, {fast.return_logit, whole.return_logit}, {fast.embedding_64, whole.embedding_64},
+                             {fast.embedding_128, whole.embedding_128}, {fast.embedding_512, whole.embedding_512}}) {
     EXPECT_TRUE(torch::allclose(a[0].index({kept}), b[0].index({kept}), 1e-5, 1e-6));
     EXPECT_EQ(a[0].index({empty}).abs().max().item<float>(), 0.f);
     EXPECT_TRUE(a[1].equal(b[1]));
   }
 }
 
-TEST(GlidrNet, LossMasksEmptyPixelsAndCountsEveryTerm) {
-  Generator net(small_net());
-  const auto xyz = torch::randn({2, 256, 3});
-  const auto valid = valid_mask(2, 256, 4);
-  const auto out = net.forward(xyz, valid);
-  auto target = out.xyz.detach().clone();
-  target.index_put_({0, 0}, torch::tensor({100.f, 100.f, 100.f}));  // an invalid pixel: ignored
-  LossOptions options;
-  auto terms = glidr_loss(out, target, valid, options);
-  EXPECT_NEAR(terms.l1, 0.0, 1e-6);
-  EXPECT_GT(terms.topo_out, 0);
-  EXPECT_GT(terms.topo_128, 0);
-  EXPECT_GT(terms.topo_512, 0);
-  terms.total.backward();
-  options.topology = false;
-  EXPECT_EQ(glidr_loss(out, target, valid, options).topo_out, 0.0);
+TEST(GlidrNet, WithoutAReturnHeadItIsThePapersNetwork) {
+  NetOptions o = small_net();
+  o.return_head = false;
+  Generator net(o);
+  const auto out = net.forward(torch::randn({1, 256, 3}), valid_mask(1, 256, 5));
+  EXPECT_FALSE(out.return_logit.defined());
+  EXPECT_EQ(out.xyz.sizes(), (std::vector<std::int64_t>{1, 256, 3}));
+  // Checkpoints written before the return head existed say nothing about it: none.
+  auto json = to_json(o);
+  json.erase("return_head");
+  EXPECT_FALSE(net_options_from_json(json, "old.pt").return_head);
+  EXPECT_TRUE(net_options_from_json(to_json(small_net()), "new.pt").return_head);
 }
 
 TEST(RangeCnn, MapsTheImageToAnImage) {
   NetOptions o = small_net();
   o.arch = "cnn";
   Generator net(o);
-  EXPECT_EQ(net.forward(torch::randn({2, 256, 3}), valid_mask(2, 256, 3)).xyz.sizes(), (std::vector<std::int64_t>{2, 256, 3}));
+  const auto out = net.forward(torch::randn({2, 256, 3}), valid_mask(2, 256, 3));
+  EXPECT_EQ(out.xyz.sizes(), (std::vector<std::int64_t>{2, 256, 3}));
+  EXPECT_EQ(out.return_logit.sizes(), (std::vector<std::int64_t>{2, 256}));
   o.arch = "transformer";
   EXPECT_ERROR_MENTIONS(Generator{o}, "unknown architecture 'transformer'");
 }

@@ -37,7 +37,8 @@ TEST(Train, PairsAreSparsifiedByBeamAndColumnStrides) {
   EXPECT_EQ(pairs.dynamic_xyz[0][0][0].item<float>(), 1.f);    // row 0, col 0
   EXPECT_EQ(pairs.dynamic_xyz[0][1][0].item<float>(), 3.f);    // row 0, col 2
   EXPECT_EQ(pairs.dynamic_xyz[0][2][0].item<float>(), 401.f);  // row 4, col 0
-  EXPECT_TRUE(pairs.valid.all().item<bool>());
+  EXPECT_TRUE(pairs.input_valid.all().item<bool>());
+  EXPECT_TRUE(pairs.both_valid.all().item<bool>());
   EXPECT_ERROR_MENTIONS(load_pairs(dir / "train", 3, 2), "0.npy", "does not divide");
   EXPECT_ERROR_MENTIONS(split_dir(dir.path(), "val"), "no 'val' split");
 }
@@ -72,9 +73,7 @@ std::map<std::string, torch::Tensor> weights(const std::filesystem::path& checkp
   return out;
 }
 
-TEST(Train, ResumingAfterAnEpochGivesTheSameModelAsAnUninterruptedRun) {
-  test::TempDir dir;
-  TrainConfig config = tiny_config(dir);
+void expect_resuming_gives_the_uninterrupted_model(TrainConfig config, const test::TempDir& dir) {
   const auto straight = train(config, false);
   ASSERT_EQ(straight.history.size(), 2u);
   EXPECT_TRUE(std::filesystem::exists(dir / "run/best.pt"));
@@ -92,6 +91,81 @@ TEST(Train, ResumingAfterAnEpochGivesTheSameModelAsAnUninterruptedRun) {
   const auto after = weights(dir / "interrupted/last.pt");
   ASSERT_EQ(after.size(), reference.size());
   for (const auto& [name, tensor] : reference) EXPECT_TRUE(torch::equal(tensor, after.at(name))) << name;
+}
+
+TEST(Train, ResumingAfterAnEpochGivesTheSameModelAsAnUninterruptedRun) {
+  test::TempDir dir;
+  expect_resuming_gives_the_uninterrupted_model(tiny_config(dir), dir);
+}
+
+TEST(Train, ResumingAMatchedRunWithAutomaticWeightsGivesTheSameModel) {
+  test::TempDir dir;
+  TrainConfig config = tiny_config(dir);
+  config.loss.topology = model::Topology::Matched;
+  config.lambda_auto = 0.2;
+  config.bn_calibration = 4;  // and BatchNorm recalibrated before each validation
+  expect_resuming_gives_the_uninterrupted_model(config, dir);
+  // The weights computed at initialisation are the run's: resuming does not compute them again.
+  const auto saved = TrainConfig::from_json(model::read_checkpoint_meta(dir / "interrupted/last.pt").config, "last.pt");
+  const auto first = TrainConfig::from_json(model::read_checkpoint_meta(dir / "run/last.pt").config, "last.pt");
+  EXPECT_GT(saved.loss.lambda_out, 0);
+  EXPECT_EQ(saved.loss.lambda_out, first.loss.lambda_out);
+  EXPECT_EQ(saved.loss.lambda_512, first.loss.lambda_512);
+}
+
+TEST(Train, LambdaAutoMakesEachTermsGradientTheGivenFractionOfL1s) {
+  test::TempDir dir;
+  const TrainConfig config = tiny_config(dir);
+  const auto data = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, 3);
+  const float scale = config.net.scale;
+  model::LossTarget target{data.static_xyz / scale, data.both_valid, data.input_valid, {}};
+  const auto input = data.dynamic_xyz / scale;
+  for (auto topology : {model::Topology::Paper, model::Topology::Matched, model::Topology::AuthorsCode}) {
+    SCOPED_TRACE(model::topology_name(topology));
+    torch::manual_seed(3);
+    model::Generator net(config.net);
+    model::LossOptions loss;
+    loss.topology = topology;
+    loss.lambda_128 = 0;  // a term switched off stays off
+    std::vector<torch::Tensor> before;
+    for (const auto& b : net.module()->buffers()) before.push_back(b.clone());
+    auto_lambdas(net, input, target, loss, 0.3);
+    EXPECT_EQ(loss.lambda_128, 0);
+    const auto buffers = net.module()->buffers();
+    for (std::size_t i = 0; i < buffers.size(); ++i) EXPECT_TRUE(torch::equal(buffers[i], before[i])) << "buffer " << i;
+    // Recomputed independently: |grad (lambda T)| = 0.3 |grad L1| for each active term.
+    net.module()->train();
+    const auto t = model::loss_tensors(net.forward(input, target.input_valid), target, loss);
+    auto norm = [&](const torch::Tensor& term) {
+      net.module()->zero_grad();
+      term.backward(torch::Tensor(), /*retain_graph=*/true);
+      double sum = 0;
+      for (const auto& p : net.module()->parameters())
+        if (p.grad().defined()) sum += p.grad().pow(2).sum().item<double>();
+      return std::sqrt(sum);
+    };
+    const double l1 = norm(t.l1);
+    for (auto [term, lambda] : {std::pair{t.topo_out, loss.lambda_out}, {t.topo_512, loss.lambda_512}}) {
+      ASSERT_TRUE(term.defined());
+      EXPECT_GT(lambda, 0);
+      EXPECT_NEAR(lambda * norm(term), 0.3 * l1, 1e-3 * l1);
+    }
+  }
+}
+
+TEST(Train, TheBestCheckpointIsChosenOnValidationL1Alone) {
+  test::TempDir dir;
+  TrainConfig config = tiny_config(dir);
+  config.epochs = 3;
+  const auto result = train(config, false);
+  ASSERT_EQ(result.history.size(), 3u);
+  const auto best = std::min_element(result.history.begin(), result.history.end(),
+                                     [](const EpochRecord& a, const EpochRecord& b) { return a.val_l1 < b.val_l1; });
+  EXPECT_EQ(result.best_epoch, best->epoch);
+  EXPECT_EQ(result.best_val_l1, best->val_l1);
+  EXPECT_EQ(model::read_checkpoint_meta(dir / "run/best.pt").epochs_done, best->epoch);
+  // The topology terms are in the total, not in the choice.
+  EXPECT_GT(best->val_total, best->val_l1);
 }
 
 TEST(Train, RefusesToOverwriteARunAndReportsCorruptCheckpoints) {
@@ -151,7 +225,7 @@ TEST(Train, AKilledRunResumesToTheCheckpointOfAnUninterruptedOne) {
     for (const auto& a : args(out)) line += a + " ";
     return line;
   };
-  const auto straight = test::run_glidr(command("straight"), dir);
+  const auto straight = test::run_glidr(command("straight"), dir);  // with calibration and the return head
   ASSERT_EQ(straight.exit_code, 0) << straight.err;
   // SIGKILL one batch into epoch 2, then --resume.
   ASSERT_TRUE(kill_train_at(args("killed"), "epoch 2/3  1/")) << "the run was not killed mid-epoch";

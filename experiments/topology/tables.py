@@ -1,0 +1,189 @@
+#!/usr/bin/env python3
+"""Rebuilds the topology ablation's tables (issue 14) from the committed results.
+
+    python3 experiments/topology/tables.py [RESULTS_DIR] > experiments/topology/TABLES.md
+
+RESULTS_DIR (default: results/ beside this script) holds ROW/seed-S/{config.json, losses.csv,
+eval.json, diagnose.json} as experiments/topology/run.sh writes them. Standard library only.
+
+Validation: each seed's best validation L1 (the checkpoint kept), mean +- sample std.
+Test split: mean +- std over seeds of the per-scan means; the difference from Graph with a
+paired bootstrap over test scans (each scan's value averaged over the row's seeds, scans
+resampled with replacement, 95 % percentile interval); mask IoU pooled from per-scan counts.
+"""
+import csv
+import json
+import math
+import os
+import random
+import statistics
+import sys
+
+ROWS = ["graph", "paper", "authors-code", "matched-out", "matched-emb", "matched-all"]
+LABELS = {
+    "graph": "Graph (no topology)",
+    "paper": "`paper` (absolute MST length, lambda 1)",
+    "authors-code": "`authors-code` (4 x 4 level set, lambda 1)",
+    "matched-out": "`matched`, output term only",
+    "matched-emb": "`matched`, embedding terms only",
+    "matched-all": "`matched`, all three terms",
+}
+METRICS = ["cd", "emd", "rmse", "jsd", "mmd"]
+BOOTSTRAP = 2000
+
+
+def load(results):
+    runs = {}
+    for row in ROWS:
+        folder = os.path.join(results, row)
+        if not os.path.isdir(folder):
+            continue
+        for seed_dir in sorted(os.listdir(folder)):
+            path = os.path.join(folder, seed_dir)
+            entry = {"seed": int(seed_dir.split("-")[1])}
+            with open(os.path.join(path, "losses.csv")) as f:
+                entry["history"] = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+            with open(os.path.join(path, "config.json")) as f:
+                entry["config"] = json.load(f)
+            for name in ("eval", "diagnose"):
+                file = os.path.join(path, name + ".json")
+                if os.path.exists(file):
+                    with open(file) as f:
+                        entry[name] = json.load(f)
+            runs.setdefault(row, []).append(entry)
+    return runs
+
+
+def mean_std(values):
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return f"{values[0]:.4g}"
+    return f"{statistics.mean(values):.4g} +- {statistics.stdev(values):.2g}"
+
+
+def method(entry, row):
+    return entry["eval"]["sparse"]["methods"][row]
+
+
+def per_scan_mean(entries, row, metric):
+    """Each test scan's value averaged over the row's seeds."""
+    scans = [method(e, row)["per_scan"] for e in entries]
+    return [statistics.mean(s[i][metric] for s in scans) for i in range(len(scans[0]))]
+
+
+def pooled_counts(entries, row):
+    scans = [method(e, row)["per_scan"] for e in entries]
+    return [tuple(sum(s[i][k] for s in scans) for k in ("mask_tp", "mask_fp", "mask_fn")) for i in range(len(scans[0]))]
+
+
+def iou(counts):
+    tp = sum(c[0] for c in counts)
+    fp = sum(c[1] for c in counts)
+    fn = sum(c[2] for c in counts)
+    return tp / (tp + fp + fn) if tp + fp + fn else 0.0
+
+
+def bootstrap(stat, n, rng):
+    """95 % percentile interval of stat(indices) over resampled scan indices."""
+    values = sorted(stat([rng.randrange(n) for _ in range(n)]) for _ in range(BOOTSTRAP))
+    return values[int(0.025 * BOOTSTRAP)], values[int(0.975 * BOOTSTRAP) - 1]
+
+
+def validation_table(runs):
+    lines = ["| row | epochs | seed 0 | seed 1 | seed 2 | best val L1, mean +- std |", "|---|---|---|---|---|---|"]
+    for row in ROWS:
+        entries = sorted(runs.get(row, []), key=lambda e: e["seed"])
+        if not entries:
+            continue
+        best = {e["seed"]: min(h["val_l1"] for h in e["history"]) for e in entries}
+        epochs = sorted({len(e["history"]) for e in entries})
+        cells = [f"{best[s]:.4g}" if s in best else "-" for s in (0, 1, 2)]
+        lines.append(f"| {LABELS[row]} | {'/'.join(map(str, epochs))} | " + " | ".join(cells) + f" | {mean_std(list(best.values()))} |")
+    return "\n".join(lines)
+
+
+def test_table(runs):
+    rng = random.Random(14)
+    evaluated = {row: [e for e in runs.get(row, []) if "eval" in e] for row in ROWS}
+    any_entry = next((e[0] for e in evaluated.values() if e), None)
+    if any_entry is None:
+        return "(no evaluated run yet)"
+    identity = any_entry["eval"]["sparse"]["methods"]["identity"]
+    header = "| row | seeds | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |"
+    lines = [header, "|---|---|" + "---|" * (len(METRICS) + 1)]
+    lines.append("| identity (the input) | - | " + " | ".join(f"{identity[m]:.4g}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
+    for row in ROWS:
+        entries = evaluated[row]
+        if not entries:
+            continue
+        cells = [mean_std([method(e, row)[m] for e in entries]) for m in METRICS]
+        cells.append(mean_std([method(e, row)["mask_iou"] for e in entries]))
+        lines.append(f"| {LABELS[row]} | {len(entries)} | " + " | ".join(cells) + " |")
+    graph = evaluated["graph"]
+    if not graph:
+        return "\n".join(lines)
+    lines += ["", "Difference from Graph (row - Graph), paired bootstrap over the test scans, 95 % interval:", ""]
+    lines += ["| row | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |", "|---|" + "---|" * (len(METRICS) + 1)]
+    for row in ROWS[1:]:
+        entries = evaluated[row]
+        if not entries:
+            continue
+        cells = []
+        for m in METRICS:
+            a, b = per_scan_mean(entries, row, m), per_scan_mean(graph, "graph", m)
+            d = [x - y for x, y in zip(a, b)]
+            lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
+            cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]")
+        ca, cb = pooled_counts(entries, row), pooled_counts(graph, "graph")
+        lo, hi = bootstrap(lambda idx: iou([ca[i] for i in idx]) - iou([cb[i] for i in idx]), len(ca), rng)
+        cells.append(f"{iou(ca) - iou(cb):+.3f} [{lo:+.3f}, {hi:+.3f}]")
+        lines.append(f"| {LABELS[row]} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def diagnostics_table(runs):
+    lines = []
+    for row in ROWS:
+        entries = [e for e in runs.get(row, []) if "diagnose" in e]
+        if not entries:
+            continue
+        if not lines:
+            layers = [b["layer"] for b in entries[0]["diagnose"]["batchnorm"]]
+            embeddings = [x["name"] for x in entries[0]["diagnose"]["embeddings"]]
+            lines.append("| row | val L1 saved | val L1 recalibrated | " + " | ".join(f"erank {x.split('_')[1]}" for x in embeddings) +
+                         " | " + " | ".join(f"{l} gamma / beta" for l in layers) + " |")
+            lines.append("|---|---|---|" + "---|" * (len(embeddings) + len(layers)))
+        d = [e["diagnose"] for e in entries]
+        cells = [mean_std([x["val_l1"] for x in d]), mean_std([x["val_l1_calibrated"] for x in d])]
+        for k in range(len(d[0]["embeddings"])):
+            cells.append(f"{statistics.mean(x['embeddings'][k]['effective_rank'] for x in d):.1f}")
+        for k in range(len(d[0]["batchnorm"])):
+            g = statistics.mean(x["batchnorm"][k]["scale_norm"] for x in d)
+            b = statistics.mean(x["batchnorm"][k]["shift_norm"] for x in d)
+            cells.append(f"{g:.2f} / {b:.2f}")
+        lines.append(f"| {LABELS[row]} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) if lines else "(no diagnosed run yet)"
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    results = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "results")
+    runs = load(results)
+    budget = next((e[0]["config"] for e in runs.values() if e), None)
+    print("# Topology ablation: tables\n")
+    print("Built by `experiments/topology/tables.py` from `experiments/topology/results/`.")
+    if budget:
+        print(f"Budget of every run: {budget['max_train_frames']} training frames x {budget['epochs']} epochs, batch "
+              f"{budget['batch']}, {budget['max_val_frames']} validation frames, BatchNorm calibration over "
+              f"{budget['bn_calibration']} frames.")
+    print("\n## Validation (best L1 per scan, normalised units; the checkpoint kept)\n")
+    print(validation_table(runs))
+    print("\n## Test split (sequence 09, 300 frames, paper metrics, metres, sparse 16 x 128)\n")
+    print(test_table(runs))
+    print("\n## Diagnostics (means over seeds; effective rank of each embedding over 16 validation scans)\n")
+    print(diagnostics_table(runs))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,130 @@
+#include "train/train_config.hpp"
+
+#include <limits>
+#include <sstream>
+
+#include "data/error.hpp"
+#include "model/checkpoint.hpp"
+
+namespace glidr::train {
+namespace {
+
+using nlohmann::json;
+
+/// The record's numbers by column name, in the order of losses.csv.
+const std::vector<std::pair<const char*, double EpochRecord::*>>& record_fields() {
+  static const std::vector<std::pair<const char*, double EpochRecord::*>> fields = {
+      {"lr", &EpochRecord::lr},
+      {"seconds", &EpochRecord::seconds},
+      {"scans_per_s", &EpochRecord::scans_per_s},
+      {"train_total", &EpochRecord::train_total},
+      {"train_l1", &EpochRecord::train_l1},
+      {"train_topo_out", &EpochRecord::train_topo_out},
+      {"train_topo_128", &EpochRecord::train_topo_128},
+      {"train_topo_512", &EpochRecord::train_topo_512},
+      {"train_return", &EpochRecord::train_return},
+      {"val_total", &EpochRecord::val_total},
+      {"val_l1", &EpochRecord::val_l1},
+      {"val_topo_out", &EpochRecord::val_topo_out},
+      {"val_topo_128", &EpochRecord::val_topo_128},
+      {"val_topo_512", &EpochRecord::val_topo_512},
+      {"val_return", &EpochRecord::val_return},
+  };
+  return fields;
+}
+
+}  // namespace
+
+json EpochRecord::to_json() const {
+  json j = {{"epoch", epoch}};
+  for (const auto& [name, field] : record_fields()) j[name] = this->*field;
+  return j;
+}
+
+EpochRecord EpochRecord::from_json(const json& j) {
+  EpochRecord r;
+  r.epoch = j.at("epoch");
+  for (const auto& [name, field] : record_fields()) r.*field = j.value(name, 0.0);
+  return r;
+}
+
+std::string history_csv(const std::vector<EpochRecord>& history) {
+  std::ostringstream csv;
+  csv << "epoch";
+  for (const auto& [name, field] : record_fields()) csv << ',' << name;
+  csv << '\n';
+  for (const auto& r : history) {
+    csv << r.epoch;
+    for (const auto& [name, field] : record_fields()) csv << ',' << r.*field;
+    csv << '\n';
+  }
+  return csv.str();
+}
+
+json TrainConfig::to_json() const {
+  return {{"data", data.string()},
+          {"epochs", epochs},
+          {"batch", batch},
+          {"lr", lr},
+          {"weight_decay", weight_decay},
+          {"min_lr", min_lr},
+          {"max_train_frames", max_train_frames},
+          {"max_val_frames", max_val_frames},
+          {"seed", seed},
+          {"bn_calibration", bn_calibration},
+          {"lambda_auto", lambda_auto},
+          {"net", model::to_json(net)},
+          {"loss",
+           {{"topology", model::topology_name(loss.topology)},
+            {"lambda_out", loss.lambda_out},
+            {"lambda_128", loss.lambda_128},
+            {"lambda_512", loss.lambda_512},
+            {"lambda_return", loss.lambda_return},
+            {"norm", model::loss_norm_name(loss.norm)}}}};
+}
+
+TrainConfig TrainConfig::from_json(const json& j, const std::filesystem::path& source) {
+  TrainConfig c;
+  try {
+    using model::bounded_int;
+    using model::bounded_number;
+    c.data = j.at("data").get<std::string>();
+    c.epochs = int(bounded_int(j, "epochs", 0, 1 << 20));
+    c.batch = int(bounded_int(j, "batch", 1, 1 << 16));
+    c.lr = bounded_number(j, "lr", 0, 1e3);
+    c.weight_decay = bounded_number(j, "weight_decay", 0, 1e3);
+    c.min_lr = bounded_number(j, "min_lr", 0, 1e3);
+    c.max_train_frames = decltype(c.max_train_frames)(bounded_int(j, "max_train_frames", 0, 1LL << 40));
+    c.max_val_frames = decltype(c.max_val_frames)(bounded_int(j, "max_val_frames", 0, 1LL << 40));
+    c.seed = decltype(c.seed)(bounded_int(j, "seed", 0, std::numeric_limits<long long>::max()));
+    c.bn_calibration = j.contains("bn_calibration") ? bounded_int(j, "bn_calibration", 0, 1LL << 40) : 0;
+    c.lambda_auto = j.contains("lambda_auto") ? bounded_number(j, "lambda_auto", 0, 1e6) : 0;
+    c.net = model::net_options_from_json(j.at("net"), source);
+    const auto& l = j.at("loss");
+    // A name the parsers do not know is a bad field of this file, not an error of its own.
+    auto parsed = [](auto parse, const json& value) {
+      try {
+        return parse(value.get<std::string>());
+      } catch (const Error& e) {
+        throw std::invalid_argument(e.what());
+      }
+    };
+    const auto& topology = l.at("topology");
+    if (topology.is_boolean())
+      c.loss.topology = topology.get<bool>() ? model::Topology::Paper : model::Topology::None;
+    else
+      c.loss.topology = parsed(model::parse_topology, topology);
+    c.loss.lambda_out = bounded_number(l, "lambda_out", 0, 1e6);
+    c.loss.lambda_128 = bounded_number(l, "lambda_128", 0, 1e6);
+    c.loss.lambda_512 = bounded_number(l, "lambda_512", 0, 1e6);
+    c.loss.lambda_return = l.contains("lambda_return") ? bounded_number(l, "lambda_return", 0, 1e6) : 1.0;
+    c.loss.norm = parsed(model::parse_loss_norm, l.at("norm"));
+  } catch (const Error&) {
+    throw;  // already names its file
+  } catch (const std::exception& e) {
+    fail(source, std::string("bad training config (") + e.what() + ")");
+  }
+  return c;
+}
+
+}  // namespace glidr::train

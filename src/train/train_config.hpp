@@ -1,0 +1,53 @@
+#pragma once
+// What a training run is: its configuration (config.json, and every checkpoint's metadata) and
+// its history, one record per epoch (losses.csv, and the checkpoints).
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "model/glidr_net.hpp"
+#include "model/loss.hpp"
+
+namespace glidr::train {
+
+struct TrainConfig {
+  std::filesystem::path data, out;
+  int epochs = 20;
+  int batch = 8;
+  double lr = 1e-3, weight_decay = 1e-4, min_lr = 1e-5;
+  std::int64_t max_train_frames = 0, max_val_frames = 0;  // 0: all
+  int threads = 0;                                        // 0: all cores
+  std::uint64_t seed = 0;
+  /// Training frames (spread over the set) of the BatchNorm calibration before each validation and
+  /// checkpoint (0: none).
+  std::int64_t bn_calibration = 0;
+  /// > 0: the topology weights were set at initialisation so that each term's gradient is this
+  /// fraction of L1's (the computed weights are in `loss`).
+  double lambda_auto = 0;
+  model::NetOptions net;  // net.height/width are the --beams/--width of the input
+  model::LossOptions loss;
+
+  nlohmann::json to_json() const;
+  /// Bounds-checked; fails with one line naming `source`. Configs from before the topology
+  /// variants (a boolean "topology") read as `paper` or `none`, without calibration.
+  static TrainConfig from_json(const nlohmann::json& json, const std::filesystem::path& source);
+};
+
+struct EpochRecord {
+  int epoch = 0;
+  double lr = 0, seconds = 0, scans_per_s = 0;
+  double train_total = 0, train_l1 = 0, train_topo_out = 0, train_topo_128 = 0, train_topo_512 = 0, train_return = 0;
+  double val_total = 0, val_l1 = 0, val_topo_out = 0, val_topo_128 = 0, val_topo_512 = 0, val_return = 0;
+
+  nlohmann::json to_json() const;
+  /// Fields missing from older histories read as 0.
+  static EpochRecord from_json(const nlohmann::json& json);
+};
+
+/// losses.csv: a header, then one row per epoch.
+std::string history_csv(const std::vector<EpochRecord>& history);
+
+}  // namespace glidr::train
