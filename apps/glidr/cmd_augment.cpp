@@ -2,6 +2,7 @@
 // of the input points out (paper, Sec. 4). Scans (.bin), range images (.npy) or a whole sequence.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -111,7 +112,8 @@ void augment_scans(augment::Augmenter& augmenter, const fs::path& in, const Flag
     const auto scan = data::read_bin(scans[i]);
     if (scan.empty()) fail(scans[i], "empty scan (no points)");
     const auto a = augmenter.raw_scan(scan);
-    if (a.points.empty()) fail(scans[i], "no point of the scan falls in the network's image");
+    // (No output point is a result: the network may say the static scene has no return anywhere.)
+    if (std::count(a.valid.begin(), a.valid.end(), 1) == 0) fail(scans[i], "no point of the scan falls in the network's image");
     write_frame(flags.out, scans[i].stem().string(), scan, a, flags);
     std::vector<std::uint32_t> truth;
     if (!labels.empty()) truth = data::read_labels(labels[i], (long long)scan.size());

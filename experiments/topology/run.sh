@@ -5,7 +5,8 @@
 #
 #   experiments/topology/run.sh [WORKERS]     (default 2 processes of 1 thread each)
 #
-# Environment: GLIDR (the binary), DATA (the town data set), RUNS (scratch run folders).
+# Environment: GLIDR (the binary: every run of the ablation must use the same one, so pin a copy),
+# DATA (the town data set), RUNS (scratch run folders).
 # Results worth keeping land in experiments/topology/results/ROW/seed-S/: config.json,
 # losses.csv, eval.json (test split, --per-scan), diagnose.json. tables.py builds the tables.
 set -euo pipefail
@@ -43,6 +44,7 @@ one() {  # ROW SEED
   nice -n 10 "$GLIDR" train "${common[@]}" ${rows[$row]} --seed "$seed" --out "$run" "${resume[@]}" \
     2>>"$RUNS/$row-s$seed.log" >/dev/null
   cp "$run/config.json" "$run/losses.csv" "$keep/"
+  basename "$GLIDR" >"$keep/binary.txt"  # the pinned binary names its commit
   nice -n 10 "$GLIDR" eval --data "$DATA" --split test --models "$row=$run/best.pt" --per-scan --threads 1 \
     --json "$keep/eval.json" 2>>"$RUNS/$row-s$seed.log" >/dev/null
   nice -n 10 "$GLIDR" diagnose --model "$run/best.pt" --threads 1 --json >"$keep/diagnose.json" 2>>"$RUNS/$row-s$seed.log"

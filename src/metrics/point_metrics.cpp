@@ -12,9 +12,12 @@
 namespace glidr::metrics {
 namespace {
 
+// The sums over points are deterministic reductions: the same split and order of additions
+// whatever the thread schedule, so that the same inputs give the same bits.
+
 /// sum_{x in from} min_{y in to} |x - y|^2, brute force.
 double directed_chamfer(const Points& from, const Points& to) {
-  return tbb::parallel_reduce(
+  return tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, from.size(), 64), 0.0,
       [&](const tbb::blocked_range<std::size_t>& rows, double sum) {
         for (std::size_t i = rows.begin(); i != rows.end(); ++i) {
@@ -30,7 +33,7 @@ double directed_chamfer(const Points& from, const Points& to) {
 
 /// mean_{x in a, y in b} exp(-|x - y|^2 * gamma).
 double mean_kernel(const Points& a, const Points& b, double gamma) {
-  const double sum = tbb::parallel_reduce(
+  const double sum = tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, a.size(), 32), 0.0,
       [&](const tbb::blocked_range<std::size_t>& rows, double partial) {
         for (std::size_t i = rows.begin(); i != rows.end(); ++i) {
