@@ -28,6 +28,7 @@ find_package(TBB REQUIRED)
 find_package(BLAS REQUIRED)
 find_package(embree 3 REQUIRED)
 
+add_subdirectory(src/core)
 add_subdirectory(src/data)
 add_subdirectory(src/sim)
 add_subdirectory(src/topo)

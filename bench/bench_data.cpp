@@ -23,9 +23,7 @@ void BM_Project64x1024(benchmark::State& state) {
 BENCHMARK(BM_Project64x1024)->Unit(benchmark::kMillisecond);
 
 void BM_Preprocess16x128(benchmark::State& state) {
-  glidr::data::ImageOptions options;
-  options.col_stride = 8;
-  options.beam_stride = 4;
+  const auto options = glidr::data::ImageOptions::sparse();
   for (auto _ : state) benchmark::DoNotOptimize(glidr::data::project_image(glidr::data::read_bin(kScan), nullptr, options));
 }
 BENCHMARK(BM_Preprocess16x128)->Unit(benchmark::kMillisecond);

@@ -1,7 +1,7 @@
 // main() of every benchmark binary: the allocator tuning the glidr command uses, then the runner.
 #include <benchmark/benchmark.h>
 
-#include "data/allocator.hpp"
+#include "core/allocator.hpp"
 
 int main(int argc, char** argv) {
   glidr::keep_freed_memory_for_reuse();

@@ -10,14 +10,12 @@
 namespace {
 
 struct ScanPair {
-  glidr::metrics::Points a, b;
+  glidr::Points3f a, b;
 };
 
 ScanPair sparse_pair() {
   const auto dir = std::filesystem::path(GLIDR_SHARED_DIR) / "data/kitti-00-sample/sequences/00/velodyne";
-  glidr::data::ImageOptions options;
-  options.col_stride = 8;
-  options.beam_stride = 4;
+  const auto options = glidr::data::ImageOptions::sparse();
   const auto i0 = glidr::data::project_image(glidr::data::read_bin(dir / "000000.bin"), nullptr, options).image;
   const auto i1 = glidr::data::project_image(glidr::data::read_bin(dir / "000001.bin"), nullptr, options).image;
   ScanPair pair;

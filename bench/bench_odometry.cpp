@@ -7,13 +7,13 @@
 
 namespace {
 
-using glidr::odometry::Points;
+using glidr::Points3d;
 
 const std::filesystem::path kSequence = std::filesystem::path(GLIDR_SHARED_DIR) / "data/kitti-00-sample/sequences/00";
 
-const std::vector<Points>& frames(int beam_stride) {
-  static const std::vector<Points> dense = glidr::odometry::load_frames(kSequence, 3, 1);
-  static const std::vector<Points> sparse = glidr::odometry::load_frames(kSequence, 3, 4);
+const std::vector<Points3d>& frames(int beam_stride) {
+  static const std::vector<Points3d> dense = glidr::odometry::load_frames(kSequence, 3, 1);
+  static const std::vector<Points3d> sparse = glidr::odometry::load_frames(kSequence, 3, 4);
   return beam_stride > 1 ? sparse : dense;
 }
 
@@ -33,16 +33,16 @@ void BM_OdometryPass(benchmark::State& state) {
 BENCHMARK(BM_OdometryPass)->Arg(1)->Arg(4)->ArgName("beam_stride")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_VoxelDownsampleFrame(benchmark::State& state) {
-  const Points cropped = glidr::odometry::range_filter(frames(1)[0], 5.0, 100.0);
+  const Points3d cropped = glidr::odometry::range_filter(frames(1)[0], 5.0, 100.0);
   for (auto _ : state) {
-    const Points map_frame = glidr::odometry::voxel_downsample(cropped, 0.5);
+    const Points3d map_frame = glidr::odometry::voxel_downsample(cropped, 0.5);
     benchmark::DoNotOptimize(glidr::odometry::voxel_downsample(map_frame, 1.5));
   }
 }
 BENCHMARK(BM_VoxelDownsampleFrame)->Unit(benchmark::kMillisecond);
 
 void BM_MapUpdate(benchmark::State& state) {
-  const Points map_frame = glidr::odometry::voxel_downsample(glidr::odometry::range_filter(frames(1)[0], 5.0, 100.0), 0.5);
+  const Points3d map_frame = glidr::odometry::voxel_downsample(glidr::odometry::range_filter(frames(1)[0], 5.0, 100.0), 0.5);
   for (auto _ : state) {
     glidr::odometry::VoxelHashMap map(1.0, 20);
     map.add_points(map_frame);
@@ -57,7 +57,7 @@ void BM_RegisterSecondFrame(benchmark::State& state) {
   const auto& f = frames(1);
   glidr::odometry::VoxelHashMap map(1.0, 20);
   map.add_points(glidr::odometry::voxel_downsample(glidr::odometry::range_filter(f[0], 5.0, 100.0), 0.5));
-  const Points source = glidr::odometry::voxel_downsample(
+  const Points3d source = glidr::odometry::voxel_downsample(
       glidr::odometry::voxel_downsample(glidr::odometry::range_filter(f[1], 5.0, 100.0), 0.5), 1.5);
   int iterations = 0;
   for (auto _ : state) {

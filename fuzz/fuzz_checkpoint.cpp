@@ -13,7 +13,7 @@
 #include <filesystem>
 #include <string>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "model/checkpoint.hpp"
 #include "train/trainer.hpp"
 
@@ -32,7 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     if (mode == "config") {
       const auto json = nlohmann::json::parse(data, data + size, nullptr, /*allow_exceptions=*/false);
-      if (!json.is_discarded()) train::TrainConfig::from_json(json, "fuzz-config.json");
+      if (!json.is_discarded()) train::TrainOptions::from_json(json, "fuzz-config.json");
       return 0;
     }
     std::FILE* f = std::fopen(scratch().c_str(), "wb");
@@ -40,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size > 0) std::fwrite(data, 1, size, f);
     std::fclose(f);
     const auto meta = model::read_checkpoint_meta(scratch());
-    train::TrainConfig::from_json(meta.config, scratch());
+    train::TrainOptions::from_json(meta.config, scratch());
     model::load_generator(scratch());
   } catch (const Error&) {
     // the one-line error a user sees: fine

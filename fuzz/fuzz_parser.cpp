@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
 #include "data/ply.hpp"

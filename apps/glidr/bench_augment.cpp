@@ -37,11 +37,9 @@ void add_augment_figures(nlohmann::json& figures, const std::filesystem::path& c
   std::cerr << "bench: emd_ms ...\n";
   // The real frame's sparse points against a jittered, shuffled copy (0.3 m per axis): the size
   // and structure of an output-target pair.
-  data::ImageOptions image;
-  image.col_stride = 8;
-  image.beam_stride = 4;
-  const auto sparse = data::back_project(data::project_image(data::read_bin(scan_path), nullptr, image).image);
-  metrics::Points a, b;
+  const auto image = data::ImageOptions::sparse();
+  const auto sparse = data::sparse_scan(data::read_bin(scan_path), image);
+  Points3f a, b;
   for (const auto& p : sparse) a.emplace_back(p.x, p.y, p.z);
   b = a;
   std::mt19937 rng(5);

@@ -28,9 +28,7 @@ namespace {
 
 /// The real KITTI scan as the network's sparse 16 x 128 input: [1, 2048, 3] normalised and valid.
 std::pair<torch::Tensor, torch::Tensor> sample_input(const model::NetOptions& options) {
-  data::ImageOptions image;
-  image.col_stride = 8;
-  image.beam_stride = 4;
+  const auto image = data::ImageOptions::sparse();
   const auto ri = data::project_image(data::read_bin(kitti_sample_sequence() / "velodyne" / "000000.bin"), nullptr, image).image;
   const auto xyz = data::to_xyz_chw(ri);
   auto t = torch::from_blob(const_cast<float*>(xyz.data()), {3, ri.height * ri.width}, torch::kFloat32).t().contiguous() / options.scale;

@@ -33,9 +33,7 @@ namespace {
 
 /// preprocess_ms: load + project (64 x 1024) + sparsify (16 x 128) of the real KITTI scan, one core.
 double preprocess_ms(const std::filesystem::path& scan_path, int repeats) {
-  data::ImageOptions options;
-  options.col_stride = 8;
-  options.beam_stride = 4;
+  const auto options = data::ImageOptions::sparse();
   volatile int sink = 0;
   return median_ms([&] { sink = sink + data::project_image(data::read_bin(scan_path), nullptr, options).image.returns(); },
                    repeats);

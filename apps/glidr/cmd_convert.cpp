@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
 #include "data/ply.hpp"
@@ -12,7 +12,7 @@ namespace glidr::cli {
 namespace {
 
 /// Points of a .bin, .ply or (3, H, W) xyz .npy file.
-data::Scan load_points(const std::filesystem::path& path) {
+Scan load_points(const std::filesystem::path& path) {
   const auto ext = path.extension();
   if (ext == ".bin") return data::read_bin(path);
   if (ext == ".ply") return data::read_ply(path);
@@ -47,7 +47,7 @@ void register_convert(CLI::App& app) {
       throw CLI::ValidationError("--out", "unknown output type '" + ext.string() + "' (expected .bin, .npy or .ply)");
     }
     const data::ImageOptions options = image->resolve();
-    const data::Scan points = load_points(*in);
+    const Scan points = load_points(*in);
     if (points.empty()) fail(*in, "no points (an empty scan, or an image without a return)");
     if (ext == ".bin") {
       data::write_bin(out_path, points);

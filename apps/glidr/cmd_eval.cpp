@@ -4,8 +4,8 @@
 
 #include "augment/default_model.hpp"
 #include "commands.hpp"
-#include "data/atomic_file.hpp"
-#include "data/error.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
 #include "eval/evaluate.hpp"
 
 namespace glidr::cli {

@@ -8,7 +8,7 @@
 #include <map>
 
 #include "commands.hpp"
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
 #include "data/ply.hpp"
@@ -30,7 +30,7 @@ struct Extent {
   json to_json() const { return min <= max ? json{{"min", min}, {"max", max}} : json(nullptr); }
 };
 
-json scan_info(const data::Scan& scan) {
+json scan_info(const Scan& scan) {
   Extent x, y, z, range, intensity;
   std::size_t nonfinite = 0;
   for (const auto& p : scan) {
@@ -81,7 +81,7 @@ json npy_info(const data::NpyArray& array) {
 json sequence_info(const std::filesystem::path& dir) {
   const auto seq = data::open_sequence(dir);
   std::size_t points = 0;
-  for (const auto& scan : seq.scans) points += std::filesystem::file_size(scan) / sizeof(data::PointXYZI);
+  for (const auto& scan : seq.scans) points += std::filesystem::file_size(scan) / sizeof(PointXYZI);
   json info = {{"kind", "sequence"}, {"frames", seq.frames()}, {"points", points},
                {"labels", seq.has_labels()}, {"calib", !seq.calib.empty()}, {"times", !seq.times.empty()}};
   info["poses"] = seq.poses.empty() ? json(nullptr) : json(data::read_poses(seq.poses).size());

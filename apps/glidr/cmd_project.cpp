@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
 #include "data/png.hpp"
@@ -28,7 +28,7 @@ void register_project(CLI::App& app) {
   add_image_flags(cmd, image);
   cmd->callback([=] {
     const data::ImageOptions options = image->resolve();
-    const data::Scan scan = data::read_bin(flags->in);
+    const Scan scan = data::read_bin(flags->in);
     std::vector<std::uint32_t> labels;
     if (!flags->labels.empty()) labels = data::read_labels(flags->labels, (long long)scan.size());
     const auto projection = data::project_image(scan, flags->labels.empty() ? nullptr : &labels, options);

@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "sim/simulate.hpp"
 
 namespace glidr::cli {

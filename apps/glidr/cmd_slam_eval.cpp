@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "data/atomic_file.hpp"
-#include "data/error.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
 #include "eval/slam_eval.hpp"
 
 namespace glidr::cli {

@@ -5,14 +5,14 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "train/trainer.hpp"
 
 namespace glidr::cli {
 
 void register_train(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train GLiDR (or a baseline) on paired dynamic/static range images");
-  auto config = std::make_shared<train::TrainConfig>();
+  auto config = std::make_shared<train::TrainOptions>();
   struct Flags {
     std::string data, out, norm = "scan", topo = "paper";
     bool no_topo = false, no_return_head = false, resume = false, json = false;
@@ -25,7 +25,7 @@ void register_train(CLI::App& app) {
   cmd->add_option("--lr", config->lr, "Adam learning rate")->capture_default_str();
   cmd->add_option("--weight-decay", config->weight_decay, "Adam weight decay")->capture_default_str();
   cmd->add_option("--min-lr", config->min_lr, "Cosine annealing floor")->capture_default_str();
-  cmd->add_option("--beams", config->net.height, "Input image rows (16 sparse, 64 dense)")->capture_default_str();
+  cmd->add_option("--height,--beams", config->net.height, "Input image rows (16 sparse, 64 dense)")->capture_default_str();
   cmd->add_option("--width", config->net.width, "Input image columns")->capture_default_str();
   cmd->add_option("--arch", config->net.arch, "glidr or cnn (the ConvNets baseline)")->capture_default_str();
   cmd->add_option("--k", config->net.k, "Neighbours per node")->capture_default_str();
@@ -51,7 +51,7 @@ void register_train(CLI::App& app) {
   cmd->add_flag("--resume", flags->resume, "Continue the run in --out from its last checkpoint");
   cmd->add_flag("--json", flags->json, "Print the result as JSON");
   cmd->callback([=] {
-    train::TrainConfig c = *config;
+    train::TrainOptions c = *config;
     c.data = flags->data;
     c.out = flags->out;
     c.net.return_head = !flags->no_return_head;

@@ -1,6 +1,6 @@
 #include "image_options.hpp"
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 
 namespace glidr::cli {
 

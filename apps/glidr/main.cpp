@@ -2,8 +2,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "data/allocator.hpp"
-#include "data/error.hpp"
+#include "core/allocator.hpp"
+#include "core/error.hpp"
 
 int main(int argc, char** argv) {
   glidr::keep_freed_memory_for_reuse();

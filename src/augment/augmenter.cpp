@@ -4,7 +4,7 @@
 
 #include <chrono>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "model/checkpoint.hpp"
 #include "model/threads.hpp"
 
@@ -60,37 +60,28 @@ Inference Augmenter::infer(const std::vector<float>& xyz, const std::vector<std:
   return result;
 }
 
-Augmented Augmenter::finish(const data::RangeImage& sparse, const data::Scan& points, const mask::PixelCoordinates& where) {
+Augmented Augmenter::finish(const data::RangeImage& sparse, const Scan& points, const mask::PixelCoordinates& where) {
   Augmented a;
-  a.height = sparse.height;
-  a.width = sparse.width;
-  const auto pixels = std::size_t(sparse.pixels());
-  a.input_xyz.resize(3 * pixels);
-  a.valid.resize(pixels);
-  for (std::size_t p = 0; p < pixels; ++p) {
-    a.input_xyz[3 * p] = sparse.x[p];
-    a.input_xyz[3 * p + 1] = sparse.y[p];
-    a.input_xyz[3 * p + 2] = sparse.z[p];
-    a.valid[p] = sparse.has_return(int(p));
-  }
+  a.input = data::to_node_image(sparse);
   const auto start = std::chrono::steady_clock::now();
-  auto inference = infer(a.input_xyz, a.valid, 1);
+  auto inference = infer(a.input.xyz, a.input.valid, 1);
   a.infer_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  a.output_xyz = std::move(inference.xyz);
+  a.output.height = a.input.height;
+  a.output.width = a.input.width;
+  a.output.xyz = std::move(inference.xyz);
   a.empty = std::move(inference.empty);
-  std::vector<std::uint8_t> output_valid(pixels);
-  for (std::size_t p = 0; p < pixels; ++p) {
-    output_valid[p] = a.has_output(p);
-    if (!output_valid[p]) continue;
-    const float* q = a.output_xyz.data() + 3 * p;
+  a.output.valid.resize(a.empty.size());
+  for (std::size_t p = 0; p < a.empty.size(); ++p) {
+    a.output.valid[p] = a.input.valid[p] && !a.empty[p];
+    if (!a.output.valid[p]) continue;
+    const float* q = a.output.xyz.data() + 3 * p;
     a.points.push_back({q[0], q[1], q[2], sparse.intensity[p]});
   }
-  a.mask = mask::dynamic_mask(points, where, {a.output_xyz.data(), output_valid.data(), a.height, a.width, a.empty.data()},
-                              options_.mask);
+  a.mask = mask::dynamic_mask(points, where, {a.output.view(), a.empty.data()}, options_.mask);
   return a;
 }
 
-Augmented Augmenter::raw_scan(const data::Scan& scan) {
+Augmented Augmenter::raw_scan(const Scan& scan) {
   const auto projection = data::project_image(scan, nullptr, options_.image);
   auto a = finish(projection.image, scan, mask::sparse_coordinates(scan, options_.image));
   a.stats = projection.stats;
@@ -102,9 +93,9 @@ Augmented Augmenter::range_image(const data::RangeImage& image) {
     throw Error("augment: a " + std::to_string(image.height) + " x " + std::to_string(image.width) +
                 " image does not divide into the model's " + std::to_string(height()) + " x " + std::to_string(width()));
   }
-  const auto sparse = data::sparsify(image, image.width / width(), image.height / height());
+  const auto sparse = data::sparsify(image, image.height / height(), image.width / width());
   // The sparse image's own points, each at its pixel.
-  data::Scan points;
+  Scan points;
   mask::PixelCoordinates where;
   for (int p = 0; p < sparse.pixels(); ++p) {
     if (!sparse.has_return(p)) continue;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/node_image.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 #include "mask/dynamic_mask.hpp"
@@ -32,17 +33,13 @@ struct Inference {
 };
 
 struct Augmented {
-  int height = 0, width = 0;        // the network's image
-  std::vector<float> input_xyz;     // [height * width, 3] metres; zeros where there is no return
-  std::vector<float> output_xyz;    // [height * width, 3] metres
-  std::vector<std::uint8_t> valid;  // [height * width]: pixels with an input return
-  std::vector<std::uint8_t> empty;  // [height * width]: of those, no static return (Inference::empty)
-  data::Scan points;                // the augmented static scan (valid, non-empty pixels; the input's intensity)
+  NodeImage input;                  // the network's input image (its sparse nodes), metres
+  NodeImage output;                 // the augmented static scan as nodes: valid where it holds a point
+  std::vector<std::uint8_t> empty;  // [nodes]: input returns the network says have no static return
+  Scan points;                      // the augmented static scan (the input's intensity)
   mask::DynamicMask mask;           // one label per input point
   data::ProjectionStats stats;      // of the raw scan's projection
   double infer_ms = 0;
-  /// Pixel p holds a point of the augmented static scan.
-  bool has_output(std::size_t p) const { return valid[p] && !empty[p]; }
 };
 
 class Augmenter {
@@ -55,7 +52,7 @@ class Augmenter {
   Augmenter& operator=(const Augmenter&) = delete;
 
   /// A raw scan: projected and sparsified per the options; the mask covers every input point.
-  Augmented raw_scan(const data::Scan& scan);
+  Augmented raw_scan(const Scan& scan);
   /// A range image at any size that divides into the model's: sparsified by the quotient; the
   /// mask covers the sparse image's points, in pixel order.
   Augmented range_image(const data::RangeImage& image);
@@ -67,7 +64,7 @@ class Augmenter {
   const data::ImageOptions& image_options() const { return options_.image; }
 
  private:
-  Augmented finish(const data::RangeImage& sparse, const data::Scan& points, const mask::PixelCoordinates& where);
+  Augmented finish(const data::RangeImage& sparse, const Scan& points, const mask::PixelCoordinates& where);
 
   struct Model;
   std::unique_ptr<Model> model_;

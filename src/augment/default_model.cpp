@@ -2,7 +2,7 @@
 
 #include <cstdlib>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 
 namespace glidr::augment {
 

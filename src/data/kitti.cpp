@@ -7,8 +7,8 @@
 #include <iomanip>
 #include <sstream>
 
-#include "data/atomic_file.hpp"
-#include "data/error.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
 
 namespace glidr::data {
 namespace {

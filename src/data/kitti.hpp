@@ -9,16 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "core/points.hpp"
+
 namespace glidr::data {
-
-/// One Velodyne return as stored in KITTI .bin files: float32 x, y, z (metres, LiDAR frame) and
-/// reflectance in [0, 1]. 16 bytes, no padding, so a scan is read with one fread.
-struct PointXYZI {
-  float x, y, z, intensity;
-};
-static_assert(sizeof(PointXYZI) == 16, "KITTI points are 16 bytes");
-
-using Scan = std::vector<PointXYZI>;
 
 /// Reads a .bin scan. Fails on a missing file or a size that is not a multiple of 16 bytes.
 /// Non-finite coordinates are kept as they are (the projection drops and counts them).

@@ -5,7 +5,7 @@
 #include <map>
 #include <regex>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/npy.hpp"
 #include "data/projection.hpp"
 

@@ -3,8 +3,8 @@
 #include <cstring>
 #include <sstream>
 
-#include "data/atomic_file.hpp"
-#include "data/error.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
 
 namespace glidr::data {
 

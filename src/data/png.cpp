@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "data/atomic_file.hpp"
-#include "data/error.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
 
 namespace glidr::data {
 namespace {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 
 namespace glidr::data {
 
@@ -157,7 +157,7 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
   return result;
 }
 
-RangeImage sparsify(const RangeImage& image, int col_stride, int beam_stride) {
+RangeImage sparsify(const RangeImage& image, int beam_stride, int col_stride) {
   if (col_stride <= 0 || beam_stride <= 0) throw Error("sparsify: strides must be positive");
   const int height = (image.height + beam_stride - 1) / beam_stride;
   const int width = (image.width + col_stride - 1) / col_stride;
@@ -181,7 +181,7 @@ RangeImage sparsify(const RangeImage& image, int col_stride, int beam_stride) {
 Projection project_image(const Scan& scan, const std::vector<std::uint32_t>* labels, const ImageOptions& options) {
   Projection projection = project(scan, labels, options.sensor, options.height, options.width);
   if (options.col_stride != 1 || options.beam_stride != 1) {
-    projection.image = sparsify(projection.image, options.col_stride, options.beam_stride);
+    projection.image = sparsify(projection.image, options.beam_stride, options.col_stride);
   }
   return projection;
 }
@@ -239,6 +239,35 @@ std::vector<float> polar_to_xyz_chw(const float* polar, int height, int width) {
     }
   }
   return xyz;
+}
+
+ImageOptions ImageOptions::sparse(const std::string& sensor) {
+  ImageOptions o;
+  o.sensor = sensor_profile(sensor);
+  o.beam_stride = kSparseBeamStride;
+  o.col_stride = kSparseColStride;
+  return o;
+}
+
+NodeImage to_node_image(const RangeImage& image) {
+  NodeImage nodes(image.height, image.width);
+  for (int p = 0; p < image.pixels(); ++p) {
+    if (!image.has_return(p)) continue;
+    nodes.xyz[3 * std::size_t(p)] = image.x[std::size_t(p)];
+    nodes.xyz[3 * std::size_t(p) + 1] = image.y[std::size_t(p)];
+    nodes.xyz[3 * std::size_t(p) + 2] = image.z[std::size_t(p)];
+    nodes.valid[std::size_t(p)] = 1;
+  }
+  return nodes;
+}
+
+Scan sparse_scan(const Scan& scan, const ImageOptions& options, const std::vector<std::uint32_t>* labels,
+                 std::vector<std::uint32_t>* sparse_labels) {
+  if (options.beam_stride <= 1 && options.col_stride <= 1) {
+    if (sparse_labels && labels) *sparse_labels = *labels;
+    return scan;
+  }
+  return back_project(project_image(scan, labels, options).image, sparse_labels);
 }
 
 }  // namespace glidr::data

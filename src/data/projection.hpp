@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/node_image.hpp"
 #include "data/kitti.hpp"
 
 namespace glidr::data {
@@ -65,17 +66,23 @@ struct Projection {
 Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
                    const SensorProfile& sensor, int height = 0, int width = 0);
 
+/// The paper's sparse setting: every 4th beam and every 8th column (64 x 1024 -> 16 x 128).
+constexpr int kSparseBeamStride = 4, kSparseColStride = 8;
+
 /// Keeps every `beam_stride`-th row and every `col_stride`-th column, starting at row 0 and
-/// column 0 (the paper's sparsification: strides 4 and 8 turn 64 x 1024 into 16 x 128).
-RangeImage sparsify(const RangeImage& image, int col_stride, int beam_stride);
+/// column 0 (the paper's sparsification with kSparseBeamStride and kSparseColStride).
+RangeImage sparsify(const RangeImage& image, int beam_stride, int col_stride);
 
 /// Everything that turns a raw scan into the network's input image: sensor, image size, strides.
 struct ImageOptions {
   SensorProfile sensor = sensor_profile("hdl64");
   int height = 0;       // 0: sensor.beams
   int width = 0;        // 0: sensor.columns
-  int col_stride = 1;   // the paper's sparse setting: 8
-  int beam_stride = 1;  // the paper's sparse setting: 4
+  int beam_stride = 1;  // the paper's sparse setting: kSparseBeamStride
+  int col_stride = 1;   // the paper's sparse setting: kSparseColStride
+
+  /// The paper's sparse input (16 x 128) of `sensor`'s full image.
+  static ImageOptions sparse(const std::string& sensor = "hdl64");
 };
 
 /// project() then sparsify(): the preprocessing of one scan (benchmarked as preprocess_ms).
@@ -86,6 +93,14 @@ Scan back_project(const RangeImage& image, std::vector<std::uint32_t>* labels = 
 
 /// [3, H, W] float32 x, y, z (the authors' layout); zeros where there is no return.
 std::vector<float> to_xyz_chw(const RangeImage& image);
+
+/// The image's pixels as the network's nodes.
+NodeImage to_node_image(const RangeImage& image);
+
+/// A scan as the network's sparse input sees it: the points of the pixels of `options`' image
+/// that have a return (the scan itself when no stride is above 1), with their labels when given.
+Scan sparse_scan(const Scan& scan, const ImageOptions& options, const std::vector<std::uint32_t>* labels = nullptr,
+                 std::vector<std::uint32_t>* sparse_labels = nullptr);
 
 /// A range image from a [3, H, W] xyz array. A pixel whose x, y, z are all 0 has no return;
 /// otherwise point_index is the pixel index. Non-finite pixels are treated as no return.

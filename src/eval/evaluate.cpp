@@ -5,9 +5,9 @@
 #include <set>
 
 #include "augment/augmenter.hpp"
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/pair_dataset.hpp"
-#include "data/progress.hpp"
+#include "core/progress.hpp"
 
 namespace glidr::eval {
 namespace {
@@ -31,34 +31,21 @@ Batch sparsify_batch(const data::PairArrays& pairs, int first, int count, int he
     fail(file, "image " + std::to_string(pairs.height) + " x " + std::to_string(pairs.width) + " does not divide into a model's " +
                    std::to_string(height) + " x " + std::to_string(width));
   }
-  const int rs = pairs.height / height, cs = pairs.width / width;
-  const std::size_t plane = std::size_t(pairs.height) * pairs.width, n = std::size_t(height) * width;
+  const int beam_stride = pairs.height / height, col_stride = pairs.width / width;
+  const std::size_t plane = std::size_t(pairs.height) * pairs.width;
   Batch b;
   b.count = count;
   b.height = height;
   b.width = width;
-  b.input.resize(count * n * 3);
-  b.target.resize(count * n * 3);
-  b.input_valid.resize(count * n);
-  b.both_valid.resize(count * n);
   for (int k = 0; k < count; ++k) {
-    const float* dyn = pairs.dynamic_xyz.data() + std::size_t(first + k) * 3 * plane;
-    const float* sta = pairs.static_xyz.data() + std::size_t(first + k) * 3 * plane;
-    for (int r = 0; r < height; ++r) {
-      for (int c = 0; c < width; ++c) {
-        const std::size_t src = std::size_t(r * rs) * pairs.width + std::size_t(c * cs), node = k * n + std::size_t(r) * width + c;
-        bool in_valid = false, target_valid = false;
-        for (std::size_t ch = 0; ch < 3; ++ch) {
-          const float d = dyn[ch * plane + src], s = sta[ch * plane + src];
-          b.input[3 * node + ch] = std::isfinite(d) ? d : 0.f;
-          b.target[3 * node + ch] = std::isfinite(s) ? s : 0.f;
-          in_valid = in_valid || b.input[3 * node + ch] != 0.f;
-          target_valid = target_valid || b.target[3 * node + ch] != 0.f;
-        }
-        b.input_valid[node] = in_valid;
-        b.both_valid[node] = in_valid && target_valid;
-      }
-    }
+    const auto input = nodes_from_chw(pairs.dynamic_xyz.data() + std::size_t(first + k) * 3 * plane, pairs.height, pairs.width,
+                                      beam_stride, col_stride);
+    const auto target = nodes_from_chw(pairs.static_xyz.data() + std::size_t(first + k) * 3 * plane, pairs.height, pairs.width,
+                                       beam_stride, col_stride);
+    b.input.insert(b.input.end(), input.xyz.begin(), input.xyz.end());
+    b.target.insert(b.target.end(), target.xyz.begin(), target.xyz.end());
+    b.input_valid.insert(b.input_valid.end(), input.valid.begin(), input.valid.end());
+    for (std::size_t p = 0; p < input.valid.size(); ++p) b.both_valid.push_back(input.valid[p] && target.valid[p]);
   }
   return b;
 }
@@ -68,7 +55,7 @@ Batch sparsify_batch(const data::PairArrays& pairs, int first, int count, int he
 void score_mask(const Batch& b, int k, const std::vector<float>& output, const std::vector<std::uint8_t>& empty,
                 const EvalOptions& options, mask::MaskQuality& quality) {
   const std::size_t n = std::size_t(b.height) * b.width, base = k * n;
-  data::Scan points;
+  Scan points;
   mask::PixelCoordinates where;
   std::vector<std::uint32_t> truth;
   for (std::size_t p = 0; p < n; ++p) {
@@ -85,7 +72,7 @@ void score_mask(const Batch& b, int k, const std::vector<float>& output, const s
   }
   std::vector<std::uint8_t> has_point(n);
   for (std::size_t p = 0; p < n; ++p) has_point[p] = b.input_valid[base + p] && !empty[base + p];
-  const mask::StaticImage image{output.data() + 3 * base, has_point.data(), b.height, b.width, empty.data() + base};
+  const mask::StaticScan image{{output.data() + 3 * base, has_point.data(), b.height, b.width}, empty.data() + base};
   quality.add(mask::dynamic_mask(points, where, image, options.mask).labels, truth);
 }
 
@@ -170,8 +157,8 @@ EvalResult evaluate(const EvalOptions& options) {
         const auto& output = inference.xyz;
         const std::size_t n = std::size_t(m.height) * m.width;
         for (int k = 0; k < b; ++k) {
-          const metrics::NodeImage out{output.data() + 3 * k * n, m.height, m.width};
-          const metrics::NodeImage target{batch.target.data() + 3 * k * n, m.height, m.width};
+          const NodeImageView out{output.data() + 3 * k * n, nullptr, m.height, m.width};
+          const NodeImageView target{batch.target.data() + 3 * k * n, nullptr, m.height, m.width};
           const std::vector<std::uint8_t> valid(batch.both_valid.begin() + std::ptrdiff_t(k * n),
                                                 batch.both_valid.begin() + std::ptrdiff_t((k + 1) * n));
           m.metrics.add(out, target, valid);

@@ -5,13 +5,14 @@
 #include <memory>
 
 #include "augment/augmenter.hpp"
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/png.hpp"
-#include "data/progress.hpp"
+#include "core/progress.hpp"
 #include "data/semantic_kitti.hpp"
 #include "data/sequence.hpp"
 #include "mask/ground.hpp"
+#include "odometry/sequence_runner.hpp"
 #include "odometry/trajectory_picture.hpp"
 
 namespace glidr::eval {
@@ -19,28 +20,14 @@ namespace {
 
 const data::Rgb kColours[] = {{30, 30, 30}, {220, 40, 40}, {240, 150, 20}, {20, 80, 230}, {30, 170, 60}, {160, 60, 200}};
 
-SlamScore score(const odometry::Trajectory& estimate, const odometry::Trajectory& truth) {
-  SlamScore s;
-  s.frames = estimate.size();
-  const auto ate = odometry::absolute_trajectory_error(estimate, truth);
-  const auto rpe = odometry::relative_pose_error(estimate, truth);
-  const auto kitti = odometry::kitti_segment_errors(estimate, truth);
-  s.ate_m = ate.rmse_m;
-  s.rpe_trans_m = rpe.trans_rmse_m;
-  s.rpe_rot_deg = rpe.rot_rmse_deg;
-  s.kitti_t_err_pct = kitti.segments > 0 ? kitti.t_err_pct : std::nan("");
-  for (const auto& T : estimate) s.poses.push_back(ate.T_gt_estimate * T);
-  return s;
-}
-
 /// A scan without its ground (mask/ground.hpp), for every method alike. On the simulator's flat
 /// roads the ground rings lie at ranges fixed by the beam elevations wherever the sensor is, so
 /// they pull point-to-point ICP towards zero motion (on 16 x 128 scans they pin it there: 8.5 m
 /// ATE over 40 frames of sequence 10 with them, 0.12 m without); the walls, poles and trees carry
 /// the motion.
-data::Scan without_ground(const data::Scan& scan) {
+Scan without_ground(const Scan& scan) {
   const auto ground = mask::ground_points(scan);
-  data::Scan kept;
+  Scan kept;
   for (std::size_t i = 0; i < scan.size(); ++i)
     if (!ground[i]) kept.push_back(scan[i]);
   return kept;
@@ -75,9 +62,7 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
   if (!models.empty()) {
     sparse = models[0]->image_options();
   } else {
-    sparse.sensor = data::sensor_profile("sim-hdl64");
-    sparse.col_stride = 8;
-    sparse.beam_stride = 4;
+    sparse = data::ImageOptions::sparse("sim-hdl64");
   }
   const auto names = slam_methods(options);
   SlamResult result;
@@ -90,10 +75,7 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     if (statics.frames() != dynamic.frames()) {
       fail(statics.dir / "static", std::to_string(statics.frames()) + " static scans for " + std::to_string(dynamic.frames()) + " dynamic ones");
     }
-    auto truth = data::read_poses(dynamic.poses);
-    if (truth.size() != dynamic.frames()) {
-      fail(dynamic.poses, std::to_string(truth.size()) + " poses for " + std::to_string(dynamic.frames()) + " scans");
-    }
+    auto truth = odometry::load_ground_truth(dynamic).poses;
     std::size_t frames = dynamic.frames();
     if (options.max_frames > 0) frames = std::min(frames, options.max_frames);
     truth.resize(frames);
@@ -104,9 +86,9 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
       const auto labels = data::read_labels(dynamic.labels[i], (long long)scan.size());
       pipelines[0].register_frame(without_ground(data::read_bin(statics.scans[i])));
       std::vector<std::uint32_t> sparse_labels;
-      const auto sparse_scan = data::back_project(data::project_image(scan, &labels, sparse).image, &sparse_labels);
+      const auto sparse_scan = data::sparse_scan(scan, sparse, &labels, &sparse_labels);
       pipelines[1].register_frame(without_ground(sparse_scan));
-      data::Scan segmented;
+      Scan segmented;
       for (std::size_t p = 0; p < sparse_scan.size(); ++p) {
         if (!data::is_movable(data::semantic_id(sparse_labels[p]))) segmented.push_back(sparse_scan[p]);
       }
@@ -117,8 +99,8 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     progress.finish();
     std::vector<odometry::NamedTrajectory> pictures;
     for (std::size_t m = 0; m < names.size(); ++m) {
-      result[id][names[m]] = score(pipelines[m].poses(), truth);
-      pictures.push_back({names[m], result[id][names[m]].poses, kColours[m % std::size(kColours)]});
+      result[id][names[m]] = odometry::score_trajectory(pipelines[m].poses(), truth);
+      pictures.push_back({names[m], result[id][names[m]].aligned, kColours[m % std::size(kColours)]});
     }
     if (!options.png_dir.empty()) {
       std::filesystem::create_directories(options.png_dir);
@@ -133,10 +115,10 @@ nlohmann::json to_json(const SlamResult& result) {
   for (const auto& [id, methods] : result) {
     for (const auto& [name, s] : methods) {
       j[id][name] = {{"frames", s.frames},
-                     {"ate_m", s.ate_m},
-                     {"rpe_trans_m", s.rpe_trans_m},
-                     {"rpe_rot_deg", s.rpe_rot_deg},
-                     {"kitti_t_err_pct", std::isfinite(s.kitti_t_err_pct) ? nlohmann::json(s.kitti_t_err_pct) : nlohmann::json(nullptr)}};
+                     {"ate_m", s.ate.rmse_m},
+                     {"rpe_trans_m", s.rpe.trans_rmse_m},
+                     {"rpe_rot_deg", s.rpe.rot_rmse_deg},
+                     {"kitti_t_err_pct", s.kitti.segments > 0 ? nlohmann::json(s.kitti.t_err_pct) : nlohmann::json(nullptr)}};
     }
   }
   return j;
@@ -156,8 +138,8 @@ std::string to_markdown(const SlamResult& result, const SlamEvalOptions& options
     rpe += "| " + name + " |";
     for (const auto& [id, methods] : result) {
       const auto& s = methods.at(name);
-      ate += " " + format(s.ate_m) + " |";
-      rpe += " " + format(s.rpe_trans_m) + " / " + format(s.rpe_rot_deg) + " |";
+      ate += " " + format(s.ate.rmse_m) + " |";
+      rpe += " " + format(s.rpe.trans_rmse_m) + " / " + format(s.rpe.rot_rmse_deg) + " |";
     }
     ate += "\n";
     rpe += "\n";

@@ -25,20 +25,13 @@ struct SlamEvalOptions {
   std::vector<std::string> sequences;  // XX
   std::vector<ModelSpec> models;
   std::size_t max_frames = 0;          // 0: all
-  odometry::OdometryConfig odometry;
+  odometry::OdometryOptions odometry;
   int threads = 0;
   std::filesystem::path png_dir;       // one trajectory picture per sequence when not empty
 };
 
-struct SlamScore {
-  std::size_t frames = 0;
-  double ate_m = 0, rpe_trans_m = 0, rpe_rot_deg = 0;
-  double kitti_t_err_pct = 0;  // NaN without a full segment
-  odometry::Trajectory poses;  // aligned to the ground truth
-};
-
 /// sequence -> method -> score; methods in the order of slam_methods().
-using SlamResult = std::map<std::string, std::map<std::string, SlamScore>>;
+using SlamResult = std::map<std::string, std::map<std::string, odometry::TrajectoryScore>>;
 
 std::vector<std::string> slam_methods(const SlamEvalOptions& options);
 

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <limits>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 
 namespace glidr::mask {
 
-PixelCoordinates sparse_coordinates(const data::Scan& scan, const data::ImageOptions& image) {
+PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image) {
   const int full_height = image.height > 0 ? image.height : image.sensor.beams;
   const int full_width = image.width > 0 ? image.width : image.sensor.columns;
   constexpr double kPi = 3.14159265358979323846;
@@ -31,15 +31,16 @@ PixelCoordinates sparse_coordinates(const data::Scan& scan, const data::ImageOpt
   return c;
 }
 
-DynamicMask dynamic_mask(const data::Scan& scan, const PixelCoordinates& coordinates, const StaticImage& output,
+DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, const StaticScan& output,
                          const MaskOptions& options) {
   if (coordinates.u.size() != scan.size() || coordinates.v.size() != scan.size()) {
     throw Error("mask: " + std::to_string(coordinates.u.size()) + " pixel coordinates for " + std::to_string(scan.size()) + " points");
   }
-  std::vector<float> output_range(std::size_t(output.height) * output.width, 0.f);
+  const NodeImageView& image = output.image;
+  std::vector<float> output_range(std::size_t(image.nodes()), 0.f);
   for (std::size_t p = 0; p < output_range.size(); ++p) {
-    const float* q = output.xyz + 3 * p;
-    if (output.valid[p]) output_range[p] = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+    const float* q = image.xyz + 3 * p;
+    if (image.valid[p]) output_range[p] = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
   }
   DynamicMask mask;
   mask.labels.assign(scan.size(), kUnlabelled);
@@ -64,13 +65,13 @@ DynamicMask dynamic_mask(const data::Scan& scan, const PixelCoordinates& coordin
     double nearest_static = std::numeric_limits<double>::infinity();
     bool sampled = false;
     for (int row : {nearest_row, other_row}) {
-      if (row < 0 || row >= output.height) continue;
+      if (row < 0 || row >= image.height) continue;
       // A point on a sampled column (a pixel's own point, or a raw point of that column) has one.
       const int last = u - float(c0) < 1e-3f ? c0 : c0 + 1;
       for (int c = c0; c <= last; ++c) {
-        const std::size_t pixel = std::size_t(row) * output.width + std::size_t(((c % output.width) + output.width) % output.width);
-        if (output.valid[pixel]) nearest_static = std::min(nearest_static, double(output_range[pixel]));
-        sampled = sampled || output.valid[pixel] || (output.empty && output.empty[pixel]);
+        const std::size_t pixel = std::size_t(row) * image.width + std::size_t(((c % image.width) + image.width) % image.width);
+        if (image.valid[pixel]) nearest_static = std::min(nearest_static, double(output_range[pixel]));
+        sampled = sampled || image.valid[pixel] || (output.empty && output.empty[pixel]);
       }
       if (sampled) break;
     }

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/node_image.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 #include "mask/ground.hpp"
@@ -30,15 +31,13 @@ struct MaskOptions {
   GroundOptions ground;
 };
 
-/// The augmented static scan as the network's image: node-major [height * width, 3] metres, which
-/// pixels hold a point, and (optional) which pixels the network says have no static return at
-/// all (sky, or beyond range, behind a dynamic object): samples at infinite range, so that an
-/// input point there lies in front of the static scene.
-struct StaticImage {
-  const float* xyz = nullptr;
-  const std::uint8_t* valid = nullptr;
-  int height = 0, width = 0;
-  const std::uint8_t* empty = nullptr;
+/// The augmented static scan as the network's image: a node image whose `valid` nodes hold a
+/// static point, and (optional) the nodes the network says have no static return at all (sky,
+/// or beyond range, behind a dynamic object): samples at infinite range, so that an input point
+/// there lies in front of the static scene.
+struct StaticScan {
+  NodeImageView image;
+  const std::uint8_t* empty = nullptr;  // [height * width], or null
 };
 
 struct DynamicMask {
@@ -54,10 +53,10 @@ struct PixelCoordinates {
 
 /// The coordinates of a raw scan's points in the sparsified image of `image` (sensor, size,
 /// strides): output pixel (r, c) is full-image pixel (r * beam_stride, c * col_stride).
-PixelCoordinates sparse_coordinates(const data::Scan& scan, const data::ImageOptions& image);
+PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image);
 
 /// The mask of `scan`'s points, located in the output image by `coordinates`.
-DynamicMask dynamic_mask(const data::Scan& scan, const PixelCoordinates& coordinates, const StaticImage& output,
+DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, const StaticScan& output,
                          const MaskOptions& options = {});
 
 }  // namespace glidr::mask

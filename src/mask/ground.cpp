@@ -13,7 +13,7 @@ std::uint64_t cell_key(int cx, int cy) { return (std::uint64_t(std::uint32_t(cx)
 
 }  // namespace
 
-std::vector<std::uint8_t> ground_points(const data::Scan& scan, const GroundOptions& options) {
+std::vector<std::uint8_t> ground_points(const Scan& scan, const GroundOptions& options) {
   std::vector<std::uint8_t> ground(scan.size(), 0);
   std::vector<std::uint64_t> keys(scan.size());
   std::unordered_map<std::uint64_t, float> lowest;  // cell -> lowest z in it

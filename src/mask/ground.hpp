@@ -19,6 +19,6 @@ struct GroundOptions {
 };
 
 /// One flag per point: 1 for ground. Non-finite points are not ground.
-std::vector<std::uint8_t> ground_points(const data::Scan& scan, const GroundOptions& options = {});
+std::vector<std::uint8_t> ground_points(const Scan& scan, const GroundOptions& options = {});
 
 }  // namespace glidr::mask

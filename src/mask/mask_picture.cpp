@@ -2,12 +2,12 @@
 
 #include <algorithm>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "mask/dynamic_mask.hpp"
 
 namespace glidr::mask {
 
-data::RgbImage augmentation_picture(const data::Scan& input, const data::Scan& augmented,
+data::RgbImage augmentation_picture(const Scan& input, const Scan& augmented,
                                     const std::vector<std::uint32_t>& mask_labels, float half_extent, int panel) {
   if (mask_labels.size() != input.size()) throw Error("augmentation picture: one mask label per input point needed");
   const std::vector<data::Rgb> grey(input.size(), data::Rgb{90, 90, 90});
@@ -20,7 +20,7 @@ data::RgbImage augmentation_picture(const data::Scan& input, const data::Scan& a
                                                : data::Rgb{200, 200, 200};
   }
   // Static points first, then the dynamic ones on top so that they stay visible.
-  data::Scan dynamic_last = input;
+  Scan dynamic_last = input;
   std::vector<std::size_t> order(input.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_partition(order.begin(), order.end(), [&](std::size_t i) { return mask_labels[i] != kDynamicLabel; });

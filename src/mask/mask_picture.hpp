@@ -9,7 +9,7 @@
 
 namespace glidr::mask {
 
-data::RgbImage augmentation_picture(const data::Scan& input, const data::Scan& augmented,
+data::RgbImage augmentation_picture(const Scan& input, const Scan& augmented,
                                     const std::vector<std::uint32_t>& mask_labels, float half_extent = 40.f,
                                     int panel = 600);
 

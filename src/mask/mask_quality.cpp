@@ -1,6 +1,6 @@
 #include "mask/mask_quality.hpp"
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/semantic_kitti.hpp"
 #include "mask/dynamic_mask.hpp"

@@ -3,28 +3,28 @@
 #include <algorithm>
 #include <cmath>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "metrics/point_metrics.hpp"
 
 namespace glidr::metrics {
 namespace {
 
-void check_same_shape(const NodeImage& a, const NodeImage& b) {
+void check_same_shape(const NodeImageView& a, const NodeImageView& b) {
   if (a.height != b.height || a.width != b.width) {
     throw Error("metrics: output image " + std::to_string(a.height) + " x " + std::to_string(a.width) + " and target " +
                 std::to_string(b.height) + " x " + std::to_string(b.width) + " differ");
   }
 }
 
-Points all_points(const NodeImage& image) {
-  Points points(std::size_t(image.pixels()));
-  for (std::int64_t p = 0; p < image.pixels(); ++p) points[std::size_t(p)] = Eigen::Vector3f(image.xyz + 3 * p);
+Points3f all_points(const NodeImageView& image) {
+  Points3f points(std::size_t(image.nodes()));
+  for (std::int64_t p = 0; p < image.nodes(); ++p) points[std::size_t(p)] = Eigen::Vector3f(image.xyz + 3 * p);
   return points;
 }
 
-double squared_distance(const NodeImage& a, const NodeImage& b) {
+double squared_distance(const NodeImageView& a, const NodeImageView& b) {
   double sum = 0;
-  for (std::int64_t e = 0; e < 3 * a.pixels(); ++e) {
+  for (std::int64_t e = 0; e < 3 * a.nodes(); ++e) {
     const double d = double(a.xyz[e]) - double(b.xyz[e]);
     sum += d * d;
   }
@@ -33,16 +33,16 @@ double squared_distance(const NodeImage& a, const NodeImage& b) {
 
 }  // namespace
 
-double authors_chamfer(const NodeImage& output, const NodeImage& target) {
+double authors_chamfer(const NodeImageView& output, const NodeImageView& target) {
   check_same_shape(output, target);
   return chamfer(all_points(output), all_points(target));
 }
 
-double authors_jsd(const NodeImage& output, const NodeImage& target) {
+double authors_jsd(const NodeImageView& output, const NodeImageView& target) {
   check_same_shape(output, target);
   const int W = output.width;
   std::vector<double> p(static_cast<std::size_t>(W)), q(static_cast<std::size_t>(W));
-  auto softmax = [W](const NodeImage& image, int row, int channel, std::vector<double>& out) {
+  auto softmax = [W](const NodeImageView& image, int row, int channel, std::vector<double>& out) {
     double top = -1e300;
     for (int w = 0; w < W; ++w) top = std::max(top, double(image.xyz[3 * (std::int64_t(row) * W + w) + channel]));
     double sum = 0;
@@ -66,9 +66,9 @@ double authors_jsd(const NodeImage& output, const NodeImage& target) {
   return total / (3.0 * output.height);
 }
 
-double authors_emd(const NodeImage& output, const NodeImage& target, int bins) {
+double authors_emd(const NodeImageView& output, const NodeImageView& target, int bins) {
   check_same_shape(output, target);
-  const std::int64_t n = 3 * output.pixels();
+  const std::int64_t n = 3 * output.nodes();
   if (n == 0) return 0;
   float lo = output.xyz[0], hi = output.xyz[0];
   for (std::int64_t e = 0; e < n; ++e) {
@@ -91,15 +91,15 @@ double authors_emd(const NodeImage& output, const NodeImage& target, int bins) {
   return emd;
 }
 
-double authors_rmse(const NodeImage& output, const NodeImage& target) {
+double authors_rmse(const NodeImageView& output, const NodeImageView& target) {
   check_same_shape(output, target);
-  if (output.pixels() == 0) return 0;
-  return std::sqrt(squared_distance(output, target) / double(3 * output.pixels()));
+  if (output.nodes() == 0) return 0;
+  return std::sqrt(squared_distance(output, target) / double(3 * output.nodes()));
 }
 
-double authors_mmd(const std::vector<NodeImage>& outputs, const std::vector<NodeImage>& targets) {
+double authors_mmd(const std::vector<NodeImageView>& outputs, const std::vector<NodeImageView>& targets) {
   if (outputs.size() != targets.size() || outputs.empty()) throw Error("metrics: MMD needs equal, non-empty batches");
-  auto mean_kernel = [](const std::vector<NodeImage>& x, const std::vector<NodeImage>& y) {
+  auto mean_kernel = [](const std::vector<NodeImageView>& x, const std::vector<NodeImageView>& y) {
     double sum = 0;
     for (const auto& a : x) {
       for (const auto& b : y) {

@@ -5,7 +5,7 @@
 #include <deque>
 #include <limits>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 
 namespace glidr::metrics {
 namespace {
@@ -13,7 +13,7 @@ namespace {
 /// B in structure-of-arrays form, so that a bidder's row of costs vectorises.
 struct SoaPoints {
   std::vector<float> x, y, z;
-  explicit SoaPoints(const Points& p) : x(p.size()), y(p.size()), z(p.size()) {
+  explicit SoaPoints(const Points3f& p) : x(p.size()), y(p.size()), z(p.size()) {
     for (std::size_t j = 0; j < p.size(); ++j) {
       x[j] = p[j].x();
       y[j] = p[j].y();
@@ -49,7 +49,7 @@ Best2 best_two(const float* value, std::size_t n) {
 
 }  // namespace
 
-EmdResult emd(const Points& a, const Points& b, const EmdOptions& options) {
+EmdResult emd(const Points3f& a, const Points3f& b, const EmdOptions& options) {
   if (a.size() != b.size()) {
     throw Error("emd: sets of " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + " points (EMD needs equal sizes)");
   }

@@ -32,6 +32,6 @@ struct EmdResult {
 };
 
 /// EMD of two sets of equal size; throws Error when the sizes differ.
-EmdResult emd(const Points& a, const Points& b, const EmdOptions& options = {});
+EmdResult emd(const Points3f& a, const Points3f& b, const EmdOptions& options = {});
 
 }  // namespace glidr::metrics

@@ -7,7 +7,7 @@
 #include <limits>
 #include <unordered_map>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 
 namespace glidr::metrics {
 namespace {
@@ -16,7 +16,7 @@ namespace {
 // whatever the thread schedule, so that the same inputs give the same bits.
 
 /// sum_{x in from} min_{y in to} |x - y|^2, brute force.
-double directed_chamfer(const Points& from, const Points& to) {
+double directed_chamfer(const Points3f& from, const Points3f& to) {
   return tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, from.size(), 64), 0.0,
       [&](const tbb::blocked_range<std::size_t>& rows, double sum) {
@@ -32,7 +32,7 @@ double directed_chamfer(const Points& from, const Points& to) {
 }
 
 /// mean_{x in a, y in b} exp(-|x - y|^2 * gamma).
-double mean_kernel(const Points& a, const Points& b, double gamma) {
+double mean_kernel(const Points3f& a, const Points3f& b, double gamma) {
   const double sum = tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, a.size(), 32), 0.0,
       [&](const tbb::blocked_range<std::size_t>& rows, double partial) {
@@ -56,13 +56,13 @@ struct CellHash {
 
 }  // namespace
 
-double chamfer(const Points& a, const Points& b) {
+double chamfer(const Points3f& a, const Points3f& b) {
   if (a.empty() && b.empty()) return 0;
   if (a.empty() || b.empty()) return std::numeric_limits<double>::infinity();
   return directed_chamfer(a, b) + directed_chamfer(b, a);
 }
 
-double rmse(const Points& a, const Points& b) {
+double rmse(const Points3f& a, const Points3f& b) {
   if (a.size() != b.size()) throw Error("rmse: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + " points do not correspond");
   if (a.empty()) return 0;
   double sum = 0;
@@ -70,18 +70,18 @@ double rmse(const Points& a, const Points& b) {
   return std::sqrt(sum / double(a.size()));
 }
 
-double mmd_gaussian(const Points& a, const Points& b, double sigma) {
+double mmd_gaussian(const Points3f& a, const Points3f& b, double sigma) {
   if (a.empty() || b.empty()) return a.size() == b.size() ? 0 : std::numeric_limits<double>::infinity();
   const double gamma = 1.0 / (2 * sigma * sigma);
   const double squared = mean_kernel(a, a, gamma) + mean_kernel(b, b, gamma) - 2 * mean_kernel(a, b, gamma);
   return std::sqrt(std::max(0.0, squared));
 }
 
-double jsd_voxel(const Points& a, const Points& b, double cell) {
+double jsd_voxel(const Points3f& a, const Points3f& b, double cell) {
   if (a.empty() || b.empty()) return a.size() == b.size() ? 0 : std::log(2.0);
   // Per occupied cell: the probability mass of each set.
   std::unordered_map<Eigen::Vector3i, Eigen::Vector2d, CellHash> mass;
-  auto add = [&](const Points& points, int which) {
+  auto add = [&](const Points3f& points, int which) {
     const double w = 1.0 / double(points.size());
     for (const auto& p : points) {
       const Eigen::Vector3i c((p / float(cell)).array().floor().cast<int>());

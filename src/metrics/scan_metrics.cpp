@@ -1,6 +1,6 @@
 #include "metrics/scan_metrics.hpp"
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "metrics/point_metrics.hpp"
 
 namespace glidr::metrics {
@@ -13,8 +13,8 @@ Variant parse_variant(const std::string& name) {
 
 std::string variant_name(Variant variant) { return variant == Variant::Paper ? "paper" : "authors-code"; }
 
-void MetricAccumulator::add(const NodeImage& output, const NodeImage& target, const std::vector<std::uint8_t>& valid) {
-  if (output.height != target.height || output.width != target.width || std::int64_t(valid.size()) != output.pixels()) {
+void MetricAccumulator::add(const NodeImageView& output, const NodeImageView& target, const std::vector<std::uint8_t>& valid) {
+  if (output.height != target.height || output.width != target.width || std::int64_t(valid.size()) != output.nodes()) {
     throw Error("metrics: output, target and mask sizes disagree");
   }
   ++scans_;
@@ -25,13 +25,13 @@ void MetricAccumulator::add(const NodeImage& output, const NodeImage& target, co
     if (options_.with_emd) sum_.emd += authors_emd(output, target);
     batch_height_ = output.height;
     batch_width_ = output.width;
-    batch_outputs_.emplace_back(output.xyz, output.xyz + 3 * output.pixels());
-    batch_targets_.emplace_back(target.xyz, target.xyz + 3 * target.pixels());
+    batch_outputs_.emplace_back(output.xyz, output.xyz + 3 * output.nodes());
+    batch_targets_.emplace_back(target.xyz, target.xyz + 3 * target.nodes());
     if (int(batch_outputs_.size()) == options_.mmd_batch) flush_mmd_batch();
     return;
   }
-  Points a, b;
-  for (std::int64_t p = 0; p < output.pixels(); ++p) {
+  Points3f a, b;
+  for (std::int64_t p = 0; p < output.nodes(); ++p) {
     if (!valid[std::size_t(p)]) continue;
     a.emplace_back(output.xyz + 3 * p);
     b.emplace_back(target.xyz + 3 * p);
@@ -52,10 +52,10 @@ void MetricAccumulator::add(const NodeImage& output, const NodeImage& target, co
 
 void MetricAccumulator::flush_mmd_batch() {
   if (batch_outputs_.empty()) return;
-  std::vector<NodeImage> outputs, targets;
+  std::vector<NodeImageView> outputs, targets;
   for (std::size_t k = 0; k < batch_outputs_.size(); ++k) {
-    outputs.push_back({batch_outputs_[k].data(), batch_height_, batch_width_});
-    targets.push_back({batch_targets_[k].data(), batch_height_, batch_width_});
+    outputs.push_back({batch_outputs_[k].data(), nullptr, batch_height_, batch_width_});
+    targets.push_back({batch_targets_[k].data(), nullptr, batch_height_, batch_width_});
   }
   mmd_sum_ += authors_mmd(outputs, targets);
   ++mmd_batches_;

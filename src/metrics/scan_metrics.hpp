@@ -38,7 +38,7 @@ class MetricAccumulator {
   explicit MetricAccumulator(MetricOptions options) : options_(std::move(options)) {}
   /// One scan: output and target node images [H * W, 3] metres; `valid` [H * W] the evaluation
   /// mask (used by the paper variant).
-  void add(const NodeImage& output, const NodeImage& target, const std::vector<std::uint8_t>& valid);
+  void add(const NodeImageView& output, const NodeImageView& target, const std::vector<std::uint8_t>& valid);
   /// Means over the scans added; MMD of a partial last batch included.
   MetricValues finish();
   std::int64_t scans() const { return scans_; }

@@ -1,7 +1,7 @@
 # glidr_model: the GLiDR network, its baseline, the topology-regularised loss and checkpoints (Torch).
 glidr_library(model
   SOURCES edge_ops.cpp spatial_knn.cpp edgeconv.cpp glidr_net.cpp loss.cpp batchnorm.cpp checkpoint.cpp threads.cpp
-  DEPS glidr_data glidr_topo ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
+  DEPS glidr_core glidr_topo ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
   PRIVATE_DEPS TBB::tbb ${BLAS_LIBRARIES})
 # The graph kernels are written to vectorise (see src/data/CMakeLists.txt).
 target_compile_options(glidr_model PRIVATE -fno-math-errno -fno-trapping-math)

@@ -2,10 +2,9 @@
 
 #include <cmath>
 #include <sstream>
-#include <stdexcept>
 
-#include "data/atomic_file.hpp"
-#include "data/error.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
 
 namespace glidr::model {
 namespace {
@@ -76,7 +75,7 @@ CheckpointMeta read_meta(torch::serialize::InputArchive& archive, const std::fil
 long long int_in_range(const nlohmann::json& value, const char* key, long long lo, long long hi) {
   if (!value.is_number_integer() || (value.is_number_unsigned() && value.get<unsigned long long>() > (unsigned long long)hi) ||
       value.get<long long>() < lo || value.get<long long>() > hi) {
-    throw std::invalid_argument(std::string(key) + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw Error(std::string(key) + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
   return value.get<long long>();
 }
@@ -119,7 +118,7 @@ long long bounded_int(const nlohmann::json& j, const char* key, long long lo, lo
 double bounded_number(const nlohmann::json& j, const char* key, double lo, double hi) {
   const auto& value = j.at(key);
   if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < lo || value.get<double>() > hi) {
-    throw std::invalid_argument(std::string(key) + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw Error(std::string(key) + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
   return value.get<double>();
 }
@@ -129,10 +128,10 @@ NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem:
   NetOptions o;
   try {
     o.arch = j.at("arch").get<std::string>();
-    if (o.arch != "glidr" && o.arch != "cnn") throw std::invalid_argument("arch must be glidr or cnn");
+    if (o.arch != "glidr" && o.arch != "cnn") throw Error("arch must be glidr or cnn");
     auto widths = [&](const char* key, std::size_t lo, std::size_t hi) {
       const auto& list = j.at(key);
-      if (!list.is_array() || list.size() < lo || list.size() > hi) throw std::invalid_argument(std::string(key) + " has the wrong length");
+      if (!list.is_array() || list.size() < lo || list.size() > hi) throw Error(std::string(key) + " has the wrong length");
       std::vector<int> out;
       for (const auto& width : list) out.push_back(int(int_in_range(width, key, 1, kMaxWidth)));
       return out;
@@ -144,7 +143,7 @@ NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem:
     o.return_head = j.value("return_head", false);  // checkpoints before the return head have none
     o.height = int(bounded_int(j, "height", 1, 1024));
     o.width = int(bounded_int(j, "width", 1, 8192));
-    if (o.height * o.width > (1 << 20)) throw std::invalid_argument("height x width is more than 2^20 nodes");
+    if (o.height * o.width > (1 << 20)) throw Error("height x width is more than 2^20 nodes");
     o.scale = float(bounded_number(j, "scale", 1e-3, 1e6));
   } catch (const std::exception& e) {
     fail(source, std::string("bad network options (") + e.what() + ")");

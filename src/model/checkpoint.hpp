@@ -19,10 +19,10 @@ nlohmann::json to_json(const NetOptions& options);
 /// what this machine could build, so that a corrupt file is refused before any allocation.
 NetOptions net_options_from_json(const nlohmann::json& json, const std::filesystem::path& source);
 
-/// j[key] as an integer in [lo, hi]; throws std::invalid_argument otherwise (a float, a string,
+/// j[key] as an integer in [lo, hi]; throws Error otherwise (a float, a string,
 /// out of range: never a narrowing conversion).
 long long bounded_int(const nlohmann::json& j, const char* key, long long lo, long long hi);
-/// j[key] as a finite number in [lo, hi]; throws std::invalid_argument otherwise.
+/// j[key] as a finite number in [lo, hi]; throws Error otherwise.
 double bounded_number(const nlohmann::json& j, const char* key, double lo, double hi);
 
 struct CheckpointMeta {

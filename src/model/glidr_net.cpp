@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "model/edge_ops.hpp"
 
 namespace glidr::model {

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "topo/levelset_h0.hpp"
 
 namespace glidr::model {

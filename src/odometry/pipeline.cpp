@@ -1,16 +1,16 @@
 #include "odometry/pipeline.hpp"
 
 #include <Eigen/Geometry>
-#include <stdexcept>
 #include <string>
 
+#include "core/error.hpp"
 #include "odometry/se3.hpp"
 
 namespace glidr::odometry {
 
-void OdometryConfig::validate() const {
+void OdometryOptions::validate() const {
   const auto require = [](bool ok, const char* field, const char* rule) {
-    if (!ok) throw std::invalid_argument(std::string("odometry config: ") + field + " " + rule);
+    if (!ok) throw Error(std::string("odometry options: ") + field + " " + rule);
   };
   require(max_range > 0.0, "max_range", "must be positive");
   require(min_range >= 0.0 && min_range < max_range, "min_range", "must be in [0, max_range)");
@@ -23,20 +23,20 @@ void OdometryConfig::validate() const {
   require(registration.convergence_criterion > 0.0, "registration.convergence_criterion", "must be positive");
 }
 
-OdometryPipeline::OdometryPipeline(const OdometryConfig& config)
+OdometryPipeline::OdometryPipeline(const OdometryOptions& config)
     : config_((config.validate(), config)),
       map_(config.voxel_size, config.max_points_per_voxel),
       threshold_(config.initial_threshold, config.min_motion_th, config.max_range) {}
 
-FrameResult OdometryPipeline::register_frame(const Points& frame, const std::vector<double>* timestamps) {
-  Points points;
+FrameResult OdometryPipeline::register_frame(const Points3d& frame, const std::vector<double>* timestamps) {
+  Points3d points;
   if (config_.deskew && !poses_.empty()) {
     points = deskew(frame, timestamps ? *timestamps : azimuth_timestamps(frame), T_prev_cur_);
   }
-  const Points& sensor_points = points.empty() ? frame : points;
-  const Points map_frame =
+  const Points3d& sensor_points = points.empty() ? frame : points;
+  const Points3d map_frame =
       voxel_downsample(range_filter(sensor_points, config_.min_range, config_.max_range), 0.5 * config_.voxel_size);
-  const Points source = voxel_downsample(map_frame, 1.5 * config_.voxel_size);
+  const Points3d source = voxel_downsample(map_frame, 1.5 * config_.voxel_size);
 
   const Eigen::Matrix4d T_world_prev = poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
   const Eigen::Matrix4d guess = T_world_prev * T_prev_cur_;

@@ -21,7 +21,7 @@ namespace glidr::odometry {
 /// KISS-ICP's defaults. min_range is 5 m, as KISS-ICP first shipped it: on KITTI this drops the
 /// returns of the ego car and its roof rack, and the innermost ground rings, dense but of little
 /// use to the registration; 0 keeps everything.
-struct OdometryConfig {
+struct OdometryOptions {
   double max_range = 100.0;          // m
   double min_range = 5.0;            // m
   double voxel_size = 1.0;           // v, m: max_range / 100
@@ -32,7 +32,7 @@ struct OdometryConfig {
   bool deskew = false;               // constant-velocity motion compensation
   RegistrationOptions registration;  // 500 iterations, |dx| < 1e-4
 
-  /// Throws std::invalid_argument naming the first field out of range.
+  /// Throws Error naming the first field out of range.
   void validate() const;
 };
 
@@ -47,21 +47,21 @@ struct FrameResult {
 
 class OdometryPipeline {
  public:
-  explicit OdometryPipeline(const OdometryConfig& config = {});
+  explicit OdometryPipeline(const OdometryOptions& config = {});
 
   /// Registers the next frame (sensor frame points). `timestamps`, when deskewing, gives each
   /// point's time in [0, 1] of the sweep; null reads them from the azimuth (KITTI).
-  FrameResult register_frame(const Points& frame, const std::vector<double>* timestamps = nullptr);
-  FrameResult register_frame(const data::Scan& scan) { return register_frame(to_points(scan)); }
+  FrameResult register_frame(const Points3d& frame, const std::vector<double>* timestamps = nullptr);
+  FrameResult register_frame(const Scan& scan) { return register_frame(to_points(scan)); }
 
   /// T_world_lidar of every frame so far.
   const std::vector<Eigen::Matrix4d>& poses() const { return poses_; }
   const VoxelHashMap& local_map() const { return map_; }
-  const OdometryConfig& config() const { return config_; }
+  const OdometryOptions& config() const { return config_; }
   double sigma() const { return threshold_.sigma(); }
 
  private:
-  OdometryConfig config_;
+  OdometryOptions config_;
   VoxelHashMap map_;
   AdaptiveThreshold threshold_;
   std::vector<Eigen::Matrix4d> poses_;

@@ -1,15 +1,15 @@
 #include "odometry/rate.hpp"
 
 #include <chrono>
-#include <stdexcept>
 
+#include "core/error.hpp"
 #include "data/projection.hpp"
 #include "data/sequence.hpp"
 
 namespace glidr::odometry {
 
-OdometryRate measure_odometry_rate(const std::vector<Points>& frames, int passes, const OdometryConfig& config) {
-  if (frames.size() < 2 || passes < 1) throw std::invalid_argument("measure_odometry_rate: needs 2 frames and 1 pass");
+OdometryRate measure_odometry_rate(const std::vector<Points3d>& frames, int passes, const OdometryOptions& config) {
+  if (frames.size() < 2 || passes < 1) throw Error("measure_odometry_rate: needs 2 frames and 1 pass");
   OdometryRate rate;
   double seconds = 0.0, iterations = 0.0;
   for (int pass = 0; pass < passes; ++pass) {
@@ -28,14 +28,14 @@ OdometryRate measure_odometry_rate(const std::vector<Points>& frames, int passes
   return rate;
 }
 
-std::vector<Points> load_frames(const std::filesystem::path& sequence_dir, std::size_t max_frames, int beam_stride) {
+std::vector<Points3d> load_frames(const std::filesystem::path& sequence_dir, std::size_t max_frames, int beam_stride) {
   const data::SequenceFiles seq = data::open_sequence(sequence_dir);
   data::ImageOptions sparse;
   sparse.beam_stride = beam_stride;
-  std::vector<Points> frames;
+  std::vector<Points3d> frames;
   for (std::size_t i = 0; i < seq.frames() && i < max_frames; ++i) {
-    const data::Scan scan = data::read_bin(seq.scans[i]);
-    frames.push_back(to_points(beam_stride > 1 ? data::back_project(data::project_image(scan, nullptr, sparse).image) : scan));
+    const Scan scan = data::read_bin(seq.scans[i]);
+    frames.push_back(to_points(data::sparse_scan(scan, sparse)));
   }
   return frames;
 }

@@ -19,10 +19,10 @@ struct OdometryRate {
 };
 
 /// Needs at least two frames and one pass.
-OdometryRate measure_odometry_rate(const std::vector<Points>& frames, int passes, const OdometryConfig& config = {});
+OdometryRate measure_odometry_rate(const std::vector<Points3d>& frames, int passes, const OdometryOptions& config = {});
 
 /// The scans of a sequence's velodyne/ folder (the first `max_frames`), each thinned to every
 /// `beam_stride`-th beam through the HDL-64E projection when beam_stride > 1 (4: 16 beams).
-std::vector<Points> load_frames(const std::filesystem::path& sequence_dir, std::size_t max_frames, int beam_stride);
+std::vector<Points3d> load_frames(const std::filesystem::path& sequence_dir, std::size_t max_frames, int beam_stride);
 
 }  // namespace glidr::odometry

@@ -24,7 +24,7 @@ struct NormalEquations {
   }
 };
 
-/// Points per reduction task: large enough to amortise a task, small enough to balance 2-16 cores.
+/// Points3d per reduction task: large enough to amortise a task, small enough to balance 2-16 cores.
 constexpr std::size_t kGrain = 512;
 
 NormalEquations build_normal_equations(const std::vector<Eigen::Vector3d>& source, const Eigen::Matrix4d& T,

@@ -4,9 +4,9 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
+#include "core/error.hpp"
 #include "odometry/se3.hpp"
 
 namespace glidr::odometry {
@@ -16,10 +16,10 @@ constexpr double kRadToDeg = 57.29577951308232;
 
 void require_same_length(const Trajectory& estimate, const Trajectory& ground_truth, const char* metric) {
   if (estimate.size() != ground_truth.size()) {
-    throw std::invalid_argument(std::string(metric) + ": " + std::to_string(estimate.size()) + " estimated poses for " +
+    throw Error(std::string(metric) + ": " + std::to_string(estimate.size()) + " estimated poses for " +
                                 std::to_string(ground_truth.size()) + " ground-truth poses");
   }
-  if (estimate.empty()) throw std::invalid_argument(std::string(metric) + ": empty trajectory");
+  if (estimate.empty()) throw Error(std::string(metric) + ": empty trajectory");
 }
 
 Eigen::Vector3d position(const Eigen::Matrix4d& T) { return T.topRightCorner<3, 1>(); }
@@ -32,7 +32,7 @@ double angle_of(const Eigen::Matrix4d& T) { return rotation_angle(T.topLeftCorne
 Eigen::Matrix4d umeyama_alignment(const std::vector<Eigen::Vector3d>& source,
                                   const std::vector<Eigen::Vector3d>& target) {
   if (source.size() != target.size() || source.empty())
-    throw std::invalid_argument("umeyama_alignment: needs equally many source and target points, at least one");
+    throw Error("umeyama_alignment: needs equally many source and target points, at least one");
   const double n = double(source.size());
   Eigen::Vector3d mean_s = Eigen::Vector3d::Zero(), mean_t = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < source.size(); ++i) {
@@ -78,7 +78,7 @@ AbsoluteTrajectoryError absolute_trajectory_error(const Trajectory& estimate, co
 
 RelativePoseError relative_pose_error(const Trajectory& estimate, const Trajectory& ground_truth, std::size_t delta) {
   require_same_length(estimate, ground_truth, "RPE");
-  if (delta < 1) throw std::invalid_argument("RPE: delta must be at least 1 frame");
+  if (delta < 1) throw Error("RPE: delta must be at least 1 frame");
   RelativePoseError rpe;
   double trans_sse = 0.0, rot_sse = 0.0;
   for (std::size_t i = 0; i + delta < estimate.size(); ++i) {
@@ -99,7 +99,7 @@ RelativePoseError relative_pose_error(const Trajectory& estimate, const Trajecto
 KittiSegmentErrors kitti_segment_errors(const Trajectory& estimate, const Trajectory& ground_truth,
                                         std::size_t step_frames) {
   require_same_length(estimate, ground_truth, "KITTI errors");
-  if (step_frames < 1) throw std::invalid_argument("KITTI errors: step must be at least 1 frame");
+  if (step_frames < 1) throw Error("KITTI errors: step must be at least 1 frame");
   // Path length along the ground truth up to each frame.
   std::vector<double> distance(ground_truth.size(), 0.0);
   for (std::size_t i = 1; i < ground_truth.size(); ++i)
@@ -137,6 +137,16 @@ Trajectory camera_to_lidar_poses(const Trajectory& T_world_cam0, const Eigen::Ma
   lidar.reserve(T_world_cam0.size());
   for (const Eigen::Matrix4d& P : T_world_cam0) lidar.push_back(T_velo_cam0 * P * T_cam0_velo);
   return lidar;
+}
+
+TrajectoryScore score_trajectory(const Trajectory& estimate, const Trajectory& ground_truth) {
+  TrajectoryScore s;
+  s.frames = estimate.size();
+  s.ate = absolute_trajectory_error(estimate, ground_truth);
+  s.rpe = relative_pose_error(estimate, ground_truth);
+  s.kitti = kitti_segment_errors(estimate, ground_truth);
+  for (const auto& T : estimate) s.aligned.push_back(s.ate.T_gt_estimate * T);
+  return s;
 }
 
 }  // namespace glidr::odometry

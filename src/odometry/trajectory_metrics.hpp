@@ -26,7 +26,7 @@ struct AbsoluteTrajectoryError {
   double rmse_m = 0.0, mean_m = 0.0, max_m = 0.0;
   Eigen::Matrix4d T_gt_estimate = Eigen::Matrix4d::Identity();  // the alignment applied
 };
-/// Estimate and ground truth have the same length (throws std::invalid_argument otherwise).
+/// Estimate and ground truth have the same length (throws Error otherwise).
 AbsoluteTrajectoryError absolute_trajectory_error(const Trajectory& estimate, const Trajectory& ground_truth);
 
 struct RelativePoseError {
@@ -44,6 +44,16 @@ struct KittiSegmentErrors {
 };
 KittiSegmentErrors kitti_segment_errors(const Trajectory& estimate, const Trajectory& ground_truth,
                                         std::size_t step_frames = 10);
+
+/// All three against one ground truth, and the estimate aligned onto it (for pictures).
+struct TrajectoryScore {
+  std::size_t frames = 0;
+  AbsoluteTrajectoryError ate;
+  RelativePoseError rpe;         // delta 1 frame
+  KittiSegmentErrors kitti;
+  Trajectory aligned;            // T_gt_estimate * each estimated pose
+};
+TrajectoryScore score_trajectory(const Trajectory& estimate, const Trajectory& ground_truth);
 
 /// KITTI ground truth is T_world_cam0 of the left camera. With Tr = T_cam0_velo, the LiDAR poses
 /// are T_world'_lidar = Tr^-1 * T_world_cam0 * Tr, in a world frame world' = the camera world

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
+#include "core/error.hpp"
 #include "data/chart.hpp"
 
 namespace glidr::odometry {
@@ -69,7 +69,7 @@ void draw_start(data::RgbImage& image, const PictureFrame& f, const Eigen::Matri
 }  // namespace
 
 data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* ground_truth, int size) {
-  if (size < 16) throw std::invalid_argument("trajectory_picture: size must be at least 16 pixels");
+  if (size < 16) throw Error("trajectory_picture: size must be at least 16 pixels");
   data::RgbImage image(size, size, {255, 255, 255});
   if (estimate.empty()) return image;
   const PictureFrame f({&estimate, ground_truth}, size);
@@ -84,7 +84,7 @@ data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* 
 }
 
 data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimates, const Trajectory* ground_truth, int size) {
-  if (size < 64) throw std::invalid_argument("trajectories_picture: size must be at least 64 pixels");
+  if (size < 64) throw Error("trajectories_picture: size must be at least 64 pixels");
   data::RgbImage image(size, size, {255, 255, 255});
   std::vector<const Trajectory*> all = {ground_truth};
   for (const auto& e : estimates) all.push_back(&e.poses);

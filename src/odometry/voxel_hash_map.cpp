@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <limits>
-#include <stdexcept>
+
+#include "core/error.hpp"
 
 namespace glidr::odometry {
 
@@ -30,7 +31,7 @@ std::uint32_t VoxelTable::find(const Voxel& key) const {
 }
 
 std::pair<std::uint32_t, bool> VoxelTable::emplace(const Voxel& key, std::uint32_t value) {
-  if (value == kNone) throw std::invalid_argument("VoxelTable: kNone is not a storable value");
+  if (value == kNone) throw Error("VoxelTable: kNone is not a storable value");
   if (2 * (size_ + 1) > slots_.size()) rehash(std::max<std::size_t>(1024, 2 * slots_.size()));
   Slot& slot = slots_[probe(key)];
   if (slot.value != kNone) return {slot.value, false};
@@ -96,9 +97,9 @@ VoxelHashMap::VoxelHashMap(double voxel_size, int max_points_per_voxel)
       inverse_voxel_size_(1.0 / voxel_size),
       max_points_(max_points_per_voxel),
       min_spacing_sq_(voxel_size * voxel_size / max_points_per_voxel) {
-  if (!(voxel_size > 0.0)) throw std::invalid_argument("VoxelHashMap: voxel size must be positive");
+  if (!(voxel_size > 0.0)) throw Error("VoxelHashMap: voxel size must be positive");
   if (max_points_per_voxel < 1 || max_points_per_voxel > 255)
-    throw std::invalid_argument("VoxelHashMap: max points per voxel must be in 1..255");
+    throw Error("VoxelHashMap: max points per voxel must be in 1..255");
 }
 
 void VoxelHashMap::add_points(const std::vector<Eigen::Vector3d>& points_world) {

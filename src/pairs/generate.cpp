@@ -2,9 +2,9 @@
 
 #include <cstdio>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/npy.hpp"
-#include "data/progress.hpp"
+#include "core/progress.hpp"
 #include "data/sequence.hpp"
 
 namespace glidr::pairs {
@@ -41,7 +41,7 @@ class PairImages {
   std::size_t pending() const { return count_; }
 
  private:
-  void append(const data::Scan& points, std::vector<float>& out) {
+  void append(const Scan& points, std::vector<float>& out) {
     const auto image = data::project_image(points, nullptr, options_).image;
     height_ = image.height;
     width_ = image.width;

@@ -5,7 +5,7 @@
 #include <map>
 #include <random>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/semantic_kitti.hpp"
 
 namespace glidr::pairs {
@@ -14,7 +14,7 @@ namespace {
 namespace sk = data::semantic;
 constexpr double kPi = 3.14159265358979323846;
 
-bool finite(const data::PointXYZI& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+bool finite(const PointXYZI& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
 bool is_road(std::uint16_t semantic) {
   return semantic == sk::kRoad || semantic == sk::kParking || semantic == sk::kLaneMarking;
@@ -25,7 +25,7 @@ struct Object {
   std::vector<std::size_t> points;
   float cx = 0, cy = 0;  // centroid (x, y)
 };
-std::map<std::uint32_t, Object> movable_objects(const data::Scan& scan, const std::vector<std::uint32_t>& labels) {
+std::map<std::uint32_t, Object> movable_objects(const Scan& scan, const std::vector<std::uint32_t>& labels) {
   std::map<std::uint32_t, Object> objects;
   for (std::size_t i = 0; i < scan.size(); ++i) {
     if (!finite(scan[i]) || !data::is_movable(data::semantic_id(labels[i]))) continue;
@@ -41,7 +41,7 @@ std::map<std::uint32_t, Object> movable_objects(const data::Scan& scan, const st
   return objects;
 }
 
-data::PointXYZI rotate(const data::PointXYZI& p, float angle) {
+PointXYZI rotate(const PointXYZI& p, float angle) {
   const float c = std::cos(angle), s = std::sin(angle);
   return {c * p.x - s * p.y, s * p.x + c * p.y, p.z, p.intensity};
 }
@@ -53,7 +53,7 @@ struct Pixel {
   int row = -1, col = -1;
   float range = 0;
 };
-Pixel pixel_of(const data::PointXYZI& p, const PairOptions& o) {
+Pixel pixel_of(const PointXYZI& p, const PairOptions& o) {
   const float r = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
   if (!(r > 0)) return {};
   const float down = float(o.sensor.fov_down_deg * kPi / 180), fov = float((o.sensor.fov_up_deg - o.sensor.fov_down_deg) * kPi / 180);
@@ -64,7 +64,7 @@ Pixel pixel_of(const data::PointXYZI& p, const PairOptions& o) {
 }
 
 /// Nearest range per pixel of `points` (infinity where none), [beams * width].
-std::vector<float> nearest_range(const data::Scan& points, const PairOptions& o, int spread) {
+std::vector<float> nearest_range(const Scan& points, const PairOptions& o, int spread) {
   std::vector<float> image(std::size_t(o.sensor.beams) * std::size_t(o.occlusion_width), std::numeric_limits<float>::infinity());
   for (const auto& p : points) {
     const Pixel px = pixel_of(p, o);
@@ -79,8 +79,8 @@ std::vector<float> nearest_range(const data::Scan& points, const PairOptions& o,
 }
 
 /// Points of the objects of `source`, rotated into `target`, with their labels.
-void moved_objects(const data::Scan& scan, const std::vector<std::uint32_t>& labels, const std::map<std::uint32_t, Object>& objects,
-                   const SectorChoice& choice, const PairOptions& o, data::Scan& points, std::vector<std::uint32_t>& point_labels,
+void moved_objects(const Scan& scan, const std::vector<std::uint32_t>& labels, const std::map<std::uint32_t, Object>& objects,
+                   const SectorChoice& choice, const PairOptions& o, Scan& points, std::vector<std::uint32_t>& point_labels,
                    int& count) {
   const float angle = rotation_between(choice.source, choice.target, o.sectors);
   count = 0;
@@ -107,12 +107,12 @@ namespace {
 /// per-sector counts.
 struct Analysis {
   std::map<std::uint32_t, Object> objects;
-  data::Scan static_points;
+  Scan static_points;
   std::vector<std::uint32_t> static_labels;
   std::vector<int> objects_in, road_in;
 };
 
-Analysis analyse(const data::Scan& scan, const std::vector<std::uint32_t>& labels, const PairOptions& o) {
+Analysis analyse(const Scan& scan, const std::vector<std::uint32_t>& labels, const PairOptions& o) {
   if (labels.size() != scan.size()) throw Error("pairs: label count does not match the scan");
   Analysis a;
   a.objects = movable_objects(scan, labels);
@@ -128,7 +128,7 @@ Analysis analyse(const data::Scan& scan, const std::vector<std::uint32_t>& label
   return a;
 }
 
-std::optional<SectorChoice> choose(const Analysis& a, const data::Scan& scan, const std::vector<std::uint32_t>& labels,
+std::optional<SectorChoice> choose(const Analysis& a, const Scan& scan, const std::vector<std::uint32_t>& labels,
                                    const PairOptions& o, std::uint64_t seed) {
   if (a.objects.empty()) return std::nullopt;
   SectorChoice choice;
@@ -141,12 +141,12 @@ std::optional<SectorChoice> choose(const Analysis& a, const data::Scan& scan, co
     for (int d = -1; d <= 1; ++d) near_candidate[std::size_t((target + d + o.sectors) % o.sectors)] = 1;
   }
   // The static surface, only where a moved object may land.
-  data::Scan near_points;
+  Scan near_points;
   for (const auto& p : a.static_points)
     if (near_candidate[std::size_t(sector_of(p.x, p.y, o.sectors))]) near_points.push_back(p);
   const auto surface = nearest_range(near_points, o, 0);
   for (int target : candidates) {
-    data::Scan moved;
+    Scan moved;
     std::vector<std::uint32_t> moved_labels;
     int count = 0;
     moved_objects(scan, labels, a.objects, {choice.source, target}, o, moved, moved_labels, count);
@@ -168,12 +168,12 @@ std::optional<SectorChoice> choose(const Analysis& a, const data::Scan& scan, co
 
 }  // namespace
 
-std::optional<SectorChoice> choose_sectors(const data::Scan& scan, const std::vector<std::uint32_t>& labels,
+std::optional<SectorChoice> choose_sectors(const Scan& scan, const std::vector<std::uint32_t>& labels,
                                            const PairOptions& o, std::uint64_t seed) {
   return choose(analyse(scan, labels, o), scan, labels, o, seed);
 }
 
-PairFrame make_pair(const data::Scan& scan, const std::vector<std::uint32_t>& labels, const PairOptions& o,
+PairFrame make_pair(const Scan& scan, const std::vector<std::uint32_t>& labels, const PairOptions& o,
                     const std::optional<SectorChoice>& given, std::uint64_t seed) {
   Analysis a = analyse(scan, labels, o);
   PairFrame frame;
@@ -187,7 +187,7 @@ PairFrame make_pair(const data::Scan& scan, const std::vector<std::uint32_t>& la
     return frame;
   }
   frame.choice = *choice;
-  data::Scan moved;
+  Scan moved;
   std::vector<std::uint32_t> moved_labels;
   moved_objects(scan, labels, a.objects, *choice, o, moved, moved_labels, frame.objects_moved);
   frame.points_moved = moved.size();

@@ -36,7 +36,7 @@ struct SectorChoice {
 };
 
 struct PairFrame {
-  data::Scan static_points, dynamic_points;
+  Scan static_points, dynamic_points;
   std::vector<std::uint32_t> static_labels, dynamic_labels;
   SectorChoice choice;             // target -1: nothing inserted
   int objects_moved = 0;
@@ -50,12 +50,12 @@ int sector_of(float x, float y, int sectors);
 
 /// Chooses source and target for this scan (see the criterion above); nullopt when the scan has
 /// no movable object or no valid target.
-std::optional<SectorChoice> choose_sectors(const data::Scan& scan, const std::vector<std::uint32_t>& labels,
+std::optional<SectorChoice> choose_sectors(const Scan& scan, const std::vector<std::uint32_t>& labels,
                                            const PairOptions& options, std::uint64_t seed = 0);
 
 /// Builds the pair. With `choice` given (a window's earlier choice) it is used as it is;
 /// otherwise choose_sectors decides. Non-finite points are dropped from both copies.
-PairFrame make_pair(const data::Scan& scan, const std::vector<std::uint32_t>& labels, const PairOptions& options,
+PairFrame make_pair(const Scan& scan, const std::vector<std::uint32_t>& labels, const PairOptions& options,
                     const std::optional<SectorChoice>& choice = std::nullopt, std::uint64_t seed = 0);
 
 }  // namespace glidr::pairs

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 
 namespace glidr::sim {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/semantic_kitti.hpp"
 

@@ -5,12 +5,12 @@
 #include <chrono>
 #include <cstdio>
 
-#include "data/atomic_file.hpp"
-#include "data/error.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
 #include "data/png.hpp"
-#include "data/progress.hpp"
+#include "core/progress.hpp"
 #include "data/semantic_kitti.hpp"
 #include "sim/ego.hpp"
 #include "sim/raycaster.hpp"
@@ -38,7 +38,7 @@ void make_dirs(const std::filesystem::path& dir) {
 
 /// The points and labels of one scan of a frame (rays with a return, in sensor order).
 void frame_points(const LidarModel& lidar, const std::vector<float>& range, const std::vector<std::uint32_t>& label,
-                  const std::vector<float>& intensity, data::Scan& points, std::vector<std::uint32_t>& labels) {
+                  const std::vector<float>& intensity, Scan& points, std::vector<std::uint32_t>& labels) {
   points.clear();
   labels.clear();
   for (int beam = 0; beam < lidar.beams; ++beam)
@@ -106,7 +106,7 @@ void write_calib_identity(const std::filesystem::path& path) {
   data::write_calib(path, calib);
 }
 
-void write_preview(const std::filesystem::path& path, const data::Scan& points, const std::vector<std::uint32_t>& labels) {
+void write_preview(const std::filesystem::path& path, const Scan& points, const std::vector<std::uint32_t>& labels) {
   std::vector<data::Rgb> colours;
   colours.reserve(labels.size());
   for (auto label : labels) colours.push_back(data::class_colour(data::semantic_id(label)));
@@ -186,7 +186,7 @@ SimulateSummary simulate(const SimulateOptions& options) {
     RayCaster caster(town);
     PairWriter pairs(pair_dir, options.lidar, options.pair_col_stride);
     FramePair frame;
-    data::Scan points;
+    Scan points;
     std::vector<std::uint32_t> labels;
     for (int f = 0; f < plan.frames; ++f) {
       const Eigen::Matrix4d& T_world_lidar = ego.T_world_lidar[std::size_t(f)];

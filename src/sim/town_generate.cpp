@@ -1,7 +1,7 @@
 // generate_town: streets, then the static furniture along them and in the blocks, then agents.
 #include <cmath>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/semantic_kitti.hpp"
 #include "sim/town.hpp"
 

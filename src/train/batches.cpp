@@ -31,7 +31,7 @@ void LossSums::add(const model::LossTerms& t) {
   ++batches;
 }
 
-void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainConfig& config) {
+void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainOptions& config) {
   frames = std::min(frames, train_set.frames());
   if (frames <= 0) return;
   // Frames spread evenly over the set (consecutive frames of one sequence would all share a town).
@@ -44,7 +44,7 @@ void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t
   });
 }
 
-LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainConfig& config) {
+LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config) {
   torch::NoGradGuard no_grad;
   net.module()->eval();
   LossSums sums;

@@ -31,9 +31,9 @@ struct LossSums {
 
 /// BatchNorm statistics recomputed over `frames` frames spread evenly over `train_set`, in
 /// batches of config.batch (model/batchnorm.hpp). Leaves the network in evaluation mode.
-void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainConfig& config);
+void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainOptions& config);
 
 /// Mean loss terms over `data` in evaluation mode, in batches of config.batch.
-LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainConfig& config);
+LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config);
 
 }  // namespace glidr::train

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "model/checkpoint.hpp"
 #include "model/threads.hpp"
 #include "train/batches.hpp"
@@ -54,7 +54,7 @@ double effective_rank(const std::vector<float>& features, std::int64_t rows, std
 Diagnosis diagnose(const DiagnoseOptions& options) {
   const model::ComputeThreads threads(options.threads);
   const auto meta = model::read_checkpoint_meta(options.checkpoint);
-  TrainConfig config = TrainConfig::from_json(meta.config, options.checkpoint);
+  TrainOptions config = TrainOptions::from_json(meta.config, options.checkpoint);
   if (!options.data.empty()) config.data = options.data;
   model::Generator net = model::load_generator(options.checkpoint);
   const PairTensors val_set = load_pairs(split_dir(config.data, "val"), config.net.height, config.net.width, options.val_frames);

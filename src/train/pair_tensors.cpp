@@ -2,7 +2,10 @@
 
 #include <tbb/parallel_for.h>
 
-#include "data/error.hpp"
+#include <tuple>
+
+#include "core/error.hpp"
+#include "core/node_image.hpp"
 #include "data/pair_dataset.hpp"
 
 namespace glidr::train {
@@ -14,40 +17,39 @@ std::filesystem::path split_dir(const std::filesystem::path& data, const std::st
   fail(data, "has no '" + split + "' split (expected pairs/" + split + "/ or " + split + "/)");
 }
 
-PairTensors load_pairs(const std::filesystem::path& dir, int beams, int width, std::int64_t max_frames) {
+PairTensors load_pairs(const std::filesystem::path& dir, int height, int width, std::int64_t max_frames) {
   const auto dataset = data::open_pair_dataset(dir);
-  std::vector<torch::Tensor> dynamic, statics;
+  std::vector<float> dynamic, statics;
+  std::vector<std::uint8_t> dynamic_valid, static_valid;
   std::int64_t frames = 0;
   for (const auto& file : dataset.files) {
     if (max_frames > 0 && frames >= max_frames) break;
     const auto pairs = data::load_pair_file(file, dataset.layout);
-    if (pairs.height % beams != 0 || pairs.width % width != 0) {
+    if (pairs.height % height != 0 || pairs.width % width != 0) {
       fail(file.dynamic, "image " + std::to_string(pairs.height) + " x " + std::to_string(pairs.width) +
-                             " does not divide into the network's " + std::to_string(beams) + " x " + std::to_string(width));
+                             " does not divide into the network's " + std::to_string(height) + " x " + std::to_string(width));
     }
-    const std::int64_t beam_stride = pairs.height / beams, col_stride = pairs.width / width;
-    auto to_nodes = [&](const std::vector<float>& xyz) {
-      auto t = torch::from_blob(const_cast<float*>(xyz.data()), {pairs.count, 3, pairs.height, pairs.width}, torch::kFloat32);
-      t = t.slice(2, 0, pairs.height, beam_stride).slice(3, 0, pairs.width, col_stride);  // [n, 3, beams, width]
-      return t.permute({0, 2, 3, 1}).reshape({pairs.count, beams * width, 3}).clone();
-    };
-    dynamic.push_back(to_nodes(pairs.dynamic_xyz));
-    statics.push_back(to_nodes(pairs.static_xyz));
-    frames += pairs.count;
+    const int beam_stride = pairs.height / height, col_stride = pairs.width / width;
+    const std::size_t plane = 3 * std::size_t(pairs.height) * std::size_t(pairs.width);
+    for (int i = 0; i < pairs.count && (max_frames <= 0 || frames < max_frames); ++i, ++frames) {
+      for (auto [source, xyz, valid] : {std::tuple{&pairs.dynamic_xyz, &dynamic, &dynamic_valid}, {&pairs.static_xyz, &statics, &static_valid}}) {
+        const auto nodes = nodes_from_chw(source->data() + std::size_t(i) * plane, pairs.height, pairs.width, beam_stride, col_stride);
+        xyz->insert(xyz->end(), nodes.xyz.begin(), nodes.xyz.end());
+        valid->insert(valid->end(), nodes.valid.begin(), nodes.valid.end());
+      }
+    }
   }
+  if (frames == 0) fail(dir, "split holds no frames");
+  const std::int64_t n = std::int64_t(height) * width;
+  auto tensor = [&](std::vector<float>& xyz) { return torch::from_blob(xyz.data(), {frames, n, 3}, torch::kFloat32).clone(); };
+  auto mask = [&](std::vector<std::uint8_t>& v) { return torch::from_blob(v.data(), {frames, n}, torch::kUInt8).to(torch::kBool); };
   PairTensors out;
-  out.beams = beams;
+  out.height = height;
   out.width = width;
-  out.dynamic_xyz = torch::cat(dynamic);
-  out.static_xyz = torch::cat(statics);
-  if (max_frames > 0 && out.frames() > max_frames) {
-    out.dynamic_xyz = out.dynamic_xyz.slice(0, 0, max_frames).clone();
-    out.static_xyz = out.static_xyz.slice(0, 0, max_frames).clone();
-  }
-  // A pixel has a return when its point is not the origin.
-  out.input_valid = out.dynamic_xyz.abs().sum(2).gt(0);
-  out.both_valid = out.input_valid & out.static_xyz.abs().sum(2).gt(0);
-  if (out.frames() == 0) fail(dir, "split holds no frames");
+  out.dynamic_xyz = tensor(dynamic);
+  out.static_xyz = tensor(statics);
+  out.input_valid = mask(dynamic_valid);
+  out.both_valid = out.input_valid & mask(static_valid);
   return out;
 }
 

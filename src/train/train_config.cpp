@@ -3,7 +3,7 @@
 #include <limits>
 #include <sstream>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "model/checkpoint.hpp"
 
 namespace glidr::train {
@@ -61,7 +61,7 @@ std::string history_csv(const std::vector<EpochRecord>& history) {
   return csv.str();
 }
 
-json TrainConfig::to_json() const {
+json TrainOptions::to_json() const {
   return {{"data", data.string()},
           {"epochs", epochs},
           {"batch", batch},
@@ -83,8 +83,8 @@ json TrainConfig::to_json() const {
             {"norm", model::loss_norm_name(loss.norm)}}}};
 }
 
-TrainConfig TrainConfig::from_json(const json& j, const std::filesystem::path& source) {
-  TrainConfig c;
+TrainOptions TrainOptions::from_json(const json& j, const std::filesystem::path& source) {
+  TrainOptions c;
   try {
     using model::bounded_int;
     using model::bounded_number;
@@ -99,31 +99,22 @@ TrainConfig TrainConfig::from_json(const json& j, const std::filesystem::path& s
     c.seed = decltype(c.seed)(bounded_int(j, "seed", 0, std::numeric_limits<long long>::max()));
     c.bn_calibration = j.contains("bn_calibration") ? bounded_int(j, "bn_calibration", 0, 1LL << 40) : 0;
     c.lambda_auto = j.contains("lambda_auto") ? bounded_number(j, "lambda_auto", 0, 1e6) : 0;
-    c.net = model::net_options_from_json(j.at("net"), source);
     const auto& l = j.at("loss");
-    // A name the parsers do not know is a bad field of this file, not an error of its own.
-    auto parsed = [](auto parse, const json& value) {
-      try {
-        return parse(value.get<std::string>());
-      } catch (const Error& e) {
-        throw std::invalid_argument(e.what());
-      }
-    };
     const auto& topology = l.at("topology");
     if (topology.is_boolean())
       c.loss.topology = topology.get<bool>() ? model::Topology::Paper : model::Topology::None;
     else
-      c.loss.topology = parsed(model::parse_topology, topology);
+      c.loss.topology = model::parse_topology(topology.get<std::string>());
     c.loss.lambda_out = bounded_number(l, "lambda_out", 0, 1e6);
     c.loss.lambda_128 = bounded_number(l, "lambda_128", 0, 1e6);
     c.loss.lambda_512 = bounded_number(l, "lambda_512", 0, 1e6);
     c.loss.lambda_return = l.contains("lambda_return") ? bounded_number(l, "lambda_return", 0, 1e6) : 1.0;
-    c.loss.norm = parsed(model::parse_loss_norm, l.at("norm"));
-  } catch (const Error&) {
-    throw;  // already names its file
+    c.loss.norm = model::parse_loss_norm(l.at("norm").get<std::string>());
+    if (!j.contains("net")) throw Error("no network options");
   } catch (const std::exception& e) {
     fail(source, std::string("bad training config (") + e.what() + ")");
   }
+  c.net = model::net_options_from_json(j.at("net"), source);  // names `source` in its own errors
   return c;
 }
 

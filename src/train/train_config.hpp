@@ -13,7 +13,7 @@
 
 namespace glidr::train {
 
-struct TrainConfig {
+struct TrainOptions {
   std::filesystem::path data, out;
   int epochs = 20;
   int batch = 8;
@@ -33,7 +33,7 @@ struct TrainConfig {
   nlohmann::json to_json() const;
   /// Bounds-checked; fails with one line naming `source`. Configs from before the topology
   /// variants (a boolean "topology") read as `paper` or `none`, without calibration.
-  static TrainConfig from_json(const nlohmann::json& json, const std::filesystem::path& source);
+  static TrainOptions from_json(const nlohmann::json& json, const std::filesystem::path& source);
 };
 
 struct EpochRecord {

@@ -7,10 +7,10 @@
 #include <random>
 #include <sstream>
 
-#include "data/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 #include "data/chart.hpp"
-#include "data/error.hpp"
-#include "data/progress.hpp"
+#include "core/error.hpp"
+#include "core/progress.hpp"
 #include "model/batchnorm.hpp"
 #include "model/checkpoint.hpp"
 #include "model/threads.hpp"
@@ -77,14 +77,14 @@ void auto_lambdas(model::Generator& net, const torch::Tensor& input, const model
   for (std::size_t i = 0; i < buffers.size(); ++i) buffers[i].copy_(saved[i]);
 }
 
-TrainResult train(TrainConfig config, bool resume) {
+TrainResult train(TrainOptions config, bool resume) {
   const auto last_path = config.out / "last.pt", best_path = config.out / "best.pt";
   std::error_code ec;
   model::CheckpointMeta meta;
   if (resume) {
     remove_stale_temporaries(config.out);  // a killed run's half-written checkpoint
     meta = model::read_checkpoint_meta(last_path);
-    TrainConfig saved = TrainConfig::from_json(meta.config, last_path);
+    TrainOptions saved = TrainOptions::from_json(meta.config, last_path);
     saved.out = config.out;
     saved.epochs = config.epochs;
     saved.threads = config.threads;

@@ -22,7 +22,7 @@ struct TrainResult {
 /// last.pt (the saved config wins, except epochs and threads). Without it, fails if config.out
 /// already holds a run. Stops with a one-line error on a non-finite loss, keeping the last good
 /// checkpoint. Progress on stderr.
-TrainResult train(TrainConfig config, bool resume);
+TrainResult train(TrainOptions config, bool resume);
 
 /// The cosine-annealed learning rate of `epoch` (0-based) of `epochs`.
 double cosine_lr(double lr, double min_lr, int epoch, int epochs);

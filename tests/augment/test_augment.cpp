@@ -4,7 +4,7 @@
 #include <torch/torch.h>
 
 #include "augment/augmenter.hpp"
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "model/checkpoint.hpp"
 #include "test_util.hpp"
 
@@ -35,7 +35,7 @@ std::filesystem::path small_model(const test::TempDir& dir, bool identity, float
   return path;
 }
 
-data::Scan real_scan() { return data::read_bin(test::kitti_sample() / "velodyne/000000.bin"); }
+Scan real_scan() { return data::read_bin(test::kitti_sample() / "velodyne/000000.bin"); }
 
 TEST(Augmenter, RawScanGivesOnePointPerValidPixelAndOneLabelPerInputPoint) {
   test::TempDir dir;
@@ -46,25 +46,25 @@ TEST(Augmenter, RawScanGivesOnePointPerValidPixelAndOneLabelPerInputPoint) {
   EXPECT_EQ(augmenter.image_options().beam_stride, 4);
   const auto scan = real_scan();
   const auto a = augmenter.raw_scan(scan);
-  ASSERT_EQ(a.height, 16);
-  ASSERT_EQ(a.width, 128);
-  const auto valid = std::count(a.valid.begin(), a.valid.end(), 1);
+  ASSERT_EQ(a.input.height, 16);
+  ASSERT_EQ(a.input.width, 128);
+  const auto valid = a.input.returns();
   EXPECT_GT(valid, 1500);
   EXPECT_EQ(std::ptrdiff_t(a.points.size()), valid);
   ASSERT_EQ(a.mask.labels.size(), scan.size());
   EXPECT_GE(a.mask.unlabelled, a.stats.outside_fov);
   EXPECT_GT(a.mask.ground, scan.size() / 3);
   const auto again = augmenter.raw_scan(scan);
-  EXPECT_EQ(again.output_xyz, a.output_xyz);
+  EXPECT_EQ(again.output.xyz, a.output.xyz);
 }
 
 TEST(Augmenter, AnIdentityNetworkReturnsItsInputAndFindsAlmostNothingDynamic) {
   test::TempDir dir;
   Augmenter augmenter(small_model(dir, true), {});
   const auto a = augmenter.raw_scan(real_scan());
-  for (std::size_t p = 0; p < a.valid.size(); ++p) {
-    if (!a.valid[p]) continue;
-    for (int c = 0; c < 3; ++c) ASSERT_NEAR(a.output_xyz[3 * p + c], a.input_xyz[3 * p + c], 1e-4) << "pixel " << p;
+  for (std::size_t p = 0; p < a.input.valid.size(); ++p) {
+    if (!a.input.valid[p]) continue;
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(a.output.xyz[3 * p + c], a.input.xyz[3 * p + c], 1e-4) << "pixel " << p;
   }
   // Only raw points between the sampled columns that lie in front of both samples beside them
   // (thin structures, object edges) can be flagged: 1.9 % of the frame.
@@ -77,7 +77,8 @@ TEST(Augmenter, WhereTheReturnHeadSeesNoStaticReturnTheInputIsDynamic) {
   const auto a = augmenter.raw_scan(real_scan());
   // No pixel keeps a static point, so every point off the ground lies in front of "nothing".
   EXPECT_TRUE(a.points.empty());
-  EXPECT_EQ(std::count(a.empty.begin(), a.empty.end(), 1), std::count(a.valid.begin(), a.valid.end(), 1));
+  EXPECT_EQ(std::count(a.empty.begin(), a.empty.end(), 1), a.input.returns());
+  EXPECT_EQ(a.output.returns(), 0);
   EXPECT_EQ(a.mask.dynamic + a.mask.ground + a.mask.unlabelled, a.mask.labels.size());
   EXPECT_GT(a.mask.dynamic, a.mask.labels.size() / 4);
 }
@@ -87,7 +88,7 @@ TEST(Augmenter, RangeImagesAreSparsifiedToTheModel) {
   Augmenter augmenter(small_model(dir, true), {});
   const auto full = data::project(real_scan(), nullptr, data::sensor_profile("hdl64")).image;
   const auto a = augmenter.range_image(full);
-  const auto sparse = data::sparsify(full, 8, 4);
+  const auto sparse = data::sparsify(full, data::kSparseBeamStride, data::kSparseColStride);
   EXPECT_EQ(int(a.points.size()), sparse.returns());
   EXPECT_EQ(a.mask.labels.size(), a.points.size());
   EXPECT_ERROR_MENTIONS(augmenter.range_image(data::RangeImage(65, 1024)), "65 x 1024", "16 x 128");

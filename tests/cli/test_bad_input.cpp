@@ -45,7 +45,7 @@ struct BadInputs {
     test::write_bytes(root / "misaligned.bin", std::string(16 * 5 + 3, '\0'));
     test::write_bytes(root / "empty.bin", "");
     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-    data::write_bin(root / "nonfinite.bin", data::Scan(500, {nan, inf, nan, 0}));
+    data::write_bin(root / "nonfinite.bin", Scan(500, {nan, inf, nan, 0}));
     data::write_labels(root / "few.label", std::vector<std::uint32_t>(10, 40));
     test::write_bytes(root / "truncated.label", std::string(4 * 10 + 2, '\0'));
     const std::vector<float> image(3 * 16 * 128, 1.f);

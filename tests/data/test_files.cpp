@@ -7,7 +7,7 @@
 
 #include <cstdio>
 
-#include "data/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 #include "data/ply.hpp"
 #include "data/png.hpp"
 #include "test_util.hpp"

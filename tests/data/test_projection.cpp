@@ -110,7 +110,7 @@ TEST(Projection, RealScanMatchesTheDoublePrecisionReference) {
 TEST(Projection, SparsifyKeepsEveryStrideThPixel) {
   const auto scan = read_bin(test::kitti_sample() / "velodyne" / "000001.bin");
   const auto full = project(scan, nullptr, sensor_profile("hdl64")).image;
-  const auto sparse = sparsify(full, 8, 4);
+  const auto sparse = sparsify(full, 4, 8);  // beams, then columns: H x W
   ASSERT_EQ(sparse.height, 16);
   ASSERT_EQ(sparse.width, 128);
   for (int row = 0; row < 16; ++row)
@@ -123,7 +123,7 @@ TEST(Projection, SparsifyKeepsEveryStrideThPixel) {
   options.col_stride = 8;
   options.beam_stride = 4;
   EXPECT_EQ(project_image(scan, nullptr, options).image.point_index, sparse.point_index);
-  EXPECT_ERROR_MENTIONS(sparsify(full, 0, 4), "strides must be positive");
+  EXPECT_ERROR_MENTIONS(sparsify(full, 4, 0), "strides must be positive");
 }
 
 TEST(Projection, Vlp16ProfileAndCustomSizes) {

@@ -2,7 +2,7 @@
 // into an empty sector), scored for the identity baseline and for the static target itself.
 #include <gtest/gtest.h>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "eval/evaluate.hpp"
 #include "eval/slam_eval.hpp"
 #include "pairs/generate.hpp"
@@ -108,11 +108,11 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFrames) {
   const auto& methods = result.at("00");
   ASSERT_EQ(methods.size(), 3u);  // dense-static, dynamic, segmented-out
   EXPECT_EQ(methods.at("dense-static").frames, 100u);
-  EXPECT_LT(methods.at("dense-static").ate_m, 0.05);
-  EXPECT_LT(methods.at("dense-static").rpe_trans_m, 0.03);
+  EXPECT_LT(methods.at("dense-static").ate.rmse_m, 0.05);
+  EXPECT_LT(methods.at("dense-static").rpe.trans_rmse_m, 0.03);
   // The sparse versions (16 x 128) track too, worse than the dense upper bound.
-  EXPECT_LT(methods.at("dynamic").ate_m, 2.0);
-  EXPECT_GT(methods.at("dynamic").ate_m, methods.at("dense-static").ate_m);
+  EXPECT_LT(methods.at("dynamic").ate.rmse_m, 2.0);
+  EXPECT_GT(methods.at("dynamic").ate.rmse_m, methods.at("dense-static").ate.rmse_m);
   EXPECT_TRUE(std::filesystem::is_regular_file(dir / "png/slam-00.png"));
   const auto md = to_markdown(result, options);
   EXPECT_NE(md.find("| segmented-out |"), std::string::npos) << md;

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 #include "data/semantic_kitti.hpp"
@@ -21,8 +21,8 @@ constexpr float kGroundZ = -1.7f;
 /// Rays of an HDL-64-like pattern (64 beams over +2..-24 deg, 2048 azimuths) against the ground
 /// z = -1.7, a wall x = 20 (|y| < 30, z < 5) and, with `car`, a car's rear face x = 10
 /// (|y| < 1, 0.35 m above the road up to z = -0.2). Labels: 40 road, 50 building, 10 car.
-data::Scan ray_cast(bool car, std::vector<std::uint32_t>& labels) {
-  data::Scan scan;
+Scan ray_cast(bool car, std::vector<std::uint32_t>& labels) {
+  Scan scan;
   labels.clear();
   constexpr double kPi = 3.14159265358979323846;
   for (int b = 0; b < 64; ++b) {
@@ -50,18 +50,11 @@ data::Scan ray_cast(bool car, std::vector<std::uint32_t>& labels) {
   return scan;
 }
 
-data::ImageOptions sparse_options() {
-  data::ImageOptions o;
-  o.col_stride = 8;
-  o.beam_stride = 4;
-  return o;
-}
-
 /// The node image of a scan's sparse projection, and its valid flags.
 struct NodeImage {
   std::vector<float> xyz;
   std::vector<std::uint8_t> valid;
-  StaticImage view(int h, int w) const { return {xyz.data(), valid.data(), h, w}; }
+  StaticScan view(int h, int w) const { return {{xyz.data(), valid.data(), h, w}}; }
 };
 
 NodeImage node_image(const data::RangeImage& image) {
@@ -91,7 +84,7 @@ TEST(Ground, FindsTheRoadAndNotTheCarOrTheWall) {
 }
 
 TEST(Ground, FollowsAGentleSlope) {
-  data::Scan slope;
+  Scan slope;
   for (int i = -30; i <= 30; ++i)
     for (int j = -30; j <= 30; ++j) slope.push_back({i * 0.5f, j * 0.5f, kGroundZ + 0.05f * i * 0.5f, 0.f});
   const auto ground = ground_points(slope);
@@ -116,7 +109,7 @@ TEST(DynamicMask, APerfectStaticOutputRevealsTheCar) {
   std::vector<std::uint32_t> labels, static_labels;
   const auto dynamic = ray_cast(true, labels);
   const auto target = ray_cast(false, static_labels);
-  const auto options = sparse_options();
+  const auto options = data::ImageOptions::sparse();
   const auto perfect = node_image(data::project_image(target, nullptr, options).image);
   const auto mask = dynamic_mask(dynamic, sparse_coordinates(dynamic, options), perfect.view(16, 128));
   MaskQuality quality;
@@ -135,7 +128,7 @@ TEST(DynamicMask, APerfectStaticOutputRevealsTheCar) {
 TEST(DynamicMask, RejectsCoordinatesThatDoNotMatchTheScan) {
   std::vector<std::uint32_t> labels;
   const auto scan = ray_cast(false, labels);
-  const auto image = node_image(data::project_image(scan, nullptr, sparse_options()).image);
+  const auto image = node_image(data::project_image(scan, nullptr, data::ImageOptions::sparse()).image);
   PixelCoordinates none;
   EXPECT_THROW(dynamic_mask(scan, none, image.view(16, 128)), Error);
 }

@@ -7,7 +7,7 @@
 #include <numeric>
 #include <random>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 #include "metrics/authors_metrics.hpp"
 #include "metrics/emd.hpp"
 #include "metrics/point_metrics.hpp"
@@ -17,10 +17,10 @@
 namespace glidr::metrics {
 namespace {
 
-Points random_points(std::size_t n, std::uint32_t seed, float extent = 10.f) {
+Points3f random_points(std::size_t n, std::uint32_t seed, float extent = 10.f) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-extent, extent);
-  Points p(n);
+  Points3f p(n);
   for (auto& x : p) x = Eigen::Vector3f(u(rng), u(rng), u(rng));
   return p;
 }
@@ -46,9 +46,9 @@ TEST(Chamfer, MatchesANaiveDoublePrecisionSum) {
 
 TEST(Chamfer, HandComputed) {
   // A = {0, (3,0,0)}, B = {(1,0,0)}: A->B 1 + 4, B->A 1.
-  const Points a = {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(3, 0, 0)}, b = {Eigen::Vector3f(1, 0, 0)};
+  const Points3f a = {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(3, 0, 0)}, b = {Eigen::Vector3f(1, 0, 0)};
   EXPECT_DOUBLE_EQ(chamfer(a, b), 6.0);
-  EXPECT_TRUE(std::isinf(chamfer(a, Points{})));
+  EXPECT_TRUE(std::isinf(chamfer(a, Points3f{})));
 }
 
 TEST(Emd, EqualsTheBestOfAllPermutationsOnTinySets) {
@@ -109,34 +109,34 @@ TEST(Emd, IdenticalSetsCostNothingAndSizesMustAgree) {
 }
 
 TEST(Jsd, HandComputed) {
-  const Points one_cell = {Eigen::Vector3f(0.2f, 0.2f, 0.2f), Eigen::Vector3f(0.7f, 0.1f, 0.5f)};
-  const Points other_cell = {Eigen::Vector3f(5.5f, 0.2f, 0.2f)};
+  const Points3f one_cell = {Eigen::Vector3f(0.2f, 0.2f, 0.2f), Eigen::Vector3f(0.7f, 0.1f, 0.5f)};
+  const Points3f other_cell = {Eigen::Vector3f(5.5f, 0.2f, 0.2f)};
   EXPECT_NEAR(jsd_voxel(one_cell, other_cell, 1.0), std::log(2.0), 1e-12);
   EXPECT_NEAR(jsd_voxel(one_cell, one_cell, 1.0), 0.0, 1e-12);
   // P = (1, 0), Q = (1/2, 1/2), M = (3/4, 1/4).
-  const Points split = {Eigen::Vector3f(0.5f, 0.5f, 0.5f), Eigen::Vector3f(5.5f, 0.5f, 0.5f)};
+  const Points3f split = {Eigen::Vector3f(0.5f, 0.5f, 0.5f), Eigen::Vector3f(5.5f, 0.5f, 0.5f)};
   const double expected = 0.5 * (std::log(1 / 0.75) + 0.5 * std::log(0.5 / 0.75) + 0.5 * std::log(0.5 / 0.25));
   EXPECT_NEAR(jsd_voxel(one_cell, split, 1.0), expected, 1e-12);
 }
 
 TEST(Mmd, HandComputed) {
-  const Points a = {Eigen::Vector3f(0, 0, 0)}, b = {Eigen::Vector3f(1, 2, 2)};  // |a - b| = 3
+  const Points3f a = {Eigen::Vector3f(0, 0, 0)}, b = {Eigen::Vector3f(1, 2, 2)};  // |a - b| = 3
   const double sigma = 2.0;
   EXPECT_NEAR(mmd_gaussian(a, b, sigma), std::sqrt(2 - 2 * std::exp(-9 / (2 * sigma * sigma))), 1e-12);
   EXPECT_NEAR(mmd_gaussian(a, a, sigma), 0.0, 1e-12);
 }
 
 TEST(Rmse, HandComputed) {
-  const Points a = {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 1)};
-  const Points b = {Eigen::Vector3f(3, 4, 0), Eigen::Vector3f(1, 1, 1)};
+  const Points3f a = {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 1)};
+  const Points3f b = {Eigen::Vector3f(3, 4, 0), Eigen::Vector3f(1, 1, 1)};
   EXPECT_NEAR(rmse(a, b), std::sqrt(25.0 / 2), 1e-12);
-  EXPECT_THROW(rmse(a, Points{}), Error);
+  EXPECT_THROW(rmse(a, Points3f{}), Error);
 }
 
 TEST(AuthorsCode, HandComputed) {
   // One row of two pixels: output (0,0,0), (1,0,0); target (0,0,0), (0,0,0).
   const std::vector<float> out = {0, 0, 0, 1, 0, 0}, target(6, 0.f);
-  const NodeImage o{out.data(), 1, 2}, t{target.data(), 1, 2};
+  const NodeImageView o{out.data(), nullptr, 1, 2}, t{target.data(), nullptr, 1, 2};
   EXPECT_NEAR(authors_rmse(o, t), std::sqrt(1.0 / 6), 1e-12);  // per element, not per point
   EXPECT_NEAR(authors_chamfer(o, t), 1.0, 1e-12);              // the zeros are points too
   EXPECT_NEAR(authors_mmd({o}, {t}), 2 - 2 * std::exp(-1.0), 1e-12);
@@ -153,7 +153,7 @@ TEST(AuthorsCode, HandComputed) {
 
 TEST(Accumulator, AveragesScansAndUsesTheMaskInThePaperVariant) {
   std::vector<float> out = {0, 0, 0, 1, 0, 0, 9, 9, 9}, target = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-  const NodeImage o{out.data(), 1, 3}, t{target.data(), 1, 3};
+  const NodeImageView o{out.data(), nullptr, 1, 3}, t{target.data(), nullptr, 1, 3};
   MetricAccumulator paper(MetricOptions{});
   paper.add(o, t, {1, 1, 0});  // the third pixel is outside the mask
   paper.add(o, o, {1, 1, 0});

@@ -67,8 +67,12 @@ TEST(BatchNorm, CalibrationAveragesTheBatchesStatistics) {
   for (const auto& [name, value] : twice) EXPECT_TRUE(torch::allclose(value, a.at(name), 1e-5, 1e-6)) << name;
   EXPECT_FALSE(net.module()->is_training());
   for (const auto& m : net.module()->modules()) {
-    if (auto* e = m->as<EdgeConvImpl>()) EXPECT_EQ(e->options.momentum(), 0.1);
-    if (auto* bn = m->as<torch::nn::BatchNorm1dImpl>()) EXPECT_EQ(bn->options.momentum().value(), 0.1);
+    if (auto* e = m->as<EdgeConvImpl>()) {
+      EXPECT_EQ(e->options.momentum(), 0.1);
+    }
+    if (auto* bn = m->as<torch::nn::BatchNorm1dImpl>()) {
+      EXPECT_EQ(bn->options.momentum().value(), 0.1);
+    }
   }
 }
 

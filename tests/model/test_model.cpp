@@ -9,7 +9,7 @@
 #include <random>
 #include <set>
 
-#include "data/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 #include "model/checkpoint.hpp"
 #include "model/edge_ops.hpp"
 #include "model/glidr_net.hpp"

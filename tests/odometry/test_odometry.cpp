@@ -11,6 +11,7 @@
 #include <random>
 #include <tuple>
 
+#include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 #include "odometry/adaptive_threshold.hpp"
@@ -120,10 +121,10 @@ TEST(VoxelHashMap, NearestIsTheBruteForceNearestOverTheNeighbouringVoxels) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-4.0, 4.0);
   VoxelHashMap map(1.0, 20);
-  Points cloud;
+  Points3d cloud;
   for (int i = 0; i < 3000; ++i) cloud.emplace_back(u(rng), u(rng), u(rng));
   map.add_points(cloud);
-  const Points stored = map.point_cloud();
+  const Points3d stored = map.point_cloud();
   EXPECT_EQ(stored.size(), map.points());
   EXPECT_LT(stored.size(), cloud.size());  // 512 voxels of at most 20 points
   for (int q = 0; q < 300; ++q) {
@@ -152,13 +153,13 @@ TEST(VoxelHashMap, CapsPointsPerVoxelAndKeepsThemApart) {
   EXPECT_EQ(map.voxels(), 1u);
   // (0.2, 0.1, 0.1) is 0.1 m from the first point; the 7th and 8th find the voxel full.
   EXPECT_EQ(map.points(), 5u);
-  const Points p = map.point_cloud();
+  const Points3d p = map.point_cloud();
   EXPECT_NEAR(p[1].x(), 0.9, 1e-6);
 }
 
 TEST(VoxelHashMap, RemovesFarVoxelsAndStaysConsistent) {
   VoxelHashMap map(1.0, 20);
-  Points line;
+  Points3d line;
   for (int i = -50; i <= 50; ++i) line.emplace_back(i + 0.5, 0.5, 0.5);
   map.add_points(line);
   EXPECT_EQ(map.voxels(), 101u);
@@ -175,29 +176,29 @@ TEST(VoxelHashMap, RemovesFarVoxelsAndStaysConsistent) {
 // ---- Preprocessing ----------------------------------------------------------------------------
 
 TEST(Preprocessing, RangeFilterAndFirstPointPerVoxel) {
-  const Points points = {{0.5, 0, 0}, {3, 0, 0}, {0, 120, 0}, {3.2, 0.1, 0}, {-3, 0, 0}, {0, 0, 99}};
-  const Points kept = range_filter(points, 1.0, 100.0);
+  const Points3d points = {{0.5, 0, 0}, {3, 0, 0}, {0, 120, 0}, {3.2, 0.1, 0}, {-3, 0, 0}, {0, 0, 99}};
+  const Points3d kept = range_filter(points, 1.0, 100.0);
   ASSERT_EQ(kept.size(), 4u);
   EXPECT_EQ(kept[0], points[1]);
-  const Points down = voxel_downsample(kept, 1.0);
+  const Points3d down = voxel_downsample(kept, 1.0);
   ASSERT_EQ(down.size(), 3u);  // (3.2, 0.1) shares the voxel of (3, 0) and comes later
   EXPECT_EQ(down[0], points[1]);
   EXPECT_EQ(down[1], points[4]);
-  data::Scan scan = {{1, 2, 3, 0}, {NAN, 0, 0, 0}, {0, INFINITY, 0, 0}};
+  Scan scan = {{1, 2, 3, 0}, {NAN, 0, 0, 0}, {0, INFINITY, 0, 0}};
   EXPECT_EQ(to_points(scan).size(), 1u);
 }
 
 TEST(Preprocessing, AzimuthTimesAndConstantVelocityDeskew) {
-  const Points points = {{-1, 1e-9, 0}, {0, 1, 0}, {1, 0, 0}, {0, -1, 0}};
+  const Points3d points = {{-1, 1e-9, 0}, {0, 1, 0}, {1, 0, 0}, {0, -1, 0}};
   const auto t = azimuth_timestamps(points);
   EXPECT_NEAR(t[0], 0.0, 1e-6);  // starts behind, turns clockwise: left, front, right
   EXPECT_NEAR(t[1], 0.25, 1e-12);
   EXPECT_NEAR(t[2], 0.5, 1e-12);
   EXPECT_NEAR(t[3], 0.75, 1e-12);
-  const Points same = deskew(points, t, Eigen::Matrix4d::Identity());
+  const Points3d same = deskew(points, t, Eigen::Matrix4d::Identity());
   for (std::size_t i = 0; i < points.size(); ++i) EXPECT_LT((same[i] - points[i]).norm(), 1e-12);
   // Moving 1 m forward a sweep: a point taken at time t moves by (t - 0.5) m along x.
-  const Points moved = deskew(points, t, translation(1.0));
+  const Points3d moved = deskew(points, t, translation(1.0));
   for (std::size_t i = 0; i < points.size(); ++i)
     EXPECT_LT((moved[i] - points[i] - Eigen::Vector3d(t[i] - 0.5, 0, 0)).norm(), 1e-9);
 }
@@ -251,7 +252,7 @@ TEST(TrajectoryMetrics, AteIgnoresARigidTransformOfTheEstimate) {
   const auto aligned = absolute_trajectory_error(moved, truth);
   EXPECT_NEAR(aligned.rmse_m, ate, 1e-9);
   EXPECT_TRUE((aligned.T_gt_estimate * G).isApprox(absolute_trajectory_error(noisy, truth).T_gt_estimate, 1e-9));
-  EXPECT_THROW(absolute_trajectory_error(moved, wavy_trajectory(99)), std::invalid_argument);
+  EXPECT_THROW(absolute_trajectory_error(moved, wavy_trajectory(99)), Error);
 }
 
 TEST(TrajectoryMetrics, RpeOfATinyTrajectoryByHand) {
@@ -376,11 +377,11 @@ struct Scene {
   }
 
   /// A 64-beam x 1024-column sweep (+2 to -24.8 deg) from T_world_lidar, 1 cm range noise.
-  data::Scan scan(const Eigen::Matrix4d& T_world_lidar, std::mt19937& rng) const {
+  Scan scan(const Eigen::Matrix4d& T_world_lidar, std::mt19937& rng) const {
     std::normal_distribution<double> noise(0.0, 0.01);
     const Eigen::Matrix3d R = T_world_lidar.topLeftCorner<3, 3>();
     const Eigen::Vector3d o = T_world_lidar.topRightCorner<3, 1>();
-    data::Scan points;
+    Scan points;
     for (int beam = 0; beam < 64; ++beam) {
       const double elevation = (2.0 - 26.8 * beam / 63.0) * kDeg;
       for (int col = 0; col < 1024; ++col) {
@@ -426,7 +427,7 @@ TEST(Registration, RecoversAKnownMotionBetweenTwoSweeps) {
   const Eigen::Matrix4d B = A * pose(rot(2 * kDeg, {0.1, 0.1, 1}), {0.8, 0.2, 0.05});
   VoxelHashMap map(1.0, 20);
   map.add_points(voxel_downsample(to_points(scene.scan(A, rng)), 0.5));
-  const Points source = voxel_downsample(voxel_downsample(to_points(scene.scan(B, rng)), 0.5), 1.5);
+  const Points3d source = voxel_downsample(voxel_downsample(to_points(scene.scan(B, rng)), 0.5), 1.5);
   const auto result = align_points_to_map(source, map, Eigen::Matrix4d::Identity(), 6.0, 2.0);
   EXPECT_TRUE(result.converged);
   EXPECT_GT(result.correspondences, source.size() / 2);
@@ -462,19 +463,19 @@ TEST(Pipeline, TracksASimulatedDriveWithinFiveCentimetres) {
 
 /// The three real KITTI 00 scans, optionally thinned to every `beam_stride`-th beam through the
 /// projection (64 -> 16 beams at stride 4).
-std::vector<data::Scan> kitti_scans(int beam_stride) {
+std::vector<Scan> kitti_scans(int beam_stride) {
   data::ImageOptions sparse;
   sparse.beam_stride = beam_stride;
-  std::vector<data::Scan> scans;
+  std::vector<Scan> scans;
   for (int i = 0; i < 3; ++i) {
     const auto scan = data::read_bin(test::kitti_sample() / "velodyne" / ("00000" + std::to_string(i) + ".bin"));
-    scans.push_back(beam_stride > 1 ? data::back_project(data::project_image(scan, nullptr, sparse).image) : scan);
+    scans.push_back(data::sparse_scan(scan, sparse));
   }
   return scans;
 }
 
 /// The per-frame motions T_prev_cur the pipeline estimates over the scans.
-std::vector<Eigen::Matrix4d> motions(const std::vector<data::Scan>& scans) {
+std::vector<Eigen::Matrix4d> motions(const std::vector<Scan>& scans) {
   OdometryPipeline odometry;
   for (const auto& scan : scans) odometry.register_frame(scan);
   std::vector<Eigen::Matrix4d> deltas;
@@ -485,10 +486,10 @@ std::vector<Eigen::Matrix4d> motions(const std::vector<data::Scan>& scans) {
 /// An oracle that shares nothing with ICP: the pure forward offset x (0.4 to 1.0 m, 2.5 cm steps)
 /// that puts the most points of scan `b` within 5 cm of scan `a` at almost full resolution. It ignores
 /// the small turn and sideways motion, so it agrees with ICP to a few centimetres only.
-double best_forward_offset(const data::Scan& a, const data::Scan& b) {
+double best_forward_offset(const Scan& a, const Scan& b) {
   VoxelHashMap dense(0.1, 20);  // reaches 10 cm or more around a query; keeps points 2.2 cm apart
   dense.add_points(range_filter(to_points(a), 3.0, 100.0));
-  const Points source = voxel_downsample(range_filter(to_points(b), 3.0, 100.0), 0.5);
+  const Points3d source = voxel_downsample(range_filter(to_points(b), 3.0, 100.0), 0.5);
   double best_x = 0.0;
   int best_count = -1;
   for (double x = 0.4; x <= 1.0; x += 0.025) {
@@ -533,7 +534,7 @@ TEST(Pipeline, RealKittiFramesSparsifiedTo16Beams) {
 }
 
 TEST(Pipeline, RejectsABadConfig) {
-  OdometryConfig config;
+  OdometryOptions config;
   config.min_range = 200.0;
   EXPECT_ERROR_MENTIONS(OdometryPipeline{config}, "min_range");
   config = {};

@@ -18,7 +18,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 struct Frame {
-  data::Scan scan;
+  Scan scan;
   std::vector<std::uint32_t> labels;
 };
 Frame real_frame(int f) {
@@ -29,14 +29,14 @@ Frame real_frame(int f) {
 }
 
 /// HDL-64E pixel (64 x 1024) of a point, -1 outside the field of view (REFERENCE.md formula).
-int pixel(const data::PointXYZI& p) {
+int pixel(const PointXYZI& p) {
   const double r = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
   const double v = (1 - (std::asin(p.z / r) - (-25.0 * kPi / 180)) / (28.0 * kPi / 180)) * 64;
   const double u = 0.5 * (1 - std::atan2(p.y, p.x) / kPi) * 1024;
   if (!(v >= 0 && v < 64)) return -1;
   return int(v) * 1024 + std::clamp(int(u), 0, 1023);
 }
-float range(const data::PointXYZI& p) { return std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z); }
+float range(const PointXYZI& p) { return std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z); }
 
 TEST(Pairs, SectorsSplitTheAzimuthEvenly) {
   EXPECT_EQ(sector_of(-1.f, -0.01f, 8), 0);  // just below -pi
@@ -117,7 +117,7 @@ TEST(Pairs, ASequenceWithoutMovableObjectsGivesEqualCopiesAndBadLabelsFail) {
   std::filesystem::create_directories(dir / "in/sequences/07/velodyne");
   std::filesystem::create_directories(dir / "in/sequences/07/labels");
   const Frame frame = real_frame(0);
-  data::Scan kept;
+  Scan kept;
   std::vector<std::uint32_t> labels;
   for (std::size_t i = 0; i < frame.scan.size(); ++i) {
     if (data::is_movable(data::semantic_id(frame.labels[i]))) continue;
@@ -143,7 +143,7 @@ TEST(Pairs, ASequenceWithoutMovableObjectsGivesEqualCopiesAndBadLabelsFail) {
   EXPECT_ERROR_MENTIONS(generate_pairs(options, [](const FrameReport&) {}), "labels", "no labels");
 }
 
-std::vector<Eigen::Vector3d> as_vectors(const data::Scan& scan) {
+std::vector<Eigen::Vector3d> as_vectors(const Scan& scan) {
   std::vector<Eigen::Vector3d> out;
   for (const auto& p : scan) out.emplace_back(p.x, p.y, p.z);
   return out;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <map>
 
-#include "data/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 #include "data/semantic_kitti.hpp"
@@ -43,7 +43,7 @@ Eigen::Matrix4d sensor_at(double x, double y, double z, double yaw = 0) {
 
 TEST(Sim, TheSimSensorProfileProjectsBeamBIntoRowB) {
   const sim::LidarModel lidar;
-  data::Scan rays;
+  Scan rays;
   for (int b = 0; b < lidar.beams; ++b) {
     for (int c = 0; c < lidar.columns; c += 37) {
       const Eigen::Vector3f p = 10.f * lidar.direction(b, c);
@@ -171,7 +171,7 @@ TEST(Sim, PosesMapStaticPointsOfTwoFramesOntoTheSameSurfaces) {
 struct ScanStats {
   double median_range, p90_range, road, building, vegetation;
 };
-ScanStats stats_of(const data::Scan& scan, const std::vector<std::uint32_t>& labels) {
+ScanStats stats_of(const Scan& scan, const std::vector<std::uint32_t>& labels) {
   std::vector<float> ranges;
   std::map<std::uint16_t, double> share;
   for (std::size_t i = 0; i < scan.size(); ++i) {

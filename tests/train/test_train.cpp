@@ -44,7 +44,7 @@ TEST(Train, PairsAreSparsifiedByBeamAndColumnStrides) {
 }
 
 /// A small simulated data set and a small network, so that training takes seconds.
-TrainConfig tiny_config(const test::TempDir& dir) {
+TrainOptions tiny_config(const test::TempDir& dir) {
   if (!std::filesystem::exists(dir / "data/dataset.json")) {
     sim::SimulateOptions sim;
     sim.out = dir / "data";
@@ -52,7 +52,7 @@ TrainConfig tiny_config(const test::TempDir& dir) {
     sim.frames = 6;
     sim::simulate(sim);
   }
-  TrainConfig config;
+  TrainOptions config;
   config.data = dir / "data";
   config.out = dir / "run";
   config.epochs = 2;
@@ -73,7 +73,7 @@ std::map<std::string, torch::Tensor> weights(const std::filesystem::path& checkp
   return out;
 }
 
-void expect_resuming_gives_the_uninterrupted_model(TrainConfig config, const test::TempDir& dir) {
+void expect_resuming_gives_the_uninterrupted_model(TrainOptions config, const test::TempDir& dir) {
   const auto straight = train(config, false);
   ASSERT_EQ(straight.history.size(), 2u);
   EXPECT_TRUE(std::filesystem::exists(dir / "run/best.pt"));
@@ -100,14 +100,14 @@ TEST(Train, ResumingAfterAnEpochGivesTheSameModelAsAnUninterruptedRun) {
 
 TEST(Train, ResumingAMatchedRunWithAutomaticWeightsGivesTheSameModel) {
   test::TempDir dir;
-  TrainConfig config = tiny_config(dir);
+  TrainOptions config = tiny_config(dir);
   config.loss.topology = model::Topology::Matched;
   config.lambda_auto = 0.2;
   config.bn_calibration = 4;  // and BatchNorm recalibrated before each validation
   expect_resuming_gives_the_uninterrupted_model(config, dir);
   // The weights computed at initialisation are the run's: resuming does not compute them again.
-  const auto saved = TrainConfig::from_json(model::read_checkpoint_meta(dir / "interrupted/last.pt").config, "last.pt");
-  const auto first = TrainConfig::from_json(model::read_checkpoint_meta(dir / "run/last.pt").config, "last.pt");
+  const auto saved = TrainOptions::from_json(model::read_checkpoint_meta(dir / "interrupted/last.pt").config, "last.pt");
+  const auto first = TrainOptions::from_json(model::read_checkpoint_meta(dir / "run/last.pt").config, "last.pt");
   EXPECT_GT(saved.loss.lambda_out, 0);
   EXPECT_EQ(saved.loss.lambda_out, first.loss.lambda_out);
   EXPECT_EQ(saved.loss.lambda_512, first.loss.lambda_512);
@@ -115,7 +115,7 @@ TEST(Train, ResumingAMatchedRunWithAutomaticWeightsGivesTheSameModel) {
 
 TEST(Train, LambdaAutoMakesEachTermsGradientTheGivenFractionOfL1s) {
   test::TempDir dir;
-  const TrainConfig config = tiny_config(dir);
+  const TrainOptions config = tiny_config(dir);
   const auto data = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, 3);
   const float scale = config.net.scale;
   model::LossTarget target{data.static_xyz / scale, data.both_valid, data.input_valid, {}};
@@ -155,7 +155,7 @@ TEST(Train, LambdaAutoMakesEachTermsGradientTheGivenFractionOfL1s) {
 
 TEST(Train, TheBestCheckpointIsChosenOnValidationL1Alone) {
   test::TempDir dir;
-  TrainConfig config = tiny_config(dir);
+  TrainOptions config = tiny_config(dir);
   config.epochs = 3;
   const auto result = train(config, false);
   ASSERT_EQ(result.history.size(), 3u);
@@ -170,7 +170,7 @@ TEST(Train, TheBestCheckpointIsChosenOnValidationL1Alone) {
 
 TEST(Train, RefusesToOverwriteARunAndReportsCorruptCheckpoints) {
   test::TempDir dir;
-  TrainConfig config = tiny_config(dir);
+  TrainOptions config = tiny_config(dir);
   config.epochs = 1;
   train(config, false);
   EXPECT_ERROR_MENTIONS(train(config, false), "run", "already holds a run");

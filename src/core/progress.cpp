@@ -1,4 +1,4 @@
-#include "data/progress.hpp"
+#include "core/progress.hpp"
 
 #include <unistd.h>
 

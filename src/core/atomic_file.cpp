@@ -1,4 +1,4 @@
-#include "data/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 
 #include <signal.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "data/error.hpp"
+#include "core/error.hpp"
 
 namespace glidr {
 

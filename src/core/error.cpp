@@ -1,4 +1,4 @@
-#include "data/error.hpp"
+#include "core/error.hpp"
 
 namespace glidr {
 

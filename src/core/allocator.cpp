@@ -1,4 +1,4 @@
-#include "data/allocator.hpp"
+#include "core/allocator.hpp"
 
 #include <malloc.h>
 

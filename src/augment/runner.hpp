@@ -1,0 +1,42 @@
+#pragma once
+// Augmentation of whole inputs, what `glidr augment` (and any other front end) runs: a sequence
+// folder or one .bin scan frame by frame, or a stack of range images, with every output written
+// and the frames' figures added up. The loader's quirks live here: a sequence's poses, calib and
+// times are copied (so that the output is a sequence again), a lone scan's labels are found in
+// the sibling labels/ folder.
+//
+// Output folder: velodyne/*.bin (the augmented static scans), labels/*.label (the mask of every
+// input point), and on request ply/, npy/ ([3, h, w] augmented images) and png/ (bird's-eye views:
+// input, augmented, mask). Range-image input writes augmented.npy [N, 3, h, w] and mask.npy
+// [N, h, w] (the .label encoding per pixel of the network's image, 0 where the input had no return).
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+#include "augment/augmenter.hpp"
+#include "mask/mask_quality.hpp"
+
+namespace glidr::augment {
+
+struct RunOptions {
+  std::filesystem::path in;   // a .bin scan, a .npy of [N,] 3, H, W xyz images, or a sequence folder
+  std::filesystem::path out;  // made if missing, and removed again if the run fails before writing
+  bool png = false, ply = false, npy = false;
+  std::size_t max_frames = 0;  // 0: all
+};
+
+/// Everything the frames of one run add up to.
+struct RunTotals {
+  std::size_t frames = 0, points_in = 0, points_out = 0, dynamic = 0, ground = 0, unlabelled = 0, labelled_frames = 0;
+  double infer_ms = 0, frame_ms = 0;  // sums over the frames
+  mask::MaskQuality quality;          // of the labelled frames
+};
+
+/// Progress on stderr; fails with one line naming the file.
+RunTotals run(Augmenter& augmenter, const RunOptions& options);
+
+/// {frames, points_in, points_out, dynamic_points, ground_points, unlabelled_points, tau_m,
+/// infer_ms, frame_ms (means), out, mask: {frames, precision, recall, iou} or null}.
+nlohmann::json to_json(const RunTotals& totals, const RunOptions& options, float tau);
+
+}  // namespace glidr::augment
