@@ -44,6 +44,7 @@ if(GLIDR_WITH_TORCH)
 endif()
 add_subdirectory(src/odometry)
 
+add_subdirectory(bench/figures)  # the benchmarks' workloads: `glidr bench` runs them too
 add_subdirectory(apps/glidr)
 
 if(GLIDR_BUILD_TESTS)

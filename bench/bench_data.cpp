@@ -1,13 +1,13 @@
 // Preprocessing of the real 124k-point KITTI scan: read, project, sparsify (one core).
 #include <benchmark/benchmark.h>
 
+#include "bench/figures/workloads.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 
 namespace {
 
-const std::filesystem::path kScan =
-    std::filesystem::path(GLIDR_SHARED_DIR) / "data/kitti-00-sample/sequences/00/velodyne/000000.bin";
+const std::filesystem::path kScan = glidr::bench::kitti_sample_scan();
 
 void BM_ReadBin(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(glidr::data::read_bin(kScan));
@@ -22,9 +22,10 @@ void BM_Project64x1024(benchmark::State& state) {
 }
 BENCHMARK(BM_Project64x1024)->Unit(benchmark::kMillisecond);
 
+/// The workload of `glidr bench`'s preprocess_ms.
 void BM_Preprocess16x128(benchmark::State& state) {
-  const auto options = glidr::data::ImageOptions::sparse();
-  for (auto _ : state) benchmark::DoNotOptimize(glidr::data::project_image(glidr::data::read_bin(kScan), nullptr, options));
+  const auto work = glidr::bench::preprocess_workload();
+  for (auto _ : state) work.run();
 }
 BENCHMARK(BM_Preprocess16x128)->Unit(benchmark::kMillisecond);
 

@@ -2,6 +2,7 @@
 // pixels that have a return in both (about 1,900 points, metres).
 #include <benchmark/benchmark.h>
 
+#include "bench/figures/workloads.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 #include "metrics/emd.hpp"
@@ -14,7 +15,7 @@ struct ScanPair {
 };
 
 ScanPair sparse_pair() {
-  const auto dir = std::filesystem::path(GLIDR_SHARED_DIR) / "data/kitti-00-sample/sequences/00/velodyne";
+  const auto dir = glidr::bench::kitti_sample_sequence() / "velodyne";
   const auto options = glidr::data::ImageOptions::sparse();
   const auto i0 = glidr::data::project_image(glidr::data::read_bin(dir / "000000.bin"), nullptr, options).image;
   const auto i1 = glidr::data::project_image(glidr::data::read_bin(dir / "000001.bin"), nullptr, options).image;

@@ -3,17 +3,15 @@
 #include <benchmark/benchmark.h>
 
 #include "odometry/pipeline.hpp"
-#include "odometry/rate.hpp"
+#include "bench/figures/workloads.hpp"
 
 namespace {
 
 using glidr::Points3d;
 
-const std::filesystem::path kSequence = std::filesystem::path(GLIDR_SHARED_DIR) / "data/kitti-00-sample/sequences/00";
-
 const std::vector<Points3d>& frames(int beam_stride) {
-  static const std::vector<Points3d> dense = glidr::odometry::load_frames(kSequence, 3, 1);
-  static const std::vector<Points3d> sparse = glidr::odometry::load_frames(kSequence, 3, 4);
+  static const std::vector<Points3d> dense = glidr::bench::load_frames(glidr::bench::kitti_sample_sequence(), 3, 1);
+  static const std::vector<Points3d> sparse = glidr::bench::load_frames(glidr::bench::kitti_sample_sequence(), 3, 4);
   return beam_stride > 1 ? sparse : dense;
 }
 

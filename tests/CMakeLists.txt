@@ -26,13 +26,16 @@ if(GLIDR_WITH_TORCH)
   target_precompile_headers(test_train PRIVATE <torch/torch.h>)
   add_dependencies(test_train glidr)
 endif()
-glidr_test(cli SOURCES test_cli.cpp cli/test_bad_input.cpp cli/test_golden.cpp DEPS glidr_data)
+glidr_test(cli SOURCES cli/test_cli.cpp cli/test_bad_input.cpp cli/test_golden.cpp cli/test_odometry_cli.cpp DEPS glidr_data)
 add_dependencies(test_cli glidr)
 if(GLIDR_WITH_TORCH)
   target_compile_definitions(test_cli PRIVATE GLIDR_HAS_TORCH)  # glidr has train, augment, eval, slam-eval
 endif()
-glidr_test(odometry SOURCES odometry/test_odometry.cpp DEPS glidr_odometry)
-add_dependencies(test_odometry glidr)
+glidr_test(odometry
+  SOURCES odometry/test_se3.cpp odometry/test_voxel_hash_map.cpp odometry/test_preprocessing.cpp
+          odometry/test_adaptive_threshold.cpp odometry/test_registration.cpp odometry/test_pipeline.cpp
+          odometry/test_trajectory_metrics.cpp odometry/test_trajectory_picture.cpp odometry/test_sequence_runner.cpp
+  DEPS glidr_odometry)
 glidr_test(metrics SOURCES metrics/test_metrics.cpp DEPS glidr_metrics)
 glidr_test(mask SOURCES mask/test_mask.cpp DEPS glidr_mask)
 if(GLIDR_WITH_TORCH)

@@ -39,6 +39,11 @@ inline std::filesystem::path kitti_sample() {
   return std::filesystem::path(GLIDR_SHARED_DIR) / "data" / "kitti-00-sample" / "sequences" / "00";
 }
 
+/// 50 consecutive real KITTI 00 frames with KITTI's poses and calibration (no labels).
+inline std::filesystem::path kitti_frames() {
+  return std::filesystem::path(GLIDR_SHARED_DIR) / "data" / "kitti-00-frames-0-49" / "sequences" / "00";
+}
+
 inline void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
 }

@@ -1,13 +1,11 @@
 # The glidr command: thin front ends over the libraries.
 find_package(CLI11 REQUIRED)
 add_executable(glidr main.cpp cmd_info.cpp cmd_project.cpp cmd_convert.cpp cmd_simulate.cpp cmd_pairs.cpp cmd_odometry.cpp
-                     cmd_bench.cpp bench_simulator.cpp image_options.cpp)
-target_link_libraries(glidr PRIVATE glidr_data glidr_sim glidr_pairs glidr_odometry CLI11::CLI11 nlohmann_json::nlohmann_json)
+                     cmd_bench.cpp image_options.cpp)
+target_link_libraries(glidr PRIVATE glidr_data glidr_sim glidr_pairs glidr_odometry glidr_bench_figures CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(GLIDR_WITH_TORCH)
-  target_sources(glidr PRIVATE cmd_train.cpp cmd_diagnose.cpp cmd_augment.cpp cmd_eval.cpp cmd_slam_eval.cpp bench_model.cpp bench_augment.cpp)
-  target_include_directories(glidr PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the GUDHI oracle header
-  target_link_libraries(glidr PRIVATE glidr_train glidr_augment glidr_eval glidr_topo ${BLAS_LIBRARIES})
+  target_sources(glidr PRIVATE cmd_train.cpp cmd_diagnose.cpp cmd_augment.cpp cmd_eval.cpp cmd_slam_eval.cpp)
+  target_link_libraries(glidr PRIVATE glidr_train glidr_augment glidr_eval glidr_bench_model)
   target_compile_definitions(glidr PRIVATE GLIDR_HAS_TORCH)
 endif()
-target_compile_definitions(glidr PRIVATE GLIDR_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 glidr_target_defaults(glidr)

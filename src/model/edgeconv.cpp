@@ -68,26 +68,4 @@ torch::Tensor EdgeConvImpl::forward(const torch::Tensor& features, const torch::
   return activate(a, b, extrema.max, extrema.min, node);
 }
 
-torch::Tensor EdgeConvImpl::forward_reference(const torch::Tensor& features, const torch::Tensor& valid,
-                                              const torch::Tensor& index) {
-  const std::int64_t B = features.size(0), N = features.size(1), C = features.size(2), K = index.size(2);
-  const auto batch = torch::arange(B, index.options()).view({B, 1, 1}).expand({B, N, K});
-  const auto f_j = features.index({batch, index});                 // [B, N, K, C]
-  const auto f_i = features.unsqueeze(2).expand({B, N, K, C});
-  const auto edges = torch::cat({f_j - f_i, f_i}, -1);              // [B, N, K, 2C]
-  const auto x = torch::matmul(edges, weight.to(features.dtype()).t());  // [B, N, K, C_out]
-  torch::Tensor mean, var;
-  if (is_training()) {
-    const auto keep = valid.to(torch::kBool);
-    const auto kept = x.index({keep});                             // [valid nodes, K, C_out]
-    mean = kept.mean(kBatchAndNodes);
-    var = kept.var(kBatchAndNodes, /*unbiased=*/false);
-  } else {
-    mean = running_mean.to(features.dtype());
-    var = running_var.to(features.dtype());
-  }
-  const auto y = (x - mean) / torch::sqrt(var + options.eps()) * gamma.to(features.dtype()) + beta.to(features.dtype());
-  return std::get<0>(torch::leaky_relu(y, options.negative_slope()).max(2));
-}
-
 }  // namespace glidr::model

@@ -32,10 +32,6 @@ class EdgeConvImpl : public torch::nn::Module {
   /// neighbours of valid ones and do not enter the BatchNorm statistics.
   torch::Tensor forward(const torch::Tensor& features, const torch::Tensor& valid);
 
-  /// The same layer computed naively on the materialised [B, N, k, C_out] edge tensor, in the
-  /// dtype of `features` (double in tests), with the neighbour indices given. For tests only.
-  torch::Tensor forward_reference(const torch::Tensor& features, const torch::Tensor& valid, const torch::Tensor& index);
-
   EdgeConvOptions options;
   torch::Tensor weight;                    // [C_out, 2 C_in]
   torch::Tensor gamma, beta;               // [C_out] BatchNorm affine

@@ -15,6 +15,7 @@
 #include "model/glidr_net.hpp"
 #include "model/spatial_knn.hpp"
 #include "model/top_k.hpp"
+#include "oracles/naive_edgeconv.hpp"
 #include "test_util.hpp"
 
 namespace glidr::model {
@@ -185,7 +186,7 @@ void compare_fast_and_reference(bool training) {
     layer->running_var.copy_(saved_var);
   }
   auto x_ref = features.to(torch::kFloat64).requires_grad_(true);
-  const auto reference = layer->forward_reference(x_ref, valid, index);
+  const auto reference = test::naive_edgeconv(*layer, x_ref, valid, index);
   (reference * projection).sum().backward();
 
   EXPECT_TRUE(torch::allclose(fast.to(torch::kFloat64), reference, 1e-4, 1e-4)) << (fast.to(torch::kFloat64) - reference).abs().max();
@@ -210,7 +211,7 @@ TEST(EdgeConv, FusedInferencePassEqualsTheNaiveLayer) {
   const auto features = torch::randn({2, 64, 5});
   const auto valid = valid_mask(2, 64, 7);
   const auto fused = layer->forward(features, valid);  // no grad, eval: the fused kernel
-  const auto reference = layer->forward_reference(features.to(torch::kFloat64), valid, knn_indices(features, valid, 6));
+  const auto reference = test::naive_edgeconv(*layer, features.to(torch::kFloat64), valid, knn_indices(features, valid, 6));
   EXPECT_TRUE(torch::allclose(fused.to(torch::kFloat64), reference, 1e-4, 1e-4));
 }
 

@@ -1,0 +1,76 @@
+// The Torch-linked workloads of `glidr bench` (inference on the real scan, a training step with
+// the paper's and the matched topology terms, the whole augmentation path, the certified EMD) and
+// exact H0 against GUDHI's Rips persistence on the same 2,048 points in 512-d (the
+// h0_speedup_vs_gudhi figure: BM_H0_Gudhi's time over BM_H0).
+#include <benchmark/benchmark.h>
+#include <torch/torch.h>
+
+#include <random>
+
+#include "bench/figures/model_workloads.hpp"
+#include "model/checkpoint.hpp"
+#include "model/threads.hpp"
+#include "oracles/gudhi_h0.hpp"
+
+namespace {
+
+using namespace glidr;
+
+model::Generator& network() {
+  static const model::ComputeThreads threads(2);
+  static model::Generator net = [] {
+    torch::manual_seed(0);
+    model::Generator g{model::NetOptions{}};
+    g.module()->eval();
+    return g;
+  }();
+  return net;
+}
+
+void BM_Infer(benchmark::State& state) {
+  const auto work = bench::infer_workload(network(), state.range(0) != 0);
+  for (auto _ : state) work.run();
+}
+BENCHMARK(BM_Infer)->Arg(0)->Arg(1)->ArgName("every_pixel_valid")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_TrainStep(benchmark::State& state) {
+  const auto work = bench::train_workload(network(), state.range(0) ? model::Topology::Matched : model::Topology::Paper);
+  for (auto _ : state) work.run();
+  network().module()->eval();
+  state.counters["scans_per_s"] = benchmark::Counter(8.0 * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrainStep)->Arg(0)->Arg(1)->ArgName("matched")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Augment(benchmark::State& state) {
+  const auto checkpoint = std::filesystem::temp_directory_path() / "glidr-bench-model.pt";
+  model::CheckpointMeta meta;
+  meta.config = {{"net", model::to_json(network().options())}};
+  model::save_checkpoint(checkpoint, network(), nullptr, meta);
+  const auto work = bench::augment_workload(checkpoint);
+  for (auto _ : state) work.run();
+  std::filesystem::remove(checkpoint);
+}
+BENCHMARK(BM_Augment)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Emd(benchmark::State& state) {
+  const auto work = bench::emd_workload();
+  for (auto _ : state) work.run();
+}
+BENCHMARK(BM_Emd)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_H0(benchmark::State& state) {
+  const auto work = bench::h0_workload();
+  for (auto _ : state) work.run();
+}
+BENCHMARK(BM_H0)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_H0_Gudhi(benchmark::State& state) {
+  std::mt19937_64 rng(3);  // the points of bench::h0_workload
+  std::normal_distribution<float> normal;
+  std::vector<float> points(2048 * 512);
+  for (auto& v : points) v = normal(rng);
+  for (auto _ : state) benchmark::DoNotOptimize(test::gudhi_h0_deaths(points.data(), 2048, 512));
+}
+BENCHMARK(BM_H0_Gudhi)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+}  // namespace

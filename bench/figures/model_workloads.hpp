@@ -1,0 +1,44 @@
+#pragma once
+// The Torch-linked figures: GLiDR inference on the real scan (and against the machine's sgemm
+// floor), a training step, exact H0, the whole augmentation path, and the certified EMD.
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+#include "bench/figures/workloads.hpp"
+#include "model/glidr_net.hpp"
+#include "model/loss.hpp"
+
+namespace glidr::bench {
+
+/// A default-size GLiDR network in evaluation mode (seed 0) and the real scan as its sparse
+/// 16 x 128 input; with `every_pixel_valid`, each empty pixel holds a copy of a random valid
+/// point moved by up to 0.25 m (fixed seed), so that inference runs all 2,048 nodes.
+/// facts: valid_nodes, gflop (nominal, all nodes).
+Workload infer_workload(model::Generator& net, bool every_pixel_valid);
+
+/// One Adam step at batch 8 (the scan with a little noise) with the given topology terms.
+/// facts: scans (8).
+Workload train_workload(model::Generator& net, model::Topology topology);
+
+/// Exact H0 of 2,048 random points in 512-d (the Gram product on both cores).
+Workload h0_workload();
+
+/// Read, project, infer, mask and write the real scan with `checkpoint` (2 threads).
+Workload augment_workload(const std::filesystem::path& checkpoint);
+
+/// The certified EMD of the real frame's sparse points against a jittered, shuffled copy (0.3 m
+/// per axis): the size and structure of an output-target pair. facts: points, certified_gap.
+Workload emd_workload();
+
+/// Multiply-add FLOPs of one GlidrNet forward over `nodes` nodes: the kNN Gram products of every
+/// layer, its node-wise linear maps and the decoder (nominal: the full N x N products).
+double glidr_flops(const model::NetOptions& options, double nodes);
+/// Time of one square sgemm of `flops` FLOPs on both cores.
+double sgemm_ms(double flops, int repeats);
+
+/// infer_ms, infer_floor_ratio, infer_all_valid_ms, ..., blas_core, augment_ms, emd_ms, h0_ms,
+/// train_scans_per_s, train_scans_per_s_matched.
+nlohmann::json model_figures(int repeats);
+
+}  // namespace glidr::bench

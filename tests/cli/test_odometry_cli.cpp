@@ -1,0 +1,62 @@
+// `glidr odometry` driven as a user would: the rate and errors against the sequence's poses, the
+// real KITTI frames without ground truth, and failures that name the file.
+#include <nlohmann/json.hpp>
+
+#include "odometry/scene.hpp"
+#include "test_util.hpp"
+
+namespace glidr {
+namespace {
+
+using namespace test;
+
+using Run = test::GlidrRun;
+
+Run glidr(const std::string& args, const TempDir& dir) { return test::run_glidr(args, dir); }
+
+TEST(Cli, OdometryReportsRateAndErrorsAgainstTheSequencePoses) {
+  TempDir dir;
+  const auto seq = write_drive(dir, 12);
+  const auto run = glidr("odometry --in " + seq.string() + " --out " + (dir / "est.txt").string() + " --png " +
+                             (dir / "traj.png").string() + " --json",
+                         dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto report = nlohmann::json::parse(run.out);
+  EXPECT_EQ(report["frames"], 12);
+  EXPECT_GT(report["hz"].get<double>(), 0.0);
+  EXPECT_LT(report["ate_m"].get<double>(), 0.05);
+  EXPECT_LT(report["rpe_trans_m"].get<double>(), 0.05);
+  EXPECT_LT(report["rpe_rot_deg"].get<double>(), 0.5);
+  EXPECT_TRUE(report.contains("kitti_t_err_pct"));  // null: a 7 m drive has no 100 m segment
+  EXPECT_EQ(data::read_poses(dir / "est.txt").size(), 12u);
+  EXPECT_GT(std::filesystem::file_size(dir / "traj.png"), 100u);
+  EXPECT_NE(run.err.find("12/12 frames"), std::string::npos) << run.err;
+}
+
+TEST(Cli, OdometryOfTheRealFramesWithoutGroundTruth) {
+  TempDir dir;
+  const auto run = glidr("odometry --in " + test::kitti_sample().string() + " --beam-stride 4 --json", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto report = nlohmann::json::parse(run.out);
+  EXPECT_EQ(report["frames"], 3);
+  EXPECT_FALSE(report.contains("ate_m"));
+}
+
+TEST(Cli, OdometryFailuresNameTheFile) {
+  TempDir dir;
+  auto run = glidr("odometry --in " + (dir / "nowhere").string(), dir);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_NE(run.err.find("nowhere"), std::string::npos) << run.err;
+  const auto seq = write_drive(dir, 3);
+  data::write_poses(dir / "short.txt", drive(2));
+  run = glidr("odometry --in " + seq.string() + " --gt " + (dir / "short.txt").string(), dir);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("short.txt: 2 poses for 3 scans"), std::string::npos) << run.err;
+  run = glidr("odometry --in " + seq.string() + " --source nothing", dir);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("nothing"), std::string::npos) << run.err;
+}
+
+}  // namespace
+}  // namespace glidr

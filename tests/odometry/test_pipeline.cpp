@@ -1,0 +1,122 @@
+// The pipeline: a simulated drive, the real KITTI frames (dense and 16 beams), bad options.
+#include "data/projection.hpp"
+#include "odometry/pipeline.hpp"
+#include "odometry/se3.hpp"
+#include "odometry/trajectory_metrics.hpp"
+#include "scene.hpp"
+#include "test_util.hpp"
+
+namespace glidr::odometry {
+namespace {
+
+using namespace test;
+
+/// T_world_lidar relative to the first frame, the odometry's world.
+Trajectory relative_to_first(const Trajectory& poses) {
+  Trajectory out;
+  for (const auto& T : poses) out.push_back(se3_inverse(poses.front()) * T);
+  return out;
+}
+
+TEST(Pipeline, TracksASimulatedDriveWithinFiveCentimetres) {
+  const Scene scene;
+  const Trajectory truth = drive(50);
+  std::mt19937 rng(2);
+  OdometryPipeline odometry;
+  for (const auto& T : truth) odometry.register_frame(scene.scan(T, rng));
+  const Trajectory gt = relative_to_first(truth);
+  const auto ate = absolute_trajectory_error(odometry.poses(), gt);
+  const auto rpe = relative_pose_error(odometry.poses(), gt);
+  EXPECT_LT(ate.rmse_m, 0.05);
+  EXPECT_LT(rpe.trans_rmse_m, 0.03);
+  EXPECT_LT(rpe.rot_rmse_deg, 0.2);
+  EXPECT_LT(odometry.sigma(), 2.0);  // learned from the motion
+  std::printf("[ simulated drive: ATE %.4f m, RPE %.4f m / %.4f deg, sigma %.3f m ]\n", ate.rmse_m,
+              rpe.trans_rmse_m, rpe.rot_rmse_deg, odometry.sigma());
+}
+
+// ---- The real KITTI frames --------------------------------------------------------------------
+
+/// The three real KITTI 00 scans, optionally thinned to every `beam_stride`-th beam through the
+/// projection (64 -> 16 beams at stride 4).
+std::vector<Scan> kitti_scans(int beam_stride) {
+  data::ImageOptions sparse;
+  sparse.beam_stride = beam_stride;
+  std::vector<Scan> scans;
+  for (int i = 0; i < 3; ++i) {
+    const auto scan = data::read_bin(test::kitti_sample() / "velodyne" / ("00000" + std::to_string(i) + ".bin"));
+    scans.push_back(data::sparse_scan(scan, sparse));
+  }
+  return scans;
+}
+
+/// The per-frame motions T_prev_cur the pipeline estimates over the scans.
+std::vector<Eigen::Matrix4d> motions(const std::vector<Scan>& scans) {
+  OdometryPipeline odometry;
+  for (const auto& scan : scans) odometry.register_frame(scan);
+  std::vector<Eigen::Matrix4d> deltas;
+  for (std::size_t i = 1; i < scans.size(); ++i) deltas.push_back(se3_inverse(odometry.poses()[i - 1]) * odometry.poses()[i]);
+  return deltas;
+}
+
+/// An oracle that shares nothing with ICP: the pure forward offset x (0.4 to 1.0 m, 2.5 cm steps)
+/// that puts the most points of scan `b` within 5 cm of scan `a` at almost full resolution. It ignores
+/// the small turn and sideways motion, so it agrees with ICP to a few centimetres only.
+double best_forward_offset(const Scan& a, const Scan& b) {
+  VoxelHashMap dense(0.1, 20);  // reaches 10 cm or more around a query; keeps points 2.2 cm apart
+  dense.add_points(range_filter(to_points(a), 3.0, 100.0));
+  const Points3d source = voxel_downsample(range_filter(to_points(b), 3.0, 100.0), 0.5);
+  double best_x = 0.0;
+  int best_count = -1;
+  for (double x = 0.4; x <= 1.0; x += 0.025) {
+    int count = 0;
+    for (const auto& p : source) {
+      Eigen::Vector3d q;
+      double d2 = 0.0;
+      count += dense.nearest(p + Eigen::Vector3d(x, 0, 0), q, d2) && d2 < 0.05 * 0.05;
+    }
+    if (count > best_count) std::tie(best_x, best_count) = std::make_tuple(x, count);
+  }
+  return best_x;
+}
+
+void expect_forward_motion(const std::vector<Eigen::Matrix4d>& deltas, double min_forward, double max_forward) {
+  for (const auto& T : deltas) {
+    EXPECT_GT(T(0, 3), min_forward) << T;
+    EXPECT_LT(T(0, 3), max_forward) << T;
+    EXPECT_LT(std::hypot(T(1, 3), T(2, 3)), 0.05) << T;
+    EXPECT_LT(rotation_angle(T.topLeftCorner<3, 3>()), 0.5 * kDeg) << T;
+  }
+}
+
+// KITTI's camera ground truth for frames 0-2 of sequence 00 says 0.859 m and 0.858 m a frame, but
+// these three scans themselves align at about 0.70 m a frame: ICP with dense maps, the brute-force
+// overlap oracle above (0.65 m) and the registration of frame 0 to frame 2 directly (1.45 m) all
+// agree, and so do ICP and the oracle on the points above the ground only (z > -1.3, -0.5 or
+// +0.5 m: 0.69-0.70 m and 0.65-0.68 m) and ICP after KISS-ICP's KITTI vertical-angle correction
+// (0.205 deg, 0.70 m). The tests pin the scans' own motion and check it against the oracle.
+TEST(Pipeline, RealKittiFramesMoveForwardAsTheScansThemselvesAlign) {
+  const auto scans = kitti_scans(1);
+  const auto deltas = motions(scans);
+  expect_forward_motion(deltas, 0.62, 0.78);
+  EXPECT_NEAR(deltas[0](0, 3), best_forward_offset(scans[0], scans[1]), 0.07);
+  EXPECT_NEAR(deltas[1](0, 3), best_forward_offset(scans[1], scans[2]), 0.07);
+}
+
+TEST(Pipeline, RealKittiFramesSparsifiedTo16Beams) {
+  // With one 16-beam scan as the map, the first registration is pulled toward the scan pattern
+  // (0.53 m); the second, against two scans, is back to 0.67 m.
+  expect_forward_motion(motions(kitti_scans(4)), 0.45, 0.80);
+}
+
+TEST(Pipeline, RejectsABadConfig) {
+  OdometryOptions config;
+  config.min_range = 200.0;
+  EXPECT_ERROR_MENTIONS(OdometryPipeline{config}, "min_range");
+  config = {};
+  config.voxel_size = 0.0;
+  EXPECT_ERROR_MENTIONS(OdometryPipeline{config}, "voxel_size");
+}
+
+}  // namespace
+}  // namespace glidr::odometry
