@@ -81,7 +81,7 @@ void register_train(CLI::App& app) {
                           {"best_val_l1", result.best_val_l1}};
     if (!result.history.empty()) {
       const auto& last = result.history.back();
-      out["last"] = {{"train_total", last.train_total}, {"val_total", last.val_total}, {"val_l1", last.val_l1},
+      out["last"] = {{"train_total", last.train.total}, {"val_total", last.val.total}, {"val_l1", last.val.l1},
                      {"scans_per_s", last.scans_per_s}};
     }
     if (flags->json)

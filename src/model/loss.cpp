@@ -106,54 +106,54 @@ torch::Tensor topology_loss(const torch::Tensor& points, const torch::Tensor& va
   return torch::stack(per_scan).mean();
 }
 
-torch::Tensor diagram_loss(const torch::Tensor& points, const torch::Tensor& target_xyz, const torch::Tensor& valid,
-                           const std::vector<const topo::H0Result*>& target, LossNorm norm) {
+namespace {
+
+/// The mean over the batch of `cost(b, mst, target_mst)` per scan: `points`' MSTs [B, N, D] over
+/// `valid` computed here, the target's given; a scan with no edge in either costs 0.
+template <class Cost>
+torch::Tensor mean_matched_cost(const torch::Tensor& points, const torch::Tensor& valid, const std::vector<const topo::H0Result*>& target,
+                                Cost cost) {
   if (std::int64_t(target.size()) != points.size(0)) throw Error("loss: target diagrams for a different batch size");
   const auto h0 = batch_h0(points, valid);
-  const auto x = target_xyz.detach().to(points.dtype());
   std::vector<torch::Tensor> per_scan;
   for (std::int64_t b = 0; b < points.size(0); ++b) {
     const auto& edges = h0[std::size_t(b)].edges;
     const auto& target_edges = target[std::size_t(b)]->edges;
+    per_scan.push_back(edges.empty() || target_edges.empty() ? zero_like_sum(points) : cost(b, edges, target_edges));
+  }
+  return torch::stack(per_scan).mean();
+}
+
+}  // namespace
+
+torch::Tensor diagram_loss(const torch::Tensor& points, const torch::Tensor& target_xyz, const torch::Tensor& valid,
+                           const std::vector<const topo::H0Result*>& target, LossNorm norm) {
+  const auto x = target_xyz.detach().to(points.dtype());
+  return mean_matched_cost(points, valid, target, [&](std::int64_t b, const auto& edges, const auto& target_edges) {
     if (edges.size() != target_edges.size()) {
       throw Error("loss: the output has " + std::to_string(edges.size() + 1) + " nodes and its target " +
                   std::to_string(target_edges.size() + 1));
-    }
-    if (edges.empty()) {
-      per_scan.push_back(zero_like_sum(points));
-      continue;
     }
     // Both sets' deaths, sorted, as the same function of their points: equal sets cost exactly 0.
     const auto deaths = std::get<0>(edge_lengths(x[b], target_edges).sort());
     const auto sorted = std::get<0>(edge_lengths(points[b], edges).sort());
     const auto cost = (sorted - deaths).abs();
-    per_scan.push_back(norm == LossNorm::Scan ? cost.sum() : cost.mean());
-  }
-  return torch::stack(per_scan).mean();
+    return norm == LossNorm::Scan ? cost.sum() : cost.mean();
+  });
 }
 
 torch::Tensor signature_loss(const torch::Tensor& embedding, const torch::Tensor& target_xyz, const torch::Tensor& valid,
                              const std::vector<const topo::H0Result*>& target, LossNorm norm) {
-  if (std::int64_t(target.size()) != embedding.size(0)) throw Error("loss: target diagrams for a different batch size");
-  const auto h0 = batch_h0(embedding, valid);
   const auto x = target_xyz.detach().to(embedding.dtype());
-  std::vector<torch::Tensor> per_scan;
-  for (std::int64_t b = 0; b < embedding.size(0); ++b) {
-    const auto& z_edges = h0[std::size_t(b)].edges;
-    const auto& x_edges = target[std::size_t(b)]->edges;
-    if (z_edges.empty() || x_edges.empty()) {
-      per_scan.push_back(zero_like_sum(embedding));
-      continue;
-    }
+  return mean_matched_cost(embedding, valid, target, [&](std::int64_t b, const auto& z_edges, const auto& x_edges) {
     const auto nodes = valid[b].to(torch::kBool).nonzero().squeeze(1);
     const auto z_scale = rms_pairwise_distance(embedding[b], nodes), x_scale = rms_pairwise_distance(x[b], nodes);
     // 1/2 |A_X[pi_X] - A_Z[pi_X]|^2 + 1/2 |A_Z[pi_Z] - A_X[pi_Z]|^2, each A normalised by its scale.
     const auto on_x = edge_lengths(x[b], x_edges) / x_scale - edge_lengths(embedding[b], x_edges) / z_scale;
     const auto on_z = edge_lengths(embedding[b], z_edges) / z_scale - edge_lengths(x[b], z_edges) / x_scale;
     const auto cost = 0.5 * ((on_x * on_x).sum() + (on_z * on_z).sum());
-    per_scan.push_back(norm == LossNorm::Scan ? cost : cost / double(x_edges.size() + z_edges.size()));
-  }
-  return torch::stack(per_scan).mean();
+    return norm == LossNorm::Scan ? cost : cost / double(x_edges.size() + z_edges.size());
+  });
 }
 
 torch::Tensor authors_code_loss(const torch::Tensor& values) {

@@ -31,6 +31,10 @@ void LossSums::add(const model::LossTerms& t) {
   ++batches;
 }
 
+LossMeans LossSums::means() const {
+  return {mean(total), mean(l1), mean(topo_out), mean(topo_128), mean(topo_512), mean(return_bce)};
+}
+
 void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainOptions& config) {
   frames = std::min(frames, train_set.frames());
   if (frames <= 0) return;

@@ -27,6 +27,7 @@ struct LossSums {
   int batches = 0;
   void add(const model::LossTerms& t);
   double mean(double v) const { return batches ? v / batches : 0.0; }
+  LossMeans means() const;
 };
 
 /// BatchNorm statistics recomputed over `frames` frames spread evenly over `train_set`, in

@@ -1,5 +1,6 @@
 #include "train/train_config.hpp"
 
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -12,24 +13,23 @@ namespace {
 using nlohmann::json;
 
 /// The record's numbers by column name, in the order of losses.csv.
-const std::vector<std::pair<const char*, double EpochRecord::*>>& record_fields() {
-  static const std::vector<std::pair<const char*, double EpochRecord::*>> fields = {
-      {"lr", &EpochRecord::lr},
-      {"seconds", &EpochRecord::seconds},
-      {"scans_per_s", &EpochRecord::scans_per_s},
-      {"train_total", &EpochRecord::train_total},
-      {"train_l1", &EpochRecord::train_l1},
-      {"train_topo_out", &EpochRecord::train_topo_out},
-      {"train_topo_128", &EpochRecord::train_topo_128},
-      {"train_topo_512", &EpochRecord::train_topo_512},
-      {"train_return", &EpochRecord::train_return},
-      {"val_total", &EpochRecord::val_total},
-      {"val_l1", &EpochRecord::val_l1},
-      {"val_topo_out", &EpochRecord::val_topo_out},
-      {"val_topo_128", &EpochRecord::val_topo_128},
-      {"val_topo_512", &EpochRecord::val_topo_512},
-      {"val_return", &EpochRecord::val_return},
-  };
+using Field = std::function<double&(EpochRecord&)>;
+const std::vector<std::pair<std::string, Field>>& record_fields() {
+  static const std::vector<std::pair<std::string, Field>> fields = [] {
+    std::vector<std::pair<std::string, Field>> f = {
+        {"lr", [](EpochRecord& r) -> double& { return r.lr; }},
+        {"seconds", [](EpochRecord& r) -> double& { return r.seconds; }},
+        {"scans_per_s", [](EpochRecord& r) -> double& { return r.scans_per_s; }},
+    };
+    const std::pair<const char*, double LossMeans::*> terms[] = {{"total", &LossMeans::total},       {"l1", &LossMeans::l1},
+                                                                 {"topo_out", &LossMeans::topo_out}, {"topo_128", &LossMeans::topo_128},
+                                                                 {"topo_512", &LossMeans::topo_512}, {"return", &LossMeans::return_bce}};
+    for (auto pass : {&EpochRecord::train, &EpochRecord::val})
+      for (const auto& [name, term] : terms)
+        f.push_back({std::string(pass == &EpochRecord::train ? "train_" : "val_") + name,
+                     [pass, term = term](EpochRecord& r) -> double& { return (r.*pass).*term; }});
+    return f;
+  }();
   return fields;
 }
 
@@ -37,14 +37,15 @@ const std::vector<std::pair<const char*, double EpochRecord::*>>& record_fields(
 
 json EpochRecord::to_json() const {
   json j = {{"epoch", epoch}};
-  for (const auto& [name, field] : record_fields()) j[name] = this->*field;
+  EpochRecord copy = *this;
+  for (const auto& [name, field] : record_fields()) j[name] = field(copy);
   return j;
 }
 
 EpochRecord EpochRecord::from_json(const json& j) {
   EpochRecord r;
   r.epoch = j.at("epoch");
-  for (const auto& [name, field] : record_fields()) r.*field = j.value(name, 0.0);
+  for (const auto& [name, field] : record_fields()) field(r) = j.value(name, 0.0);
   return r;
 }
 
@@ -53,9 +54,9 @@ std::string history_csv(const std::vector<EpochRecord>& history) {
   csv << "epoch";
   for (const auto& [name, field] : record_fields()) csv << ',' << name;
   csv << '\n';
-  for (const auto& r : history) {
+  for (EpochRecord r : history) {
     csv << r.epoch;
-    for (const auto& [name, field] : record_fields()) csv << ',' << r.*field;
+    for (const auto& [name, field] : record_fields()) csv << ',' << field(r);
     csv << '\n';
   }
   return csv.str();

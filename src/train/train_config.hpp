@@ -36,11 +36,15 @@ struct TrainOptions {
   static TrainOptions from_json(const nlohmann::json& json, const std::filesystem::path& source);
 };
 
+/// The loss terms of a pass, means over its batches (each unweighted but the total).
+struct LossMeans {
+  double total = 0, l1 = 0, topo_out = 0, topo_128 = 0, topo_512 = 0, return_bce = 0;
+};
+
 struct EpochRecord {
   int epoch = 0;
   double lr = 0, seconds = 0, scans_per_s = 0;
-  double train_total = 0, train_l1 = 0, train_topo_out = 0, train_topo_128 = 0, train_topo_512 = 0, train_return = 0;
-  double val_total = 0, val_l1 = 0, val_topo_out = 0, val_topo_128 = 0, val_topo_512 = 0, val_return = 0;
+  LossMeans train, val;
 
   nlohmann::json to_json() const;
   /// Fields missing from older histories read as 0.

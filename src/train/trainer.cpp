@@ -29,10 +29,10 @@ void write_history(const std::filesystem::path& out, const std::vector<EpochReco
   series[2] = {"train l1", {}, {44, 160, 44}};
   series[3] = {"val l1", {}, {214, 39, 40}};
   for (const auto& r : history) {
-    series[0].values.push_back(r.train_total);
-    series[1].values.push_back(r.val_total);
-    series[2].values.push_back(r.train_l1);
-    series[3].values.push_back(r.val_l1);
+    series[0].values.push_back(r.train.total);
+    series[1].values.push_back(r.val.total);
+    series[2].values.push_back(r.train.l1);
+    series[3].values.push_back(r.val.l1);
   }
   data::write_png(out / "losses.png", data::line_chart("GLIDR TRAINING LOSS", "EPOCH", series, true));
 }
@@ -165,21 +165,11 @@ TrainResult train(TrainOptions config, bool resume) {
     r.lr = lr;
     r.seconds = seconds;
     r.scans_per_s = double(train_set.frames()) / seconds;
-    r.train_total = sums.mean(sums.total);
-    r.train_l1 = sums.mean(sums.l1);
-    r.train_topo_out = sums.mean(sums.topo_out);
-    r.train_topo_128 = sums.mean(sums.topo_128);
-    r.train_topo_512 = sums.mean(sums.topo_512);
-    r.train_return = sums.mean(sums.return_bce);
-    r.val_total = val.mean(val.total);
-    r.val_l1 = val.mean(val.l1);
-    r.val_topo_out = val.mean(val.topo_out);
-    r.val_topo_128 = val.mean(val.topo_128);
-    r.val_topo_512 = val.mean(val.topo_512);
-    r.val_return = val.mean(val.return_bce);
+    r.train = sums.means();
+    r.val = val.means();
     result.history.push_back(r);
     char summary[200];
-    std::snprintf(summary, sizeof summary, "train %.4g  val %.4g (l1 %.4g)  %.3g scans/s", r.train_total, r.val_total, r.val_l1, r.scans_per_s);
+    std::snprintf(summary, sizeof summary, "train %.4g  val %.4g (l1 %.4g)  %.3g scans/s", r.train.total, r.val.total, r.val.l1, r.scans_per_s);
     progress.finish(summary);
 
     json history = json::array();
@@ -188,15 +178,15 @@ TrainResult train(TrainOptions config, bool resume) {
     meta.epochs_done = epoch + 1;
     meta.rng_state = rng_text(rng);
     // The best checkpoint by reconstruction alone: the topology terms reward small embeddings.
-    const bool best = r.val_l1 < meta.best_val;
-    if (best) meta.best_val = r.val_l1;
+    const bool best = r.val.l1 < meta.best_val;
+    if (best) meta.best_val = r.val.l1;
     model::save_checkpoint(last_path, net, &adam, meta);
     if (best) model::save_checkpoint(best_path, net, &adam, meta);
     write_history(config.out, result.history);
   }
   result.best_val_l1 = meta.best_val;
   for (const auto& r : result.history)
-    if (r.val_l1 == meta.best_val) result.best_epoch = r.epoch;
+    if (r.val.l1 == meta.best_val) result.best_epoch = r.epoch;
   return result;
 }
 

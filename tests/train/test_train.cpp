@@ -87,7 +87,7 @@ void expect_resuming_gives_the_uninterrupted_model(TrainOptions config, const te
   config.epochs = 2;
   const auto resumed = train(config, true);
   ASSERT_EQ(resumed.history.size(), 2u);
-  EXPECT_EQ(resumed.history[1].train_total, straight.history[1].train_total);
+  EXPECT_EQ(resumed.history[1].train.total, straight.history[1].train.total);
   const auto after = weights(dir / "interrupted/last.pt");
   ASSERT_EQ(after.size(), reference.size());
   for (const auto& [name, tensor] : reference) EXPECT_TRUE(torch::equal(tensor, after.at(name))) << name;
@@ -160,12 +160,12 @@ TEST(Train, TheBestCheckpointIsChosenOnValidationL1Alone) {
   const auto result = train(config, false);
   ASSERT_EQ(result.history.size(), 3u);
   const auto best = std::min_element(result.history.begin(), result.history.end(),
-                                     [](const EpochRecord& a, const EpochRecord& b) { return a.val_l1 < b.val_l1; });
+                                     [](const EpochRecord& a, const EpochRecord& b) { return a.val.l1 < b.val.l1; });
   EXPECT_EQ(result.best_epoch, best->epoch);
-  EXPECT_EQ(result.best_val_l1, best->val_l1);
+  EXPECT_EQ(result.best_val_l1, best->val.l1);
   EXPECT_EQ(model::read_checkpoint_meta(dir / "run/best.pt").epochs_done, best->epoch);
   // The topology terms are in the total, not in the choice.
-  EXPECT_GT(best->val_total, best->val_l1);
+  EXPECT_GT(best->val.total, best->val.l1);
 }
 
 TEST(Train, RefusesToOverwriteARunAndReportsCorruptCheckpoints) {
