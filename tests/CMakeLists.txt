@@ -43,3 +43,10 @@ if(GLIDR_WITH_TORCH)
   target_precompile_headers(test_augment PRIVATE <torch/torch.h>)
   glidr_test(eval SOURCES eval/test_eval.cpp DEPS glidr_eval glidr_pairs glidr_sim)
 endif()
+
+# The layering, checked on the sources: the network and the metrics include no file parser (they
+# link glidr_core, not glidr_data), and nothing that ships includes a test oracle.
+add_test(NAME Layering.ModelAndMetricsIncludeNoFileFormat
+         COMMAND sh -c "! grep -rn '#include \"data/' ${PROJECT_SOURCE_DIR}/src/model ${PROJECT_SOURCE_DIR}/src/metrics ${PROJECT_SOURCE_DIR}/src/core")
+add_test(NAME Layering.ShippedCodeIncludesNoTestOracle
+         COMMAND sh -c "! grep -rn '#include \"\\(oracles\\|test_util\\)' ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/apps ${PROJECT_SOURCE_DIR}/bench/figures")

@@ -1,6 +1,6 @@
 #pragma once
 // SE(3) and SO(3) in the few forms the odometry needs, written once and tested
-// (tests/odometry/test_odometry.cpp). Transforms are 4x4 homogeneous matrices named by frames:
+// (tests/odometry/test_se3.cpp). Transforms are 4x4 homogeneous matrices named by frames:
 // T_a_b maps coordinates in frame b to frame a, so T_a_c = T_a_b * T_b_c.
 //
 // A twist xi = (rho, phi) puts the translational part first, as Sophus (and so KISS-ICP) does:
