@@ -7,11 +7,15 @@ option(GLIDR_WERROR "Treat warnings as errors (CI)" OFF)
 option(GLIDR_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GLIDR_BUILD_BENCH "Build the Google Benchmark targets" ON)
 option(GLIDR_BUILD_FUZZ "Build the libFuzzer targets (clang; see scripts/fuzz.sh)" OFF)
+option(GLIDR_BUILD_PYTHON "Build the Python module (with Torch; needs pybind11, python3-dev, NumPy)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(GLIDR_BUILD_PYTHON AND GLIDR_WITH_TORCH)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static libraries go into the Python module too
+endif()
 
 find_program(GLIDR_CCACHE ccache)
 if(GLIDR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -46,6 +50,13 @@ add_subdirectory(src/odometry)
 
 add_subdirectory(bench/figures)  # the benchmarks' workloads: `glidr bench` runs them too
 add_subdirectory(apps/glidr)
+
+if(GLIDR_BUILD_PYTHON AND GLIDR_WITH_TORCH)
+  if(GLIDR_BUILD_TESTS)
+    enable_testing()
+  endif()
+  add_subdirectory(python)
+endif()
 
 if(GLIDR_BUILD_TESTS)
   enable_testing()

@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev  # tests and benchmarks
   libgudhi-dev libboost-dev                 # GUDHI Rips persistence: test oracle and benchmark
   clang libclang-rt-14-dev                  # sanitizers (ASan/UBSan/TSan) and libFuzzer
+  python3 python3-dev pybind11-dev python3-numpy python3-pytest  # the Python module and its tests
 )
 
 missing=()

@@ -40,6 +40,8 @@ def load(results):
             continue
         for seed_dir in sorted(os.listdir(folder)):
             path = os.path.join(folder, seed_dir)
+            if not os.path.exists(os.path.join(path, "losses.csv")):
+                continue  # still training
             entry = {"seed": int(seed_dir.split("-")[1])}
             with open(os.path.join(path, "losses.csv")) as f:
                 entry["history"] = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
@@ -100,6 +102,18 @@ def validation_table(runs):
         epochs = sorted({len(e["history"]) for e in entries})
         cells = [f"{best[s]:.4g}" if s in best else "-" for s in (0, 1, 2)]
         lines.append(f"| {LABELS[row]} | {'/'.join(map(str, epochs))} | " + " | ".join(cells) + f" | {mean_std(list(best.values()))} |")
+    return "\n".join(lines)
+
+
+def selection_table(runs):
+    """Which epoch the old rule (lowest validation total) would have kept, against the L1 rule."""
+    lines = ["| row | seed | best epoch by val L1 (L1) | by val total (its L1) |", "|---|---|---|---|"]
+    for row in ROWS:
+        for e in sorted(runs.get(row, []), key=lambda e: e["seed"]):
+            by_l1 = min(e["history"], key=lambda h: h["val_l1"])
+            by_total = min(e["history"], key=lambda h: h["val_total"])
+            lines.append(f"| {LABELS[row]} | {e['seed']} | {int(by_l1['epoch'])} ({by_l1['val_l1']:.4g}) | "
+                         f"{int(by_total['epoch'])} ({by_total['val_l1']:.4g}) |")
     return "\n".join(lines)
 
 
@@ -181,6 +195,8 @@ def main():
     print(validation_table(runs))
     print("\n## Test split (sequence 09, 300 frames, paper metrics, metres, sparse 16 x 128)\n")
     print(test_table(runs))
+    print("\n## Checkpoint selection: validation L1 against the old total\n")
+    print(selection_table(runs))
     print("\n## Diagnostics (means over seeds; effective rank of each embedding over 16 validation scans)\n")
     print(diagnostics_table(runs))
 

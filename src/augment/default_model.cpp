@@ -13,7 +13,7 @@ std::filesystem::path default_model() {
     path = env;
   }
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such checkpoint (the default model; give --model)");
+  if (!std::filesystem::is_regular_file(path, ec)) fail_io(path, "no such checkpoint (the default model; give --model)");
   return path;
 }
 

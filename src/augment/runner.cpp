@@ -135,7 +135,7 @@ void run_images(Augmenter& augmenter, const RunOptions& options, RunTotals& tota
 
 RunTotals run(Augmenter& augmenter, const RunOptions& options) {
   std::error_code ec;
-  if (!fs::exists(options.in, ec)) fail(options.in, "no such file or folder");
+  if (!fs::exists(options.in, ec)) fail_io(options.in, "no such file or folder");
   OutputFolder out(options.out);
   RunTotals totals;
   if (options.in.extension() == ".npy")

@@ -19,11 +19,11 @@ std::atomic<unsigned> g_counter{0};
 
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
   const auto parent = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
-  if (!std::filesystem::is_directory(parent)) fail(target_, "output directory does not exist");
+  if (!std::filesystem::is_directory(parent)) fail_io(target_, "output directory does not exist");
   temporary_ = parent / ("." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()) +
                          "-" + std::to_string(g_counter++));
   file_ = std::fopen(temporary_.c_str(), "wb");
-  if (!file_) fail(target_, std::string("cannot write: ") + std::strerror(errno));
+  if (!file_) fail_io(target_, std::string("cannot write: ") + std::strerror(errno));
 }
 
 AtomicFile::~AtomicFile() {
@@ -37,7 +37,7 @@ AtomicFile::~AtomicFile() {
 void AtomicFile::write(const void* bytes, std::size_t size) {
   if (!file_) fail(target_, "write after commit");
   if (size > 0 && std::fwrite(bytes, 1, size, file_) != size) {
-    fail(target_, std::string("write failed: ") + std::strerror(errno));
+    fail_io(target_, std::string("write failed: ") + std::strerror(errno));
   }
 }
 
@@ -50,7 +50,7 @@ void AtomicFile::commit() {
   std::error_code ignored;
   if (!flushed || !closed) {
     std::filesystem::remove(temporary_, ignored);
-    fail(target_, std::string("write failed: ") + std::strerror(flushed ? errno : flush_errno));
+    fail_io(target_, std::string("write failed: ") + std::strerror(flushed ? errno : flush_errno));
   }
   if (std::rename(temporary_.c_str(), target_.c_str()) != 0) {
     const int rename_errno = errno;
@@ -107,8 +107,8 @@ int remove_stale_temporaries(const std::filesystem::path& folder) {
 void check_output_target(const std::filesystem::path& target) {
   const auto parent = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
   std::error_code ec;
-  if (!std::filesystem::is_directory(parent, ec)) fail(target, "output directory does not exist");
-  if (::access(parent.c_str(), W_OK) != 0) fail(target, std::string("cannot write: ") + std::strerror(errno));
+  if (!std::filesystem::is_directory(parent, ec)) fail_io(target, "output directory does not exist");
+  if (::access(parent.c_str(), W_OK) != 0) fail_io(target, std::string("cannot write: ") + std::strerror(errno));
 }
 
 void write_text_atomically(const std::filesystem::path& target, const std::string& text) {
@@ -119,17 +119,17 @@ void write_text_atomically(const std::filesystem::path& target, const std::strin
 
 std::string read_file(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) fail(path, "no such file");
+  if (!std::filesystem::exists(path, ec)) fail_io(path, "no such file");
   if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, expected a file");
   // Resource bound: the text and PLY files read whole are refused above 1 GiB, before reading.
   constexpr std::uintmax_t kMaxBytes = std::uintmax_t(1) << 30;
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (!ec && size > kMaxBytes) fail(path, std::to_string(size) + " bytes is more than the 1 GiB this reader accepts");
   std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
+  if (!in) fail_io(path, std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream contents;
   contents << in.rdbuf();
-  if (in.bad()) fail(path, "read failed");
+  if (in.bad()) fail_io(path, "read failed");
   return contents.str();
 }
 

@@ -6,4 +6,8 @@ void fail(const std::filesystem::path& path, const std::string& problem) {
   throw Error(path.string() + ": " + problem);
 }
 
+void fail_io(const std::filesystem::path& path, const std::string& problem) {
+  throw IoError(path.string() + ": " + problem);
+}
+
 }  // namespace glidr

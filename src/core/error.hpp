@@ -12,7 +12,17 @@ class Error : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The failures of the file system itself (a missing file or folder, one that cannot be opened,
+/// read or written), as opposed to a file whose content is bad: the Python module raises OSError
+/// for these and ValueError for the others; the command treats both alike.
+class IoError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// Throws Error("<path>: <problem>").
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& problem);
+/// Throws IoError("<path>: <problem>").
+[[noreturn]] void fail_io(const std::filesystem::path& path, const std::string& problem);
 
 }  // namespace glidr

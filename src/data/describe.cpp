@@ -105,7 +105,8 @@ json describe(const std::filesystem::path& p, const std::filesystem::path& label
     info["kind"] = "ply";
     return info;
   }
-  fail(p, std::filesystem::exists(p, ec) ? "unknown file type (expected .bin, .label, .npy, .ply or a sequence folder)" : "no such file");
+  if (!std::filesystem::exists(p, ec)) fail_io(p, "no such file");
+  fail(p, "unknown file type (expected .bin, .label, .npy, .ply or a sequence folder)");
 }
 
 }  // namespace glidr::data

@@ -16,12 +16,12 @@ namespace {
 /// Opens `path` for reading and returns its size in bytes; fails clearly when it cannot.
 std::FILE* open_for_read(const std::filesystem::path& path, std::size_t& size) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) fail(path, "no such file");
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "not a regular file");
+  if (!std::filesystem::exists(path, ec)) fail_io(path, "no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) fail_io(path, "not a regular file");
   size = std::filesystem::file_size(path, ec);
   if (ec) fail(path, "cannot stat: " + ec.message());
   std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) fail(path, std::string("cannot open: ") + std::strerror(errno));
+  if (!file) fail_io(path, std::string("cannot open: ") + std::strerror(errno));
   return file;
 }
 

@@ -156,10 +156,10 @@ std::vector<float> NpyArray::to_float32() const {
 
 NpyArray read_npy(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, std::filesystem::exists(path, ec) ? "not a regular file" : "no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) fail_io(path, std::filesystem::exists(path, ec) ? "not a regular file" : "no such file");
   const std::size_t file_size = std::filesystem::file_size(path, ec);
   std::ifstream in(path, std::ios::binary);
-  if (!in || ec) fail(path, "cannot open");
+  if (!in || ec) fail_io(path, "cannot open");
   char prefix[12] = {};
   in.read(prefix, 10);
   if (in.gcount() < 10 || std::memcmp(prefix, kMagic, kMagicSize) != 0) fail(path, "not a .npy file (bad magic)");

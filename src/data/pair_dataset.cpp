@@ -52,7 +52,7 @@ XyzImages read_xyz_images(const std::filesystem::path& path, PairLayout layout) 
 
 PairDataset open_pair_dataset(const std::filesystem::path& dir) {
   std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec)) fail(dir, "no such data set folder");
+  if (!std::filesystem::is_directory(dir, ec)) fail_io(dir, "no such data set folder");
   PairDataset dataset;
   dataset.dir = dir;
   std::map<long, std::filesystem::path> dynamic, statics;

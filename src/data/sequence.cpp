@@ -25,9 +25,9 @@ bool is_sequence_dir(const std::filesystem::path& dir) {
 
 SequenceFiles open_sequence(const std::filesystem::path& dir, const std::filesystem::path& scan_subdir) {
   std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec)) fail(dir, "no such sequence folder");
+  if (!std::filesystem::is_directory(dir, ec)) fail_io(dir, "no such sequence folder");
   const auto scan_dir = dir / scan_subdir;
-  if (!std::filesystem::is_directory(scan_dir, ec)) fail(scan_dir, "no such scan folder");
+  if (!std::filesystem::is_directory(scan_dir, ec)) fail_io(scan_dir, "no such scan folder");
   SequenceFiles seq;
   seq.dir = dir;
   seq.scans = files_with_extension(scan_dir, ".bin");

@@ -71,7 +71,7 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     auto dynamic = data::open_sequence(dir);
     auto statics = data::open_sequence(dir, std::filesystem::path("static") / "velodyne");
     if (!dynamic.has_labels()) fail(dir / "labels", "the segmented-out method needs labels");
-    if (dynamic.poses.empty()) fail(dir / "poses.txt", "no such file (ground truth needed)");
+    if (dynamic.poses.empty()) fail_io(dir / "poses.txt", "no such file (ground truth needed)");
     if (statics.frames() != dynamic.frames()) {
       fail(statics.dir / "static", std::to_string(statics.frames()) + " static scans for " + std::to_string(dynamic.frames()) + " dynamic ones");
     }

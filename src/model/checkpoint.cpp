@@ -34,7 +34,7 @@ std::uint64_t get_u64(const std::string& in, std::size_t at) {
 
 torch::serialize::InputArchive open_archive(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such checkpoint");
+  if (!std::filesystem::is_regular_file(path, ec)) fail_io(path, "no such checkpoint");
   const std::string file = read_file(path);
   if (file.size() < kHeader || file.compare(0, sizeof kMagic, kMagic, sizeof kMagic) != 0) {
     fail(path, "not a glidr checkpoint (no GLiDR-checkpoint header)");

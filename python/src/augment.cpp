@@ -1,0 +1,106 @@
+// GLiDR at inference: Augmenter (the shipped default model unless one is named).
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "arrays.hpp"
+#include "augment/augmenter.hpp"
+#include "augment/default_model.hpp"
+
+namespace glidr::python {
+namespace {
+
+/// What augment() returns; arrays made once, owning their memory.
+struct AugmentResult {
+  py::array_t<float> points, intensity, input_image, output_image;
+  py::array_t<std::uint8_t> mask, empty;
+  py::array_t<std::uint32_t> labels;
+  double infer_ms = 0;
+};
+
+AugmentResult to_result(const augment::Augmented& a) {
+  AugmentResult r;
+  const auto n = py::ssize_t(a.points.size());
+  std::vector<float> xyz, intensity;
+  for (const auto& p : a.points) {
+    xyz.insert(xyz.end(), {p.x, p.y, p.z});
+    intensity.push_back(p.intensity);
+  }
+  r.points = owned<float>({n, 3}, xyz.data());
+  r.intensity = owned<float>({n}, intensity.data());
+  const int h = a.input.height, w = a.input.width;
+  r.input_image = owned<float>({3, h, w}, to_chw(a.input).data());
+  r.output_image = owned<float>({3, h, w}, to_chw(a.output).data());
+  r.empty = owned<std::uint8_t>({h, w}, a.empty.data());
+  const auto& labels = a.mask.labels;
+  r.labels = owned<std::uint32_t>({py::ssize_t(labels.size())}, labels.data());
+  std::vector<std::uint8_t> dynamic(labels.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) dynamic[i] = labels[i] == mask::kDynamicLabel;
+  r.mask = owned<std::uint8_t>({py::ssize_t(dynamic.size())}, dynamic.data());
+  r.infer_ms = a.infer_ms;
+  return r;
+}
+
+std::unique_ptr<augment::Augmenter> make_augmenter(std::optional<std::filesystem::path> model, int threads, float tau, const std::string& sensor) {
+  if (threads < 0) throw Error("Augmenter: threads must not be negative");
+  if (!(tau > 0)) throw Error("Augmenter: tau must be positive");
+  augment::AugmentOptions options;
+  options.threads = threads;
+  options.mask.tau = tau;
+  options.image.sensor = data::sensor_profile(sensor);
+  const auto path = model ? *model : augment::default_model();
+  py::gil_scoped_release release;
+  return std::make_unique<augment::Augmenter>(path, options);
+}
+
+}  // namespace
+
+void bind_augment(py::module_& m) {
+  py::class_<AugmentResult>(m, "AugmentResult", "One augmented scan.")
+      .def_readonly("points", &AugmentResult::points, "float32 (M, 3): the augmented static scan, metres.")
+      .def_readonly("intensity", &AugmentResult::intensity, "float32 (M,): the input's reflectance at each point's pixel.")
+      .def_readonly("mask", &AugmentResult::mask, "uint8 (N,): 1 where the input point is dynamic.")
+      .def_readonly("labels", &AugmentResult::labels, "uint32 (N,): the mask in the .label encoding (9 static, 251 dynamic, 0 unlabelled).")
+      .def_readonly("input_image", &AugmentResult::input_image, "float32 (3, h, w): the network's input image.")
+      .def_readonly("output_image", &AugmentResult::output_image, "float32 (3, h, w): the augmented static scan as an image (zeros: no point).")
+      .def_readonly("empty", &AugmentResult::empty, "uint8 (h, w): input returns the network says have no static return.")
+      .def_readonly("infer_ms", &AugmentResult::infer_ms);
+
+  py::class_<augment::Augmenter>(m, "Augmenter", "GLiDR at inference: a raw scan in, the augmented static scan and the mask out.")
+      .def(py::init(&make_augmenter), py::arg("model") = py::none(), py::arg("threads") = 0, py::arg("tau") = 1.0f,
+           py::arg("sensor") = "hdl64",
+           "model: a checkpoint (default: $GLIDR_MODEL, else the shipped models/glidr-sparse-town/model.pt); threads: 0 for all "
+           "cores; tau: the mask threshold (metres along the ray); sensor: hdl64, vlp16 or sim-hdl64.")
+      .def_property_readonly("height", &augment::Augmenter::height)
+      .def_property_readonly("width", &augment::Augmenter::width)
+      .def(
+          "augment",
+          [](augment::Augmenter& self, const FloatArray& points) {
+            const Scan scan = to_scan(points, "augment points");
+            augment::Augmented a;
+            {
+              py::gil_scoped_release release;
+              a = self.raw_scan(scan);
+            }
+            if (a.input.returns() == 0) throw Error("augment: no point of the scan falls in the network's image");
+            return to_result(a);
+          },
+          py::arg("points"), "Augments one scan, points (N, 3) or (N, 4).")
+      .def(
+          "augment_batch",
+          [](augment::Augmenter& self, const std::vector<FloatArray>& scans) {
+            std::vector<AugmentResult> out;
+            for (std::size_t i = 0; i < scans.size(); ++i) {
+              const Scan scan = to_scan(scans[i], "augment_batch scan " + std::to_string(i));
+              augment::Augmented a;
+              {
+                py::gil_scoped_release release;
+                a = self.raw_scan(scan);
+              }
+              out.push_back(to_result(a));
+            }
+            return out;
+          },
+          py::arg("scans"), "Augments each scan of a list.");
+}
+
+}  // namespace glidr::python
