@@ -34,7 +34,7 @@ endif()
 glidr_test(odometry
   SOURCES odometry/test_se3.cpp odometry/test_voxel_hash_map.cpp odometry/test_preprocessing.cpp
           odometry/test_adaptive_threshold.cpp odometry/test_registration.cpp odometry/test_pipeline.cpp
-          odometry/test_trajectory_metrics.cpp odometry/test_trajectory_picture.cpp odometry/test_sequence_runner.cpp
+          odometry/test_trajectory_metrics.cpp odometry/test_trajectory_picture.cpp odometry/test_sequence_runner.cpp odometry/test_rigidity.cpp
   DEPS glidr_odometry)
 glidr_test(metrics SOURCES metrics/test_metrics.cpp DEPS glidr_metrics)
 glidr_test(mask SOURCES mask/test_mask.cpp DEPS glidr_mask)

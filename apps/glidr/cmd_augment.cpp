@@ -7,6 +7,7 @@
 
 #include "augment/default_model.hpp"
 #include "augment/runner.hpp"
+#include "core/error.hpp"
 #include "commands.hpp"
 #include "image_options.hpp"
 
@@ -15,7 +16,7 @@ namespace glidr::cli {
 void register_augment(CLI::App& app) {
   auto* cmd = app.add_subcommand("augment", "Augmented static scan and static/dynamic mask from a sparse dynamic scan");
   struct Flags {
-    std::string model, in, out;
+    std::string model, in, out, slam_points = "output";
     bool json = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -31,6 +32,10 @@ void register_augment(CLI::App& app) {
   cmd->add_option("--tau", options->mask.tau, "Mask threshold: metres along the ray from the augmented static scan")->capture_default_str();
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
   cmd->add_option("--max-frames", run->max_frames, "Only the first N frames (0: all)")->capture_default_str();
+  cmd->add_option("--slam-points", flags->slam_points,
+                  "What velodyne/ holds: output (the network's points), masked (the input's static points) or hybrid (those and "
+                  "the network's where the input is dynamic)")
+      ->capture_default_str();
   cmd->add_flag("--json", flags->json, "Print the summary as JSON");
   add_image_flags(cmd, image);
   cmd->callback([=] {
@@ -40,6 +45,11 @@ void register_augment(CLI::App& app) {
     augment::RunOptions r = *run;
     r.in = flags->in;
     r.out = flags->out;
+    try {
+      r.slam_points = augment::parse_slam_points(flags->slam_points);
+    } catch (const Error& e) {
+      throw CLI::ValidationError("--slam-points", e.what());
+    }
     augment::Augmenter augmenter(flags->model.empty() ? augment::default_model() : std::filesystem::path(flags->model), o);
     const auto totals = augment::run(augmenter, r);
     const auto j = augment::to_json(totals, r, o.mask.tau);

@@ -77,7 +77,22 @@ Augmented Augmenter::finish(const data::RangeImage& sparse, const Scan& points, 
     const float* q = a.output.xyz.data() + 3 * p;
     a.points.push_back({q[0], q[1], q[2], sparse.intensity[p]});
   }
-  a.mask = mask::dynamic_mask(points, where, {a.output.view(), a.empty.data()}, options_.mask);
+  const mask::StaticScan static_scan{a.output.view(), a.empty.data()};
+  a.mask = mask::dynamic_mask(points, where, static_scan, options_.mask);
+  // The input nodes' own labels (for the SLAM inputs), each at its pixel.
+  Scan nodes;
+  mask::PixelCoordinates at;
+  for (std::size_t p = 0; p < a.input.valid.size(); ++p) {
+    if (!a.input.valid[p]) continue;
+    nodes.push_back({a.input.xyz[3 * p], a.input.xyz[3 * p + 1], a.input.xyz[3 * p + 2], sparse.intensity[p]});
+    at.u.push_back(float(p % std::size_t(a.input.width)));
+    at.v.push_back(float(p / std::size_t(a.input.width)));
+  }
+  const auto node_mask = mask::dynamic_mask(nodes, at, static_scan, options_.mask);
+  a.input_intensity.assign(sparse.intensity.begin(), sparse.intensity.end());
+  a.node_labels.assign(a.input.valid.size(), mask::kUnlabelled);
+  for (std::size_t p = 0, k = 0; p < a.input.valid.size(); ++p)
+    if (a.input.valid[p]) a.node_labels[p] = node_mask.labels[k++];
   return a;
 }
 

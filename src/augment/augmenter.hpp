@@ -36,6 +36,8 @@ struct Augmented {
   NodeImage input;                  // the network's input image (its sparse nodes), metres
   NodeImage output;                 // the augmented static scan as nodes: valid where it holds a point
   std::vector<std::uint8_t> empty;  // [nodes]: input returns the network says have no static return
+  std::vector<float> input_intensity;        // [nodes]: the input's reflectance
+  std::vector<std::uint32_t> node_labels;    // [nodes]: the mask of each input node at its own pixel
   Scan points;                      // the augmented static scan (the input's intensity)
   mask::DynamicMask mask;           // one label per input point
   data::ProjectionStats stats;      // of the raw scan's projection

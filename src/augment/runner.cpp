@@ -32,9 +32,10 @@ void write_frame(const fs::path& out, const std::string& stem, const Scan& input
   if (options.npy) dirs.push_back("npy");
   if (options.png) dirs.push_back("png");
   for (const auto& dir : dirs) fs::create_directories(out / dir);
-  data::write_bin(out / "velodyne" / (stem + ".bin"), a.points);
+  const Scan points = slam_points(a, options.slam_points);
+  data::write_bin(out / "velodyne" / (stem + ".bin"), points);
   data::write_labels(out / "labels" / (stem + ".label"), a.mask.labels);
-  if (options.ply) data::write_ply(out / "ply" / (stem + ".ply"), a.points);
+  if (options.ply) data::write_ply(out / "ply" / (stem + ".ply"), points);
   if (options.npy) {
     data::write_npy(out / "npy" / (stem + ".npy"), {3, std::size_t(a.output.height), std::size_t(a.output.width)}, to_chw(a.output));
   }

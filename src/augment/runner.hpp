@@ -5,8 +5,8 @@
 // times are copied (so that the output is a sequence again), a lone scan's labels are found in
 // the sibling labels/ folder.
 //
-// Output folder: velodyne/*.bin (the augmented static scans), labels/*.label (the mask of every
-// input point), and on request ply/, npy/ ([3, h, w] augmented images) and png/ (bird's-eye views:
+// Output folder: velodyne/*.bin (the augmented static scans, or the SLAM input chosen), labels/
+// *.label (the mask of every input point), and on request ply/, npy/ ([3, h, w] augmented images) and png/ (bird's-eye views:
 // input, augmented, mask). Range-image input writes augmented.npy [N, 3, h, w] and mask.npy
 // [N, h, w] (the .label encoding per pixel of the network's image, 0 where the input had no return).
 #include <nlohmann/json.hpp>
@@ -14,6 +14,7 @@
 #include <filesystem>
 
 #include "augment/augmenter.hpp"
+#include "augment/slam_points.hpp"
 #include "mask/mask_quality.hpp"
 
 namespace glidr::augment {
@@ -23,6 +24,7 @@ struct RunOptions {
   std::filesystem::path out;  // made if missing, and removed again if the run fails before writing
   bool png = false, ply = false, npy = false;
   std::size_t max_frames = 0;  // 0: all
+  SlamPoints slam_points = SlamPoints::Output;  // what velodyne/ (and ply/) hold: the SLAM input
 };
 
 /// Everything the frames of one run add up to.

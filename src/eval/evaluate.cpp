@@ -1,5 +1,6 @@
 #include "eval/evaluate.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -37,15 +38,23 @@ Batch sparsify_batch(const data::PairArrays& pairs, int first, int count, int he
   b.count = count;
   b.height = height;
   b.width = width;
+  const std::size_t n = std::size_t(height) * std::size_t(width);
+  b.input.resize(std::size_t(count) * n * 3);
+  b.target.resize(b.input.size());
+  b.input_valid.resize(std::size_t(count) * n);
+  b.both_valid.resize(b.input_valid.size());
   for (int k = 0; k < count; ++k) {
     const auto input = nodes_from_chw(pairs.dynamic_xyz.data() + std::size_t(first + k) * 3 * plane, pairs.height, pairs.width,
                                       beam_stride, col_stride);
     const auto target = nodes_from_chw(pairs.static_xyz.data() + std::size_t(first + k) * 3 * plane, pairs.height, pairs.width,
                                        beam_stride, col_stride);
-    b.input.insert(b.input.end(), input.xyz.begin(), input.xyz.end());
-    b.target.insert(b.target.end(), target.xyz.begin(), target.xyz.end());
-    b.input_valid.insert(b.input_valid.end(), input.valid.begin(), input.valid.end());
-    for (std::size_t p = 0; p < input.valid.size(); ++p) b.both_valid.push_back(input.valid[p] && target.valid[p]);
+    const std::size_t base = std::size_t(k) * n;
+    std::copy(input.xyz.begin(), input.xyz.end(), b.input.begin() + std::ptrdiff_t(3 * base));
+    std::copy(target.xyz.begin(), target.xyz.end(), b.target.begin() + std::ptrdiff_t(3 * base));
+    for (std::size_t p = 0; p < n; ++p) {
+      b.input_valid[base + p] = input.valid[p];
+      b.both_valid[base + p] = input.valid[p] && target.valid[p];
+    }
   }
   return b;
 }
@@ -74,6 +83,16 @@ void score_mask(const Batch& b, int k, const std::vector<float>& output, const s
   for (std::size_t p = 0; p < n; ++p) has_point[p] = b.input_valid[base + p] && !empty[base + p];
   const mask::StaticScan image{{output.data() + 3 * base, has_point.data(), b.height, b.width}, empty.data() + base};
   quality.add(mask::dynamic_mask(points, where, image, options.mask).labels, truth);
+}
+
+/// A method's output on a batch: the model's, or the static target itself (empty where it has no
+/// return) for `target`, or the input for `identity`.
+augment::Inference method_output(const std::string& name, augment::Augmenter* model, const Batch& batch) {
+  if (model) return model->infer(batch.input, batch.input_valid, batch.count);
+  std::vector<std::uint8_t> empty(batch.input_valid.size(), 0);
+  if (name != "target") return {batch.input, empty};
+  for (std::size_t p = 0; p < empty.size(); ++p) empty[p] = batch.input_valid[p] && !batch.both_valid[p];
+  return {batch.target, empty};
 }
 
 }  // namespace
@@ -141,19 +160,9 @@ EvalResult evaluate(const EvalOptions& options) {
           it = batches.emplace(std::pair{m.height, m.width}, sparsify_batch(pairs, first, b, m.height, m.width, dataset.files[f].dynamic)).first;
         }
         const Batch& batch = it->second;
-        augment::Inference inference;
-        if (m.model) {
-          const auto start = std::chrono::steady_clock::now();
-          inference = m.model->infer(batch.input, batch.input_valid, b);
-          m.result.infer_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        } else if (m.name == "target") {  // the static scene itself, empty where it has no return
-          inference.xyz = batch.target;
-          for (std::size_t p = 0; p < batch.input_valid.size(); ++p)
-            inference.empty.push_back(batch.input_valid[p] && !batch.both_valid[p]);
-        } else {
-          inference.xyz = batch.input;
-          inference.empty.assign(batch.input_valid.size(), 0);
-        }
+        const auto start = std::chrono::steady_clock::now();
+        const augment::Inference inference = method_output(m.name, m.model.get(), batch);
+        if (m.model) m.result.infer_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         const auto& output = inference.xyz;
         const std::size_t n = std::size_t(m.height) * m.width;
         for (int k = 0; k < b; ++k) {

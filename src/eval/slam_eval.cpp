@@ -1,6 +1,7 @@
 #include "eval/slam_eval.hpp"
 
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <memory>
 
@@ -12,6 +13,8 @@
 #include "data/semantic_kitti.hpp"
 #include "data/sequence.hpp"
 #include "mask/ground.hpp"
+#include "odometry/preprocessing.hpp"
+#include "odometry/rigidity.hpp"
 #include "odometry/sequence_runner.hpp"
 #include "odometry/trajectory_picture.hpp"
 
@@ -44,7 +47,8 @@ std::string format(double v) {
 
 std::vector<std::string> slam_methods(const SlamEvalOptions& options) {
   std::vector<std::string> names = {"dense-static", "dynamic", "segmented-out"};
-  for (const auto& m : options.models) names.push_back(m.name);
+  for (const auto& m : options.models)
+    for (auto input : options.slam_points) names.push_back(m.name + "/" + augment::slam_points_name(input));
   return names;
 }
 
@@ -80,27 +84,37 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     if (options.max_frames > 0) frames = std::min(frames, options.max_frames);
     truth.resize(frames);
     std::vector<odometry::OdometryPipeline> pipelines(names.size(), odometry::OdometryPipeline(options.odometry));
+    std::vector<odometry::RigidityMeter> rigidity(names.size());
+    auto run = [&](std::size_t method, const Scan& points, std::size_t frame) {
+      const auto kept = odometry::to_points(without_ground(points));
+      pipelines[method].register_frame(kept);
+      rigidity[method].add(kept, truth[frame]);
+    };
     Progress progress("slam-eval " + id, frames);
     for (std::size_t i = 0; i < frames; ++i) {
       const auto scan = data::read_bin(dynamic.scans[i]);
       const auto labels = data::read_labels(dynamic.labels[i], (long long)scan.size());
-      pipelines[0].register_frame(without_ground(data::read_bin(statics.scans[i])));
+      run(0, data::read_bin(statics.scans[i]), i);
       std::vector<std::uint32_t> sparse_labels;
       const auto sparse_scan = data::sparse_scan(scan, sparse, &labels, &sparse_labels);
-      pipelines[1].register_frame(without_ground(sparse_scan));
+      run(1, sparse_scan, i);
       Scan segmented;
       for (std::size_t p = 0; p < sparse_scan.size(); ++p) {
         if (!data::is_movable(data::semantic_id(sparse_labels[p]))) segmented.push_back(sparse_scan[p]);
       }
-      pipelines[2].register_frame(without_ground(segmented));
-      for (std::size_t m = 0; m < models.size(); ++m) pipelines[3 + m].register_frame(without_ground(models[m]->raw_scan(scan).points));
+      run(2, segmented, i);
+      std::size_t method = 3;
+      for (const auto& model : models) {
+        const auto augmented = model->raw_scan(scan);
+        for (auto input : options.slam_points) run(method++, augment::slam_points(augmented, input), i);
+      }
       progress.update(i + 1);
     }
     progress.finish();
     std::vector<odometry::NamedTrajectory> pictures;
     for (std::size_t m = 0; m < names.size(); ++m) {
-      result[id][names[m]] = odometry::score_trajectory(pipelines[m].poses(), truth);
-      pictures.push_back({names[m], result[id][names[m]].aligned, kColours[m % std::size(kColours)]});
+      result[id][names[m]] = {odometry::score_trajectory(pipelines[m].poses(), truth), rigidity[m].rigidity_m()};
+      pictures.push_back({names[m], result[id][names[m]].trajectory.aligned, kColours[m % std::size(kColours)]});
     }
     if (!options.png_dir.empty()) {
       std::filesystem::create_directories(options.png_dir);
@@ -113,38 +127,47 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
 nlohmann::json to_json(const SlamResult& result) {
   nlohmann::json j;
   for (const auto& [id, methods] : result) {
-    for (const auto& [name, s] : methods) {
+    for (const auto& [name, score] : methods) {
+      const auto& s = score.trajectory;
+      const bool segments = s.kitti.segments > 0;
       j[id][name] = {{"frames", s.frames},
                      {"ate_m", s.ate.rmse_m},
                      {"rpe_trans_m", s.rpe.trans_rmse_m},
                      {"rpe_rot_deg", s.rpe.rot_rmse_deg},
-                     {"kitti_t_err_pct", s.kitti.segments > 0 ? nlohmann::json(s.kitti.t_err_pct) : nlohmann::json(nullptr)}};
+                     {"kitti_t_err_pct", segments ? nlohmann::json(s.kitti.t_err_pct) : nlohmann::json(nullptr)},
+                     {"kitti_r_err_deg_per_100m", segments ? nlohmann::json(s.kitti.r_err_deg_per_100m) : nlohmann::json(nullptr)},
+                     {"rigidity", score.rigidity_m}};
     }
   }
   return j;
 }
 
 std::string to_markdown(const SlamResult& result, const SlamEvalOptions& options) {
-  const auto names = slam_methods(options);
   std::string header = "| Method |", rule = "|---|";
   for (const auto& [id, methods] : result) {
     header += " " + id + " |";
     rule += "---|";
   }
-  std::string ate = "ATE (m)\n\n" + header + "\n" + rule + "\n";
-  std::string rpe = "RPE translation (m) / rotation (deg), delta 1 frame\n\n" + header + "\n" + rule + "\n";
-  for (const auto& name : names) {
-    ate += "| " + name + " |";
-    rpe += "| " + name + " |";
-    for (const auto& [id, methods] : result) {
-      const auto& s = methods.at(name);
-      ate += " " + format(s.ate.rmse_m) + " |";
-      rpe += " " + format(s.rpe.trans_rmse_m) + " / " + format(s.rpe.rot_rmse_deg) + " |";
+  // One table a figure: its title and each method's cell per sequence.
+  auto table = [&](const std::string& title, const std::function<std::string(const SlamScore&)>& cell) {
+    std::string text = title + "\n\n" + header + "\n" + rule + "\n";
+    for (const auto& name : slam_methods(options)) {
+      text += "| " + name + " |";
+      for (const auto& [id, methods] : result) text += " " + cell(methods.at(name)) + " |";
+      text += "\n";
     }
-    ate += "\n";
-    rpe += "\n";
-  }
-  return ate + "\n" + rpe;
+    return text;
+  };
+  const auto kitti = [](const SlamScore& s) {
+    const auto& k = s.trajectory.kitti;
+    return k.segments > 0 ? format(k.t_err_pct) + " / " + format(k.r_err_deg_per_100m) : std::string("-");
+  };
+  return table("ATE (m)", [](const SlamScore& s) { return format(s.trajectory.ate.rmse_m); }) + "\n" +
+         table("RPE translation (m) / rotation (deg), delta 1 frame",
+               [](const SlamScore& s) { return format(s.trajectory.rpe.trans_rmse_m) + " / " + format(s.trajectory.rpe.rot_rmse_deg); }) +
+         "\n" + table("KITTI drift, translation (%) / rotation (deg / 100 m)", kitti) + "\n" +
+         table("Rigidity (m): RMS distance of a frame's points to the previous frame's under the true motion, capped at 1 m",
+               [](const SlamScore& s) { return format(s.rigidity_m); });
 }
 
 }  // namespace glidr::eval

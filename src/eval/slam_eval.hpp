@@ -4,8 +4,10 @@
 //   dense-static   the dense static twin (the upper bound);
 //   dynamic        the original dynamic scans, sparsified to the network's input;
 //   segmented-out  the same sparse scans with the movable classes removed by the labels;
-//   NAME           the model's augmented static scans (every model given);
-// each scored against the ground-truth poses: ATE, RPE (delta 1 frame) and KITTI segment errors.
+//   NAME/INPUT     each model's augmented frames as each SLAM input (augment/slam_points.hpp):
+//                  output (the network's points), masked, hybrid;
+// each scored against the ground-truth poses: ATE, RPE (delta 1 frame), KITTI segment errors, and
+// the rigidity of its frames (odometry/rigidity.hpp).
 // Every method's scans lose their ground first (mask/ground.hpp; see slam_eval.cpp for why).
 #include <nlohmann/json.hpp>
 
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "augment/slam_points.hpp"
 #include "eval/evaluate.hpp"
 #include "odometry/pipeline.hpp"
 #include "odometry/trajectory_metrics.hpp"
@@ -28,10 +31,17 @@ struct SlamEvalOptions {
   odometry::OdometryOptions odometry;
   int threads = 0;
   std::filesystem::path png_dir;       // one trajectory picture per sequence when not empty
+  std::vector<augment::SlamPoints> slam_points = {augment::SlamPoints::Output, augment::SlamPoints::Masked,
+                                                  augment::SlamPoints::Hybrid};
+};
+
+struct SlamScore {
+  odometry::TrajectoryScore trajectory;
+  double rigidity_m = 0;  // of the points given to the odometry, under the true motion
 };
 
 /// sequence -> method -> score; methods in the order of slam_methods().
-using SlamResult = std::map<std::string, std::map<std::string, odometry::TrajectoryScore>>;
+using SlamResult = std::map<std::string, std::map<std::string, SlamScore>>;
 
 std::vector<std::string> slam_methods(const SlamEvalOptions& options);
 

@@ -162,6 +162,8 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"wrong npy dtype", "augment --model MODEL --in IN/int32.npy --out OUT/a", 1, "int32.npy"},
       {"mismatched label count", "augment --model MODEL --in IN/seq-labels --out OUT/a", 1, "labels"},
       {"unwritable output", "augment --model MODEL --in SCAN --out /proc/glidr-no", 1, "glidr-no"},
+      {"unknown SLAM input", "augment --model MODEL --in SCAN --out OUT/a --slam-points everything", 2, "--slam-points"},
+      {"unknown SLAM input", "slam-eval --data IN/empty-dir --sequences 00 --slam-points masked,raw", 2, "--slam-points"},
       {"empty split", "eval --data IN/empty-dir --models g=MODEL", 1, "empty-dir"},
       {"corrupt checkpoint", "train --data IN/empty-dir --out IN/corrupt-run --resume", 1, "last.pt"},
       {"missing checkpoint", "train --data IN/empty-dir --out OUT/kept --resume", 1, "last.pt"},

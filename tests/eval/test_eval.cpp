@@ -107,15 +107,20 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFrames) {
   const auto result = slam_evaluate(options);
   const auto& methods = result.at("00");
   ASSERT_EQ(methods.size(), 3u);  // dense-static, dynamic, segmented-out
-  EXPECT_EQ(methods.at("dense-static").frames, 100u);
-  EXPECT_LT(methods.at("dense-static").ate.rmse_m, 0.05);
-  EXPECT_LT(methods.at("dense-static").rpe.trans_rmse_m, 0.03);
+  EXPECT_EQ(methods.at("dense-static").trajectory.frames, 100u);
+  EXPECT_LT(methods.at("dense-static").trajectory.ate.rmse_m, 0.05);
+  EXPECT_LT(methods.at("dense-static").trajectory.rpe.trans_rmse_m, 0.03);
   // The sparse versions (16 x 128) track too, worse than the dense upper bound.
-  EXPECT_LT(methods.at("dynamic").ate.rmse_m, 2.0);
-  EXPECT_GT(methods.at("dynamic").ate.rmse_m, methods.at("dense-static").ate.rmse_m);
+  EXPECT_LT(methods.at("dynamic").trajectory.ate.rmse_m, 2.0);
+  EXPECT_GT(methods.at("dynamic").trajectory.ate.rmse_m, methods.at("dense-static").trajectory.ate.rmse_m);
   EXPECT_TRUE(std::filesystem::is_regular_file(dir / "png/slam-00.png"));
+  // Dense scans of a static scene sampled 10 times a second overlap closely; the sparse ones less.
+  EXPECT_GT(methods.at("dense-static").rigidity_m, 0.0);
+  EXPECT_LT(methods.at("dense-static").rigidity_m, methods.at("dynamic").rigidity_m);
   const auto md = to_markdown(result, options);
   EXPECT_NE(md.find("| segmented-out |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Rigidity"), std::string::npos) << md;
+  EXPECT_TRUE(to_json(result)["00"]["dynamic"].contains("rigidity"));
 }
 
 TEST(SlamEval, MissingLabelsOrPosesFailNamingTheFile) {

@@ -1,0 +1,39 @@
+#include "augment/slam_points.hpp"
+
+#include "core/error.hpp"
+
+namespace glidr::augment {
+
+SlamPoints parse_slam_points(const std::string& name) {
+  if (name == "output") return SlamPoints::Output;
+  if (name == "masked") return SlamPoints::Masked;
+  if (name == "hybrid") return SlamPoints::Hybrid;
+  throw Error("unknown SLAM input '" + name + "' (known: output, masked, hybrid)");
+}
+
+std::string slam_points_name(SlamPoints which) {
+  switch (which) {
+    case SlamPoints::Output: return "output";
+    case SlamPoints::Masked: return "masked";
+    case SlamPoints::Hybrid: return "hybrid";
+  }
+  return "output";
+}
+
+Scan slam_points(const Augmented& a, SlamPoints which) {
+  if (which == SlamPoints::Output) return a.points;
+  Scan points;
+  for (std::size_t p = 0; p < a.input.valid.size(); ++p) {
+    if (!a.input.valid[p]) continue;
+    const bool dynamic = a.node_labels[p] == mask::kDynamicLabel;
+    const float* in = a.input.xyz.data() + 3 * p;
+    const float* out = a.output.xyz.data() + 3 * p;
+    if (!dynamic)
+      points.push_back({in[0], in[1], in[2], a.input_intensity[p]});
+    else if (which == SlamPoints::Hybrid && a.output.valid[p])
+      points.push_back({out[0], out[1], out[2], a.input_intensity[p]});
+  }
+  return points;
+}
+
+}  // namespace glidr::augment
