@@ -50,9 +50,17 @@ void drop_timing(nlohmann::json& j) {
   }
 }
 
-/// Text with its timing taken out: JSON (a document, or one per line) without timing keys; CSV
-/// without timing columns; anything else as it is.
-std::string normalised(const std::string& text, const std::string& name) {
+/// `text` with every occurrence of `from` replaced by `to`.
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = 0; (at = text.find(from, at)) != std::string::npos; at += to.size()) text.replace(at, from.size(), to);
+  return text;
+}
+
+/// Text with its timing and the shared data folder's place taken out: JSON (a document, or one
+/// per line) without timing keys; CSV without timing columns; the path of ../shared as $SHARED
+/// (a clean clone elsewhere prints its own); anything else as it is.
+std::string normalised(const std::string& raw, const std::string& name) {
+  const std::string text = replaced(raw, GLIDR_SHARED_DIR, "$SHARED");
   if (nlohmann::json::accept(text)) {
     auto j = nlohmann::json::parse(text);
     drop_timing(j);
@@ -127,7 +135,7 @@ TEST(Golden, EveryCommandsOutputOnTheDemoInputsIsUnchanged) {
   for (const auto& [name, args] : commands) {
     std::string line = args;
     for (const auto& [from, to] : {std::pair{std::string("$K"), kitti.string()}, {std::string("$R"), kitti_root.string()}})
-      for (std::size_t at; (at = line.find(from)) != std::string::npos;) line.replace(at, from.size(), to);
+      line = replaced(line, from, to);
     const std::string command = "cd " + dir.path().string() + " && " + binary + " " + line + " 2>" + (dir / ".stderr").string();
     std::FILE* pipe = ::popen(command.c_str(), "r");
     std::string out;
