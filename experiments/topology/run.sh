@@ -6,7 +6,8 @@
 #   experiments/topology/run.sh [WORKERS]     (default 2 processes of 1 thread each)
 #
 # Environment: GLIDR (the binary: every run of the ablation must use the same one, so pin a copy),
-# DATA (the town data set), RUNS (scratch run folders).
+# DATA (the town data set), RUNS (scratch run folders), ROWS and SEEDS (a subset, in the order to
+# run them: ROWS="graph matched-out" SEEDS="1 2").
 # Results worth keeping land in experiments/topology/results/ROW/seed-S/: config.json,
 # losses.csv, eval.json (test split, --per-scan), diagnose.json. tables.py builds the tables.
 set -euo pipefail
@@ -31,10 +32,11 @@ declare -A rows=(
   [matched-emb]="--topo matched --lambda-out 0 --lambda-auto 0.1"
   [matched-all]="--topo matched --lambda-auto 0.1"
 )
-order=(graph paper authors-code matched-out matched-emb matched-all)
-seeds=(0 1 2)
+read -r -a order <<<"${ROWS:-graph paper authors-code matched-out matched-emb matched-all}"
+read -r -a seeds <<<"${SEEDS:-0 1 2}"
 
 one() {  # ROW SEED
+  [ -n "${rows[$1]+set}" ] || { echo "run.sh: unknown row '$1'" >&2; exit 2; }
   local row="$1" seed="$2" run="$RUNS/$1-s$2" keep="$here/results/$1/seed-$2"
   if [ -f "$keep/eval.json" ] && [ -f "$keep/diagnose.json" ]; then return; fi
   mkdir -p "$RUNS" "$keep"
