@@ -41,7 +41,7 @@ glidr_test(mask SOURCES mask/test_mask.cpp DEPS glidr_mask)
 if(GLIDR_WITH_TORCH)
   glidr_test(augment SOURCES augment/test_augment.cpp DEPS glidr_augment glidr_model)
   target_precompile_headers(test_augment PRIVATE <torch/torch.h>)
-  glidr_test(eval SOURCES eval/test_eval.cpp DEPS glidr_eval glidr_pairs glidr_sim)
+  glidr_test(eval SOURCES eval/test_eval.cpp eval/test_kitti_slam_eval.cpp DEPS glidr_eval glidr_pairs glidr_sim)
 endif()
 
 # The layering, checked on the sources: the network and the metrics include no file parser (they

@@ -1,11 +1,13 @@
 // glidr slam-eval: odometry on dense static, dynamic sparse, segmented-out sparse and augmented
-// sparse versions of simulated sequences; the paper's ATE and RPE tables.
+// sparse versions of simulated sequences (--data), or on the raw, sparse and augmented sparse
+// scans of a real KITTI sequence with deskewing off and on (--kitti); the paper's ATE and RPE
+// tables.
 #include <iostream>
 
 #include "commands.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "eval/slam_eval.hpp"
+#include "eval/kitti_slam_eval.hpp"
 
 namespace glidr::cli {
 namespace {
@@ -27,12 +29,21 @@ std::vector<std::string> split_list(const std::string& text) {
 void register_slam_eval(CLI::App& app) {
   auto* cmd = app.add_subcommand("slam-eval", "Odometry on static, dynamic, segmented-out and augmented sequences (ATE/RPE tables)");
   struct Flags {
-    std::string data, sequences, models, json, slam_points = "output,masked,hybrid";
+    std::string data, kitti, sequences, models, json, slam_points = "output,masked,hybrid", deskew = "off,on";
   };
   auto flags = std::make_shared<Flags>();
   auto options = std::make_shared<eval::SlamEvalOptions>();
-  cmd->add_option("--data", flags->data, "A simulator output (sequences/XX with labels, static twins and poses)")->required();
-  cmd->add_option("--sequences", flags->sequences, "Sequence ids, comma separated (e.g. 10,11)")->required();
+  auto kitti = std::make_shared<eval::KittiSlamOptions>();
+  auto* data = cmd->add_option("--data", flags->data, "A simulator output (sequences/XX with labels, static twins and poses)");
+  auto* real = cmd->add_option("--kitti", flags->kitti, "Or a real KITTI sequence folder (velodyne/, poses.txt, calib.txt)");
+  data->excludes(real);
+  cmd->add_option("--sequences", flags->sequences, "With --data: sequence ids, comma separated (e.g. 10,11)")->excludes(real);
+  cmd->add_option("--judge-from", kitti->judge_from, "With --kitti: score from this frame on (KITTI 00's first poses are off)")
+      ->capture_default_str()
+      ->excludes(data);
+  cmd->add_option("--deskew", flags->deskew, "With --kitti: deskew settings, comma separated (off, on)")
+      ->capture_default_str()
+      ->excludes(data);
   cmd->add_option("--model", flags->models, "Augmentation models: CHECKPOINT or NAME=CHECKPOINT[,NAME=CHECKPOINT...]");
   cmd->add_option("--max-frames", options->max_frames, "Only the first N frames of each sequence (0: all)")->capture_default_str();
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
@@ -41,28 +52,53 @@ void register_slam_eval(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->callback([=] {
-    eval::SlamEvalOptions o = *options;
+    if (flags->data.empty() == flags->kitti.empty()) throw CLI::ValidationError("slam-eval", "needs --data or --kitti");
     if (!flags->json.empty()) check_output_target(flags->json);
-    o.root = flags->data;
-    o.sequences = split_list(flags->sequences);
-    o.slam_points.clear();
+    std::vector<augment::SlamPoints> inputs;
     try {
-      for (const auto& name : split_list(flags->slam_points)) o.slam_points.push_back(augment::parse_slam_points(name));
+      for (const auto& name : split_list(flags->slam_points)) inputs.push_back(augment::parse_slam_points(name));
     } catch (const Error& e) {
       throw CLI::ValidationError("--slam-points", e.what());
     }
-    if (o.slam_points.empty()) throw CLI::ValidationError("--slam-points", "needs at least one input");
-    if (o.sequences.empty()) throw CLI::ValidationError("--sequences", "needs at least one sequence id");
+    if (inputs.empty()) throw CLI::ValidationError("--slam-points", "needs at least one input");
     const std::string models = flags->models.empty() || flags->models.find('=') != std::string::npos ? flags->models
                                                                                                      : "glidr=" + flags->models;
+    std::vector<eval::ModelSpec> specs;
     try {
-      o.models = eval::parse_model_list(models);
+      specs = eval::parse_model_list(models);
     } catch (const Error& e) {
       throw CLI::ValidationError(e.what());
     }
-    const auto result = eval::slam_evaluate(o);
+    eval::SlamResult result;
+    std::vector<std::string> methods;
+    if (!flags->kitti.empty()) {
+      eval::KittiSlamOptions o = *kitti;
+      o.sequence = flags->kitti;
+      o.models = specs;
+      o.slam_points = inputs;
+      o.max_frames = options->max_frames;
+      o.threads = options->threads;
+      o.png_dir = options->png_dir;
+      o.deskew.clear();
+      for (const auto& setting : split_list(flags->deskew)) {
+        if (setting != "off" && setting != "on") throw CLI::ValidationError("--deskew", "'" + setting + "' is neither off nor on");
+        o.deskew.push_back(setting == "on");
+      }
+      if (o.deskew.empty()) throw CLI::ValidationError("--deskew", "needs off, on or both");
+      result = eval::kitti_slam_evaluate(o);
+      methods = eval::kitti_slam_methods(o);
+    } else {
+      eval::SlamEvalOptions o = *options;
+      o.root = flags->data;
+      o.sequences = split_list(flags->sequences);
+      if (o.sequences.empty()) throw CLI::ValidationError("--sequences", "needs at least one sequence id");
+      o.models = specs;
+      o.slam_points = inputs;
+      result = eval::slam_evaluate(o);
+      methods = eval::slam_methods(o);
+    }
     if (!flags->json.empty()) write_text_atomically(flags->json, eval::to_json(result).dump(2) + "\n");
-    std::cout << eval::to_markdown(result, o);
+    std::cout << eval::to_markdown(result, methods);
   });
 }
 

@@ -111,17 +111,20 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
       progress.update(i + 1);
     }
     progress.finish();
-    std::vector<odometry::NamedTrajectory> pictures;
-    for (std::size_t m = 0; m < names.size(); ++m) {
+    for (std::size_t m = 0; m < names.size(); ++m)
       result[id][names[m]] = {odometry::score_trajectory(pipelines[m].poses(), truth), rigidity[m].rigidity_m()};
-      pictures.push_back({names[m], result[id][names[m]].trajectory.aligned, kColours[m % std::size(kColours)]});
-    }
-    if (!options.png_dir.empty()) {
-      std::filesystem::create_directories(options.png_dir);
-      data::write_png(options.png_dir / ("slam-" + id + ".png"), odometry::trajectories_picture(pictures, &truth));
-    }
+    if (!options.png_dir.empty()) write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), result[id], names, truth);
   }
   return result;
+}
+
+void write_trajectories_png(const std::filesystem::path& png, const std::map<std::string, SlamScore>& scores,
+                            const std::vector<std::string>& methods, const odometry::Trajectory& truth) {
+  std::vector<odometry::NamedTrajectory> pictures;
+  for (std::size_t m = 0; m < methods.size(); ++m)
+    pictures.push_back({methods[m], scores.at(methods[m]).trajectory.aligned, kColours[m % std::size(kColours)]});
+  if (png.has_parent_path()) std::filesystem::create_directories(png.parent_path());
+  data::write_png(png, odometry::trajectories_picture(pictures, &truth));
 }
 
 nlohmann::json to_json(const SlamResult& result) {
@@ -142,7 +145,7 @@ nlohmann::json to_json(const SlamResult& result) {
   return j;
 }
 
-std::string to_markdown(const SlamResult& result, const SlamEvalOptions& options) {
+std::string to_markdown(const SlamResult& result, const std::vector<std::string>& methods) {
   std::string header = "| Method |", rule = "|---|";
   for (const auto& [id, methods] : result) {
     header += " " + id + " |";
@@ -151,7 +154,7 @@ std::string to_markdown(const SlamResult& result, const SlamEvalOptions& options
   // One table a figure: its title and each method's cell per sequence.
   auto table = [&](const std::string& title, const std::function<std::string(const SlamScore&)>& cell) {
     std::string text = title + "\n\n" + header + "\n" + rule + "\n";
-    for (const auto& name : slam_methods(options)) {
+    for (const auto& name : methods) {
       text += "| " + name + " |";
       for (const auto& [id, methods] : result) text += " " + cell(methods.at(name)) + " |";
       text += "\n";

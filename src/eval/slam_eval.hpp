@@ -48,8 +48,13 @@ std::vector<std::string> slam_methods(const SlamEvalOptions& options);
 /// Progress on stderr; one-line errors for a missing sequence, labels or poses, or a checkpoint.
 SlamResult slam_evaluate(const SlamEvalOptions& options);
 
+/// One bird's-eye picture of `methods`' aligned trajectories over the ground truth (folders made).
+void write_trajectories_png(const std::filesystem::path& png, const std::map<std::string, SlamScore>& scores,
+                            const std::vector<std::string>& methods, const odometry::Trajectory& truth);
+
 nlohmann::json to_json(const SlamResult& result);
-/// The paper's two tables: ATE by method and sequence, and RPE (translation / rotation).
-std::string to_markdown(const SlamResult& result, const SlamEvalOptions& options);
+/// The paper's two tables, ATE and RPE (translation / rotation), then KITTI drift and rigidity: a
+/// row per method (in the order given), a column per sequence.
+std::string to_markdown(const SlamResult& result, const std::vector<std::string>& methods);
 
 }  // namespace glidr::eval

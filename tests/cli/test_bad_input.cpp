@@ -181,6 +181,12 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"missing sequence", "slam-eval --data IN/empty-dir --sequences 00 --model MODEL", 1, "00"},
       {"unwritable output", "eval --data IN/empty-dir --models g=MODEL --json /proc/glidr-no/e.json", 1, "e.json"},
       {"unwritable output", "slam-eval --data IN/empty-dir --sequences 00 --json /proc/glidr-no/s.json", 1, "s.json"},
+      {"neither simulated nor real data", "slam-eval --sequences 00", 2, "--kitti"},
+      {"both simulated and real data", "slam-eval --data IN/empty-dir --kitti IN/empty-dir", 2, "--kitti"},
+      {"no sequence ids", "slam-eval --data IN/empty-dir", 2, "--sequences"},
+      {"sequence ids for a real sequence", "slam-eval --kitti IN/empty-dir --sequences 00", 2, "--sequences"},
+      {"unknown deskew setting", "slam-eval --kitti IN/empty-dir --deskew sometimes", 2, "--deskew"},
+      {"real sequence without poses", "slam-eval --kitti KITTI", 1, "poses.txt"},
   });
 }
 

@@ -117,7 +117,7 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFrames) {
   // Dense scans of a static scene sampled 10 times a second overlap closely; the sparse ones less.
   EXPECT_GT(methods.at("dense-static").rigidity_m, 0.0);
   EXPECT_LT(methods.at("dense-static").rigidity_m, methods.at("dynamic").rigidity_m);
-  const auto md = to_markdown(result, options);
+  const auto md = to_markdown(result, slam_methods(options));
   EXPECT_NE(md.find("| segmented-out |"), std::string::npos) << md;
   EXPECT_NE(md.find("Rigidity"), std::string::npos) << md;
   EXPECT_TRUE(to_json(result)["00"]["dynamic"].contains("rigidity"));

@@ -1,0 +1,100 @@
+#include "eval/kitti_slam_eval.hpp"
+
+#include <memory>
+
+#include "augment/augmenter.hpp"
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "data/kitti.hpp"
+#include "data/sequence.hpp"
+#include "odometry/preprocessing.hpp"
+#include "odometry/rigidity.hpp"
+#include "odometry/sequence_runner.hpp"
+
+namespace glidr::eval {
+namespace {
+
+/// The methods before their deskew settings: dense, raw, NAME/INPUT.
+std::vector<std::string> base_methods(const KittiSlamOptions& options) {
+  std::vector<std::string> names = {"dense", "raw"};
+  for (const auto& m : options.models)
+    for (auto input : options.slam_points) names.push_back(m.name + "/" + augment::slam_points_name(input));
+  return names;
+}
+
+odometry::Trajectory from(const odometry::Trajectory& poses, std::size_t first) {
+  return odometry::Trajectory(poses.begin() + std::ptrdiff_t(first), poses.end());
+}
+
+}  // namespace
+
+std::vector<std::string> kitti_slam_methods(const KittiSlamOptions& options) {
+  std::vector<std::string> names;
+  for (const auto& base : base_methods(options))
+    for (bool deskew : options.deskew) names.push_back(deskew ? base + "+deskew" : base);
+  return names;
+}
+
+SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
+  if (options.deskew.empty()) throw Error("kitti slam-eval: no deskew setting to run");
+  auto sequence = data::open_sequence(options.sequence);
+  if (sequence.poses.empty()) fail_io(options.sequence / "poses.txt", "no such file (ground truth needed)");
+  auto truth = odometry::load_ground_truth(sequence).poses;
+  std::size_t frames = sequence.frames();
+  if (options.max_frames > 0) frames = std::min(frames, options.max_frames);
+  if (frames < options.judge_from + 2) {
+    fail(options.sequence, std::to_string(frames) + " frames, but odometry is judged from frame " +
+                               std::to_string(options.judge_from) + " on and needs two frames there");
+  }
+  truth.resize(frames);
+  std::vector<std::unique_ptr<augment::Augmenter>> models;
+  for (const auto& spec : options.models) {
+    augment::AugmentOptions a;
+    a.threads = options.threads;
+    a.image.sensor = data::sensor_profile("hdl64");
+    models.push_back(std::make_unique<augment::Augmenter>(spec.checkpoint, a));
+  }
+  // Every sparse method sees the first model's sparsification (16 x 128 without models).
+  const data::ImageOptions sparse = models.empty() ? data::ImageOptions::sparse("hdl64") : models[0]->image_options();
+  const auto bases = base_methods(options);
+  const std::size_t settings = options.deskew.size();
+  std::vector<odometry::OdometryPipeline> pipelines;  // [base * settings + setting]
+  for (std::size_t b = 0; b < bases.size(); ++b) {
+    for (bool deskew : options.deskew) {
+      auto o = options.odometry;
+      o.deskew = deskew;
+      pipelines.emplace_back(o);
+    }
+  }
+  std::vector<odometry::RigidityMeter> rigidity(bases.size());  // deskewing happens inside the odometry
+  auto run = [&](std::size_t base, const Scan& scan, std::size_t frame) {
+    const auto points = odometry::to_points(scan);
+    for (std::size_t s = 0; s < settings; ++s) pipelines[base * settings + s].register_frame(points);
+    if (frame >= options.judge_from) rigidity[base].add(points, truth[frame]);
+  };
+  const std::string id = options.sequence.filename().string();
+  Progress progress("slam-eval " + id, frames);
+  for (std::size_t i = 0; i < frames; ++i) {
+    const auto scan = data::read_bin(sequence.scans[i]);
+    run(0, scan, i);
+    run(1, data::sparse_scan(scan, sparse), i);
+    std::size_t base = 2;
+    for (const auto& model : models) {
+      const auto augmented = model->raw_scan(scan);
+      for (auto input : options.slam_points) run(base++, augment::slam_points(augmented, input), i);
+    }
+    progress.update(i + 1);
+  }
+  progress.finish();
+  const auto judged = from(truth, options.judge_from);
+  const auto names = kitti_slam_methods(options);
+  SlamResult result;
+  for (std::size_t m = 0; m < names.size(); ++m) {
+    result[id][names[m]] = {odometry::score_trajectory(from(pipelines[m].poses(), options.judge_from), judged),
+                            rigidity[m / settings].rigidity_m()};
+  }
+  if (!options.png_dir.empty()) write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), result[id], names, judged);
+  return result;
+}
+
+}  // namespace glidr::eval

@@ -1,0 +1,42 @@
+#pragma once
+// Does augmentation help navigation on real scans? (issue 16, part 4.) On a real KITTI sequence
+// (velodyne/, the official poses.txt and calib.txt; no labels, no static twin) KISS-ICP-class
+// odometry (odometry/pipeline.hpp) on
+//   dense        the raw scans as recorded (the reference);
+//   raw          the raw scans sparsified to the network's input (the baseline to beat);
+//   NAME/INPUT   each model's augmented frames as each SLAM input (augment/slam_points.hpp);
+// each with deskewing off and on (METHOD+deskew: constant velocity, times from the azimuth).
+// Every frame is registered, but the trajectories are scored from `judge_from` on: over KITTI
+// 00's first ~15 frames the official poses disagree with the scans (several independent ICPs
+// measure 0.68-0.80 m a frame against their 0.86; shared/data/kitti-00-frames-0-49/SOURCE.md).
+// The ground stays in, as in `glidr odometry`: real roads are rough enough to register.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "eval/slam_eval.hpp"
+
+namespace glidr::eval {
+
+struct KittiSlamOptions {
+  std::filesystem::path sequence;  // velodyne/, poses.txt, calib.txt
+  std::vector<ModelSpec> models;
+  std::vector<augment::SlamPoints> slam_points = {augment::SlamPoints::Output, augment::SlamPoints::Masked,
+                                                  augment::SlamPoints::Hybrid};
+  std::vector<bool> deskew = {false, true};  // the settings each method runs with
+  std::size_t judge_from = 20;               // the first frame scored
+  std::size_t max_frames = 0;                // 0: all
+  odometry::OdometryOptions odometry;        // its deskew is set per method
+  int threads = 0;
+  std::filesystem::path png_dir;             // one trajectory picture when not empty
+};
+
+/// dense, raw, NAME/INPUT, each as METHOD and/or METHOD+deskew per `deskew`.
+std::vector<std::string> kitti_slam_methods(const KittiSlamOptions& options);
+
+/// {the sequence folder's name: {method: score}}; scores over frames judge_from.. (rigidity too).
+/// Progress on stderr; one-line errors for a missing folder, poses or checkpoint, and for a
+/// sequence too short to judge.
+SlamResult kitti_slam_evaluate(const KittiSlamOptions& options);
+
+}  // namespace glidr::eval
