@@ -16,7 +16,7 @@ namespace glidr::cli {
 void register_augment(CLI::App& app) {
   auto* cmd = app.add_subcommand("augment", "Augmented static scan and static/dynamic mask from a sparse dynamic scan");
   struct Flags {
-    std::string model, in, out, slam_points = "output";
+    std::string model, in, out, slam_points = "masked";
     bool json = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -33,8 +33,9 @@ void register_augment(CLI::App& app) {
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
   cmd->add_option("--max-frames", run->max_frames, "Only the first N frames (0: all)")->capture_default_str();
   cmd->add_option("--slam-points", flags->slam_points,
-                  "What velodyne/ holds: output (the network's points), masked (the input's static points) or hybrid (those and "
-                  "the network's where the input is dynamic)")
+                  "What velodyne/ and ply/ hold: masked (the input's static points; odometry does best with them), output "
+                  "(the network's augmented static scan) or hybrid (the masked points and the network's where the input is "
+                  "dynamic)")
       ->capture_default_str();
   cmd->add_flag("--json", flags->json, "Print the summary as JSON");
   add_image_flags(cmd, image);

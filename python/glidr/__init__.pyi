@@ -46,6 +46,8 @@ def sparsify(image: Union[RangeImage, npt.ArrayLike], beam_stride: int = 4, col_
 class AugmentResult:
     points: npt.NDArray[np.float32]        # (M, 3) the augmented static scan, metres
     intensity: npt.NDArray[np.float32]     # (M,)
+    masked_points: npt.NDArray[np.float32] # (K, 4) the input's static points, x y z reflectance (augment's default SLAM input)
+    hybrid_points: npt.NDArray[np.float32] # (K, 4) those and the network's where the input is dynamic
     mask: npt.NDArray[np.uint8]            # (N,) 1 where the input point is dynamic
     labels: npt.NDArray[np.uint32]         # (N,) 9 static, 251 dynamic, 0 unlabelled
     input_image: npt.NDArray[np.float32]   # (3, h, w)

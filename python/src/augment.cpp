@@ -5,20 +5,30 @@
 #include "arrays.hpp"
 #include "augment/augmenter.hpp"
 #include "augment/default_model.hpp"
+#include "augment/slam_points.hpp"
 
 namespace glidr::python {
 namespace {
 
 /// What augment() returns; arrays made once, owning their memory.
 struct AugmentResult {
-  py::array_t<float> points, intensity, input_image, output_image;
+  py::array_t<float> points, intensity, masked_points, hybrid_points, input_image, output_image;
   py::array_t<std::uint8_t> mask, empty;
   py::array_t<std::uint32_t> labels;
   double infer_ms = 0;
 };
 
+/// float32 (K, 4): x, y, z metres and reflectance.
+py::array_t<float> xyzi(const Scan& scan) {
+  std::vector<float> values;
+  for (const auto& p : scan) values.insert(values.end(), {p.x, p.y, p.z, p.intensity});
+  return owned<float>({py::ssize_t(scan.size()), 4}, values.data());
+}
+
 AugmentResult to_result(const augment::Augmented& a) {
   AugmentResult r;
+  r.masked_points = xyzi(augment::slam_points(a, augment::SlamPoints::Masked));
+  r.hybrid_points = xyzi(augment::slam_points(a, augment::SlamPoints::Hybrid));
   const auto n = py::ssize_t(a.points.size());
   std::vector<float> xyz, intensity;
   for (const auto& p : a.points) {
@@ -58,6 +68,11 @@ void bind_augment(py::module_& m) {
   py::class_<AugmentResult>(m, "AugmentResult", "One augmented scan.")
       .def_readonly("points", &AugmentResult::points, "float32 (M, 3): the augmented static scan, metres.")
       .def_readonly("intensity", &AugmentResult::intensity, "float32 (M,): the input's reflectance at each point's pixel.")
+      .def_readonly("masked_points", &AugmentResult::masked_points,
+                    "float32 (K, 4): the sparse input's points the mask calls static, with reflectance (the SLAM input "
+                    "`glidr augment` writes by default).")
+      .def_readonly("hybrid_points", &AugmentResult::hybrid_points,
+                    "float32 (K, 4): the masked points and the network's where the input is dynamic.")
       .def_readonly("mask", &AugmentResult::mask, "uint8 (N,): 1 where the input point is dynamic.")
       .def_readonly("labels", &AugmentResult::labels, "uint32 (N,): the mask in the .label encoding (9 static, 251 dynamic, 0 unlabelled).")
       .def_readonly("input_image", &AugmentResult::input_image, "float32 (3, h, w): the network's input image.")

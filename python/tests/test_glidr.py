@@ -83,13 +83,21 @@ def augmenter():
 
 
 def test_augment_equals_the_command_bit_for_bit(augmenter, tmp_path):
-    out = tmp_path / "aug"
-    subprocess.run([BINARY, "augment", "--in", str(KITTI), "--out", str(out), "--threads", "2"], check=True, capture_output=True)
+    def command(*flags):
+        out = tmp_path / ("-".join(flags) or "default")
+        subprocess.run([BINARY, "augment", "--in", str(KITTI), "--out", str(out), "--threads", "2", *flags],
+                       check=True, capture_output=True)
+        return out
+    # The command's default SLAM input is the masked one.
+    out, outputs, hybrids = command(), command("--slam-points", "output"), command("--slam-points", "hybrid")
+    def read(folder, scan):
+        return np.fromfile(folder / "velodyne" / scan.name, dtype=np.float32).reshape(-1, 4)
     for scan in scans():
         result = augmenter.augment(glidr.read_bin(scan))
-        command = np.fromfile(out / "velodyne" / scan.name, dtype=np.float32).reshape(-1, 4)
         ours = np.column_stack([result.points, result.intensity])
-        assert ours.dtype == np.float32 and np.array_equal(ours, command), scan.name
+        assert ours.dtype == np.float32 and np.array_equal(ours, read(outputs, scan)), scan.name
+        assert np.array_equal(result.masked_points, read(out, scan)), scan.name
+        assert np.array_equal(result.hybrid_points, read(hybrids, scan)), scan.name
         labels = np.fromfile(out / "labels" / (scan.stem + ".label"), dtype=np.uint32)
         assert np.array_equal(result.labels, labels), scan.name
         assert np.array_equal(result.mask, (labels == 251).astype(np.uint8))

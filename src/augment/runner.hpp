@@ -24,7 +24,7 @@ struct RunOptions {
   std::filesystem::path out;  // made if missing, and removed again if the run fails before writing
   bool png = false, ply = false, npy = false;
   std::size_t max_frames = 0;  // 0: all
-  SlamPoints slam_points = SlamPoints::Output;  // what velodyne/ (and ply/) hold: the SLAM input
+  SlamPoints slam_points = SlamPoints::Masked;  // what velodyne/ (and ply/) hold: the SLAM input
 };
 
 /// Everything the frames of one run add up to.
