@@ -16,6 +16,7 @@
 
 #include "test_util.hpp"
 
+#ifdef GLIDR_HAS_TORCH  // the recorded run trains, evaluates and augments
 namespace glidr {
 namespace {
 
@@ -100,7 +101,6 @@ bool is_text(const std::filesystem::path& p) {
   return ext == ".json" || ext == ".csv" || ext == ".txt" || ext == ".md";
 }
 
-#ifdef GLIDR_HAS_TORCH  // the recorded run trains, evaluates and augments
 TEST(Golden, EveryCommandsOutputOnTheDemoInputsIsUnchanged) {
   test::TempDir dir;
   const char* other = std::getenv("GLIDR_GOLDEN_BINARY");
@@ -175,7 +175,7 @@ TEST(Golden, EveryCommandsOutputOnTheDemoInputsIsUnchanged) {
   }
   for (const auto& [name, digest] : expected) EXPECT_TRUE(digests.count(name)) << "output no longer written: " << name;
 }
-#endif  // GLIDR_HAS_TORCH
 
 }  // namespace
 }  // namespace glidr
+#endif  // GLIDR_HAS_TORCH
