@@ -84,7 +84,9 @@ void register_odometry(CLI::App& app) {
     if (!flags->out.empty()) data::write_poses(flags->out, run.poses);
     if (!flags->png.empty()) {
       const auto& truth = run.truth.poses;
-      data::write_png(flags->png, odometry::trajectory_picture(run.score ? run.score->aligned : run.poses, truth.empty() ? nullptr : &truth));
+      const std::string title = "Odometry, sequence " + run.source.parent_path().filename().string() +
+                                (truth.empty() ? "" : " (aligned to the ground truth)");
+      data::write_png(flags->png, odometry::trajectory_picture(run.score ? run.score->aligned : run.poses, truth.empty() ? nullptr : &truth, title));
     }
     auto report = odometry::to_json(run);
     report["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -93,7 +93,11 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
     result[id][names[m]] = {odometry::score_trajectory(from(pipelines[m].poses(), options.judge_from), judged),
                             rigidity[m / settings].rigidity_m()};
   }
-  if (!options.png_dir.empty()) write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), result[id], names, judged);
+  if (!options.png_dir.empty()) {
+    const std::string title = "KITTI sequence " + id + ", frames " + std::to_string(options.judge_from) + "-" + std::to_string(frames - 1) +
+                              ", aligned to the ground truth";
+    write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), title, result[id], names, judged);
+  }
   return result;
 }
 

@@ -113,18 +113,24 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     progress.finish();
     for (std::size_t m = 0; m < names.size(); ++m)
       result[id][names[m]] = {odometry::score_trajectory(pipelines[m].poses(), truth), rigidity[m].rigidity_m()};
-    if (!options.png_dir.empty()) write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), result[id], names, truth);
+    if (!options.png_dir.empty()) {
+      write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), "Simulated sequence " + id + ", aligned to the ground truth",
+                             result[id], names, truth);
+    }
   }
   return result;
 }
 
-void write_trajectories_png(const std::filesystem::path& png, const std::map<std::string, SlamScore>& scores,
+void write_trajectories_png(const std::filesystem::path& png, const std::string& title, const std::map<std::string, SlamScore>& scores,
                             const std::vector<std::string>& methods, const odometry::Trajectory& truth) {
   std::vector<odometry::NamedTrajectory> pictures;
-  for (std::size_t m = 0; m < methods.size(); ++m)
-    pictures.push_back({methods[m], scores.at(methods[m]).trajectory.aligned, kColours[m % std::size(kColours)]});
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    // More methods than colours: spread them over the colour map instead (no two alike).
+    const auto colour = methods.size() <= std::size(kColours) ? kColours[m] : data::colour_map(0.9f * float(m) / float(methods.size() - 1));
+    pictures.push_back({methods[m], scores.at(methods[m]).trajectory.aligned, colour});
+  }
   if (png.has_parent_path()) std::filesystem::create_directories(png.parent_path());
-  data::write_png(png, odometry::trajectories_picture(pictures, &truth));
+  data::write_png(png, odometry::trajectories_picture(pictures, &truth, title));
 }
 
 nlohmann::json to_json(const SlamResult& result) {

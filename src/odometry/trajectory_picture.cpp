@@ -68,7 +68,7 @@ void draw_start(data::RgbImage& image, const PictureFrame& f, const Eigen::Matri
 
 }  // namespace
 
-data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* ground_truth, int size) {
+data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* ground_truth, const std::string& title, int size) {
   if (size < 16) throw Error("trajectory_picture: size must be at least 16 pixels");
   data::RgbImage image(size, size, {255, 255, 255});
   if (estimate.empty()) return image;
@@ -80,10 +80,14 @@ data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* 
                  data::colour_map(0.7f * t), 2);  // 0.7: stop at green, yellow is faint on white
   }
   draw_start(image, f, estimate[0]);
+  data::draw_text(image, 10, 10, title, {0, 0, 0}, 2);
+  data::draw_text(image, 10, 30, "estimate (first frame blue, last green)", data::colour_map(0.35f), 2);
+  if (ground_truth) data::draw_text(image, 10, 46, "ground truth", {150, 150, 150}, 2);
   return image;
 }
 
-data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimates, const Trajectory* ground_truth, int size) {
+data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimates, const Trajectory* ground_truth,
+                                    const std::string& title, int size) {
   if (size < 64) throw Error("trajectories_picture: size must be at least 64 pixels");
   data::RgbImage image(size, size, {255, 255, 255});
   std::vector<const Trajectory*> all = {ground_truth};
@@ -95,9 +99,10 @@ data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimate
     for (std::size_t i = 1; i < poses.size(); ++i) {
       draw_segment(image, f.px(poses[i - 1]), f.py(poses[i - 1]), f.px(poses[i]), f.py(poses[i]), estimates[k].colour, 2);
     }
-    data::draw_text(image, 10, 10 + 16 * int(k), estimates[k].name, estimates[k].colour, 2);
+    data::draw_text(image, 10, 30 + 16 * int(k), estimates[k].name, estimates[k].colour, 2);
   }
-  if (ground_truth) data::draw_text(image, 10, 10 + 16 * int(estimates.size()), "ground truth", {150, 150, 150}, 2);
+  data::draw_text(image, 10, 10, title, {0, 0, 0}, 2);
+  if (ground_truth) data::draw_text(image, 10, 30 + 16 * int(estimates.size()), "ground truth", {150, 150, 150}, 2);
   if (!estimates.empty() && !estimates[0].poses.empty()) draw_start(image, f, estimates[0].poses[0]);
   return image;
 }

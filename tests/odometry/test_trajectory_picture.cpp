@@ -12,7 +12,7 @@ TEST(TrajectoryPicture, DrawsBothTrajectoriesAndTheStart) {
   const Trajectory truth = wavy_trajectory(50);
   Trajectory estimate = truth;
   for (auto& T : estimate) T(1, 3) += 2.0;
-  const auto image = trajectory_picture(estimate, &truth, 200);
+  const auto image = trajectory_picture(estimate, &truth, "", 200);
   ASSERT_EQ(image.width, 200);
   int grey = 0, coloured = 0, black = 0;
   for (const auto& p : image.pixels) {
@@ -22,7 +22,10 @@ TEST(TrajectoryPicture, DrawsBothTrajectoriesAndTheStart) {
   }
   EXPECT_GT(grey, 50);
   EXPECT_GT(coloured, 50);
-  EXPECT_EQ(black, 81);
+  EXPECT_EQ(black, 81);  // the start square; an empty title draws nothing
+  int titled = 0;
+  for (const auto& p : trajectory_picture(estimate, &truth, "odometry", 200).pixels) titled += p == data::Rgb{0, 0, 0};
+  EXPECT_GT(titled, 81 + 20);  // the title's letters
 }
 
 }  // namespace
