@@ -21,7 +21,7 @@ void register_eval(CLI::App& app) {
   cmd->add_option("--data", flags->data, "Pair data: a simulator output (pairs/SPLIT/), a folder with SPLIT/, or a pair set")->required();
   cmd->add_option("--split", flags->split, "Split to evaluate")->capture_default_str();
   cmd->add_option("--models", flags->models,
-                  "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (identity is always added; default: glidr=the default model, see augment --help)");
+                  "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (identity is always added; default: default=the default model, see augment --help)");
   cmd->add_option("--variant", flags->variant, "Metric definitions: paper or authors-code")->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->add_option("--max-frames", options->max_frames, "Only the first N frames (0: all)")->capture_default_str();
@@ -39,7 +39,7 @@ void register_eval(CLI::App& app) {
     } catch (const Error& e) {
       throw CLI::ValidationError(e.what());
     }
-    if (o.models.empty()) o.models.push_back({"glidr", augment::default_model()});
+    if (o.models.empty()) o.models.push_back({"default", augment::default_model()});
     if (o.max_frames < 0) throw CLI::ValidationError("--max-frames", "must not be negative");
     if (!(o.mask.tau > 0)) throw CLI::ValidationError("--tau", "must be positive");
     o.metrics.with_emd = !flags->no_emd;

@@ -3,7 +3,11 @@
 // almost nothing dynamic, determinism, and bad checkpoints and image sizes.
 #include <torch/torch.h>
 
+#include <cstdlib>
+#include <optional>
+
 #include "augment/augmenter.hpp"
+#include "augment/default_model.hpp"
 #include "core/error.hpp"
 #include "model/checkpoint.hpp"
 #include "test_util.hpp"
@@ -104,6 +108,45 @@ TEST(Augmenter, BadCheckpointsAndImageSizesFailNamingTheFile) {
   test::write_bytes(dir / "corrupt.pt", "not a checkpoint");
   EXPECT_ERROR_MENTIONS(Augmenter(dir / "corrupt.pt", {}), "corrupt.pt");
   EXPECT_ERROR_MENTIONS(Augmenter(dir / "absent.pt", {}), "absent.pt");
+}
+
+/// Sets an environment variable for one scope, restoring what was there.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    if (value) ::setenv(name, value, 1); else ::unsetenv(name);
+  }
+  ~ScopedEnv() {
+    if (old_) ::setenv(name_, old_->c_str(), 1); else ::unsetenv(name_);
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+TEST(DefaultModel, IsTheShippedModelThatBeatsTheIdentityUnlessTheEnvironmentNamesOne) {
+  {
+    ScopedEnv unset("GLIDR_MODEL", nullptr);
+    const auto path = default_model();
+    EXPECT_EQ(path.parent_path().filename(), "graph-sparse-town");
+    EXPECT_NO_THROW(Augmenter(path, {}));  // a loadable checkpoint, not only a file
+  }
+  test::TempDir dir;
+  test::write_bytes(dir / "mine.pt", "x");
+  {
+    ScopedEnv mine("GLIDR_MODEL", (dir / "mine.pt").c_str());
+    EXPECT_EQ(default_model(), dir / "mine.pt");
+  }
+  {
+    ScopedEnv empty("GLIDR_MODEL", "");
+    EXPECT_ERROR_MENTIONS(default_model(), "GLIDR_MODEL", "empty");
+  }
+  {
+    ScopedEnv missing("GLIDR_MODEL", (dir / "absent.pt").c_str());
+    EXPECT_ERROR_MENTIONS(default_model(), "absent.pt");
+  }
 }
 
 }  // namespace
