@@ -1,8 +1,5 @@
 #include "eval/kitti_slam_eval.hpp"
 
-#include <memory>
-
-#include "augment/augmenter.hpp"
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "data/kitti.hpp"
@@ -47,15 +44,8 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
                                std::to_string(options.judge_from) + " on and needs two frames there");
   }
   truth.resize(frames);
-  std::vector<std::unique_ptr<augment::Augmenter>> models;
-  for (const auto& spec : options.models) {
-    augment::AugmentOptions a;
-    a.threads = options.threads;
-    a.image.sensor = data::sensor_profile("hdl64");
-    models.push_back(std::make_unique<augment::Augmenter>(spec.checkpoint, a));
-  }
-  // Every sparse method sees the first model's sparsification (16 x 128 without models).
-  const data::ImageOptions sparse = models.empty() ? data::ImageOptions::sparse("hdl64") : models[0]->image_options();
+  SlamModels models(options.models, options.threads, "hdl64");
+  const auto& sparse = models.sparse();
   const auto bases = base_methods(options);
   const std::size_t settings = options.deskew.size();
   std::vector<odometry::OdometryPipeline> pipelines;  // [base * settings + setting]
@@ -79,10 +69,7 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
     run(0, scan, i);
     run(1, data::sparse_scan(scan, sparse), i);
     std::size_t base = 2;
-    for (const auto& model : models) {
-      const auto augmented = model->raw_scan(scan);
-      for (auto input : options.slam_points) run(base++, augment::slam_points(augmented, input), i);
-    }
+    for (const auto& points : models.slam_inputs(scan, options.slam_points)) run(base++, points, i);
     progress.update(i + 1);
   }
   progress.finish();

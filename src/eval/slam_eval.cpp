@@ -52,22 +52,28 @@ std::vector<std::string> slam_methods(const SlamEvalOptions& options) {
   return names;
 }
 
-SlamResult slam_evaluate(const SlamEvalOptions& options) {
-  std::vector<std::unique_ptr<augment::Augmenter>> models;
-  for (const auto& spec : options.models) {
+SlamModels::SlamModels(const std::vector<ModelSpec>& specs, int threads, const std::string& sensor) {
+  for (const auto& spec : specs) {
     augment::AugmentOptions a;
-    a.threads = options.threads;
-    a.image.sensor = data::sensor_profile("sim-hdl64");
-    models.push_back(std::make_unique<augment::Augmenter>(spec.checkpoint, a));
+    a.threads = threads;
+    a.image.sensor = data::sensor_profile(sensor);
+    models_.push_back(std::make_unique<augment::Augmenter>(spec.checkpoint, a));
   }
-  // Every method sees the sparsification of the first model's input (16 x 128 without models),
-  // through the simulator's sensor profile.
-  data::ImageOptions sparse;
-  if (!models.empty()) {
-    sparse = models[0]->image_options();
-  } else {
-    sparse = data::ImageOptions::sparse("sim-hdl64");
+  sparse_ = models_.empty() ? data::ImageOptions::sparse(sensor) : models_[0]->image_options();
+}
+
+std::vector<Scan> SlamModels::slam_inputs(const Scan& scan, const std::vector<augment::SlamPoints>& inputs) {
+  std::vector<Scan> out;
+  for (const auto& model : models_) {
+    const auto augmented = model->raw_scan(scan);
+    for (auto input : inputs) out.push_back(augment::slam_points(augmented, input));
   }
+  return out;
+}
+
+SlamResult slam_evaluate(const SlamEvalOptions& options) {
+  SlamModels models(options.models, options.threads, "sim-hdl64");  // the simulator's sensor profile
+  const auto& sparse = models.sparse();
   const auto names = slam_methods(options);
   SlamResult result;
   for (const auto& id : options.sequences) {
@@ -104,10 +110,7 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
       }
       run(2, segmented, i);
       std::size_t method = 3;
-      for (const auto& model : models) {
-        const auto augmented = model->raw_scan(scan);
-        for (auto input : options.slam_points) run(method++, augment::slam_points(augmented, input), i);
-      }
+      for (const auto& points : models.slam_inputs(scan, options.slam_points)) run(method++, points, i);
       progress.update(i + 1);
     }
     progress.finish();

@@ -13,6 +13,7 @@
 
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,21 @@ struct SlamEvalOptions {
 struct SlamScore {
   odometry::TrajectoryScore trajectory;
   double rigidity_m = 0;  // of the points given to the odometry, under the true motion
+};
+
+/// The augmentation models of a SLAM comparison (shared by the simulated and the real one).
+class SlamModels {
+ public:
+  /// Each checkpoint read for `sensor`'s raw scans, inferring with `threads` threads.
+  SlamModels(const std::vector<ModelSpec>& specs, int threads, const std::string& sensor);
+  /// What every sparse method sees: the first model's input image (16 x 128 without models).
+  const data::ImageOptions& sparse() const { return sparse_; }
+  /// Each model's augmented `scan` as each of `inputs`: model-major, the order of the method names.
+  std::vector<Scan> slam_inputs(const Scan& scan, const std::vector<augment::SlamPoints>& inputs);
+
+ private:
+  std::vector<std::unique_ptr<augment::Augmenter>> models_;
+  data::ImageOptions sparse_;
 };
 
 /// sequence -> method -> score; methods in the order of slam_methods().
