@@ -21,6 +21,11 @@ foreach(file __init__.py __init__.pyi)
 endforeach()
 file(TOUCH ${CMAKE_CURRENT_BINARY_DIR}/glidr/py.typed)
 
+# glidr bench times the module against the library (py_augment_overhead_ms).
+if(TARGET glidr_bench_model)
+  target_compile_definitions(glidr_bench_model PRIVATE GLIDR_PYTHON="${Python3_EXECUTABLE}" GLIDR_PYTHON_PATH="${CMAKE_CURRENT_BINARY_DIR}")
+endif()
+
 install(TARGETS _glidr LIBRARY DESTINATION ${Python3_SITEARCH}/glidr)
 install(FILES glidr/__init__.py glidr/__init__.pyi ${CMAKE_CURRENT_BINARY_DIR}/glidr/py.typed DESTINATION ${Python3_SITEARCH}/glidr)
 

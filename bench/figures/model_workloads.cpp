@@ -180,6 +180,8 @@ nlohmann::json model_figures(int repeats) {
     model::save_checkpoint(checkpoint, net, nullptr, meta);
     std::cerr << "bench: augment_ms ...\n";
     figures["augment_ms"] = median_ms(augment_workload(checkpoint).run, repeats);
+    std::cerr << "bench: py_augment_overhead_ms ...\n";
+    figures["py_augment_overhead_ms"] = python_overhead_ms(checkpoint, repeats);
     std::filesystem::remove(checkpoint);
   }
   std::cerr << "bench: emd_ms ...\n";

@@ -37,8 +37,13 @@ double glidr_flops(const model::NetOptions& options, double nodes);
 /// Time of one square sgemm of `flops` FLOPs on both cores.
 double sgemm_ms(double flops, int repeats);
 
+/// Augmenter.augment from Python minus the C++ call under it, on the real scan with `checkpoint`
+/// and 2 threads (medians, ms, interleaved in one Python process); null without the Python module
+/// (bench/figures/python_overhead.cpp).
+nlohmann::json python_overhead_ms(const std::filesystem::path& checkpoint, int repeats);
+
 /// infer_ms, infer_floor_ratio, infer_all_valid_ms, ..., blas_core, augment_ms, emd_ms, h0_ms,
-/// train_scans_per_s, train_scans_per_s_matched.
+/// py_augment_overhead_ms, train_scans_per_s, train_scans_per_s_matched.
 nlohmann::json model_figures(int repeats);
 
 }  // namespace glidr::bench

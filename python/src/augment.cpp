@@ -1,5 +1,7 @@
 // GLiDR at inference: Augmenter (the shipped default model unless one is named).
 #include <pybind11/stl.h>
+
+#include <chrono>
 #include <pybind11/stl/filesystem.h>
 
 #include "arrays.hpp"
@@ -115,7 +117,17 @@ void bind_augment(py::module_& m) {
             }
             return out;
           },
-          py::arg("scans"), "Augments each scan of a list.");
+          py::arg("scans"), "Augments each scan of a list.")
+      .def(
+          "_raw_scan_ms",
+          [](augment::Augmenter& self, const FloatArray& points) {
+            const Scan scan = to_scan(points, "_raw_scan_ms points");
+            py::gil_scoped_release release;
+            const auto start = std::chrono::steady_clock::now();
+            self.raw_scan(scan);
+            return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+          },
+          py::arg("points"), "For glidr bench: milliseconds of the C++ call under augment(), without Python around it.");
 }
 
 }  // namespace glidr::python

@@ -112,6 +112,13 @@ def test_augment_result_shapes_and_batches(augmenter):
     assert result.points.shape[1] == 3 and len(result.points) <= np.count_nonzero(result.input_image.any(axis=0))
     batch = augmenter.augment_batch([points, points[:, :3]])
     assert len(batch) == 2 and np.array_equal(batch[0].points, result.points) and np.array_equal(batch[1].points, result.points)
+    # The masked and hybrid SLAM inputs: x y z reflectance; the masked points are input points.
+    assert result.masked_points.shape[1] == 4 and result.hybrid_points.shape[1] == 4
+    sparse = {tuple(p) for p in result.input_image.reshape(3, -1).T if p.any()}
+    assert 0 < len(result.masked_points) <= len(sparse)
+    assert all(tuple(p) in sparse for p in result.masked_points[:, :3])
+    # glidr bench's hook: the C++ call alone, in milliseconds.
+    assert augmenter._raw_scan_ms(points) > 0
 
 
 def test_augmenter_takes_a_named_model_and_refuses_bad_ones(tmp_path):
