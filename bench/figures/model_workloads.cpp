@@ -12,6 +12,7 @@
 #include <random>
 
 #include "augment/augmenter.hpp"
+#include "augment/default_model.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 #include "metrics/emd.hpp"
@@ -180,10 +181,12 @@ nlohmann::json model_figures(int repeats) {
     model::save_checkpoint(checkpoint, net, nullptr, meta);
     std::cerr << "bench: augment_ms ...\n";
     figures["augment_ms"] = median_ms(augment_workload(checkpoint).run, repeats);
-    std::cerr << "bench: py_augment_overhead_ms ...\n";
-    figures["py_augment_overhead_ms"] = python_overhead_ms(checkpoint, repeats);
     std::filesystem::remove(checkpoint);
   }
+  // What a user calls, glidr.Augmenter().augment(points): the shipped default model (random weights
+  // cost more outside the network, 1-4 ms, for reasons not yet understood).
+  std::cerr << "bench: py_augment_overhead_ms ...\n";
+  figures["py_augment_overhead_ms"] = python_overhead_ms(augment::default_model(), 4 * repeats);  // a small difference of noisy times
   std::cerr << "bench: emd_ms ...\n";
   const auto emd = emd_workload();
   figures["emd_ms"] = median_ms(emd.run, std::max(3, repeats / 2));

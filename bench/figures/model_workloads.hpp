@@ -38,7 +38,7 @@ double glidr_flops(const model::NetOptions& options, double nodes);
 double sgemm_ms(double flops, int repeats);
 
 /// Augmenter.augment from Python minus the C++ call under it, on the real scan with `checkpoint`
-/// and 2 threads (medians, ms, interleaved in one Python process); null without the Python module
+/// and 2 threads (the median of back-to-back pairs, ms, in one Python process); null without the Python module
 /// (bench/figures/python_overhead.cpp).
 nlohmann::json python_overhead_ms(const std::filesystem::path& checkpoint, int repeats);
 

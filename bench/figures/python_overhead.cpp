@@ -1,7 +1,7 @@
 // py_augment_overhead_ms: what the Python module adds to one augmentation (issue 19). One Python
-// process over the built module times Augmenter.augment and, interleaved with it, the C++ call
-// under it (Augmenter._raw_scan_ms, timed inside the module): the same checkpoint, scan, threads
-// and moment, so that the machine's drift cancels.
+// process over the built module times Augmenter.augment and, back to back with each call, the C++
+// call under it (Augmenter._raw_scan_ms, timed inside the module): the same checkpoint, scan,
+// threads and moment, so that the machine's drift cancels.
 #include <unistd.h>
 
 #include <cstdio>
@@ -15,20 +15,27 @@ namespace glidr::bench {
 #if defined(GLIDR_PYTHON) && defined(GLIDR_PYTHON_PATH)
 namespace {
 
-// argv: checkpoint, scan, repeats. Prints the medians (ms) of augment() and of the C++ call.
+// argv: checkpoint, scan, repeats. Prints the median over pairs of back-to-back calls (their order
+// alternating) of augment()'s time minus the C++ call's, ms: steadier than a difference of medians.
 constexpr const char* kScript = R"(import statistics, sys, time
 import glidr
 checkpoint, scan, repeats = sys.argv[1], sys.argv[2], int(sys.argv[3])
 augmenter = glidr.Augmenter(model=checkpoint, threads=2)
 points = glidr.read_bin(scan)
 augmenter.augment(points)
-python, native = [], []
-for _ in range(repeats):
+def python_ms():
     start = time.perf_counter()
     augmenter.augment(points)
-    python.append((time.perf_counter() - start) * 1e3)
-    native.append(augmenter._raw_scan_ms(points))
-print(statistics.median(python), statistics.median(native))
+    return (time.perf_counter() - start) * 1e3
+differences = []
+for k in range(repeats):
+    if k % 2:
+        native = augmenter._raw_scan_ms(points)
+        differences.append(python_ms() - native)
+    else:
+        python = python_ms()
+        differences.append(python - augmenter._raw_scan_ms(points))
+print(statistics.median(differences))
 )";
 
 }  // namespace
@@ -38,10 +45,10 @@ nlohmann::json python_overhead_ms(const std::filesystem::path& checkpoint, int r
   std::ofstream(script) << kScript;
   const std::string command = std::string("PYTHONPATH='") + GLIDR_PYTHON_PATH + "' '" + GLIDR_PYTHON + "' '" + script.string() +
                               "' '" + checkpoint.string() + "' '" + kitti_sample_scan().string() + "' " + std::to_string(repeats);
-  double python = 0, native = 0;
+  double overhead = 0;
   bool ok = false;
   if (std::FILE* pipe = ::popen(command.c_str(), "r")) {
-    ok = std::fscanf(pipe, "%lf %lf", &python, &native) == 2;
+    ok = std::fscanf(pipe, "%lf", &overhead) == 1;
     ok = ::pclose(pipe) == 0 && ok;
   }
   std::filesystem::remove(script);
@@ -49,7 +56,7 @@ nlohmann::json python_overhead_ms(const std::filesystem::path& checkpoint, int r
     std::cerr << "bench: py_augment_overhead_ms: the Python module did not run (" << GLIDR_PYTHON_PATH << ")\n";
     return nullptr;
   }
-  return python - native;
+  return overhead;
 }
 
 #else
