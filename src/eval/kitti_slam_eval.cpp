@@ -1,5 +1,7 @@
 #include "eval/kitti_slam_eval.hpp"
 
+#include <utility>
+
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "data/kitti.hpp"
@@ -14,8 +16,7 @@ namespace {
 /// The methods before their deskew settings: dense, raw, NAME/INPUT.
 std::vector<std::string> base_methods(const KittiSlamOptions& options) {
   std::vector<std::string> names = {"dense", "raw"};
-  for (const auto& m : options.models)
-    for (auto input : options.slam_points) names.push_back(m.name + "/" + augment::slam_points_name(input));
+  for (auto& name : model_input_names(options.models, options.slam_points)) names.push_back(std::move(name));
   return names;
 }
 

@@ -4,6 +4,7 @@
 #include <functional>
 #include <cstdio>
 #include <memory>
+#include <utility>
 
 #include "augment/augmenter.hpp"
 #include "core/error.hpp"
@@ -47,8 +48,14 @@ std::string format(double v) {
 
 std::vector<std::string> slam_methods(const SlamEvalOptions& options) {
   std::vector<std::string> names = {"dense-static", "dynamic", "segmented-out"};
-  for (const auto& m : options.models)
-    for (auto input : options.slam_points) names.push_back(m.name + "/" + augment::slam_points_name(input));
+  for (auto& name : model_input_names(options.models, options.slam_points)) names.push_back(std::move(name));
+  return names;
+}
+
+std::vector<std::string> model_input_names(const std::vector<ModelSpec>& models, const std::vector<augment::SlamPoints>& inputs) {
+  std::vector<std::string> names;
+  for (const auto& m : models)
+    for (auto input : inputs) names.push_back(m.name + "/" + augment::slam_points_name(input));
   return names;
 }
 

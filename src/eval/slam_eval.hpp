@@ -48,13 +48,16 @@ class SlamModels {
   SlamModels(const std::vector<ModelSpec>& specs, int threads, const std::string& sensor);
   /// What every sparse method sees: the first model's input image (16 x 128 without models).
   const data::ImageOptions& sparse() const { return sparse_; }
-  /// Each model's augmented `scan` as each of `inputs`: model-major, the order of the method names.
+  /// Each model's augmented `scan` as each of `inputs`: model-major, as model_input_names().
   std::vector<Scan> slam_inputs(const Scan& scan, const std::vector<augment::SlamPoints>& inputs);
 
  private:
   std::vector<std::unique_ptr<augment::Augmenter>> models_;
   data::ImageOptions sparse_;
 };
+
+/// NAME/INPUT for each model x SLAM input, model-major (the order of SlamModels::slam_inputs).
+std::vector<std::string> model_input_names(const std::vector<ModelSpec>& models, const std::vector<augment::SlamPoints>& inputs);
 
 /// sequence -> method -> score; methods in the order of slam_methods().
 using SlamResult = std::map<std::string, std::map<std::string, SlamScore>>;
