@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ccache pkg-config   # toolchain; ccache keeps Torch rebuilds cheap
   libtorch-dev libopenblas-dev              # GLiDR network and training (OpenBLAS: fast sgemm)
+  libgloo-dev libgoogle-glog-dev            # c10d's Gloo process group (distributed training), c10's log
   libeigen3-dev                             # poses, SE(3), ICP normal equations
   libnanoflann-dev                          # kNN trees for metrics, masks and tests
   libembree-dev libtbb-dev                  # LiDAR simulator ray casting, parallel loops

@@ -23,6 +23,7 @@ void register_bench(CLI::App& app) {
     nlohmann::json figures = bench::core_figures(*repeats);
 #ifdef GLIDR_HAS_TORCH
     figures.update(bench::model_figures(std::max(3, *repeats / 5)));
+    figures.update(bench::ddp_figures(std::filesystem::read_symlink("/proc/self/exe")));
 #endif
     if (*as_json) {
       std::cout << figures.dump() << "\n";

@@ -1,11 +1,13 @@
 // glidr train: GLiDR and its ablation baselines on paired scans.
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <iostream>
 
 #include "commands.hpp"
 #include "core/error.hpp"
+#include "train/distributed.hpp"
 #include "train/trainer.hpp"
 
 namespace glidr::cli {
@@ -16,6 +18,8 @@ void register_train(CLI::App& app) {
   struct Flags {
     std::string data, out, norm = "scan", topo = "paper";
     bool no_topo = false, no_return_head = false, resume = false, json = false;
+    int nproc = 1;
+    double dist_timeout = 30;
   };
   auto flags = std::make_shared<Flags>();
   cmd->add_option("--data", flags->data, "Pair data: a simulator output, or a folder with train/ and val/ pair sets")->required();
@@ -49,6 +53,12 @@ void register_train(CLI::App& app) {
   cmd->add_option("--threads", config->threads, "Threads (0: all cores)")->capture_default_str();
   cmd->add_option("--seed", config->seed, "Seed")->capture_default_str();
   cmd->add_flag("--resume", flags->resume, "Continue the run in --out from its last checkpoint");
+  cmd->add_option("--nproc", flags->nproc,
+                  "Train as N local processes of one data-parallel group (--batch is the global batch; --threads is each one's)")
+      ->capture_default_str();
+  cmd->add_option("--dist-timeout", flags->dist_timeout,
+                  "Seconds a rank may be silent (rendezvous, collectives) before the others stop with an error")
+      ->capture_default_str();
   cmd->add_flag("--json", flags->json, "Print the result as JSON");
   cmd->callback([=] {
     train::TrainOptions c = *config;
@@ -76,13 +86,35 @@ void register_train(CLI::App& app) {
     if (c.bn_calibration < 0) throw CLI::ValidationError("--bn-calibration", "must be >= 0");
     if (c.epochs < 1 || c.batch < 1) throw CLI::ValidationError("--epochs/--batch", "must be positive");
     if (c.net.height < 1 || c.net.width < 1) throw CLI::ValidationError("--beams/--width", "must be positive");
-    const auto result = train::train(c, flags->resume);
+    if (flags->nproc < 1) throw CLI::ValidationError("--nproc", "must be positive");
+    if (!(flags->dist_timeout > 0 && flags->dist_timeout <= 86400)) throw CLI::ValidationError("--dist-timeout", "must be in (0, 86400] s");
+    const auto timeout = std::chrono::milliseconds(std::llround(flags->dist_timeout * 1000));
+    if (flags->nproc > 1) {  // this process launches the ranks and waits for them
+      if (c.batch % flags->nproc != 0) throw CLI::ValidationError("--batch", "the global batch must divide by --nproc");
+      std::vector<std::string> args;
+      const auto own = train::own_arguments();
+      for (std::size_t i = 0; i < own.size(); ++i) {
+        if (own[i] == "--nproc") ++i;  // and its value
+        else if (own[i].rfind("--nproc=", 0) != 0) args.push_back(own[i]);
+      }
+      const auto failure = train::launch_local(flags->nproc, args, timeout + std::chrono::seconds(30));
+      if (!failure.empty()) throw Error("train: " + failure);
+      return;
+    }
+    auto environment = train::distributed_from_environment();
+    environment.timeout = timeout;
+    if (c.batch % environment.world_size != 0) throw CLI::ValidationError("--batch", "the global batch must divide by WORLD_SIZE");
+    const auto group = train::connect(environment);
+    const auto result = train::train(c, flags->resume, group);
+    if (group->rank() != 0) return;  // rank 0 reports for the group
     nlohmann::json out = {{"out", flags->out}, {"epochs", result.history.size()}, {"best_epoch", result.best_epoch},
                           {"best_val_l1", result.best_val_l1}};
     if (!result.history.empty()) {
       const auto& last = result.history.back();
       out["last"] = {{"train_total", last.train.total}, {"val_total", last.val.total}, {"val_l1", last.val.l1},
                      {"scans_per_s", last.scans_per_s}};
+      out["world_size"] = group->world_size();
+      out["allreduce_ms"] = result.allreduce_ms;
     }
     if (flags->json)
       std::cout << out.dump() << "\n";

@@ -86,7 +86,7 @@ Workload train_workload(model::Generator& net, model::Topology topology) {
   auto adam = std::make_shared<torch::optim::Adam>(net.module()->parameters(), torch::optim::AdamOptions(1e-3).weight_decay(1e-4));
   const auto batch = input.repeat({8, 1, 1}) + 0.001 * torch::randn({8, input.size(1), 3});
   const auto batch_valid = valid.repeat({8, 1});
-  auto target = std::make_shared<model::LossTarget>(model::LossTarget{batch, batch_valid, batch_valid, {}});
+  auto target = std::make_shared<model::LossTarget>(model::LossTarget{batch, batch_valid, batch_valid, {}, {}});
   auto target_h0 = std::make_shared<std::vector<topo::H0Result>>();  // computed once per pair in training
   for (std::int64_t b = 0; b < 8; ++b) target_h0->push_back(model::target_h0(batch[b], batch_valid[b]));
   for (const auto& h0 : *target_h0) target->h0.push_back(&h0);

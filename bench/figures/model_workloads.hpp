@@ -42,6 +42,11 @@ double sgemm_ms(double flops, int repeats);
 /// (bench/figures/python_overhead.cpp).
 nlohmann::json python_overhead_ms(const std::filesystem::path& checkpoint, int repeats);
 
+/// ddp_scaling_2x1: `glidr` (this binary) training as 2 ranks x 1 thread over 1 process x 1 thread
+/// at the same global batch, and ddp_allreduce_ms, one step's gradient all-reduce (with
+/// ddp_scans_per_s_1x1 and _2x1; nulls when a run failed). bench/figures/ddp_scaling.cpp.
+nlohmann::json ddp_figures(const std::filesystem::path& glidr);
+
 /// infer_ms, infer_floor_ratio, infer_all_valid_ms, ..., blas_core, augment_ms, emd_ms, h0_ms,
 /// py_augment_overhead_ms, train_scans_per_s, train_scans_per_s_matched.
 nlohmann::json model_figures(int repeats);

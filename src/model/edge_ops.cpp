@@ -204,7 +204,12 @@ class LinearFunction : public torch::autograd::Function<LinearFunction> {
     const auto x2 = x.reshape({-1, x.size(-1)}).contiguous();
     const auto w = weight.contiguous();
     auto out = torch::empty({x2.size(0), w.size(0)}, x2.options());
-    const auto chunks = row_chunks(x2.size(0));
+    // Each scan's rows in the chunks of a scan alone: a node's output does not depend on the
+    // other scans of its batch, to the bit (a rank's part of a batch computes what the whole does).
+    const std::int64_t scans = x.dim() == 3 ? x.size(0) : 1, per_scan = scans > 0 ? x2.size(0) / scans : 0;
+    std::vector<std::pair<std::int64_t, std::int64_t>> chunks;
+    for (std::int64_t b = 0; b < scans; ++b)
+      for (const auto& [first, last] : row_chunks(per_scan)) chunks.push_back({b * per_scan + first, b * per_scan + last});
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
       torch::NoGradGuard no_grad;  // grad mode is per thread: TBB's workers start with it on
       auto rows = out.slice(0, chunks[c].first, chunks[c].second);

@@ -52,11 +52,19 @@ torch::Tensor EdgeConvImpl::forward(const torch::Tensor& features, const torch::
   torch::Tensor mean, var;
   if (is_training()) {
     const auto weights = valid.to(A.dtype()).unsqueeze(-1);  // [B, N, 1]
-    const double count = std::max(1.0, weights.sum().item<double>());
     const auto S = neighbour_sum(A, index), Q = neighbour_sum(A * A, index);
-    mean = ((S / kk + node) * weights).sum(kBatchAndNodes) / count;
-    const auto second = ((Q / kk + 2.0 * node * S / kk + node * node) * weights).sum(kBatchAndNodes) / count;
-    var = (second - mean * mean).clamp_min(0.0);
+    // Per scan [B, 2 C_out + 1]: the sums of x and x^2 over its edges (divided by k) and its node
+    // count, then summed over the global batch's scans in its order (any world size, same bits).
+    const auto per_scan = torch::cat({((S / kk + node) * weights).sum(1), ((Q / kk + 2.0 * node * S / kk + node * node) * weights).sum(1),
+                                      weights.sum(1)},
+                                     1);
+    static const Collective one_process;
+    const auto sums = (collective ? *collective : one_process).sum_over_scans(per_scan.to(torch::kDouble));
+    const int c_out = options.out_channels();
+    const double count = std::max(1.0, sums[2 * c_out].item<double>());
+    const auto mean_wide = sums.slice(0, 0, c_out) / count;
+    mean = mean_wide.to(A.dtype());
+    var = (sums.slice(0, c_out, 2 * c_out) / count - mean_wide * mean_wide).clamp_min(0.0).to(A.dtype());
     update_running(mean, var, count * kk);
   } else {
     mean = running_mean;

@@ -9,8 +9,13 @@
 // for a >= 0 (min_j for a < 0). The edge statistics of BatchNorm come from neighbour sums:
 // E[x] = E_i[S_i / k + B_i], E[x^2] = E_i[Q_i / k + 2 B_i S_i / k + B_i^2] with S = sum_j A_j,
 // Q = sum_j A_j^2. At inference a is folded into W1 and W2 - W1, so that a max serves every
-// channel. Nothing of size N x k x C is ever built.
+// channel. Nothing of size N x k x C is ever built. In a training group the sums (and the node
+// count) are summed over the ranks, so that each rank normalises by the whole batch's statistics.
 #include <torch/torch.h>
+
+#include <memory>
+
+#include "model/collective.hpp"
 
 namespace glidr::model {
 
@@ -36,6 +41,7 @@ class EdgeConvImpl : public torch::nn::Module {
   torch::Tensor weight;                    // [C_out, 2 C_in]
   torch::Tensor gamma, beta;               // [C_out] BatchNorm affine
   torch::Tensor running_mean, running_var; // [C_out] BatchNorm buffers
+  std::shared_ptr<const Collective> collective;  // null: one process
 
  private:
   torch::Tensor activate(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& extreme_max,

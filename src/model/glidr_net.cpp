@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "model/batchnorm.hpp"
 #include "model/edge_ops.hpp"
 
 namespace glidr::model {
@@ -28,16 +29,16 @@ class NodeLinearImpl : public torch::nn::Module {
 };
 TORCH_MODULE(NodeLinear);
 
-/// Linear (no bias) + BatchNorm + LeakyReLU(0.2) on [B * N, C] node features.
+/// Linear (no bias) + BatchNorm + LeakyReLU(0.2) on [B, N, C] node features.
 void add_node_block(torch::nn::Sequential& seq, int in, int out) {
   seq->push_back(NodeLinear(in, out, false));
-  seq->push_back(torch::nn::BatchNorm1d(out));
+  seq->push_back(BatchNorm(BatchNormOptions(out)));
   seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
 }
 
 void add_conv_block(torch::nn::Sequential& seq, int in, int out, std::vector<std::int64_t> stride) {
   seq->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)));
-  seq->push_back(torch::nn::BatchNorm2d(out));
+  seq->push_back(BatchNorm(BatchNormOptions(out)));
   seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
 }
 
@@ -45,7 +46,7 @@ void add_deconv_block(torch::nn::Sequential& seq, int in, int out, std::vector<s
   const std::vector<std::int64_t> output_padding = {stride[0] - 1, stride[1] - 1};
   seq->push_back(torch::nn::ConvTranspose2d(
       torch::nn::ConvTranspose2dOptions(in, out, 3).stride(stride).padding(1).output_padding(output_padding).bias(false)));
-  seq->push_back(torch::nn::BatchNorm2d(out));
+  seq->push_back(BatchNorm(BatchNormOptions(out)));
   seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
 }
 
@@ -77,7 +78,8 @@ GlidrNetImpl::GlidrNetImpl(const NetOptions& o) : options(o) {
 }
 
 NetOutput GlidrNetImpl::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
-  if (is_training() || torch::GradMode::is_enabled()) return forward_all_nodes(xyz, valid);
+  // (A batch of no scan, a rank's empty part of a global batch, has no scan to run alone.)
+  if (is_training() || torch::GradMode::is_enabled() || xyz.size(0) == 0) return forward_all_nodes(xyz, valid);
   const auto keep = valid.to(torch::kBool);
   const std::int64_t B = xyz.size(0), N = xyz.size(1);
   NetOutput out;
@@ -119,8 +121,7 @@ NetOutput GlidrNetImpl::forward_all_nodes(const torch::Tensor& xyz, const torch:
     if (l == 1) out.embedding_128 = features;
     if (l == 3) out.embedding_512 = features;
   }
-  const std::int64_t B = features.size(0), N = features.size(1);
-  split_outputs(decoder_->forward(features.reshape({B * N, features.size(2)})).view({B, N, -1}), xyz, options, out);
+  split_outputs(decoder_->forward(features), xyz, options, out);  // [B, N, 3 or 4]
   return out;
 }
 
@@ -145,7 +146,7 @@ NetOutput RangeCnnImpl::forward(const torch::Tensor& xyz, const torch::Tensor& v
   const auto image = (xyz * valid.unsqueeze(-1).to(xyz.dtype())).view({B, options.height, options.width, 3}).permute({0, 3, 1, 2});
   const auto y = decoder_->forward(encoder_->forward(image.contiguous()));
   NetOutput out;
-  split_outputs(y.permute({0, 2, 3, 1}).reshape({B, options.height * options.width, -1}), xyz, options, out);
+  split_outputs(y.permute({0, 2, 3, 1}).reshape({B, options.height * options.width, y.size(1)}), xyz, options, out);
   return out;
 }
 
@@ -160,6 +161,13 @@ Generator::Generator(const NetOptions& options) : options_(options) {
 
 NetOutput Generator::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
   return glidr_ ? glidr_->forward(xyz, valid) : cnn_->forward(xyz, valid);
+}
+
+void Generator::set_collective(const std::shared_ptr<const Collective>& collective) {
+  for (const auto& m : module()->modules(/*include_self=*/false)) {
+    if (auto* e = m->as<EdgeConvImpl>()) e->collective = collective;
+    if (auto* b = m->as<BatchNormImpl>()) b->collective = collective;
+  }
 }
 
 std::shared_ptr<torch::nn::Module> Generator::module() const {

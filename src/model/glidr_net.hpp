@@ -75,6 +75,9 @@ class Generator {
   NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid);
   std::shared_ptr<torch::nn::Module> module() const;
   const NetOptions& options() const { return options_; }
+  /// The ranks over which every BatchNorm (EdgeConv's included) takes its training statistics
+  /// (null: this process's batch alone).
+  void set_collective(const std::shared_ptr<const Collective>& collective);
 
  private:
   NetOptions options_;

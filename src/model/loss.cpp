@@ -103,7 +103,7 @@ torch::Tensor topology_loss(const torch::Tensor& points, const torch::Tensor& va
     const auto lengths = edge_lengths(points[b], edges);
     per_scan.push_back(norm == LossNorm::Scan ? lengths.sum() : lengths.mean());
   }
-  return torch::stack(per_scan).mean();
+  return per_scan.empty() ? zero_like_sum(points) : torch::stack(per_scan).mean();
 }
 
 namespace {
@@ -121,7 +121,7 @@ torch::Tensor mean_matched_cost(const torch::Tensor& points, const torch::Tensor
     const auto& target_edges = target[std::size_t(b)]->edges;
     per_scan.push_back(edges.empty() || target_edges.empty() ? zero_like_sum(points) : cost(b, edges, target_edges));
   }
-  return torch::stack(per_scan).mean();
+  return per_scan.empty() ? zero_like_sum(points) : torch::stack(per_scan).mean();
 }
 
 }  // namespace
@@ -178,7 +178,7 @@ torch::Tensor authors_code_loss(const torch::Tensor& values) {
     const auto sorted = std::get<0>(lifetimes.sort(0, /*descending=*/true));
     per_scan.push_back(sorted.size(0) > 1 ? sorted.slice(0, 1).sum() : zero_like_sum(v));
   }
-  return torch::stack(per_scan).mean();
+  return per_scan.empty() ? zero_like_sum(values) : torch::stack(per_scan).mean();
 }
 
 torch::Tensor authors_code_edge_values(const torch::Tensor& features, const torch::Tensor& valid) {
@@ -209,7 +209,7 @@ torch::Tensor authors_code_edge_values(const torch::Tensor& features, const torc
     const auto channel = features[b].select(1, 0);
     per_scan.push_back(channel.index_select(0, torch::tensor(index, torch::kInt64)) - channel[first]);
   }
-  return torch::stack(per_scan);
+  return per_scan.empty() ? features.select(2, 0).slice(1, 0, 16) * 0.0 : torch::stack(per_scan);
 }
 
 torch::Tensor authors_code_output_values(const torch::Tensor& xyz, const torch::Tensor& valid) {
@@ -221,7 +221,7 @@ torch::Tensor authors_code_output_values(const torch::Tensor& xyz, const torch::
     if (values.size(0) < 16) values = torch::cat({values, torch::zeros({16 - values.size(0)}, values.options())});
     per_scan.push_back(values);
   }
-  return torch::stack(per_scan);
+  return per_scan.empty() ? xyz.select(2, 0).slice(1, 0, 16) * 0.0 : torch::stack(per_scan);
 }
 
 LossTensors loss_tensors(const NetOutput& output, const LossTarget& target, const LossOptions& options) {
@@ -229,13 +229,20 @@ LossTensors loss_tensors(const NetOutput& output, const LossTarget& target, cons
   const auto both = target.both_valid.to(torch::kBool);
   const auto mask = both.to(output.xyz.dtype()).unsqueeze(-1);  // [B, N, 1]
   const auto absolute = ((output.xyz - target.xyz).abs() * mask).sum();
-  const double batch = double(output.xyz.size(0));
-  t.l1 = options.norm == LossNorm::Scan ? absolute / batch : absolute / (3.0 * mask.sum()).clamp_min(1.0);
+  const auto& totals = target.totals;
+  const double local_scans = double(output.xyz.size(0)), batch = totals.scans > 0 ? totals.scans : local_scans;
+  if (options.norm == LossNorm::Scan)
+    t.l1 = absolute / batch;
+  else
+    t.l1 = totals.scans > 0 ? absolute / std::max(1.0, 3.0 * totals.both_valid) : absolute / (3.0 * mask.sum()).clamp_min(1.0);
   if (output.return_logit.defined() && options.lambda_return > 0) {
     const auto weight = target.input_valid.to(output.return_logit.dtype());
     const auto bce = torch::binary_cross_entropy_with_logits(output.return_logit, both.to(weight.dtype()), weight, {},
                                                              at::Reduction::Sum);
-    t.return_bce = options.norm == LossNorm::Scan ? bce / batch : bce / weight.sum().clamp_min(1.0);
+    if (options.norm == LossNorm::Scan)
+      t.return_bce = bce / batch;
+    else
+      t.return_bce = totals.scans > 0 ? bce / std::max(1.0, totals.input_valid) : bce / weight.sum().clamp_min(1.0);
   }
   const bool use_out = options.lambda_out > 0, use_128 = options.lambda_128 > 0, use_512 = options.lambda_512 > 0;
   switch (options.topology) {
@@ -263,6 +270,10 @@ LossTensors loss_tensors(const NetOutput& output, const LossTarget& target, cons
         t.topo_512 = signature_loss(output.embedding_512, target.xyz, both, diagrams, options.norm);
       break;
     }
+  }
+  if (batch != local_scans) {  // the topology terms are means over the scans: this part's share of the whole's
+    for (auto* term : {&t.topo_out, &t.topo_128, &t.topo_512})
+      if (term->defined()) *term = *term * (local_scans / batch);
   }
   return t;
 }

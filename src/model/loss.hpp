@@ -61,6 +61,12 @@ struct LossTarget {
   /// `matched` only: each scan's target H0 over its both_valid nodes (node indices), or empty to
   /// compute them here.
   std::vector<const topo::H0Result*> h0;
+  /// When this batch is one rank's part of a larger one (distributed training), the whole
+  /// batch's scans and both_valid / input_valid node counts, so that the ranks' losses (and
+  /// gradients) sum to the whole batch's; 0: this batch's own.
+  struct Totals {
+    double scans = 0, both_valid = 0, input_valid = 0;
+  } totals;
 };
 
 /// The target's H0 of one scan: its x, y, z [N, 3] (normalised) over `valid` [N].

@@ -9,7 +9,7 @@ namespace glidr::train {
 Batch make_batch(const PairTensors& data, const torch::Tensor& index, float scale) {
   Batch b{data.dynamic_xyz.index_select(0, index) / scale,
           {data.static_xyz.index_select(0, index) / scale, data.both_valid.index_select(0, index),
-           data.input_valid.index_select(0, index), {}}};
+           data.input_valid.index_select(0, index), {}, {}}};
   if (!data.target_h0.empty()) {
     const auto* i = index.data_ptr<std::int64_t>();
     for (std::int64_t k = 0; k < index.size(0); ++k) b.target.h0.push_back(&data.target_h0[std::size_t(i[k])]);
@@ -17,25 +17,49 @@ Batch make_batch(const PairTensors& data, const torch::Tensor& index, float scal
   return b;
 }
 
+Batch rank_batch(const PairTensors& data, const torch::Tensor& index, float scale, const model::Collective& group) {
+  if (!group.distributed()) return make_batch(data, index, scale);
+  Batch b = make_batch(data, index.slice(0, group.rank(), index.size(0), group.world_size()).contiguous(), scale);
+  b.target.totals.scans = double(index.size(0));
+  b.target.totals.both_valid = data.both_valid.index_select(0, index).sum().item<double>();
+  b.target.totals.input_valid = data.input_valid.index_select(0, index).sum().item<double>();
+  return b;
+}
+
 model::LossTerms batch_loss(model::Generator& net, const Batch& b, const model::LossOptions& loss) {
   return model::glidr_loss(net.forward(b.input, b.target.input_valid), b.target, loss);
 }
 
-void LossSums::add(const model::LossTerms& t) {
-  total += t.total.item<double>();
-  l1 += t.l1;
-  topo_out += t.topo_out;
-  topo_128 += t.topo_128;
-  topo_512 += t.topo_512;
-  return_bce += t.return_bce;
+void LossSums::add(const model::LossTerms& t) { add(term_values(t)); }
+
+void LossSums::add(const LossMeans& m) {
+  total += m.total;
+  l1 += m.l1;
+  topo_out += m.topo_out;
+  topo_128 += m.topo_128;
+  topo_512 += m.topo_512;
+  return_bce += m.return_bce;
   ++batches;
+}
+
+LossMeans term_values(const model::LossTerms& t) {
+  return {t.total.item<double>(), t.l1, t.topo_out, t.topo_128, t.topo_512, t.return_bce};
+}
+
+LossMeans sum_over_ranks(const LossMeans& m, const model::Collective& group) {
+  if (!group.distributed()) return m;
+  std::vector<torch::Tensor> v{torch::tensor({m.total, m.l1, m.topo_out, m.topo_128, m.topo_512, m.return_bce}, torch::kDouble)};
+  group.sum_in_place(v, "loss all-reduce");
+  const auto* s = v[0].data_ptr<double>();
+  return {s[0], s[1], s[2], s[3], s[4], s[5]};
 }
 
 LossMeans LossSums::means() const {
   return {mean(total), mean(l1), mean(topo_out), mean(topo_128), mean(topo_512), mean(return_bce)};
 }
 
-void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainOptions& config) {
+void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainOptions& config,
+               const model::Collective& group) {
   frames = std::min(frames, train_set.frames());
   if (frames <= 0) return;
   // Frames spread evenly over the set (consecutive frames of one sequence would all share a town).
@@ -43,19 +67,27 @@ void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t
   const int batches = int((frames + config.batch - 1) / config.batch);
   model::recalibrate_batchnorm(net, batches, [&](int t) {
     const auto index = spread.slice(0, std::int64_t(t) * config.batch, std::min(frames, std::int64_t(t + 1) * config.batch));
-    const Batch b = make_batch(train_set, index, config.net.scale);
+    const Batch b = rank_batch(train_set, index, config.net.scale, group);
     net.forward(b.input, b.target.input_valid);
   });
 }
 
-LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config) {
+LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config, const model::Collective& group) {
   torch::NoGradGuard no_grad;
   net.module()->eval();
   LossSums sums;
   for (std::int64_t start = 0; start < data.frames(); start += config.batch) {
     const auto index = torch::arange(start, std::min(data.frames(), start + config.batch));
-    sums.add(batch_loss(net, make_batch(data, index, config.net.scale), config.loss));
+    sums.add(batch_loss(net, rank_batch(data, index, config.net.scale, group), config.loss));
   }
+  // Each batch's value is the sum of the ranks' parts, so the sums over batches are too.
+  const LossMeans total = sum_over_ranks({sums.total, sums.l1, sums.topo_out, sums.topo_128, sums.topo_512, sums.return_bce}, group);
+  sums.total = total.total;
+  sums.l1 = total.l1;
+  sums.topo_out = total.topo_out;
+  sums.topo_128 = total.topo_128;
+  sums.topo_512 = total.topo_512;
+  sums.return_bce = total.return_bce;
   return sums;
 }
 

@@ -1,8 +1,12 @@
 #pragma once
 // Batches of a split in memory and the passes over them shared by training and diagnostics:
-// the loss of a batch, the BatchNorm calibration and the validation pass.
+// the loss of a batch, the BatchNorm calibration and the validation pass. In a training group
+// (model/collective.hpp) every batch is global: rank r takes its frames r, r + W, r + 2W, ...
+// (as PyTorch's DistributedSampler over the same permutation), so that W ranks at batch B / W
+// see exactly the batches of one process at batch B.
 #include <torch/torch.h>
 
+#include "model/collective.hpp"
 #include "model/glidr_net.hpp"
 #include "model/loss.hpp"
 #include "train/pair_tensors.hpp"
@@ -17,6 +21,9 @@ struct Batch {
 
 /// Frames `index` [B] (int64) of `data`, normalised by `scale` (metres a unit).
 Batch make_batch(const PairTensors& data, const torch::Tensor& index, float scale);
+/// This rank's part of the global batch `index` (possibly no frame), with the whole batch's
+/// totals for the loss; in one process, make_batch.
+Batch rank_batch(const PairTensors& data, const torch::Tensor& index, float scale, const model::Collective& group);
 
 /// The network on the batch's input nodes, and its loss.
 model::LossTerms batch_loss(model::Generator& net, const Batch& b, const model::LossOptions& loss);
@@ -26,15 +33,23 @@ struct LossSums {
   double total = 0, l1 = 0, topo_out = 0, topo_128 = 0, topo_512 = 0, return_bce = 0;
   int batches = 0;
   void add(const model::LossTerms& t);
+  /// One batch's terms (a rank's part: its share of the whole batch's).
+  void add(const LossMeans& batch);
   double mean(double v) const { return batches ? v / batches : 0.0; }
   LossMeans means() const;
 };
 
-/// BatchNorm statistics recomputed over `frames` frames spread evenly over `train_set`, in
-/// batches of config.batch (model/batchnorm.hpp). Leaves the network in evaluation mode.
-void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainOptions& config);
+/// A batch's terms as values; summed over the ranks, the whole batch's.
+LossMeans term_values(const model::LossTerms& t);
+LossMeans sum_over_ranks(const LossMeans& part, const model::Collective& group);
 
-/// Mean loss terms over `data` in evaluation mode, in batches of config.batch.
-LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config);
+/// BatchNorm statistics recomputed over `frames` frames spread evenly over `train_set`, in
+/// global batches of config.batch (model/batchnorm.hpp). Leaves the network in evaluation mode.
+void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainOptions& config,
+               const model::Collective& group = {});
+
+/// Mean loss terms over `data` in evaluation mode, in global batches of config.batch (each rank
+/// runs its part; the sums are the group's).
+LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config, const model::Collective& group = {});
 
 }  // namespace glidr::train

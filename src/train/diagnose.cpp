@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "model/batchnorm.hpp"
 #include "model/checkpoint.hpp"
 #include "model/threads.hpp"
 #include "train/batches.hpp"
@@ -30,12 +31,9 @@ std::vector<BatchNormStats> batchnorm_stats(model::Generator& net) {
     if (auto* e = m->as<model::EdgeConvImpl>()) {
       scale = e->gamma;
       shift = e->beta;
-    } else if (auto* b1 = m->as<torch::nn::BatchNorm1dImpl>()) {
-      scale = b1->weight;
-      shift = b1->bias;
-    } else if (auto* b2 = m->as<torch::nn::BatchNorm2dImpl>()) {
-      scale = b2->weight;
-      shift = b2->bias;
+    } else if (auto* b = m->as<model::BatchNormImpl>()) {
+      scale = b->weight;
+      shift = b->bias;
     } else {
       continue;
     }

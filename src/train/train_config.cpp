@@ -74,6 +74,7 @@ json TrainOptions::to_json() const {
           {"seed", seed},
           {"bn_calibration", bn_calibration},
           {"lambda_auto", lambda_auto},
+          {"world_size", world_size},
           {"net", model::to_json(net)},
           {"loss",
            {{"topology", model::topology_name(loss.topology)},
@@ -100,6 +101,7 @@ TrainOptions TrainOptions::from_json(const json& j, const std::filesystem::path&
     c.seed = decltype(c.seed)(bounded_int(j, "seed", 0, std::numeric_limits<long long>::max()));
     c.bn_calibration = j.contains("bn_calibration") ? bounded_int(j, "bn_calibration", 0, 1LL << 40) : 0;
     c.lambda_auto = j.contains("lambda_auto") ? bounded_number(j, "lambda_auto", 0, 1e6) : 0;
+    c.world_size = j.contains("world_size") ? int(bounded_int(j, "world_size", 1, 4096)) : 1;
     const auto& l = j.at("loss");
     const auto& topology = l.at("topology");
     if (topology.is_boolean())

@@ -27,6 +27,8 @@ struct TrainOptions {
   /// > 0: the topology weights were set at initialisation so that each term's gradient is this
   /// fraction of L1's (the computed weights are in `loss`).
   double lambda_auto = 0;
+  /// The ranks that trained it (the latest session's, for a resumed run): --batch is their sum.
+  int world_size = 1;
   model::NetOptions net;  // net.height/width are the --beams/--width of the input
   model::LossOptions loss;
 

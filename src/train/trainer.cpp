@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -52,6 +53,24 @@ double gradient_norm(const torch::Tensor& term, const std::vector<torch::Tensor>
   return std::sqrt(sum);
 }
 
+/// The ranks hold the same weights and the same data order (the trainer's RNG); one line naming
+/// the epoch otherwise. Cheap: two sums per parameter tensor and one gather of the RNG's text.
+void check_ranks_agree(model::Generator& net, const std::string& rng_state, const model::Collective& group, int epoch) {
+  torch::NoGradGuard no_grad;
+  double sum = 0, absolute = 0;
+  for (const auto& p : net.module()->parameters()) {
+    sum += p.sum().item<double>();
+    absolute += p.abs().sum().item<double>();
+  }
+  const auto [low, high] = group.min_max(torch::tensor({sum, absolute}, torch::kDouble), "weight check");
+  const auto states = group.gather(rng_state, "data-order check");
+  const bool same_order = std::all_of(states.begin(), states.end(), [&](const std::string& s) { return s == states[0]; });
+  if (!torch::equal(low, high) || !same_order) {
+    throw Error("rank " + std::to_string(group.rank()) + ": the ranks' " + (same_order ? "weights" : "data orders") +
+                " differ after epoch " + std::to_string(epoch) + " (they must stay identical)");
+  }
+}
+
 }  // namespace
 
 double cosine_lr(double lr, double min_lr, int epoch, int epochs) {
@@ -77,12 +96,15 @@ void auto_lambdas(model::Generator& net, const torch::Tensor& input, const model
   for (std::size_t i = 0; i < buffers.size(); ++i) buffers[i].copy_(saved[i]);
 }
 
-TrainResult train(TrainOptions config, bool resume) {
+TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const model::Collective>& group_or_null) {
+  const auto group = group_or_null ? group_or_null : std::make_shared<const model::Collective>();
+  const bool lead = group->rank() == 0;  // writes the run folder
+  const int world = group->world_size();
   const auto last_path = config.out / "last.pt", best_path = config.out / "best.pt";
   std::error_code ec;
   model::CheckpointMeta meta;
   if (resume) {
-    remove_stale_temporaries(config.out);  // a killed run's half-written checkpoint
+    if (lead) remove_stale_temporaries(config.out);  // a killed run's half-written checkpoint
     meta = model::read_checkpoint_meta(last_path);
     TrainOptions saved = TrainOptions::from_json(meta.config, last_path);
     saved.out = config.out;
@@ -93,7 +115,13 @@ TrainResult train(TrainOptions config, bool resume) {
     fail(config.out, "already holds a run (last.pt); use --resume to continue it or choose another --out");
   }
   if (config.batch < 1 || config.epochs < 1) throw Error("train: --batch and --epochs must be positive");
-  OutputFolder run_folder(config.out);  // gone again if the data or the checkpoint fail
+  if (config.batch % world != 0) {
+    throw Error("train: --batch " + std::to_string(config.batch) + " is the global batch and must divide by the world size " +
+                std::to_string(world));
+  }
+  config.world_size = world;
+  std::optional<OutputFolder> run_folder;  // gone again if the data or the checkpoint fail
+  if (lead) run_folder.emplace(config.out);
   const model::ComputeThreads threads(config.threads);
 
   PairTensors train_set = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
@@ -118,39 +146,57 @@ TrainResult train(TrainOptions config, bool resume) {
     std::istringstream(meta.rng_state) >> rng;
     for (const auto& r : meta.config.value("history", json::array())) result.history.push_back(EpochRecord::from_json(r));
   } else if (config.lambda_auto > 0) {
+    // Every rank on the whole first batch, alone: the same weights everywhere, as one process's.
     const Batch first = make_batch(train_set, torch::arange(std::min<std::int64_t>(config.batch, train_set.frames())), config.net.scale);
     auto_lambdas(net, first.input, first.target, config.loss, config.lambda_auto);
-    std::fprintf(stderr, "train: --lambda-auto %g: lambda_out %.4g, lambda_128 %.4g, lambda_512 %.4g\n", config.lambda_auto,
-                 config.loss.lambda_out, config.loss.lambda_128, config.loss.lambda_512);
+    if (lead) {
+      std::fprintf(stderr, "train: --lambda-auto %g: lambda_out %.4g, lambda_128 %.4g, lambda_512 %.4g\n", config.lambda_auto,
+                   config.loss.lambda_out, config.loss.lambda_128, config.loss.lambda_512);
+    }
   }
-  run_folder.keep();
+  if (group->distributed()) net.set_collective(group);
+  const auto parameters = net.module()->parameters();
   meta.config = config.to_json();
-  write_text_atomically(config.out / "config.json", meta.config.dump(2) + "\n");
+  if (lead) {
+    run_folder->keep();
+    write_text_atomically(config.out / "config.json", meta.config.dump(2) + "\n");
+  }
+  const std::string rank_label = group->distributed() ? "rank " + std::to_string(group->rank()) + "/" + std::to_string(world) + " " : "";
 
   const std::int64_t batches = (train_set.frames() + config.batch - 1) / config.batch;
+  double allreduce_seconds = 0;
+  std::int64_t steps = 0;
   for (int epoch = meta.epochs_done; epoch < config.epochs; ++epoch) {
     const double lr = cosine_lr(config.lr, config.min_lr, epoch, config.epochs);
-    for (auto& group : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    for (auto& group_options : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(group_options.options()).lr(lr);
     std::vector<std::int64_t> order(static_cast<std::size_t>(train_set.frames()));
     std::iota(order.begin(), order.end(), 0);
-    std::shuffle(order.begin(), order.end(), rng);
+    std::shuffle(order.begin(), order.end(), rng);  // the same permutation on every rank
     const auto shuffled = torch::tensor(order, torch::kInt64);
 
     net.module()->train();
     LossSums sums;
-    Progress progress("train epoch " + std::to_string(epoch + 1) + "/" + std::to_string(config.epochs), std::size_t(batches), "batches");
+    Progress progress(rank_label + "train epoch " + std::to_string(epoch + 1) + "/" + std::to_string(config.epochs), std::size_t(batches),
+                      "batches");
     const auto start = std::chrono::steady_clock::now();
     for (std::int64_t b = 0; b < batches; ++b) {
       const auto index = shuffled.slice(0, b * config.batch, std::min(train_set.frames(), (b + 1) * config.batch));
-      const auto terms = batch_loss(net, make_batch(train_set, index, config.net.scale), config.loss);
-      if (!std::isfinite(terms.total.item<double>())) {
+      const auto terms = batch_loss(net, rank_batch(train_set, index, config.net.scale, *group), config.loss);
+      const LossMeans whole = sum_over_ranks(term_values(terms), *group);  // the global batch's
+      if (!std::isfinite(whole.total)) {
         fail(config.out, "training diverged: non-finite loss at epoch " + std::to_string(epoch + 1) + " batch " +
                              std::to_string(b + 1) + "; the last good checkpoint is kept in last.pt");
       }
       adam.zero_grad();
       terms.total.backward();
+      if (group->distributed()) {
+        const auto reduce_start = std::chrono::steady_clock::now();
+        group->sum_gradients(parameters);
+        allreduce_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - reduce_start).count();
+        ++steps;
+      }
       adam.step();
-      sums.add(terms);
+      sums.add(whole);
       char extra[200];
       std::snprintf(extra, sizeof extra, "loss %.4g (l1 %.4g, topo %.3g/%.3g/%.3g, return %.3g)", sums.mean(sums.total),
                     sums.mean(sums.l1), sums.mean(sums.topo_out), sums.mean(sums.topo_128), sums.mean(sums.topo_512),
@@ -158,8 +204,8 @@ TrainResult train(TrainOptions config, bool resume) {
       progress.update(std::size_t(b + 1), extra);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    calibrate(net, train_set, config.bn_calibration, config);
-    const LossSums val = evaluate(net, val_set, config);
+    calibrate(net, train_set, config.bn_calibration, config, *group);
+    const LossSums val = evaluate(net, val_set, config, *group);
     EpochRecord r;
     r.epoch = epoch + 1;
     r.lr = lr;
@@ -177,16 +223,21 @@ TrainResult train(TrainOptions config, bool resume) {
     meta.config["history"] = history;
     meta.epochs_done = epoch + 1;
     meta.rng_state = rng_text(rng);
+    if (group->distributed()) check_ranks_agree(net, meta.rng_state, *group, epoch + 1);
     // The best checkpoint by reconstruction alone: the topology terms reward small embeddings.
     const bool best = r.val.l1 < meta.best_val;
     if (best) meta.best_val = r.val.l1;
-    model::save_checkpoint(last_path, net, &adam, meta);
-    if (best) model::save_checkpoint(best_path, net, &adam, meta);
-    write_history(config.out, result.history);
+    if (lead) {
+      model::save_checkpoint(last_path, net, &adam, meta);
+      if (best) model::save_checkpoint(best_path, net, &adam, meta);
+      write_history(config.out, result.history);
+    }
   }
   result.best_val_l1 = meta.best_val;
   for (const auto& r : result.history)
     if (r.val.l1 == meta.best_val) result.best_epoch = r.epoch;
+  result.allreduce_ms = steps ? 1000.0 * allreduce_seconds / double(steps) : 0.0;
+  group->barrier("end of training");  // no rank reports success before rank 0's checkpoint is written
   return result;
 }
 

@@ -6,8 +6,10 @@
 //
 // Run folder: config.json, losses.csv (one row per epoch), losses.png, last.pt, best.pt.
 #include <filesystem>
+#include <memory>
 #include <vector>
 
+#include "model/collective.hpp"
 #include "train/train_config.hpp"
 
 namespace glidr::train {
@@ -16,13 +18,23 @@ struct TrainResult {
   std::vector<EpochRecord> history;
   double best_val_l1 = 0;
   int best_epoch = 0;
+  /// Distributed: the mean time of one step's gradient all-reduce in this session (ms); else 0.
+  double allreduce_ms = 0;
 };
 
 /// Trains per `config` into config.out. With `resume`, continues the run in config.out from its
 /// last.pt (the saved config wins, except epochs and threads). Without it, fails if config.out
 /// already holds a run. Stops with a one-line error on a non-finite loss, keeping the last good
 /// checkpoint. Progress on stderr.
-TrainResult train(TrainOptions config, bool resume);
+///
+/// With a distributed `group` (train/distributed.hpp), this process is one rank of a data-parallel
+/// run that trains the model one process would at the same global config.batch (which the world
+/// size must divide): every rank runs its part of each global batch (train/batches.hpp), BatchNorm
+/// takes its statistics over all parts, the loss is normalised by the whole batch and the
+/// gradients are summed over the ranks before every rank takes the same Adam step. Rank 0 alone
+/// writes the run folder; after each epoch the ranks check that their weights and data order
+/// still agree.
+TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const model::Collective>& group = nullptr);
 
 /// The cosine-annealed learning rate of `epoch` (0-based) of `epochs`.
 double cosine_lr(double lr, double min_lr, int epoch, int epochs);

@@ -102,7 +102,13 @@ void run_cases(const std::vector<Case>& cases) {
   test::write_bytes(out / "kept" / "earlier-result.txt", "an earlier run's output\n");
   const auto before = listing(out);
   for (const auto& c : cases) {
-    const auto run = test::run_glidr(expand(c.args, in, out), dir);
+    // Leading VAR=VALUE words are the command's environment.
+    std::string args = expand(c.args, in, out), environment;
+    for (std::size_t space; (space = args.find(' ')) != std::string::npos && args.substr(0, space).find('=') != std::string::npos;) {
+      environment += args.substr(0, space + 1);
+      args.erase(0, space + 1);
+    }
+    const auto run = test::run_glidr(args, dir, environment);
     SCOPED_TRACE(c.what + ": glidr " + c.args + "\n  stderr: " + run.err);
     EXPECT_EQ(run.exit_code, c.exit_code);
     EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1);
@@ -177,6 +183,24 @@ TEST(BadInput, ModelsAndCheckpoints) {
        "train --data IN/empty-dir --out OUT/run --topo matched --lambda-out 0 --lambda-128 0 --lambda-512 0 --lambda-auto 0.1", 2,
        "--lambda-auto"},
       {"negative calibration", "train --data IN/empty-dir --out OUT/run --bn-calibration -5", 2, "--bn-calibration"},
+      {"no process", "train --data IN/empty-dir --out OUT/run --nproc 0", 2, "--nproc"},
+      {"a batch the ranks cannot share", "train --data IN/empty-dir --out OUT/run --nproc 2 --batch 3", 2, "--batch"},
+      {"a batch the ranks cannot share",
+       "WORLD_SIZE=2 RANK=0 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run --batch 3", 2, "--batch"},
+      {"no timeout", "train --data IN/empty-dir --out OUT/run --dist-timeout 0", 2, "--dist-timeout"},
+      {"world size 0", "WORLD_SIZE=0 train --data IN/empty-dir --out OUT/run", 1, "WORLD_SIZE"},
+      {"world size not a number", "WORLD_SIZE=two RANK=0 train --data IN/empty-dir --out OUT/run", 1, "WORLD_SIZE"},
+      {"rank beyond the world", "WORLD_SIZE=2 RANK=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1,
+       "RANK=2"},
+      {"negative rank", "WORLD_SIZE=2 RANK=-1 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1, "RANK"},
+      {"no rank", "WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1, "RANK"},
+      {"no master", "WORLD_SIZE=2 RANK=1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1, "MASTER_ADDR"},
+      {"master port out of range", "WORLD_SIZE=2 RANK=1 MASTER_ADDR=127.0.0.1 MASTER_PORT=70000 train --data IN/empty-dir --out OUT/run", 1,
+       "MASTER_PORT"},
+      {"an unreachable master",
+       "WORLD_SIZE=2 RANK=1 MASTER_ADDR=127.0.0.1 MASTER_PORT=9 train --data IN/empty-dir --out OUT/run --dist-timeout 1", 1,
+       "127.0.0.1:9"},
+      {"torchrun's environment and --nproc", "WORLD_SIZE=2 RANK=0 train --data IN/empty-dir --out OUT/run --nproc 2", 1, "--nproc"},
       {"corrupt checkpoint", "diagnose --model IN/corrupt.pt", 1, "corrupt.pt"},
       {"missing sequence", "slam-eval --data IN/empty-dir --sequences 00 --model MODEL", 1, "00"},
       {"unwritable output", "eval --data IN/empty-dir --models g=MODEL --json /proc/glidr-no/e.json", 1, "e.json"},

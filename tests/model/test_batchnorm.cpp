@@ -70,8 +70,8 @@ TEST(BatchNorm, CalibrationAveragesTheBatchesStatistics) {
     if (auto* e = m->as<EdgeConvImpl>()) {
       EXPECT_EQ(e->options.momentum(), 0.1);
     }
-    if (auto* bn = m->as<torch::nn::BatchNorm1dImpl>()) {
-      EXPECT_EQ(bn->options.momentum().value(), 0.1);
+    if (auto* bn = m->as<BatchNormImpl>()) {
+      EXPECT_EQ(bn->options.momentum(), 0.1);
     }
   }
 }

@@ -2,16 +2,13 @@
 // identical results, and bad runs.
 #include <torch/torch.h>
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include "data/npy.hpp"
 #include "model/checkpoint.hpp"
 #include "sim/simulate.hpp"
 #include "test_util.hpp"
 #include "train/pair_tensors.hpp"
 #include "train/trainer.hpp"
+#include "train/train_fixtures.hpp"
 
 namespace glidr::train {
 namespace {
@@ -41,36 +38,6 @@ TEST(Train, PairsAreSparsifiedByBeamAndColumnStrides) {
   EXPECT_TRUE(pairs.both_valid.all().item<bool>());
   EXPECT_ERROR_MENTIONS(load_pairs(dir / "train", 3, 2), "0.npy", "does not divide");
   EXPECT_ERROR_MENTIONS(split_dir(dir.path(), "val"), "no 'val' split");
-}
-
-/// A small simulated data set and a small network, so that training takes seconds.
-TrainOptions tiny_config(const test::TempDir& dir) {
-  if (!std::filesystem::exists(dir / "data/dataset.json")) {
-    sim::SimulateOptions sim;
-    sim.out = dir / "data";
-    sim.sequences = 2;
-    sim.frames = 6;
-    sim::simulate(sim);
-  }
-  TrainOptions config;
-  config.data = dir / "data";
-  config.out = dir / "run";
-  config.epochs = 2;
-  config.batch = 3;
-  config.threads = 2;
-  config.seed = 7;
-  config.net.widths = {8, 16, 16, 32};
-  config.net.decoder = {16, 8, 8};
-  config.net.k = 6;
-  return config;
-}
-
-std::map<std::string, torch::Tensor> weights(const std::filesystem::path& checkpoint) {
-  auto net = model::load_generator(checkpoint);
-  std::map<std::string, torch::Tensor> out;
-  for (const auto& item : net.module()->named_parameters()) out[item.key()] = item.value().clone();
-  for (const auto& item : net.module()->named_buffers()) out[item.key()] = item.value().clone();
-  return out;
 }
 
 void expect_resuming_gives_the_uninterrupted_model(TrainOptions config, const test::TempDir& dir) {
@@ -118,7 +85,7 @@ TEST(Train, LambdaAutoMakesEachTermsGradientTheGivenFractionOfL1s) {
   const TrainOptions config = tiny_config(dir);
   const auto data = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, 3);
   const float scale = config.net.scale;
-  model::LossTarget target{data.static_xyz / scale, data.both_valid, data.input_valid, {}};
+  model::LossTarget target{data.static_xyz / scale, data.both_valid, data.input_valid, {}, {}};
   const auto input = data.dynamic_xyz / scale;
   for (auto topology : {model::Topology::Paper, model::Topology::Matched, model::Topology::AuthorsCode}) {
     SCOPED_TRACE(model::topology_name(topology));
@@ -179,38 +146,6 @@ TEST(Train, RefusesToOverwriteARunAndReportsCorruptCheckpoints) {
   config.out = dir / "other";
   config.net.width = 100;
   EXPECT_ERROR_MENTIONS(train(config, false), "does not divide");
-}
-
-/// Starts `glidr ARGS`, reads its stderr until `marker` appears and kills it there with SIGKILL.
-/// True when the marker was seen and the run died of the signal (it had not finished).
-bool kill_train_at(const std::vector<std::string>& args, const std::string& marker) {
-  int err[2];
-  if (::pipe(err) != 0) return false;
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::setenv("GLIDR_PROGRESS_SECONDS", "0", 1);  // a progress line after every batch
-    ::dup2(err[1], 2);
-    ::close(err[0]);
-    ::close(err[1]);
-    std::vector<char*> argv = {const_cast<char*>(GLIDR_BINARY)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(GLIDR_BINARY, argv.data());
-    ::_exit(127);
-  }
-  ::close(err[1]);
-  std::string seen;
-  char buffer[4096];
-  while (seen.find(marker) == std::string::npos) {
-    const ssize_t n = ::read(err[0], buffer, sizeof buffer);
-    if (n <= 0) break;
-    seen.append(buffer, std::size_t(n));
-  }
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ::close(err[0]);
-  return seen.find(marker) != std::string::npos && WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
 }
 
 TEST(Train, AKilledRunResumesToTheCheckpointOfAnUninterruptedOne) {
