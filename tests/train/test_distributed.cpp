@@ -23,17 +23,21 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The tiny data set with a last batch of one frame (at --batch 4 and --max-train 5: the second
-/// rank's part of it is empty), and runs of the full-size network on it.
+/// A town-tiny data set of 12 training frames, and runs of the full-size network on 9 of them:
+/// at the global batch 8, a batch of 8 and one of 1 (the second rank's part of it empty).
 class Distributed : public ::testing::Test {
  protected:
   void SetUp() override {
-    tiny_config(dir_);
-    ASSERT_GE(load_pairs(split_dir(dir_ / "data", "train"), 16, 128).frames(), 5);
+    sim::SimulateOptions sim;
+    sim.out = dir_ / "data";
+    sim.sequences = 2;
+    sim.frames = 12;
+    sim::simulate(sim);
+    ASSERT_GE(load_pairs(split_dir(dir_ / "data", "train"), 16, 128).frames(), 9);
   }
   std::vector<std::string> args(const std::string& out, int epochs) const {
     return {"train", "--data", (dir_ / "data").string(), "--out", (dir_ / out).string(), "--epochs", std::to_string(epochs),
-            "--batch", "4", "--max-train", "5", "--max-val", "3", "--k", "6", "--threads", "1", "--seed", "7"};
+            "--batch", "8", "--max-train", "9", "--max-val", "3", "--k", "6", "--threads", "1", "--seed", "7"};
   }
   std::string command(const std::string& out, int epochs, const std::string& extra = "") const {
     std::string line;
@@ -153,11 +157,13 @@ void expect_same_weights(const std::filesystem::path& a, const std::filesystem::
     all_b.push_back(tensor.to(torch::kDouble).reshape({-1}));
   }
   if (tolerance > 0) {
-    EXPECT_LE(relative_difference(torch::cat(all_a), torch::cat(all_b)), tolerance);
+    const double difference = relative_difference(torch::cat(all_a), torch::cat(all_b));
+    std::fprintf(stderr, "the models' relative difference: %.3g\n", difference);  // 5.3e-5 when written
+    EXPECT_LE(difference, tolerance);
   }
 }
 
-TEST_F(Distributed, TwoRanksAtHalfTheBatchTrainTheModelOfOneProcessAndResumeExactly) {
+TEST_F(Distributed, TwoRanksOfBatch4TrainTheModelOfOneProcessOfBatch8AndResumeExactly) {
   const auto one = run("one", 2);
   ASSERT_EQ(one.exit_code, 0) << one.err;
   const auto two = run("two", 2, "--nproc 2 --json");
@@ -170,10 +176,13 @@ TEST_F(Distributed, TwoRanksAtHalfTheBatchTrainTheModelOfOneProcessAndResumeExac
   expect_same_weights(dir_ / "two/last.pt", dir_ / "one/last.pt", 1e-4);
   const auto l1 = losses(dir_ / "one/losses.csv"), l2 = losses(dir_ / "two/losses.csv");
   ASSERT_EQ(l1.at("val_l1").size(), 2u);
-  // (The topology terms alone are MST lengths of near-zero outputs, within a few 1e-4.)
+  // Validation within 1e-4 (the topology terms alone, MST lengths of near-zero outputs, within a
+  // few 1e-4); the training means within 1e-3: epoch 2's include a batch of one frame, whose
+  // per-scan L1 moves most with the weights' last bits. Epoch 1's first step is bit-exact forward.
   for (const char* column : {"train_total", "train_l1", "train_return", "val_total", "val_l1", "val_return"}) {
     ASSERT_EQ(l2.at(column).size(), 2u) << column;
-    for (std::size_t e = 0; e < 2; ++e) EXPECT_NEAR(l2.at(column)[e], l1.at(column)[e], 1e-4 * std::abs(l1.at(column)[e])) << column;
+    const double tolerance = std::string(column).rfind("val_", 0) == 0 ? 1e-4 : 1e-3;
+    for (std::size_t e = 0; e < 2; ++e) EXPECT_NEAR(l2.at(column)[e], l1.at(column)[e], tolerance * std::abs(l1.at(column)[e])) << column;
   }
   std::ifstream config(dir_ / "two/config.json");
   EXPECT_EQ(nlohmann::json::parse(config).at("world_size"), 2);
