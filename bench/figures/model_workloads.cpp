@@ -23,9 +23,13 @@
 namespace glidr::bench {
 namespace {
 
-/// The real KITTI scan as the network's sparse 16 x 128 input: [1, 2048, 3] normalised and valid.
+/// The real KITTI scan as the network's input, its 64 x 1024 image strided to the network's
+/// height x width (16 x 128 sparse, 64 x 128 dense): [1, N, 3] normalised and valid.
 std::pair<torch::Tensor, torch::Tensor> sample_input(const model::NetOptions& options) {
-  const auto nodes = data::to_node_image(data::project_image(data::read_bin(kitti_sample_scan()), nullptr, data::ImageOptions::sparse()).image);
+  auto image = data::ImageOptions::sparse();
+  image.beam_stride = image.sensor.beams / options.height;
+  image.col_stride = image.sensor.columns / options.width;
+  const auto nodes = data::to_node_image(data::project_image(data::read_bin(kitti_sample_scan()), nullptr, image).image);
   auto xyz = torch::from_blob(const_cast<float*>(nodes.xyz.data()), {1, nodes.nodes(), 3}, torch::kFloat32).clone() / options.scale;
   auto valid = torch::from_blob(const_cast<std::uint8_t*>(nodes.valid.data()), {1, nodes.nodes()}, torch::kUInt8).to(torch::kBool);
   return {xyz, valid};
@@ -81,14 +85,14 @@ Workload infer_workload(model::Generator& net, bool all_valid) {
   return w;
 }
 
-Workload train_workload(model::Generator& net, model::Topology topology) {
+Workload train_workload(model::Generator& net, model::Topology topology, int scans) {
   auto [input, valid] = sample_input(net.options());
   auto adam = std::make_shared<torch::optim::Adam>(net.module()->parameters(), torch::optim::AdamOptions(1e-3).weight_decay(1e-4));
-  const auto batch = input.repeat({8, 1, 1}) + 0.001 * torch::randn({8, input.size(1), 3});
-  const auto batch_valid = valid.repeat({8, 1});
+  const auto batch = input.repeat({scans, 1, 1}) + 0.001 * torch::randn({scans, input.size(1), 3});
+  const auto batch_valid = valid.repeat({scans, 1});
   auto target = std::make_shared<model::LossTarget>(model::LossTarget{batch, batch_valid, batch_valid, {}, {}});
   auto target_h0 = std::make_shared<std::vector<topo::H0Result>>();  // computed once per pair in training
-  for (std::int64_t b = 0; b < 8; ++b) target_h0->push_back(model::target_h0(batch[b], batch_valid[b]));
+  for (std::int64_t b = 0; b < scans; ++b) target_h0->push_back(model::target_h0(batch[b], batch_valid[b]));
   for (const auto& h0 : *target_h0) target->h0.push_back(&h0);
   model::LossOptions loss;
   loss.topology = topology;
@@ -100,7 +104,7 @@ Workload train_workload(model::Generator& net, model::Topology topology) {
                adam->step();
              },
              {}};
-  w.facts["scans"] = 8;
+  w.facts["scans"] = scans;
   return w;
 }
 
@@ -197,8 +201,24 @@ nlohmann::json model_figures(int repeats) {
   for (const auto& [name, topology] : {std::pair{"train_scans_per_s", model::Topology::Paper},
                                        {"train_scans_per_s_matched", model::Topology::Matched}}) {
     std::cerr << "bench: " << name << " ...\n";
-    const auto train = train_workload(net, topology);
+    const auto train = train_workload(net, topology, 8);
     figures[name] = train.facts["scans"].get<double>() / (median_ms(train.run, std::max(5, repeats / 2)) / 1000.0);
+  }
+  {  // The dense setting (issue 20): 64 x 128, 8,192 nodes, a fresh network of the same seed.
+    torch::manual_seed(0);
+    model::NetOptions dense_options;
+    dense_options.height = 64;
+    model::Generator dense(dense_options);
+    dense.module()->eval();
+    std::cerr << "bench: infer_dense_ms ...\n";
+    const auto infer = infer_workload(dense, false);
+    figures["infer_dense_ms"] = median_ms(infer.run, repeats);
+    figures["infer_dense_valid_nodes"] = infer.facts["valid_nodes"];
+    figures["infer_dense_floor_ratio"] =
+        figures["infer_dense_ms"].get<double>() / sgemm_ms(infer.facts["gflop"].get<double>() * 1e9, repeats);
+    std::cerr << "bench: train_dense_scans_per_s ...\n";
+    const auto train = train_workload(dense, model::Topology::Paper, 4);
+    figures["train_dense_scans_per_s"] = 4.0 / (median_ms(train.run, 3) / 1000.0);
   }
   return figures;
 }

@@ -11,15 +11,15 @@
 
 namespace glidr::bench {
 
-/// A default-size GLiDR network in evaluation mode (seed 0) and the real scan as its sparse
-/// 16 x 128 input; with `every_pixel_valid`, each empty pixel holds a copy of a random valid
-/// point moved by up to 0.25 m (fixed seed), so that inference runs all 2,048 nodes.
+/// A GLiDR network in evaluation mode and the real scan as its input at the network's height x
+/// width (16 x 128 sparse, 64 x 128 dense); with `every_pixel_valid`, each empty pixel holds a
+/// copy of a random valid point moved by up to 0.25 m (fixed seed), so that inference runs every node.
 /// facts: valid_nodes, gflop (nominal, all nodes).
 Workload infer_workload(model::Generator& net, bool every_pixel_valid);
 
-/// One Adam step at batch 8 (the scan with a little noise) with the given topology terms.
-/// facts: scans (8).
-Workload train_workload(model::Generator& net, model::Topology topology);
+/// One Adam step at batch `scans` (the scan with a little noise) with the given topology terms.
+/// facts: scans.
+Workload train_workload(model::Generator& net, model::Topology topology, int scans = 8);
 
 /// Exact H0 of 2,048 random points in 512-d (the Gram product on both cores).
 Workload h0_workload();
@@ -48,7 +48,8 @@ nlohmann::json python_overhead_ms(const std::filesystem::path& checkpoint, int r
 nlohmann::json ddp_figures(const std::filesystem::path& glidr);
 
 /// infer_ms, infer_floor_ratio, infer_all_valid_ms, ..., blas_core, augment_ms, emd_ms, h0_ms,
-/// py_augment_overhead_ms, train_scans_per_s, train_scans_per_s_matched.
+/// py_augment_overhead_ms, train_scans_per_s, train_scans_per_s_matched; the dense 64 x 128
+/// setting's infer_dense_ms (and its floor ratio, valid nodes) and train_dense_scans_per_s (batch 4).
 nlohmann::json model_figures(int repeats);
 
 }  // namespace glidr::bench
