@@ -29,8 +29,7 @@ torch::Tensor BatchNormImpl::forward(const torch::Tensor& x) {
   const std::vector<std::int64_t> within = channels_last ? std::vector<std::int64_t>{1} : std::vector<std::int64_t>{2, 3};
   const double per_scan_count = double(channels_last ? x.size(1) : x.size(2) * x.size(3));
   const auto per_scan = torch::cat({x.sum(within), (x * x).sum(within), torch::full({x.size(0), 1}, per_scan_count, x.options())}, 1);
-  static const Collective one_process;
-  const auto sums = (collective ? *collective : one_process).sum_over_scans(per_scan.to(torch::kDouble));
+  const auto sums = collective->sum_over_scans(per_scan.to(torch::kDouble));
   const double n = std::max(1.0, sums[2 * C].item<double>());
   const auto mean = sums.slice(0, 0, C) / n;
   const auto var = (sums.slice(0, C, 2 * C) / n - mean * mean).clamp_min(0.0);

@@ -35,7 +35,7 @@ class BatchNormImpl : public torch::nn::Module {
   BatchNormOptions options;
   torch::Tensor weight, bias;                                   // [C]
   torch::Tensor running_mean, running_var, num_batches_tracked;  // [C], [C], []
-  std::shared_ptr<const Collective> collective;                 // null: one process
+  std::shared_ptr<const Collective> collective = Collective::one_process();
 };
 TORCH_MODULE(BatchNorm);
 

@@ -6,14 +6,14 @@
 #include "core/error.hpp"
 
 namespace glidr::model {
-namespace {
 
-/// The first line of an exception's text (Gloo's and c10's carry a backtrace).
-std::string first_line(const std::exception& e) {
+std::string collective_error_line(const std::exception& e) {
   std::string text = e.what();
   if (const auto* c10 = dynamic_cast<const c10::Error*>(&e)) text = c10->what_without_backtrace();
   return text.substr(0, text.find('\n'));
 }
+
+namespace {
 
 /// Every rank's rows [m, K] (padded with zeros to the longest part), interleaved into the
 /// global batch's order: row p is rank p mod W's row p / W. Backward: the gradient of the whole
@@ -29,10 +29,10 @@ struct GatherRows : public torch::autograd::Function<GatherRows> {
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx, torch::autograd::variable_list grads) {
     const auto* group = reinterpret_cast<const Collective*>(static_cast<std::intptr_t>(ctx->saved_data["group"].toInt()));
     const std::int64_t rows = ctx->saved_data["rows"].toInt();
-    std::vector<torch::Tensor> whole{grads[0].contiguous().clone()};
+    auto whole = grads[0].contiguous().clone();
     group->sum_in_place(whole, "BatchNorm statistics' gradient");
     const int W = group->world_size();
-    return {whole[0].slice(0, group->rank(), whole[0].size(0), W).slice(0, 0, rows).contiguous(), torch::Tensor(), torch::Tensor()};
+    return {whole.slice(0, group->rank(), whole.size(0), W).slice(0, 0, rows).contiguous(), torch::Tensor(), torch::Tensor()};
   }
 };
 
@@ -40,27 +40,30 @@ struct GatherRows : public torch::autograd::Function<GatherRows> {
 
 Collective::Collective(c10::intrusive_ptr<c10d::ProcessGroup> group) : group_(std::move(group)) {}
 
+const std::shared_ptr<const Collective>& Collective::one_process() {
+  static const auto alone = std::make_shared<const Collective>();
+  return alone;
+}
+
 void Collective::wait(const c10::intrusive_ptr<c10d::Work>& work, const char* what) const {
   try {
     work->wait();
   } catch (const std::exception& e) {
     throw Error("rank " + std::to_string(rank()) + " of " + std::to_string(world_size()) + ": lost the group in the " + what +
-                " (a rank died, hung or was unreachable): " + first_line(e));
+                " (a rank died, hung or was unreachable): " + collective_error_line(e));
   }
 }
 
-void Collective::sum_in_place(std::vector<torch::Tensor>& tensors, const char* what) const {
+void Collective::sum_in_place(torch::Tensor& tensor, const char* what) const {
   if (!distributed()) return;
-  for (auto& t : tensors) {
-    std::vector<torch::Tensor> one{t};
-    c10::intrusive_ptr<c10d::Work> work;
-    try {
-      work = group_->allreduce(one);
-    } catch (const std::exception& e) {
-      throw Error("rank " + std::to_string(rank()) + ": the " + std::string(what) + " all-reduce failed: " + first_line(e));
-    }
-    wait(work, what);
+  std::vector<torch::Tensor> one{tensor};
+  c10::intrusive_ptr<c10d::Work> work;
+  try {
+    work = group_->allreduce(one);
+  } catch (const std::exception& e) {
+    throw Error("rank " + std::to_string(rank()) + ": the " + std::string(what) + " all-reduce failed: " + collective_error_line(e));
   }
+  wait(work, what);
 }
 
 torch::Tensor Collective::gather_rows(const torch::Tensor& rows, std::int64_t longest) const {
@@ -141,12 +144,12 @@ void Collective::sum_gradients(const std::vector<torch::Tensor>& parameters, std
     } while (end < grads.size() && bytes + grads[end].numel() * std::int64_t(grads[end].element_size()) <= bucket_bytes);
     std::vector<torch::Tensor> flat_parts;
     for (std::size_t i = start; i < end; ++i) flat_parts.push_back(grads[i].reshape({-1}));
-    std::vector<torch::Tensor> bucket{torch::cat(flat_parts)};
+    auto bucket = torch::cat(flat_parts);
     sum_in_place(bucket, "gradient all-reduce");
     std::int64_t offset = 0;
     for (std::size_t i = start; i < end; ++i) {
       const auto n = grads[i].numel();
-      grads[i].copy_(bucket[0].slice(0, offset, offset + n).view_as(grads[i]));
+      grads[i].copy_(bucket.slice(0, offset, offset + n).view_as(grads[i]));
       offset += n;
     }
     start = end;

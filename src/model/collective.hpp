@@ -20,13 +20,15 @@ class Collective {
   /// One process: every operation is the identity.
   Collective() = default;
   explicit Collective(c10::intrusive_ptr<c10d::ProcessGroup> group);
+  /// The one-process group, shared (the layers' default).
+  static const std::shared_ptr<const Collective>& one_process();
 
   int rank() const { return group_ ? group_->getRank() : 0; }
   int world_size() const { return group_ ? group_->getSize() : 1; }
   bool distributed() const { return world_size() > 1; }
 
-  /// `tensors` summed over the ranks, in place (every rank gets the same values).
-  void sum_in_place(std::vector<torch::Tensor>& tensors, const char* what) const;
+  /// `tensor` (contiguous) summed over the ranks, in place (every rank gets the same values).
+  void sum_in_place(torch::Tensor& tensor, const char* what) const;
   /// The sum over the scans of a global batch of per-scan statistics: `per_scan` [B_r, K] holds
   /// this rank's scans (its positions r, r + W, ... of the batch, train/batches.hpp), and every
   /// rank's rows are added one scan at a time in the batch's order, so that the result has the
@@ -51,5 +53,8 @@ class Collective {
   void wait(const c10::intrusive_ptr<c10d::Work>& work, const char* what) const;
   c10::intrusive_ptr<c10d::ProcessGroup> group_;
 };
+
+/// The first line of a c10d or Gloo exception's text (theirs carry a backtrace).
+std::string collective_error_line(const std::exception& e);
 
 }  // namespace glidr::model

@@ -58,8 +58,7 @@ torch::Tensor EdgeConvImpl::forward(const torch::Tensor& features, const torch::
     const auto per_scan = torch::cat({((S / kk + node) * weights).sum(1), ((Q / kk + 2.0 * node * S / kk + node * node) * weights).sum(1),
                                       weights.sum(1)},
                                      1);
-    static const Collective one_process;
-    const auto sums = (collective ? *collective : one_process).sum_over_scans(per_scan.to(torch::kDouble));
+    const auto sums = collective->sum_over_scans(per_scan.to(torch::kDouble));
     const int c_out = options.out_channels();
     const double count = std::max(1.0, sums[2 * c_out].item<double>());
     const auto mean_wide = sums.slice(0, 0, c_out) / count;

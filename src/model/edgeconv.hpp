@@ -41,7 +41,7 @@ class EdgeConvImpl : public torch::nn::Module {
   torch::Tensor weight;                    // [C_out, 2 C_in]
   torch::Tensor gamma, beta;               // [C_out] BatchNorm affine
   torch::Tensor running_mean, running_var; // [C_out] BatchNorm buffers
-  std::shared_ptr<const Collective> collective;  // null: one process
+  std::shared_ptr<const Collective> collective = Collective::one_process();
 
  private:
   torch::Tensor activate(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& extreme_max,

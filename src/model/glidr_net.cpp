@@ -163,7 +163,8 @@ NetOutput Generator::forward(const torch::Tensor& xyz, const torch::Tensor& vali
   return glidr_ ? glidr_->forward(xyz, valid) : cnn_->forward(xyz, valid);
 }
 
-void Generator::set_collective(const std::shared_ptr<const Collective>& collective) {
+void Generator::set_collective(std::shared_ptr<const Collective> collective) {
+  if (!collective) collective = Collective::one_process();
   for (const auto& m : module()->modules(/*include_self=*/false)) {
     if (auto* e = m->as<EdgeConvImpl>()) e->collective = collective;
     if (auto* b = m->as<BatchNormImpl>()) b->collective = collective;

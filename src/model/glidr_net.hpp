@@ -77,7 +77,7 @@ class Generator {
   const NetOptions& options() const { return options_; }
   /// The ranks over which every BatchNorm (EdgeConv's included) takes its training statistics
   /// (null: this process's batch alone).
-  void set_collective(const std::shared_ptr<const Collective>& collective);
+  void set_collective(std::shared_ptr<const Collective> collective);
 
  private:
   NetOptions options_;

@@ -33,12 +33,12 @@ model::LossTerms batch_loss(model::Generator& net, const Batch& b, const model::
 void LossSums::add(const model::LossTerms& t) { add(term_values(t)); }
 
 void LossSums::add(const LossMeans& m) {
-  total += m.total;
-  l1 += m.l1;
-  topo_out += m.topo_out;
-  topo_128 += m.topo_128;
-  topo_512 += m.topo_512;
-  return_bce += m.return_bce;
+  sum.total += m.total;
+  sum.l1 += m.l1;
+  sum.topo_out += m.topo_out;
+  sum.topo_128 += m.topo_128;
+  sum.topo_512 += m.topo_512;
+  sum.return_bce += m.return_bce;
   ++batches;
 }
 
@@ -48,14 +48,15 @@ LossMeans term_values(const model::LossTerms& t) {
 
 LossMeans sum_over_ranks(const LossMeans& m, const model::Collective& group) {
   if (!group.distributed()) return m;
-  std::vector<torch::Tensor> v{torch::tensor({m.total, m.l1, m.topo_out, m.topo_128, m.topo_512, m.return_bce}, torch::kDouble)};
+  auto v = torch::tensor({m.total, m.l1, m.topo_out, m.topo_128, m.topo_512, m.return_bce}, torch::kDouble);
   group.sum_in_place(v, "loss all-reduce");
-  const auto* s = v[0].data_ptr<double>();
+  const auto* s = v.data_ptr<double>();
   return {s[0], s[1], s[2], s[3], s[4], s[5]};
 }
 
 LossMeans LossSums::means() const {
-  return {mean(total), mean(l1), mean(topo_out), mean(topo_128), mean(topo_512), mean(return_bce)};
+  const double n = batches ? double(batches) : 1.0;
+  return {sum.total / n, sum.l1 / n, sum.topo_out / n, sum.topo_128 / n, sum.topo_512 / n, sum.return_bce / n};
 }
 
 void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t frames, const TrainOptions& config,
@@ -81,13 +82,7 @@ LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOpt
     sums.add(batch_loss(net, rank_batch(data, index, config.net.scale, group), config.loss));
   }
   // Each batch's value is the sum of the ranks' parts, so the sums over batches are too.
-  const LossMeans total = sum_over_ranks({sums.total, sums.l1, sums.topo_out, sums.topo_128, sums.topo_512, sums.return_bce}, group);
-  sums.total = total.total;
-  sums.l1 = total.l1;
-  sums.topo_out = total.topo_out;
-  sums.topo_128 = total.topo_128;
-  sums.topo_512 = total.topo_512;
-  sums.return_bce = total.return_bce;
+  sums.sum = sum_over_ranks(sums.sum, group);
   return sums;
 }
 

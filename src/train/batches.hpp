@@ -30,12 +30,11 @@ model::LossTerms batch_loss(model::Generator& net, const Batch& b, const model::
 
 /// Running means of the loss terms over batches.
 struct LossSums {
-  double total = 0, l1 = 0, topo_out = 0, topo_128 = 0, topo_512 = 0, return_bce = 0;
+  LossMeans sum;  // each term summed over the batches
   int batches = 0;
   void add(const model::LossTerms& t);
   /// One batch's terms (a rank's part: its share of the whole batch's).
   void add(const LossMeans& batch);
-  double mean(double v) const { return batches ? v / batches : 0.0; }
   LossMeans means() const;
 };
 

@@ -35,18 +35,13 @@ int environment_int(const char* name, int lo, int hi, int fallback) {
   return value;
 }
 
-std::string first_line(const std::exception& e) {
-  std::string text = e.what();
-  if (const auto* c10 = dynamic_cast<const c10::Error*>(&e)) text = c10->what_without_backtrace();
-  return text.substr(0, text.find('\n'));
-}
-
 bool is_loopback(const std::string& address) { return address == "localhost" || address.rfind("127.", 0) == 0 || address == "::1"; }
 
-/// A TCP port free on 127.0.0.1 now (the kernel's choice).
-int free_port() {
+}  // namespace
+
+int free_local_port() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) throw Error("train --nproc: cannot open a socket to find a free port");
+  if (fd < 0) throw Error("train: cannot open a socket to find a free port");
   sockaddr_in address{};
   address.sin_family = AF_INET;
   address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
@@ -55,9 +50,11 @@ int free_port() {
   const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0 &&
                   ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0;
   ::close(fd);
-  if (!ok) throw Error("train --nproc: cannot find a free port on 127.0.0.1");
+  if (!ok) throw Error("train: cannot find a free port on 127.0.0.1");
   return ntohs(address.sin_port);
 }
+
+namespace {
 
 std::vector<pid_t> g_children;  // for the launcher's signal forwarding
 void forward_signal(int signal) {
@@ -108,7 +105,7 @@ std::shared_ptr<model::Collective> connect(const DistributedOptions& o) {
     store_options.timeout = o.timeout;
     store = c10::make_intrusive<c10d::TCPStore>(o.master_addr, store_options);
   } catch (const std::exception& e) {
-    throw Error(who + ": no rendezvous at the master " + master + " within " + seconds + ": " + first_line(e));
+    throw Error(who + ": no rendezvous at the master " + master + " within " + seconds + ": " + model::collective_error_line(e));
   }
   try {
     auto options = c10d::ProcessGroupGloo::Options::create(o.timeout);
@@ -122,7 +119,7 @@ std::shared_ptr<model::Collective> connect(const DistributedOptions& o) {
     options->threads = 1;  // the collectives are small and the cores are the ranks'
     return std::make_shared<model::Collective>(c10::make_intrusive<c10d::ProcessGroupGloo>(store, o.rank, o.world_size, options));
   } catch (const std::exception& e) {
-    throw Error(who + ": cannot form the Gloo group through " + master + ": " + first_line(e));
+    throw Error(who + ": cannot form the Gloo group through " + master + ": " + model::collective_error_line(e));
   }
 }
 
@@ -144,7 +141,7 @@ std::string launch_local(int nproc, const std::vector<std::string>& argv, std::c
   if (std::getenv("WORLD_SIZE") && environment_int("WORLD_SIZE", 1, 4096, 1) > 1) {
     throw Error("train: --nproc starts its own group; unset WORLD_SIZE (or drop --nproc under torchrun)");
   }
-  const std::string port = std::to_string(free_port());
+  const std::string port = std::to_string(free_local_port());
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);

@@ -37,6 +37,9 @@ std::shared_ptr<model::Collective> connect(const DistributedOptions& options);
 /// ("rank 1 of 2 was killed by signal 9 (Killed)").
 std::string launch_local(int nproc, const std::vector<std::string>& argv, std::chrono::milliseconds grace);
 
+/// A TCP port free on 127.0.0.1 now (the kernel's choice), for a local group's MASTER_PORT.
+int free_local_port();
+
 /// This process's arguments, as the kernel has them (/proc/self/cmdline).
 std::vector<std::string> own_arguments();
 

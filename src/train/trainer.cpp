@@ -197,10 +197,10 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
       }
       adam.step();
       sums.add(whole);
+      const LossMeans so_far = sums.means();
       char extra[200];
-      std::snprintf(extra, sizeof extra, "loss %.4g (l1 %.4g, topo %.3g/%.3g/%.3g, return %.3g)", sums.mean(sums.total),
-                    sums.mean(sums.l1), sums.mean(sums.topo_out), sums.mean(sums.topo_128), sums.mean(sums.topo_512),
-                    sums.mean(sums.return_bce));
+      std::snprintf(extra, sizeof extra, "loss %.4g (l1 %.4g, topo %.3g/%.3g/%.3g, return %.3g)", so_far.total, so_far.l1,
+                    so_far.topo_out, so_far.topo_128, so_far.topo_512, so_far.return_bce);
       progress.update(std::size_t(b + 1), extra);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -4,8 +4,6 @@
 #include <torch/torch.h>
 
 #include <fcntl.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 
 #include <chrono>
 #include <fstream>
@@ -55,19 +53,6 @@ double relative_difference(const torch::Tensor& a, const torch::Tensor& b) {
   return (a.to(torch::kDouble) - b.to(torch::kDouble)).norm().item<double>() / scale;
 }
 
-/// A TCP port free on 127.0.0.1 now.
-int free_port() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t length = sizeof address;
-  ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
-  ::close(fd);
-  return ntohs(address.sin_port);
-}
-
 /// Each parameter's gradient of one training step's loss on frames `index` of `data`: in one
 /// process, or (world 2) on this rank's part, summed over the ranks as the trainer sums them.
 std::vector<torch::Tensor> step_gradients(model::Generator& net, const PairTensors& data, const torch::Tensor& index,
@@ -101,7 +86,7 @@ TEST(DistributedStep, TheRanksGradientsSumToTheWholeBatchsIncludingAnEmptyPart) 
       }
       const auto reference = step_gradients(whole, data, index, config, std::make_shared<model::Collective>());
 
-      const std::string port = std::to_string(free_port());
+      const std::string port = std::to_string(free_local_port());
       std::vector<torch::Tensor> g0, g1;
       auto rank = [&](int r, model::Generator& net, std::vector<torch::Tensor>& grads) {
         DistributedOptions options;
@@ -142,8 +127,9 @@ std::map<std::string, std::vector<double>> losses(const std::filesystem::path& c
 }
 
 /// The same weights and buffers: bit for bit (tolerance 0), or as a whole, |a - b| / |b| over
-/// every value of the model. (Per tensor, BatchNorm's shifts differ most, a few 1e-4 after four
-/// steps: their gradients are small sums that cancel, which Adam's normalised step magnifies.)
+/// every value of the model. (Per tensor, BatchNorm's shifts differ most, 0.8-1.5e-3 here after
+/// four steps, the largest weights 1.7e-4: the shifts' gradients are small sums that cancel, which
+/// Adam's normalised step magnifies.)
 void expect_same_weights(const std::filesystem::path& a, const std::filesystem::path& b, double tolerance) {
   const auto wa = weights(a), wb = weights(b);
   ASSERT_EQ(wa.size(), wb.size());
@@ -279,7 +265,7 @@ TEST_F(Distributed, ARankKilledMidEpochStopsTheGroupAndTheRunResumesAsIfNothingH
 
 TEST_F(Distributed, AHungRankMakesTheOtherExitWithinTheTimeout) {
   // Two ranks started as torchrun starts them, from the environment.
-  const std::string port = std::to_string(free_port());
+  const std::string port = std::to_string(free_local_port());
   std::vector<pid_t> pids;
   for (int r = 0; r < 2; ++r) {
     auto a = args("hung", 3);
