@@ -1,5 +1,6 @@
 // The Torch-linked workloads of `glidr bench` (inference on the real scan, a training step with
-// the paper's and the matched topology terms, the whole augmentation path, the certified EMD) and
+// the paper's and the matched topology terms, the dense 64 x 128 setting's inference and training
+// step (issue 20), the whole augmentation path, the certified EMD) and
 // exact H0 against GUDHI's Rips persistence on the same 2,048 points in 512-d (the
 // h0_speedup_vs_gudhi figure: BM_H0_Gudhi's time over BM_H0).
 #include <benchmark/benchmark.h>
@@ -40,6 +41,33 @@ void BM_TrainStep(benchmark::State& state) {
   state.counters["scans_per_s"] = benchmark::Counter(8.0 * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TrainStep)->Arg(0)->Arg(1)->ArgName("matched")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+model::Generator& dense_network() {
+  static model::Generator net = [] {
+    network();  // its compute threads
+    torch::manual_seed(0);
+    model::NetOptions options;
+    options.height = 64;
+    model::Generator g{options};
+    g.module()->eval();
+    return g;
+  }();
+  return net;
+}
+
+void BM_InferDense(benchmark::State& state) {
+  const auto work = bench::infer_workload(dense_network(), false);
+  for (auto _ : state) work.run();
+}
+BENCHMARK(BM_InferDense)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_TrainStepDense(benchmark::State& state) {
+  const auto work = bench::train_workload(dense_network(), model::Topology::Paper, 4);
+  for (auto _ : state) work.run();
+  dense_network().module()->eval();
+  state.counters["scans_per_s"] = benchmark::Counter(4.0 * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrainStepDense)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_DslrTrainSteps(benchmark::State& state) {
   const auto work = bench::dslr_train_workload(8);

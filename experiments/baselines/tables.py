@@ -8,7 +8,10 @@ Graph and the GLiDR variants of experiments/topology/results/ (the same data and
 row: mean +- std over seeds of the test split's per-scan means (sequence 09, 300 frames, paper
 metrics, metres, sparse 16 x 128), mask IoU pooled from per-scan counts; then the difference from
 the identity, a paired bootstrap over test scans (each scan's value averaged over the row's seeds;
-95 % percentile interval). Standard library only.
+95 % percentile interval). Then the SLAM comparison of experiments/baselines/slam/ (slam.sh): each
+row's ATE and RPE per SLAM input, mean +- std over its seeds' checkpoints, beside the reference
+inputs; the best baseline is the one with the lowest mean CD in Table 1, as in the paper.
+Standard library only.
 """
 import json
 import os
@@ -77,6 +80,49 @@ def main():
             cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     print("\n".join(lines))
+
+    best = min((r for r in rows if r[0] in BASELINES), key=lambda r: statistics.fmean(topology.method(e, r[0])["cd"] for e in r[2]), default=None)
+    slam_tables(rows, best[0] if best else None)
+
+
+SLAM_INPUTS = ("output", "masked", "hybrid")
+
+
+def slam_tables(rows, best):
+    folder = os.path.join(here, "slam")
+    sets = [("sim.json", "Simulated SLAM sequences, first 300 frames, sparse 16 x 128, ground removed",
+             ("dense-static", "dynamic", "segmented-out"), [""]),
+            ("kitti.json", "Real KITTI 00, frames 0-49, scored on 20-49, sparse 16 x 128, ground kept",
+             ("dense", "raw"), ["", "+deskew"])]
+    for file, title, references, suffixes in sets:
+        path = os.path.join(folder, file)
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            results = json.load(f)
+        sequences = sorted(results)
+        columns = [(s, x) for s in sequences for x in suffixes]
+        print(f"\n## SLAM: {title}\n")
+        print("ATE (m) / RPE translation (m a frame), mean +- std over the row's seeds; `best baseline`")
+        print(f"is the baseline with the lowest mean CD in Table 1 ({best}).\n")
+        head = " | ".join(f"{s}{x or ''}" for s, x in columns)
+        lines = [f"| method | input | seeds | {head} |", "|---|---|---|" + "---|" * len(columns)]
+        for name in references:
+            cells = [f"{results[s][name + x]['ate_m']:.3f} / {results[s][name + x]['rpe_trans_m']:.3f}" for s, x in columns]
+            lines.append(f"| {name} | - | - | " + " | ".join(cells) + " |")
+        for row, label, _ in rows:
+            for slam_input in SLAM_INPUTS:
+                keys = sorted({k.split("/")[0] for k in results[sequences[0]] if k.startswith(row + "-s") and k.endswith("/" + slam_input)})
+                if not keys:
+                    continue
+                cells = []
+                for s, x in columns:
+                    ate = [results[s][f"{k}/{slam_input}{x}"]["ate_m"] for k in keys]
+                    rpe = [results[s][f"{k}/{slam_input}{x}"]["rpe_trans_m"] for k in keys]
+                    cells.append(f"{topology.mean_std(ate)} / {topology.mean_std(rpe)}")
+                name = label + (" (best baseline)" if row == best else "")
+                lines.append(f"| {name} | {slam_input} | {len(keys)} | " + " | ".join(cells) + " |")
+        print("\n".join(lines))
 
 
 if __name__ == "__main__":

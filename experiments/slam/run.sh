@@ -11,7 +11,8 @@
 #   experiments/slam/run.sh
 #
 # Environment: GLIDR (the binary), DATA (the town data set), MODELS (NAME=CKPT,...; default the
-# shipped models), SEQUENCES (default 10,11), FRAMES (frames per simulated sequence, default 300).
+# shipped models), SEQUENCES (default 10,11), FRAMES (frames per simulated sequence, default 300),
+# OUT (the results folder, default experiments/slam/results).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -20,7 +21,7 @@ DATA="${DATA:-/work/data/town}"
 MODELS="${MODELS:-glidr=$root/models/glidr-sparse-town/model.pt,graph=$root/models/graph-sparse-town/model.pt}"
 SEQUENCES="${SEQUENCES:-10,11}"
 FRAMES="${FRAMES:-300}"
-out="$here/results"
+out="${OUT:-$here/results}"
 mkdir -p "$out/png"
 
 : >"$out/models.txt"
