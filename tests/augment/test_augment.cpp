@@ -3,7 +3,9 @@
 // almost nothing dynamic, determinism, and bad checkpoints and image sizes.
 #include <torch/torch.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <optional>
 
 #include "augment/augmenter.hpp"
@@ -147,6 +149,22 @@ TEST(DefaultModel, IsTheShippedModelThatBeatsTheIdentityUnlessTheEnvironmentName
     ScopedEnv missing("GLIDR_MODEL", (dir / "absent.pt").c_str());
     EXPECT_ERROR_MENTIONS(default_model(), "absent.pt");
   }
+}
+
+TEST(ShippedModels, EachHasItsRunNotesAndAugmentsTheRealScan) {
+  const auto scan = real_scan();
+  int models = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(GLIDR_SOURCE_DIR) / "models")) {
+    SCOPED_TRACE(entry.path().string());
+    for (const char* file : {"model.pt", "RUN.md", "losses.csv"}) EXPECT_TRUE(std::filesystem::exists(entry.path() / file)) << file;
+    Augmenter augmenter(entry.path() / "model.pt", {});
+    const auto a = augmenter.raw_scan(scan);
+    EXPECT_EQ(a.mask.labels.size(), scan.size());
+    ASSERT_GT(a.points.size(), 1000u);
+    for (const auto& p : a.points) ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
+    ++models;
+  }
+  EXPECT_GE(models, 3);  // GLiDR, Graph and the best baseline (ConvNets)
 }
 
 }  // namespace
