@@ -29,7 +29,7 @@ std::vector<std::string> split_list(const std::string& text) {
 void register_slam_eval(CLI::App& app) {
   auto* cmd = app.add_subcommand("slam-eval", "Odometry on static, dynamic, segmented-out and augmented sequences (ATE/RPE tables)");
   struct Flags {
-    std::string data, kitti, sequences, models, json, slam_points = "output,masked,hybrid", deskew = "off,on";
+    std::string data, kitti, sequences, models, json, slam_points = "output,masked,hybrid", deskew = "off,on", ground = "remove";
   };
   auto flags = std::make_shared<Flags>();
   auto options = std::make_shared<eval::SlamEvalOptions>();
@@ -48,12 +48,17 @@ void register_slam_eval(CLI::App& app) {
   cmd->add_option("--max-frames", options->max_frames, "Only the first N frames of each sequence (0: all)")->capture_default_str();
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
   cmd->add_option("--png", options->png_dir, "Folder for one trajectory picture per sequence");
+  cmd->add_option("--ground", flags->ground, "With --data: remove (every method's scans lose their ground) or keep")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"remove", "keep"}))
+      ->excludes(real);
   cmd->add_option("--slam-points", flags->slam_points, "The SLAM inputs of each model, comma separated (output, masked, hybrid)")
       ->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->callback([=] {
     if (flags->data.empty() == flags->kitti.empty()) throw CLI::ValidationError("slam-eval", "needs --data or --kitti");
     if (!flags->json.empty()) check_output_target(flags->json);
+    options->remove_ground = flags->ground == "remove";
     std::vector<augment::SlamPoints> inputs;
     try {
       for (const auto& name : split_list(flags->slam_points)) inputs.push_back(augment::parse_slam_points(name));

@@ -12,7 +12,8 @@
 #
 # Environment: GLIDR (the binary), DATA (the town data set), MODELS (NAME=CKPT,...; default the
 # shipped models), SEQUENCES (default 10,11), FRAMES (frames per simulated sequence, default 300),
-# OUT (the results folder, default experiments/slam/results).
+# OUT (the results folder, default experiments/slam/results), GROUND (slam-eval --ground: remove,
+# the default, or keep).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -30,7 +31,7 @@ for spec in "${specs[@]}"; do
   echo "${spec%%=*} ${spec#*=} $(sha256sum "${spec#*=}" | cut -d' ' -f1)" >>"$out/models.txt"
 done
 
-"$GLIDR" slam-eval --data "$DATA" --sequences "$SEQUENCES" --max-frames "$FRAMES" --model "$MODELS" \
+"$GLIDR" slam-eval --data "$DATA" --sequences "$SEQUENCES" --max-frames "$FRAMES" --model "$MODELS" --ground "${GROUND:-remove}" \
   --png "$out/png" --json "$out/sim.json" >"$out/sim.md"
 "$GLIDR" slam-eval --kitti "$root/../shared/data/kitti-00-frames-0-49/sequences/00" --model "$MODELS" \
   --png "$out/png" --json "$out/kitti.json" >"$out/kitti.md"

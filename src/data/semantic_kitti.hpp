@@ -37,7 +37,7 @@ inline constexpr std::uint16_t kUnlabeled = 0, kCar = 10, kBicycle = 11, kTruck 
                                kParking = 44, kSidewalk = 48, kOtherGround = 49, kBuilding = 50,
                                kFence = 51, kOtherStructure = 52, kLaneMarking = 60,
                                kVegetation = 70, kTrunk = 71, kTerrain = 72, kPole = 80,
-                               kTrafficSign = 81, kMovingCar = 252, kMovingBicyclist = 253,
+                               kTrafficSign = 81, kOtherObject = 99, kMovingCar = 252, kMovingBicyclist = 253,
                                kMovingPerson = 254, kMovingTruck = 258, kMovingOtherVehicle = 259;
 }  // namespace semantic
 

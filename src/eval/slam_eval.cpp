@@ -24,11 +24,12 @@ namespace {
 
 const data::Rgb kColours[] = {{30, 30, 30}, {220, 40, 40}, {240, 150, 20}, {20, 80, 230}, {30, 170, 60}, {160, 60, 200}};
 
-/// A scan without its ground (mask/ground.hpp), for every method alike. On the simulator's flat
-/// roads the ground rings lie at ranges fixed by the beam elevations wherever the sensor is, so
-/// they pull point-to-point ICP towards zero motion (on 16 x 128 scans they pin it there: 8.5 m
-/// ATE over 40 frames of sequence 10 with them, 0.12 m without); the walls, poles and trees carry
-/// the motion.
+/// A scan without its ground (mask/ground.hpp), for every method alike. On the simulator's roads
+/// the ground rings lie at nearly the same ranges wherever the sensor is, so they pull
+/// point-to-point ICP towards zero motion. On the flat roads before issue 16 they pinned 16 x 128
+/// odometry (8.5 m ATE over 40 frames of sequence 10 with them, 0.12 m without); on the
+/// undulating ones the dense scans register with them (town-tiny 00, 100 frames: ATE 0.023 m with,
+/// 0.031 without) but the sparse ones still drift (2.05 m with, 0.27 without).
 Scan without_ground(const Scan& scan) {
   const auto ground = mask::ground_points(scan);
   Scan kept;
@@ -99,7 +100,7 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     std::vector<odometry::OdometryPipeline> pipelines(names.size(), odometry::OdometryPipeline(options.odometry));
     std::vector<odometry::RigidityMeter> rigidity(names.size());
     auto run = [&](std::size_t method, const Scan& points, std::size_t frame) {
-      const auto kept = odometry::to_points(without_ground(points));
+      const auto kept = odometry::to_points(options.remove_ground ? without_ground(points) : points);
       pipelines[method].register_frame(kept);
       rigidity[method].add(kept, truth[frame]);
     };

@@ -8,7 +8,10 @@
 //                  output (the network's points), masked, hybrid;
 // each scored against the ground-truth poses: ATE, RPE (delta 1 frame), KITTI segment errors, and
 // the rigidity of its frames (odometry/rigidity.hpp).
-// Every method's scans lose their ground first (mask/ground.hpp; see slam_eval.cpp for why).
+// By default every method's scans lose their ground first (mask/ground.hpp): the simulator's
+// ground rings pull point-to-point ICP towards zero motion (see slam_eval.cpp). Since its roads
+// undulate (issue 16) the dense static scans register as well with their ground as without it,
+// but the sparse 16 x 128 scans still lock onto it, which real sparse scans do not.
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -32,6 +35,7 @@ struct SlamEvalOptions {
   odometry::OdometryOptions odometry;
   int threads = 0;
   std::filesystem::path png_dir;       // one trajectory picture per sequence when not empty
+  bool remove_ground = true;           // every method's scans without their ground
   std::vector<augment::SlamPoints> slam_points = {augment::SlamPoints::Output, augment::SlamPoints::Masked,
                                                   augment::SlamPoints::Hybrid};
 };

@@ -5,6 +5,36 @@
 #include <cmath>
 
 namespace glidr::sim {
+namespace {
+
+/// T_world_lidar of a vehicle at p heading `yaw` whose body rests on the ground under its four
+/// wheels (the plane through the axles' and the sides' mean heights), the LiDAR `mount_height`
+/// above the body's centre along its up axis.
+Eigen::Matrix4d on_the_ground(const Town& town, const Eigen::Vector2f& p, float yaw, float mount_height, const DriveOptions& o) {
+  const Eigen::Vector2f forward(std::cos(yaw), std::sin(yaw)), left(-std::sin(yaw), std::cos(yaw));
+  // A wheel's height: the ground's mean over its contact and 0.75 m around it, as tyres and
+  // suspension smooth the bumps shorter than the wheel's reach from the body.
+  const auto wheel = [&](float along, float across) {
+    const Eigen::Vector2f at = p + 0.5f * o.wheelbase * along * forward + 0.5f * o.track * across * left;
+    double sum = town.ground_height(at);
+    for (const Eigen::Vector2f& d : {forward, Eigen::Vector2f(-forward), left, Eigen::Vector2f(-left)}) sum += town.ground_height(at + 0.75f * d);
+    return sum / 5.0;
+  };
+  const double front_left = wheel(1, 1), front_right = wheel(1, -1), rear_left = wheel(-1, 1), rear_right = wheel(-1, -1);
+  const double pitch_slope = 0.5 * (front_left + front_right - rear_left - rear_right) / o.wheelbase;
+  const double roll_slope = 0.5 * (front_left + rear_left - front_right - rear_right) / o.track;
+  const Eigen::Vector3d x_axis = Eigen::Vector3d(forward.x(), forward.y(), pitch_slope).normalized();
+  const Eigen::Vector3d z_axis = x_axis.cross(Eigen::Vector3d(left.x(), left.y(), roll_slope)).normalized();
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.block<3, 1>(0, 0) = x_axis;
+  T.block<3, 1>(0, 1) = z_axis.cross(x_axis);
+  T.block<3, 1>(0, 2) = z_axis;
+  const double centre = 0.25 * (front_left + front_right + rear_left + rear_right);
+  T.block<3, 1>(0, 3) = Eigen::Vector3d(p.x(), p.y(), centre) + double(mount_height) * z_axis;
+  return T;
+}
+
+}  // namespace
 
 EgoDrive drive(const Town& town, int frames, float mount_height, std::mt19937_64& rng, const DriveOptions& options) {
   const float needed = float(frames * options.frame_period) * options.cruise_speed * 1.2f + 100.f;
@@ -23,10 +53,7 @@ EgoDrive drive(const Town& town, int frames, float mount_height, std::mt19937_64
   for (int frame = 0; frame < frames; ++frame) {
     const Eigen::Vector2f p = route.point_at(s);
     const float yaw = route.heading_at(s);
-    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-    T.block<3, 3>(0, 0) = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    T.block<3, 1>(0, 3) = Eigen::Vector3d(p.x(), p.y(), mount_height);
-    out.T_world_lidar.push_back(T);
+    out.T_world_lidar.push_back(on_the_ground(town, p, yaw, mount_height, options));
     out.times.push_back(frame * options.frame_period);
     out.speeds.push_back(v);
     for (int k = 0; k < substeps; ++k) {

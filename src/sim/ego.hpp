@@ -1,6 +1,7 @@
 #pragma once
 // The ego vehicle: drives a random route through the town at 10 Hz, slowing for turns and
-// stopping now and then, and carries the LiDAR.
+// stopping now and then, and carries the LiDAR. Its body rests on the ground under its four
+// wheels, so that it pitches, rolls and heaves with the road (T_world_lidar is a full 6-DoF pose).
 #include <Eigen/Core>
 #include <random>
 #include <vector>
@@ -22,6 +23,7 @@ struct DriveOptions {
   float accel = 1.5f, brake = 2.5f;  // m/s^2
   float stop_spacing = 250.f;  // mean metres between stops
   float lane_offset = -1.8f;   // right-hand traffic: the middle of the lane
+  float wheelbase = 2.7f, track = 1.6f;  // metres between the axles, and between the wheels of one
 };
 
 EgoDrive drive(const Town& town, int frames, float mount_height, std::mt19937_64& rng, const DriveOptions& options = {});

@@ -1,5 +1,6 @@
 #include "sim/mesh.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -81,10 +82,22 @@ Mesh sphere(const Eigen::Vector3f& centre, float radius, int subdivisions, float
   return mesh;
 }
 
-Mesh ground_quad(float x0, float y0, float x1, float y1, float z) {
+Mesh height_field(float x0, float y0, float x1, float y1, float cell, const std::function<float(const Eigen::Vector2f&)>& height) {
+  const int nx = std::max(1, int(std::ceil((x1 - x0) / cell))), ny = std::max(1, int(std::ceil((y1 - y0) / cell)));
   Mesh mesh;
-  mesh.vertices = {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}};
-  mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  mesh.vertices.reserve(std::size_t(nx + 1) * std::size_t(ny + 1));
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const Eigen::Vector2f p(x0 + (x1 - x0) * float(i) / float(nx), y0 + (y1 - y0) * float(j) / float(ny));
+      mesh.vertices.emplace_back(p.x(), p.y(), height(p));
+    }
+  mesh.triangles.reserve(2 * std::size_t(nx) * std::size_t(ny));
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 2, d = a + nx + 1;
+      mesh.triangles.emplace_back(a, b, c);
+      mesh.triangles.emplace_back(a, c, d);
+    }
   return mesh;
 }
 

@@ -2,6 +2,7 @@
 // Triangle meshes of the simulator's primitives (world frame, metres, z up).
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace glidr::sim {
@@ -26,8 +27,9 @@ Mesh cylinder(const Eigen::Vector2f& centre, float radius, float z0, float z1, i
 Mesh sphere(const Eigen::Vector3f& centre, float radius, int subdivisions = 2, float roughness = 0.f,
             std::uint64_t seed = 0);
 
-/// A horizontal quad from (x0, y0) to (x1, y1) at height z, facing up.
-Mesh ground_quad(float x0, float y0, float x1, float y1, float z);
+/// A height field from (x0, y0) to (x1, y1): a grid of about `cell` metres whose vertices lie at
+/// height(x, y), two triangles a cell, facing up.
+Mesh height_field(float x0, float y0, float x1, float y1, float cell, const std::function<float(const Eigen::Vector2f&)>& height);
 
 /// A raised strip along a polyline: for each polyline segment, the band between lateral offsets
 /// `inner` and `outer` (left of the direction of travel when positive), top at `height`, with a

@@ -31,9 +31,15 @@ Eigen::Vector2f Path::point_at(float s) const {
 
 float Path::heading_at(float s) const {
   if (points_.size() < 2) return 0.f;
-  const std::size_t i = segment_at(std::clamp(s, 0.f, length()));
-  const Eigen::Vector2f d = points_[i + 1] - points_[i];
-  return std::atan2(d.y(), d.x());
+  // The chord over +-1 m, not the segment's direction: a vehicle's heading turns continuously, and
+  // a segment's would hold for a metre and then jump (8 deg between two frames of a turn).
+  constexpr float kHalfChord = 1.f;
+  s = std::clamp(s, 0.f, length());
+  const Eigen::Vector2f d = point_at(std::min(length(), s + kHalfChord)) - point_at(std::max(0.f, s - kHalfChord));
+  if (d.norm() > 1e-4f) return std::atan2(d.y(), d.x());
+  const std::size_t i = segment_at(s);
+  const Eigen::Vector2f segment = points_[i + 1] - points_[i];
+  return std::atan2(segment.y(), segment.x());
 }
 
 float Path::curvature_at(float s, float window) const {

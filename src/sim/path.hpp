@@ -14,7 +14,8 @@ class Path {
   const std::vector<Eigen::Vector2f>& points() const { return points_; }
   /// Position at arc length s (clamped to [0, length]).
   Eigen::Vector2f point_at(float s) const;
-  /// Heading (rad, from +x) at arc length s.
+  /// Heading (rad, from +x) at arc length s: the direction of the chord from s - 1 m to s + 1 m,
+  /// continuous in s.
   float heading_at(float s) const;
   /// Unsigned curvature (1/m) estimated over +-`window` metres around s.
   float curvature_at(float s, float window = 4.f) const;

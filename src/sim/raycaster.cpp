@@ -77,7 +77,9 @@ struct RayCaster::Impl {
     if (!device) throw Error("embree: cannot create a device");
     static_scene = rtcNewScene(device);
     rtcSetSceneBuildQuality(static_scene, RTC_BUILD_QUALITY_HIGH);
-    add_static(ground_quad(town.x_min, town.y_min, town.x_max, town.y_max, 0.f), sk::kUnlabeled);
+    add_static(height_field(town.x_min, town.y_min, town.x_max, town.y_max, town.options.ground_cell,
+                            [&](const Eigen::Vector2f& p) { return town.ground_height(p); }),
+               sk::kUnlabeled);
     for (const auto& [semantic, mesh] : town.static_meshes)
       if (mesh.size() > 0) add_static(mesh, semantic);
     rtcCommitScene(static_scene);
@@ -160,7 +162,10 @@ void RayCaster::set_time(double t, const Eigen::Vector2f& sensor_xy, float clear
       continue;
     }
     rtcEnableGeometry(instance);
-    Eigen::Affine3f T_world_agent = Eigen::Translation3f(where.x(), where.y(), 0.f) * Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ());
+    // On the ground where it stands (its body follows the heading only: a car's pitch over the
+    // road's centimetres is not seen at its few metres of length).
+    const float z = impl_->town.ground_height(where);
+    Eigen::Affine3f T_world_agent = Eigen::Translation3f(where.x(), where.y(), z) * Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ());
     const Eigen::Matrix<float, 3, 4, Eigen::ColMajor> m = T_world_agent.matrix().topRows<3>();
     rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, m.data());
     rtcCommitGeometry(instance);

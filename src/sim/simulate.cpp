@@ -156,6 +156,13 @@ SimulateSummary simulate(const SimulateOptions& options) {
   Preset preset = make_preset(options.preset, options.seed);
   if (options.sequences == 0 || options.frames == 0) throw Error("simulate: --sequences and --frames must be positive");
   if (options.pair_col_stride < 1 || options.pair_chunk < 1) throw Error("simulate: pair stride and chunk must be positive");
+  if (!options.split.empty()) {
+    std::vector<SequencePlan> kept;
+    for (const auto& s : preset.sequences)
+      if (s.split == options.split) kept.push_back(s);
+    if (kept.empty()) throw Error("simulate: preset '" + preset.name + "' has no sequence of split '" + options.split + "'");
+    preset.sequences = std::move(kept);
+  }
   if (options.sequences > 0 && std::size_t(options.sequences) < preset.sequences.size()) preset.sequences.resize(std::size_t(options.sequences));
   if (options.frames > 0)
     for (auto& s : preset.sequences) s.frames = options.frames;

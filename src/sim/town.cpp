@@ -119,6 +119,15 @@ std::uint16_t Town::ground_class(const Eigen::Vector2f& p) const {
   return sk::kRoad;
 }
 
+float Town::ground_height(const Eigen::Vector2f& p) const {
+  const float d = street_distance(p), hw = options.road_half_width;
+  float undulation = 0.f;
+  for (const auto& w : ground_waves) undulation += w.amplitude * std::sin(w.wavenumber * w.direction.dot(p) + w.phase);
+  const float off_road = std::clamp((d - hw) / options.sidewalk_width, 0.f, 1.f);
+  const float roughness = options.road_roughness + off_road * (options.terrain_roughness - options.road_roughness);
+  return options.camber * std::max(0.f, hw - d) + roughness * undulation;
+}
+
 Mesh agent_mesh(AgentKind kind) {
   const Eigen::Vector2f o(0, 0);
   Mesh mesh;

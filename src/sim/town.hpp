@@ -1,8 +1,13 @@
 #pragma once
 // A procedural town, fully determined by its options and seed: a grid of streets whose
-// north-south streets bend (sinusoids), kerbed sidewalks, buildings of varied footprints,
-// heights and setbacks, fences, poles and signs, street trees and parks, parked vehicles and
+// north-south streets bend (sinusoids), kerbed sidewalks with bollards, bins and benches,
+// buildings of varied footprints, heights and setbacks with pilastered fronts, hedges, fences,
+// poles and signs, street trees and bushes with porous crowns, parks, parked vehicles and
 // moving agents (cars, vans, trucks, cyclists, pedestrians) that follow lanes and sidewalks.
+// The ground is not a plane: roads are crowned (a camber that drains to the kerbs) and every
+// surface undulates (a sum of plane waves, metres long and centimetres high, rougher off the
+// road), so that the ground returns fall where the world puts them, not where the beams' rings
+// would on a flat plane (issue 16), and the ego vehicle pitches and rolls as it drives over it.
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
@@ -24,6 +29,16 @@ struct TownOptions {
   float park_probability = 0.2f;             // a block is a park (trees, no buildings)
   float parked_probability = 0.45f;          // a kerbside parking slot holds a vehicle
   int moving_cars = 14, moving_trucks = 4, cyclists = 5, pedestrians = 20;
+  float camber = 0.02f;             // the road's cross slope: its crown is camber x road_half_width high
+  float road_roughness = 0.06f;     // rms height of the road's undulation, metres
+  float terrain_roughness = 0.15f;  // rms height of the undulation off the road, metres
+  float ground_cell = 0.5f;         // grid spacing of the ground mesh, metres
+};
+
+/// One plane wave of the ground's undulation: amplitude x sin(direction . p x wavenumber + phase).
+struct GroundWave {
+  Eigen::Vector2f direction = Eigen::Vector2f::UnitX();
+  float wavenumber = 1.f, phase = 0.f, amplitude = 0.f;  // rad/m, rad, metres (rms 1 over the waves)
 };
 
 enum class AgentKind { Car, Van, Truck, Cyclist, Pedestrian };
@@ -63,6 +78,7 @@ struct Town {
   float x_min = 0, x_max = 0, y_min = 0, y_max = 0;  // extent of the ground, metres
   std::map<std::uint16_t, Mesh> static_meshes;       // by semantic class; the ground is separate
   std::vector<Agent> agents;                         // parked and moving
+  std::vector<GroundWave> ground_waves;              // the undulation, unit rms (scaled by the options)
 
   /// Where street i (north-south) meets street j (east-west).
   Eigen::Vector2f node(int i, int j) const;
@@ -75,6 +91,9 @@ struct Town {
   std::uint16_t ground_class(const Eigen::Vector2f& p) const;
   /// Distance from p to the nearest street centre line.
   float street_distance(const Eigen::Vector2f& p) const;
+  /// Height of the ground at p, metres: the road's crown (0 at the kerb's foot) and the undulation,
+  /// road_roughness on the road, blending to terrain_roughness over the sidewalk's width beyond it.
+  float ground_height(const Eigen::Vector2f& p) const;
 };
 
 /// Builds the town of `seed`.

@@ -1,4 +1,5 @@
 // generate_town: streets, then the static furniture along them and in the blocks, then agents.
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -16,6 +17,19 @@ float uniform(std::mt19937_64& rng, float lo, float hi) { return std::uniform_re
 bool chance(std::mt19937_64& rng, float p) { return uniform(rng, 0.f, 1.f) < p; }
 
 Vector2f left_of(float heading) { return {-std::sin(heading), std::cos(heading)}; }
+
+/// A porous crown or bush: clumps of leaves (small rough spheres) filling a sphere of `radius` to
+/// about a third of its volume, so that rays pass between them and return from its inside and its
+/// far side, as from real foliage.
+void porous_crown(Mesh& vegetation, std::mt19937_64& rng, const Eigen::Vector3f& centre, float radius) {
+  const int clumps = std::clamp(int(12.f * radius * radius * radius), 6, 160);
+  for (int k = 0; k < clumps; ++k) {
+    Eigen::Vector3f offset;
+    do offset = Eigen::Vector3f(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+    while (offset.squaredNorm() > 1.f);
+    vegetation.append(sphere(centre + radius * offset, uniform(rng, 0.25f, 0.5f), 0, 0.3f, rng()));
+  }
+}
 
 /// Street furniture along one edge (both sides): sidewalks, poles, signs, trees, parked vehicles.
 struct EdgeFurnisher {
@@ -49,6 +63,20 @@ struct EdgeFurnisher {
         const Vector2f p = centre.point_at(s) + side * (hw + sw - 0.9f) * left_of(centre.heading_at(s));
         add_tree(p);
       }
+      // Clutter on the sidewalk: bollards at the kerb, bins and benches by the buildings.
+      for (float s = margin + uniform(rng, 0, 6); s < centre.length() - margin; s += uniform(rng, 5, 12)) {
+        const float heading = centre.heading_at(s);
+        const Vector2f left = left_of(heading);
+        auto& objects = town.static_meshes[sk::kOtherObject];
+        const float kind = uniform(rng, 0, 1);
+        if (kind < 0.4f) {
+          objects.append(cylinder(centre.point_at(s) + side * (hw + 0.3f) * left, 0.1f, 0.f, 0.9f + o.kerb_height, 8));
+        } else if (kind < 0.7f) {
+          objects.append(box(centre.point_at(s) + side * (hw + sw - 0.4f) * left, heading, 0.6f, 0.6f, 0.f, 1.1f));
+        } else {
+          objects.append(box(centre.point_at(s) + side * (hw + sw - 0.5f) * left, heading, 1.8f, 0.5f, 0.f, 0.45f + o.kerb_height));
+        }
+      }
       for (float s = margin + 2; s + 6.5f < centre.length() - margin; s += 6.5f) {
         if (!chance(rng, o.parked_probability)) continue;
         Agent parked;
@@ -64,8 +92,7 @@ struct EdgeFurnisher {
   void add_tree(const Vector2f& p) {
     const float trunk = uniform(rng, 2.2f, 3.5f), crown = uniform(rng, 1.4f, 2.8f);
     town.static_meshes[sk::kTrunk].append(cylinder(p, uniform(rng, 0.15f, 0.3f), 0.f, trunk + 0.5f * crown, 8));
-    town.static_meshes[sk::kVegetation].append(
-        sphere({p.x(), p.y(), trunk + 0.8f * crown}, crown, 2, 0.15f, rng()));
+    porous_crown(town.static_meshes[sk::kVegetation], rng, {p.x(), p.y(), trunk + 0.8f * crown}, crown);
   }
 };
 
@@ -100,14 +127,27 @@ void build_along(Town& town, std::mt19937_64& rng, const Path& side, float inwar
       const float height = uniform(rng, 5, 24);
       auto& building = town.static_meshes[sk::kBuilding];
       building.append(box(centre, heading, frontage, depth, 0.f, height));
+      // Facade detail on the street side: pilasters every few metres, standing 0.2 m proud.
+      const Vector2f along(std::cos(heading), std::sin(heading));
+      const Vector2f front = centre - inward * 0.5f * depth * left_of(heading);
+      const float bay = uniform(rng, 2.5f, 5.f), width = uniform(rng, 0.3f, 0.8f);
+      for (float a = -0.5f * frontage + 0.5f * width; a <= 0.5f * frontage - 0.5f * width; a += bay)
+        building.append(box(front + a * along, heading, width, 0.4f, 0.f, height));
       if (chance(rng, 0.3f)) {  // a wing or a tower: L-shaped or stepped footprints
         const Vector2f shift = uniform(rng, -0.4f, 0.4f) * frontage * Vector2f(std::cos(heading), std::sin(heading)) +
                                inward * 0.4f * depth * left_of(heading);
         building.append(box(centre + shift, heading, 0.5f * frontage, depth, 0.f, height * uniform(rng, 0.6f, 1.6f)));
       }
-      if (setback > 2.5f && chance(rng, 0.6f)) {  // a front-garden hedge
-        const Vector2f hedge = kerb_side + inward * 0.8f * left_of(heading);
+      if (setback > 1.5f && chance(rng, 0.75f)) {  // a front-garden hedge
+        const Vector2f hedge = kerb_side + inward * 0.6f * left_of(heading);
         town.static_meshes[sk::kVegetation].append(box(hedge, heading, 0.9f * frontage, 0.9f, 0.f, uniform(rng, 0.8f, 1.6f)));
+      }
+      if (setback > 2.5f) {  // bushes in the front garden
+        for (float a = -0.4f * frontage; a < 0.4f * frontage; a += uniform(rng, 2.f, 5.f)) {
+          const float r = uniform(rng, 0.5f, 1.1f);
+          const Vector2f bush = kerb_side + a * along + inward * uniform(rng, 1.6f, setback - 0.5f) * left_of(heading);
+          porous_crown(town.static_meshes[sk::kVegetation], rng, {bush.x(), bush.y(), 0.7f * r}, r);
+        }
       }
     }
     s += frontage + uniform(rng, 0, 2);
@@ -127,7 +167,7 @@ void build_block(Town& town, std::mt19937_64& rng, int i, int j, EdgeFurnisher& 
       if (chance(rng, 0.5f))
         furnisher.add_tree(p);
       else  // low vegetation: a bush
-        town.static_meshes[sk::kVegetation].append(sphere({p.x(), p.y(), 0.2f}, uniform(rng, 0.5f, 1.2f), 1, 0.2f, rng()));
+        porous_crown(town.static_meshes[sk::kVegetation], rng, {p.x(), p.y(), 0.2f}, uniform(rng, 0.5f, 1.2f));
     }
     return;
   }
@@ -169,6 +209,25 @@ void add_moving_agents(Town& town, std::mt19937_64& rng, std::uint16_t& next_ins
   for (int k = 0; k < o.moving_trucks; ++k) spawn(chance(rng, 0.5f) ? AgentKind::Truck : AgentKind::Van, -0.5f * (hw - 2.2f), 5.f, 9.f);
   for (int k = 0; k < o.cyclists; ++k) spawn(AgentKind::Cyclist, -(hw - 2.7f), 3.f, 6.f);
   for (int k = 0; k < o.pedestrians; ++k) spawn(AgentKind::Pedestrian, (chance(rng, 0.5f) ? 1.f : -1.f) * (hw + 0.5f * sw), 0.9f, 1.6f);
+}
+
+/// The ground's undulation: 24 plane waves of random directions, wavelengths 1.5-20 m (a 1/f
+/// spectrum: longer waves are higher) and phases, scaled to unit rms. Their own random stream, so
+/// that the rest of the town does not depend on them.
+void add_ground_waves(Town& town, std::uint64_t seed) {
+  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ull);
+  double power = 0;
+  for (int k = 0; k < 24; ++k) {
+    GroundWave w;
+    const float angle = uniform(rng, 0.f, 2.f * float(M_PI)), wavelength = std::exp(uniform(rng, std::log(1.5f), std::log(20.f)));
+    w.direction = {std::cos(angle), std::sin(angle)};
+    w.wavenumber = 2.f * float(M_PI) / wavelength;
+    w.phase = uniform(rng, 0.f, 2.f * float(M_PI));
+    w.amplitude = wavelength;
+    power += 0.5 * double(w.amplitude) * w.amplitude;
+    town.ground_waves.push_back(w);
+  }
+  for (auto& w : town.ground_waves) w.amplitude = float(w.amplitude / std::sqrt(power));
 }
 
 }  // namespace
@@ -218,6 +277,7 @@ Town generate_town(const TownOptions& options, std::uint64_t seed) {
     for (int j = 0; j + 1 < ny; ++j) build_block(town, rng, i, j, furnisher);
   build_outskirts(town, rng);
   add_moving_agents(town, rng, next_instance);
+  add_ground_waves(town, seed);
   return town;
 }
 

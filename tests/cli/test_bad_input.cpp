@@ -151,6 +151,10 @@ TEST(BadInput, ArraysAndSequences) {
       {"truncated poses", "odometry --in IN/seq-poses --out OUT/poses.txt", 1, "poses.txt"},
       {"unwritable output", "odometry --in KITTI --out /proc/glidr-no/p.txt", 1, "p.txt"},
       {"unwritable output", "simulate --preset town-tiny --frames 1 --sequences 1 --out /proc/glidr-no", 1, "glidr-no"},
+      {"a split the preset lacks", "simulate --preset town-tiny --split slam --out OUT/sim", 1, "no sequence of split 'slam'"},
+      {"unknown split", "simulate --preset town-tiny --split holdout --out OUT/sim", 2, "--split"},
+      {"unknown ground setting", "slam-eval --data IN/empty-dir --sequences 00 --ground flat", 2, "--ground"},
+      {"ground setting for real data", "slam-eval --kitti IN/empty-dir --ground keep", 2, "--ground"},
   });
 }
 

@@ -93,7 +93,7 @@ TEST(Eval, AnEmptyOrMissingSplitFailsNamingIt) {
   EXPECT_ERROR_MENTIONS(evaluate(options), "missing.pt");
 }
 
-TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFrames) {
+TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFramesWithOrWithoutTheGround) {
   test::TempDir dir;
   sim::SimulateOptions sim;
   sim.out = dir / "sim";
@@ -109,7 +109,7 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFrames) {
   ASSERT_EQ(methods.size(), 3u);  // dense-static, dynamic, segmented-out
   EXPECT_EQ(methods.at("dense-static").trajectory.frames, 100u);
   EXPECT_LT(methods.at("dense-static").trajectory.ate.rmse_m, 0.05);
-  EXPECT_LT(methods.at("dense-static").trajectory.rpe.trans_rmse_m, 0.03);
+  EXPECT_LT(methods.at("dense-static").trajectory.rpe.trans_rmse_m, 0.04);  // 0.032 on the undulating roads
   // The sparse versions (16 x 128) track too, worse than the dense upper bound.
   EXPECT_LT(methods.at("dynamic").trajectory.ate.rmse_m, 2.0);
   EXPECT_GT(methods.at("dynamic").trajectory.ate.rmse_m, methods.at("dense-static").trajectory.ate.rmse_m);
@@ -121,6 +121,14 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFrames) {
   EXPECT_NE(md.find("| segmented-out |"), std::string::npos) << md;
   EXPECT_NE(md.find("Rigidity"), std::string::npos) << md;
   EXPECT_TRUE(to_json(result)["00"]["dynamic"].contains("rigidity"));
+  // The undulating roads (issue 16): the dense static scans register as well with their ground,
+  // as real ones do (0.025 m ATE here; 2.6 m over 24 frames on the flat roads before).
+  options.remove_ground = false;
+  options.png_dir.clear();
+  const auto kept = slam_evaluate(options);
+  const auto& with_ground = kept.at("00").at("dense-static").trajectory;
+  EXPECT_LT(with_ground.ate.rmse_m, 0.05);
+  EXPECT_LT(with_ground.rpe.trans_rmse_m, 0.04);
 }
 
 TEST(SlamEval, MissingLabelsOrPosesFailNamingTheFile) {

@@ -11,6 +11,8 @@
 #include "data/semantic_kitti.hpp"
 #include "data/sequence.hpp"
 #include "sim/ego.hpp"
+#include "sim/path.hpp"
+#include "sim/town.hpp"
 #include "sim/raycaster.hpp"
 #include "sim/simulate.hpp"
 #include "test_util.hpp"
@@ -208,6 +210,81 @@ TEST(Sim, ScansArePlausibleNextToTheRealKittiScans) {
   EXPECT_LT(sim.road, 2.0 * real.road);
   EXPECT_GT(sim.building, 0.25 * real.building);
   EXPECT_GT(sim.vegetation, 0.1 * real.vegetation);
+}
+
+TEST(Sim, HeadingsTurnContinuouslyThroughACorner) {
+  // A right-angle corner, smoothed as routes are: the heading may not hold for a segment and then
+  // jump (the old per-segment heading jumped 8 deg between two frames of a turn).
+  const Path corner = Path({{0, 0}, {40, 0}, {40, 40}}).smoothed(1.f, 6.f);
+  double largest = 0;
+  for (float s = 0.f; s + 0.1f < corner.length(); s += 0.1f) {
+    largest = std::max(largest, double(std::fabs(std::remainder(corner.heading_at(s + 0.1f) - corner.heading_at(s), 2.f * float(M_PI)))));
+  }
+  EXPECT_LT(largest * 180 / M_PI, 1.5);
+  EXPECT_NEAR(std::remainder(corner.heading_at(corner.length()) - corner.heading_at(0), 2.f * float(M_PI)), M_PI / 2, 1e-3);
+}
+
+TEST(Sim, RoadsAreCrownedAndUndulateAsTheOptionsSay) {
+  const Town town = generate_town(make_preset("town-tiny", 5).town, 11);
+  const auto& o = town.options;
+  ASSERT_FALSE(town.ground_waves.empty());
+  // Along a street's centre line, away from the crossings: the crown camber x half width, plus
+  // the undulation of rms road_roughness; and no step anywhere (5 cm apart, under 1 cm).
+  const Street& street = town.east_west[1];
+  std::vector<double> undulation;
+  double steepest = 0;
+  for (float x = town.north_south[0].offset + 15.f; x < town.north_south[1].offset - 15.f; x += 0.25f) {
+    const Eigen::Vector2f p = street.at(x);
+    undulation.push_back(town.ground_height(p) - o.camber * o.road_half_width);
+    steepest = std::max(steepest, double(std::fabs(town.ground_height(p + Eigen::Vector2f(0.05f, 0.03f)) - town.ground_height(p))));
+  }
+  double mean = 0, square = 0;
+  for (double u : undulation) mean += u / double(undulation.size()), square += u * u / double(undulation.size());
+  EXPECT_GT(std::sqrt(square), 0.3 * o.road_roughness);
+  EXPECT_LT(std::sqrt(square), 3.0 * o.road_roughness);
+  EXPECT_LT(steepest, 0.01);
+  // An empty town (no streets, no waves) is flat.
+  EXPECT_EQ(empty_town().ground_height({3, 4}), 0.f);
+}
+
+TEST(Sim, RaysMeetTheGroundWhereItsHeightSays) {
+  const Town town = generate_town(make_preset("town-tiny", 5).town, 11);
+  RayCaster caster(town);
+  const LidarModel lidar = noiseless_hdl64();
+  FramePair frame;
+  const Eigen::Vector2f at = town.east_west[1].at(town.north_south[0].offset + 20.f);
+  const Eigen::Matrix4d T = sensor_at(at.x(), at.y(), 1.73 + town.ground_height(at));
+  caster.set_time(0, at, 1e9f);  // every agent out of the way
+  caster.cast(lidar, T, 1, frame);
+  int checked = 0;
+  for (int beam = 40; beam < lidar.beams; ++beam)
+    for (int column = 0; column < lidar.columns; column += 7) {
+      const std::size_t ray = std::size_t(beam * lidar.columns + column);
+      const std::uint16_t semantic = data::semantic_id(frame.static_label[ray]);
+      if (semantic != sk::kRoad && semantic != sk::kParking) continue;
+      const Eigen::Vector3f p = T.block<3, 1>(0, 3).cast<float>() + frame.static_range[ray] * lidar.direction(beam, column);
+      // Within the mesh's linear interpolation of the height over its 0.5 m cells (1 cm at the crown).
+      ASSERT_NEAR(p.z(), town.ground_height(p.head<2>()), 0.02f) << "beam " << beam << " column " << column;
+      ++checked;
+    }
+  EXPECT_GT(checked, 1000);
+}
+
+TEST(Sim, TheEgoVehicleRestsOnTheRoadAndPitchesWithIt) {
+  const Town town = generate_town(make_preset("town-tiny", 5).town, 11);
+  std::mt19937_64 rng(4);
+  const EgoDrive ego = drive(town, 200, 1.73f, rng);
+  std::vector<double> pitch;
+  for (const auto& T : ego.T_world_lidar) {
+    const Eigen::Vector3d up = T.block<3, 1>(0, 2), origin = T.block<3, 1>(0, 3);
+    EXPECT_NEAR((T.block<3, 3>(0, 0).transpose() * T.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-9);
+    EXPECT_GT(up.z(), std::cos(5.0 * M_PI / 180));  // tilted by the road's camber and undulation (median 1.6 deg)
+    // The LiDAR 1.73 m above the ground under the vehicle, give or take the wheels' plane.
+    EXPECT_NEAR(origin.z() - town.ground_height(origin.head<2>().cast<float>()), 1.73, 0.1);
+    pitch.push_back(std::asin(T(2, 0)) * 180 / M_PI);
+  }
+  const auto [lo, hi] = std::minmax_element(pitch.begin(), pitch.end());
+  EXPECT_GT(*hi - *lo, 0.2);  // the body pitches as it drives over the undulation
 }
 
 TEST(Sim, SameSeedSameBytesOtherSeedOtherBytes) {
