@@ -238,8 +238,8 @@ TEST(Sim, RoadsAreCrownedAndUndulateAsTheOptionsSay) {
     undulation.push_back(town.ground_height(p) - o.camber * o.road_half_width);
     steepest = std::max(steepest, double(std::fabs(town.ground_height(p + Eigen::Vector2f(0.05f, 0.03f)) - town.ground_height(p))));
   }
-  double mean = 0, square = 0;
-  for (double u : undulation) mean += u / double(undulation.size()), square += u * u / double(undulation.size());
+  double square = 0;
+  for (double u : undulation) square += u * u / double(undulation.size());
   EXPECT_GT(std::sqrt(square), 0.3 * o.road_roughness);
   EXPECT_LT(std::sqrt(square), 3.0 * o.road_roughness);
   EXPECT_LT(steepest, 0.01);
