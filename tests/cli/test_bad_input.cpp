@@ -153,8 +153,6 @@ TEST(BadInput, ArraysAndSequences) {
       {"unwritable output", "simulate --preset town-tiny --frames 1 --sequences 1 --out /proc/glidr-no", 1, "glidr-no"},
       {"a split the preset lacks", "simulate --preset town-tiny --split slam --out OUT/sim", 1, "no sequence of split 'slam'"},
       {"unknown split", "simulate --preset town-tiny --split holdout --out OUT/sim", 2, "--split"},
-      {"unknown ground setting", "slam-eval --data IN/empty-dir --sequences 00 --ground flat", 2, "--ground"},
-      {"ground setting for real data", "slam-eval --kitti IN/empty-dir --ground keep", 2, "--ground"},
   });
 }
 
@@ -228,6 +226,8 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"unwritable output", "slam-eval --data IN/empty-dir --sequences 00 --json /proc/glidr-no/s.json", 1, "s.json"},
       {"neither simulated nor real data", "slam-eval --sequences 00", 2, "--kitti"},
       {"both simulated and real data", "slam-eval --data IN/empty-dir --kitti IN/empty-dir", 2, "--kitti"},
+      {"unknown ground setting", "slam-eval --data IN/empty-dir --sequences 00 --ground flat", 2, "--ground"},
+      {"ground setting for real data", "slam-eval --kitti IN/empty-dir --ground keep", 2, "--ground"},
       {"no sequence ids", "slam-eval --data IN/empty-dir", 2, "--sequences"},
       {"sequence ids for a real sequence", "slam-eval --kitti IN/empty-dir --sequences 00", 2, "--sequences"},
       {"unknown deskew setting", "slam-eval --kitti IN/empty-dir --deskew sometimes", 2, "--deskew"},

@@ -274,15 +274,18 @@ TEST(Sim, TheEgoVehicleRestsOnTheRoadAndPitchesWithIt) {
   const Town town = generate_town(make_preset("town-tiny", 5).town, 11);
   std::mt19937_64 rng(4);
   const EgoDrive ego = drive(town, 200, 1.73f, rng);
-  std::vector<double> pitch;
+  std::vector<double> pitch, height;
   for (const auto& T : ego.T_world_lidar) {
     const Eigen::Vector3d up = T.block<3, 1>(0, 2), origin = T.block<3, 1>(0, 3);
     EXPECT_NEAR((T.block<3, 3>(0, 0).transpose() * T.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-9);
     EXPECT_GT(up.z(), std::cos(5.0 * M_PI / 180));  // tilted by the road's camber and undulation (median 1.6 deg)
-    // The LiDAR 1.73 m above the ground under the vehicle, give or take the wheels' plane.
-    EXPECT_NEAR(origin.z() - town.ground_height(origin.head<2>().cast<float>()), 1.73, 0.1);
+    // The LiDAR 1.73 m above the ground under it, give or take the bump the wheels bridge.
+    height.push_back(origin.z() - town.ground_height(origin.head<2>().cast<float>()));
+    EXPECT_NEAR(height.back(), 1.73, 0.15);
     pitch.push_back(std::asin(T(2, 0)) * 180 / M_PI);
   }
+  std::nth_element(height.begin(), height.begin() + std::ptrdiff_t(height.size() / 2), height.end());
+  EXPECT_NEAR(height[height.size() / 2], 1.73, 0.03);
   const auto [lo, hi] = std::minmax_element(pitch.begin(), pitch.end());
   EXPECT_GT(*hi - *lo, 0.2);  // the body pitches as it drives over the undulation
 }
