@@ -17,14 +17,17 @@ namespace {
 
 using namespace glidr;
 
+/// A fresh network of seed 0 in eval mode.
+model::Generator seeded_network(const model::NetOptions& options) {
+  torch::manual_seed(0);
+  model::Generator g{options};
+  g.module()->eval();
+  return g;
+}
+
 model::Generator& network() {
   static const model::ComputeThreads threads(2);
-  static model::Generator net = [] {
-    torch::manual_seed(0);
-    model::Generator g{model::NetOptions{}};
-    g.module()->eval();
-    return g;
-  }();
+  static model::Generator net = seeded_network({});
   return net;
 }
 
@@ -45,12 +48,9 @@ BENCHMARK(BM_TrainStep)->Arg(0)->Arg(1)->ArgName("matched")->Unit(benchmark::kMi
 model::Generator& dense_network() {
   static model::Generator net = [] {
     network();  // its compute threads
-    torch::manual_seed(0);
     model::NetOptions options;
     options.height = 64;
-    model::Generator g{options};
-    g.module()->eval();
-    return g;
+    return seeded_network(options);
   }();
   return net;
 }

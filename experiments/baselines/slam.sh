@@ -17,16 +17,15 @@ ROWS="${ROWS:-cnn dslr moves topoae graph paper}"
 
 models=()
 for row in $ROWS; do
+  case "$row" in  # each row's run folders and committed results
+    cnn | dslr | moves | topoae) runs="$RUNS" results="$here/results" ;;
+    *) runs="$TOPOLOGY_RUNS" results="$here/../topology/results" ;;
+  esac
   for seed in 0 1 2; do
-    for folder in "$RUNS/$row-s$seed" "$TOPOLOGY_RUNS/$row-s$seed"; do
-      # A finished run only: its eval.json is committed (the run scripts write it last).
-      for results in "$here/results" "$here/../topology/results"; do
-        if [ -f "$folder/best.pt" ] && [ -f "$results/$row/seed-$seed/eval.json" ]; then
-          models+=("$row-s$seed=$folder/best.pt")
-          break 2
-        fi
-      done
-    done
+    # A finished run only: its eval.json is committed (the run scripts write it last).
+    if [ -f "$runs/$row-s$seed/best.pt" ] && [ -f "$results/$row/seed-$seed/eval.json" ]; then
+      models+=("$row-s$seed=$runs/$row-s$seed/best.pt")
+    fi
   done
 done
 [ ${#models[@]} -gt 0 ] || { echo "slam.sh: no finished run in $RUNS or $TOPOLOGY_RUNS" >&2; exit 2; }

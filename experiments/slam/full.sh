@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
-# Simulated SLAM at full length (issue 16, part 3): the four 1000-frame SLAM sequences of `town`
-# (seed 1), simulated by this binary (undulating roads), every frame, sparse 16 x 128, rows
-# dense-static, dynamic, segmented-out and each model x each SLAM input (output, masked, hybrid),
-# ground removed (slam-eval's default). Results in experiments/slam/full/: sim.md (the command's
-# tables: ATE, RPE, KITTI drift, rigidity), sim.json, png/ (one trajectory picture a sequence),
-# models.txt.
+# Simulated SLAM at full length (issue 16, part 3): experiments/slam/run.sh on the four 1000-frame
+# SLAM sequences of `town` (seed 1), simulated by this binary (undulating roads), every frame,
+# sparse 16 x 128, ground removed (slam-eval's default), each model x each SLAM input. Results in
+# experiments/slam/full/ (run.sh's files: sim.md with ATE, RPE, KITTI drift and rigidity, sim.json,
+# png/, models.txt, and its real-data tables kitti.md/json and mask-kitti.md).
 #
 #   experiments/slam/full.sh
 #
@@ -13,16 +12,8 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
-GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
-DATA="${DATA:-/work/data/town-slam}"
-MODELS="${MODELS:-glidr=$root/models/glidr-sparse-town/model.pt,graph=$root/models/graph-sparse-town/model.pt,cnn=$root/models/cnn-sparse-town/model.pt}"
-out="$here/full"
-mkdir -p "$out/png"
+export GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
+export DATA="${DATA:-/work/data/town-slam}"
+export MODELS="${MODELS:-glidr=$root/models/glidr-sparse-town/model.pt,graph=$root/models/graph-sparse-town/model.pt,cnn=$root/models/cnn-sparse-town/model.pt}"
 [ -f "$DATA/dataset.json" ] || "$GLIDR" simulate --preset town --split slam --seed 1 --out "$DATA" >/dev/null
-: >"$out/models.txt"
-IFS=, read -r -a specs <<<"$MODELS"
-for spec in "${specs[@]}"; do
-  echo "${spec%%=*} ${spec#*=} $(sha256sum "${spec#*=}" | cut -d' ' -f1)" >>"$out/models.txt"
-done
-"$GLIDR" slam-eval --data "$DATA" --sequences 10,11,12,13 --model "$MODELS" --png "$out/png" --json "$out/sim.json" >"$out/sim.md"
-echo "wrote $out" >&2
+SEQUENCES=10,11,12,13 FRAMES=0 OUT="$here/full" "$here/run.sh"

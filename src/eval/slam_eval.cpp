@@ -28,8 +28,8 @@ const data::Rgb kColours[] = {{30, 30, 30}, {220, 40, 40}, {240, 150, 20}, {20, 
 /// the ground rings lie at nearly the same ranges wherever the sensor is, so they pull
 /// point-to-point ICP towards zero motion. On the flat roads before issue 16 they pinned 16 x 128
 /// odometry (8.5 m ATE over 40 frames of sequence 10 with them, 0.12 m without); on the
-/// undulating ones the dense scans register with them (town-tiny 00, 100 frames: ATE 0.023 m with,
-/// 0.031 without) but the sparse ones still drift (2.05 m with, 0.27 without).
+/// undulating ones the dense scans register with them (town-tiny 00, 100 frames: ATE 0.034 m with,
+/// 0.044 without) but the sparse ones still drift (dynamic scans 24.7 m with, 0.24 without).
 Scan without_ground(const Scan& scan) {
   const auto ground = mask::ground_points(scan);
   Scan kept;

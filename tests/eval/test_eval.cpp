@@ -122,7 +122,7 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFramesWithOrWith
   EXPECT_NE(md.find("Rigidity"), std::string::npos) << md;
   EXPECT_TRUE(to_json(result)["00"]["dynamic"].contains("rigidity"));
   // The undulating roads (issue 16): the dense static scans register as well with their ground,
-  // as real ones do (0.025 m ATE here; 2.6 m over 24 frames on the flat roads before).
+  // as real ones do (0.034 m ATE here; 2.6 m over 24 frames on the flat roads before).
   options.remove_ground = false;
   options.png_dir.clear();
   const auto kept = slam_evaluate(options);
