@@ -49,7 +49,9 @@ one() {  # ROW SEED
   basename "$GLIDR" >"$keep/binary.txt"  # the pinned binary names its commit
   nice -n 10 "$GLIDR" eval --data "$DATA" --split test --models "$row=$run/best.pt" --per-scan --threads 1 \
     --json "$keep/eval.json" 2>>"$RUNS/$row-s$seed.log" >/dev/null
-  nice -n 10 "$GLIDR" diagnose --model "$run/best.pt" --threads 1 --json >"$keep/diagnose.json" 2>>"$RUNS/$row-s$seed.log"
+  # Written beside and renamed, so that tables.py never reads a half-written file.
+  nice -n 10 "$GLIDR" diagnose --model "$run/best.pt" --threads 1 --json >"$keep/diagnose.json.part" 2>>"$RUNS/$row-s$seed.log"
+  mv "$keep/diagnose.json.part" "$keep/diagnose.json"
   echo "done $row seed $seed" >&2
 }
 
