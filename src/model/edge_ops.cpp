@@ -7,73 +7,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "model/feature_knn.hpp"
 #include "model/spatial_knn.hpp"
-#include "model/top_k.hpp"
 
 namespace glidr::model {
 namespace {
 
 using torch::autograd::AutogradContext;
 using torch::autograd::tensor_list;
-
-constexpr int kTileRows = 128;  // rows and columns of a Gram tile
-
-/// Offers `count` (<= kTileRows) columns j0.. to a row: score(j) = column_term[j] - 2 gram[j],
-/// which ranks j by squared distance (|f_i|^2 is the same for the whole row).
-void offer(TopK& row, const float* gram, const float* column_term, std::int32_t j0, int count) {
-  float score[kTileRows];
-  for (int t = 0; t < count; ++t) score[t] = column_term[t] - 2.f * gram[t];
-  constexpr int kChunk = 16;
-  for (int c0 = 0; c0 < count; c0 += kChunk) {
-    const int c1 = std::min(count, c0 + kChunk);
-    // Most chunks hold nothing within the k-th score so far: a vectorised count skips them.
-    const float bound = row.bound();
-    int within = 0;
-    for (int t = c0; t < c1; ++t) within += score[t] <= bound;
-    if (within == 0) continue;
-    for (int t = c0; t < c1; ++t) row.offer(score[t], j0 + t);
-  }
-}
-
-/// One pass over an off-diagonal tile [ni, nj] = f_I f_J^T: which of its rows (nodes of I) and
-/// which of its columns (nodes of J) hold a score within that node's bound (its k-th score so far,
-/// +inf while its list is not full). Only those are offered: bounds only shrink, so nothing that
-/// could enter a list is passed over, and the rest of the tile costs one compare per side.
-void screen_tile(const float* tile, int ni, int nj, const float* terms_i, const float* terms_j, const float* bound_i,
-                 const float* bound_j, std::int32_t* row_hit, std::int32_t* column_hit) {
-  std::fill_n(column_hit, nj, 0);
-  for (int r = 0; r < ni; ++r) {
-    const float* __restrict gram = tile + r * nj;
-    const float bound = bound_i[r], term = terms_i[r];
-    std::int32_t any = 0;
-    for (int c = 0; c < nj; ++c) {  // this vectorises
-      const float twice = 2.f * gram[c];
-      any |= std::int32_t(terms_j[c] - twice <= bound);
-      column_hit[c] |= std::int32_t(term - twice <= bound_j[c]);
-    }
-    row_hit[r] = any;
-  }
-}
-
-/// The pairs of blocks (I <= J) of a symmetric tiling, in rounds whose pairs share no block, so
-/// that one round's tiles update disjoint rows in parallel: the circle method's n - 1 rounds of
-/// n / 2 pairs (n made even with a dummy block), after a first round of the diagonal tiles: nodes
-/// near in index are mostly near in space, so each row starts with a tight k-th distance and the
-/// later tiles' chunks are mostly skipped.
-std::vector<std::vector<std::pair<int, int>>> tile_rounds(int blocks) {
-  const int n = blocks + blocks % 2;
-  std::vector<std::vector<std::pair<int, int>>> rounds(1);
-  for (int i = 0; i < blocks; ++i) rounds[0].push_back({i, i});
-  for (int r = 0; r < n - 1; ++r) {
-    std::vector<std::pair<int, int>> round;
-    for (int i = 0; i < n / 2; ++i) {
-      const int a = i == 0 ? n - 1 : (r + i) % (n - 1), b = i == 0 ? r : (r - i + n - 1) % (n - 1);
-      if (a < blocks && b < blocks) round.push_back({std::min(a, b), std::max(a, b)});
-    }
-    rounds.push_back(round);
-  }
-  return rounds;
-}
 
 /// Forward: max / min reductions that also keep the arg max / arg min (first attained), written
 /// so that they vectorise. Backward: each batch scatters its gradients to the arg extremes (batches
@@ -285,71 +226,25 @@ torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& va
   k = int(std::min<std::int64_t>(k, N));
   const float* fp = f.data_ptr<float>();
   const bool* vp = ok.data_ptr<bool>();
-  // Squared norms (the Gram route's column terms), which also find any NaN or Inf feature.
-  // Invalid nodes get a column term of 1e30, behind every valid node.
-  std::vector<float> column_term(std::size_t(B * N));
+  // A NaN or Inf node would poison the distances (inf - inf): it is made invalid, at the origin.
   bool finite = true;
-  for (std::int64_t i = 0; i < B * N; ++i) {
-    double norm = 0;
-    for (std::int64_t c = 0; c < C; ++c) norm += double(fp[i * C + c]) * fp[i * C + c];
-    finite = finite && std::isfinite(norm);
-    column_term[std::size_t(i)] = float(norm) + (vp[i] ? 0.f : 1e30f);
-  }
-  if (!finite) {  // such a node would poison its tiles' scores (inf - inf): invalid, at the origin
+  for (std::int64_t i = 0; i < B * N * C; ++i) finite = finite && std::isfinite(fp[i]);
+  if (!finite) {
     const auto usable = torch::isfinite(f).all(2);
     return knn_indices(torch::where(usable.unsqueeze(2), f, torch::zeros_like(f)), ok & usable, k);
   }
+  // The first layer's x, y, z: a k-d tree; wider features: the leaf-tiled Gram route. One scan
+  // per task.
+  std::vector<std::int32_t> indices(std::size_t(B * N * k));
+  tbb::parallel_for(std::int64_t(0), B, [&](std::int64_t b) {
+    std::int32_t* rows = &indices[std::size_t(b * N * k)];
+    if (C <= kSpatialKnnMaxDim)
+      spatial_knn(fp + b * N * C, vp + b * N, int(N), int(C), k, rows);
+    else
+      feature_knn(fp + b * N * C, vp + b * N, int(N), int(C), k, rows);
+  });
   auto index = torch::empty({B, N, k}, torch::kInt64);
-  if (C <= kSpatialKnnMaxDim) {  // the first layer's x, y, z: a k-d tree, no all-pairs selection
-    std::vector<std::int32_t> indices(std::size_t(B * N * k));
-    for (std::int64_t b = 0; b < B; ++b) spatial_knn(fp + b * N * C, vp + b * N, int(N), int(C), k, &indices[std::size_t(b * N * k)]);
-    std::copy(indices.begin(), indices.end(), index.data_ptr<std::int64_t>());
-    return index;
-  }
-  // The Gram matrix f f^T is symmetric: each tile of it above the diagonal is computed once (a
-  // single-threaded sgemm, small enough to stay in cache) and offered to the rows of both of its
-  // blocks, so the products cost half of the full N x N.
-  std::vector<std::uint64_t> keys(std::size_t(B * N * k));
-  std::vector<TopK> rows(std::size_t(B * N));
-  for (std::int64_t i = 0; i < B * N; ++i) rows[std::size_t(i)] = TopK(&keys[std::size_t(i * k)], k);
-
-  const int blocks = int((N + kTileRows - 1) / kTileRows);
-  for (const auto& round : tile_rounds(blocks)) {
-    const std::int64_t tasks = B * std::int64_t(round.size());
-    tbb::parallel_for(std::int64_t(0), tasks, [&](std::int64_t task) {
-      thread_local std::vector<float> tile;
-      tile.resize(std::size_t(kTileRows) * kTileRows);
-      const std::int64_t b = task / std::int64_t(round.size());
-      const auto [I, J] = round[std::size_t(task % std::int64_t(round.size()))];
-      const int i0 = I * kTileRows, j0 = J * kTileRows;
-      const int ni = int(std::min<std::int64_t>(kTileRows, N - i0)), nj = int(std::min<std::int64_t>(kTileRows, N - j0));
-      const float* fb = fp + b * N * C;
-      const float* terms = column_term.data() + b * N;
-      TopK* row = rows.data() + b * N;
-      // tile[ni, nj] = f_I f_J^T
-      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, ni, nj, int(C), 1.f, fb + i0 * C, int(C), fb + j0 * C, int(C), 0.f,
-                  tile.data(), nj);
-      if (I == J) {
-        for (int r = 0; r < ni; ++r) offer(row[i0 + r], tile.data() + r * nj, terms + j0, j0, nj);
-        return;
-      }
-      float bound_i[kTileRows], bound_j[kTileRows], column[kTileRows];
-      std::int32_t row_hit[kTileRows], column_hit[kTileRows];
-      for (int r = 0; r < ni; ++r) bound_i[r] = row[i0 + r].bound();
-      for (int c = 0; c < nj; ++c) bound_j[c] = row[j0 + c].bound();
-      screen_tile(tile.data(), ni, nj, terms + i0, terms + j0, bound_i, bound_j, row_hit, column_hit);
-      for (int r = 0; r < ni; ++r)
-        if (row_hit[r]) offer(row[i0 + r], tile.data() + r * nj, terms + j0, j0, nj);
-      for (int c = 0; c < nj; ++c) {
-        if (!column_hit[c]) continue;
-        for (int r = 0; r < ni; ++r) column[r] = tile[std::size_t(r * nj + c)];
-        offer(row[j0 + c], column, terms + i0, i0, ni);
-      }
-    });
-  }
-  std::int64_t* out = index.data_ptr<std::int64_t>();
-  for (std::int64_t i = 0; i < B * N; ++i)
-    for (int t = 0; t < k; ++t) out[i * k + t] = rows[std::size_t(i)].index(t);
+  std::copy(indices.begin(), indices.end(), index.data_ptr<std::int64_t>());
   return index;
 }
 

@@ -10,7 +10,7 @@ namespace glidr::model {
 /// (squared Euclidean distance, the node itself included, as in DGCNN), nearest first, equal
 /// distances by index. Nodes with valid[b, j] == false, or a NaN or Inf feature, are chosen only
 /// when fewer than k valid nodes exist (then by index). C <= 3 (x, y, z) takes a k-d tree; wider
-/// features a tiled Gram matrix. No gradient.
+/// features the leaf-tiled Gram route of model/feature_knn.hpp. No gradient.
 torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& valid, int k);
 
 /// Over each node's neighbours, the maximum and the minimum of `values` [B, N, C]:
