@@ -94,10 +94,10 @@ void BM_Emd(benchmark::State& state) {
 BENCHMARK(BM_Emd)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_H0(benchmark::State& state) {
-  const auto work = bench::h0_workload();
+  const auto work = bench::h0_workload(int(state.range(0)));
   for (auto _ : state) work.run();
 }
-BENCHMARK(BM_H0)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_H0)->ArgName("points")->Arg(2048)->Arg(8192)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_H0_Gudhi(benchmark::State& state) {
   std::mt19937_64 rng(3);  // the points of bench::h0_workload

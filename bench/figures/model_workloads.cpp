@@ -142,14 +142,14 @@ Workload dslr_train_workload(int scans) {
   return w;
 }
 
-Workload h0_workload() {
+Workload h0_workload(int points) {
   std::mt19937_64 rng(3);
   std::normal_distribution<float> normal;
-  auto points = std::make_shared<std::vector<float>>(2048 * 512);
-  for (auto& v : *points) v = normal(rng);
-  return {[points] {
+  auto values = std::make_shared<std::vector<float>>(std::size_t(points) * 512);
+  for (auto& v : *values) v = normal(rng);
+  return {[values, points] {
             openblas_set_num_threads(2);  // standalone use: the Gram product on both cores
-            topo::persistence_h0(points->data(), 2048, 512);
+            topo::persistence_h0(values->data(), points, 512);
             openblas_set_num_threads(1);
           },
           {}};

@@ -26,8 +26,9 @@ Workload train_workload(model::Generator& net, model::Topology topology, int sca
 /// facts: scans (both steps').
 Workload dslr_train_workload(int scans = 8);
 
-/// Exact H0 of 2,048 random points in 512-d (the Gram product on both cores).
-Workload h0_workload();
+/// Exact H0 of `points` random points in 512-d (the Gram product on both cores): 2,048 is a
+/// sparse scan's node count, 8,192 a dense one's.
+Workload h0_workload(int points = 2048);
 
 /// Read, project, infer, mask and write the real scan with `checkpoint` (2 threads).
 Workload augment_workload(const std::filesystem::path& checkpoint);
