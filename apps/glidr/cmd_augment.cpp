@@ -16,7 +16,7 @@ namespace glidr::cli {
 void register_augment(CLI::App& app) {
   auto* cmd = app.add_subcommand("augment", "Augmented static scan and static/dynamic mask from a sparse dynamic scan");
   struct Flags {
-    std::string model, in, out, slam_points = "masked";
+    std::string model, in, out, slam_points = "masked", mask_support = "input";
     bool json = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -30,6 +30,11 @@ void register_augment(CLI::App& app) {
   cmd->add_flag("--ply", run->ply, "Also write the augmented scans as PLY");
   cmd->add_flag("--npy", run->npy, "Also write the augmented range images as .npy [3, h, w]");
   cmd->add_option("--tau", options->mask.tau, "Mask threshold: metres along the ray from the augmented static scan")->capture_default_str();
+  cmd->add_option("--mask-support", flags->mask_support,
+                  "input: a raw point is dynamic only where the network's input is dynamic at a pixel it is compared "
+                  "at (fewer false alarms on thin and porous structures the sparse input missed); none: wherever it "
+                  "lies in front of the augmented static scan")
+      ->capture_default_str();
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
   cmd->add_option("--max-frames", run->max_frames, "Only the first N frames (0: all)")->capture_default_str();
   cmd->add_option("--slam-points", flags->slam_points,
@@ -42,6 +47,11 @@ void register_augment(CLI::App& app) {
   cmd->callback([=] {
     if (!(options->mask.tau > 0)) throw CLI::ValidationError("--tau", "must be positive");
     augment::AugmentOptions o = *options;
+    try {
+      o.mask.input_support = mask::input_support_from_name(flags->mask_support);
+    } catch (const Error& e) {
+      throw CLI::ValidationError("--mask-support", e.what());
+    }
     o.image = image->resolve();
     augment::RunOptions r = *run;
     r.in = flags->in;

@@ -77,7 +77,7 @@ Augmented Augmenter::finish(const data::RangeImage& sparse, const Scan& points, 
     const float* q = a.output.xyz.data() + 3 * p;
     a.points.push_back({q[0], q[1], q[2], sparse.intensity[p]});
   }
-  const mask::StaticScan static_scan{a.output.view(), a.empty.data()};
+  const mask::StaticScan static_scan{a.output.view(), a.empty.data(), a.input.view()};
   a.mask = mask::dynamic_mask(points, where, static_scan, options_.mask);
   // The input nodes' own labels (for the SLAM inputs), each at its pixel.
   Scan nodes;

@@ -52,7 +52,10 @@ void count(RunTotals& totals, const Scan& input, const Augmented& a, double fram
   totals.infer_ms += a.infer_ms;
   totals.frame_ms += frame_ms;
   if (labels) {
+    mask::MaskQuality frame;
+    frame.add(a.mask.labels, *labels);
     totals.quality.add(a.mask.labels, *labels);
+    totals.frame_quality.push_back(frame);
     ++totals.labelled_frames;
   }
 }
@@ -160,11 +163,14 @@ nlohmann::json to_json(const RunTotals& t, const RunOptions& options, float tau)
                       {"frame_ms", t.frame_ms / frames},
                       {"out", options.out.string()}};
   // Mask quality only where there are labels: absent, not zero, otherwise.
+  nlohmann::json per_frame = nlohmann::json::array();
+  for (const auto& q : t.frame_quality) per_frame.push_back({q.true_positive, q.false_positive, q.false_negative});
   j["mask"] = t.labelled_frames == 0 ? nlohmann::json(nullptr)
                                      : nlohmann::json{{"frames", t.labelled_frames},
                                                       {"precision", t.quality.precision()},
                                                       {"recall", t.quality.recall()},
-                                                      {"iou", t.quality.iou()}};
+                                                      {"iou", t.quality.iou()},
+                                                      {"per_frame", per_frame}};
   return j;
 }
 

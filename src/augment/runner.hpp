@@ -32,13 +32,15 @@ struct RunTotals {
   std::size_t frames = 0, points_in = 0, points_out = 0, dynamic = 0, ground = 0, unlabelled = 0, labelled_frames = 0;
   double infer_ms = 0, frame_ms = 0;  // sums over the frames
   mask::MaskQuality quality;          // of the labelled frames
+  std::vector<mask::MaskQuality> frame_quality;  // each labelled frame's own, in order
 };
 
 /// Progress on stderr; fails with one line naming the file.
 RunTotals run(Augmenter& augmenter, const RunOptions& options);
 
 /// {frames, points_in, points_out, dynamic_points, ground_points, unlabelled_points, tau_m,
-/// infer_ms, frame_ms (means), out, mask: {frames, precision, recall, iou} or null}.
+/// infer_ms, frame_ms (means), out, mask: {frames, precision, recall, iou, per_frame: [[TP, FP,
+/// FN] of each labelled frame, for paired comparisons]} or null}.
 nlohmann::json to_json(const RunTotals& totals, const RunOptions& options, float tau);
 
 }  // namespace glidr::augment

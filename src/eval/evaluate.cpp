@@ -81,7 +81,8 @@ void score_mask(const Batch& b, int k, const std::vector<float>& output, const s
   }
   std::vector<std::uint8_t> has_point(n);
   for (std::size_t p = 0; p < n; ++p) has_point[p] = b.input_valid[base + p] && !empty[base + p];
-  const mask::StaticScan image{{output.data() + 3 * base, has_point.data(), b.height, b.width}, empty.data() + base};
+  // The points are the input's own nodes, each at its pixel: the input's support is the point itself.
+  const mask::StaticScan image{{output.data() + 3 * base, has_point.data(), b.height, b.width}, empty.data() + base, {}};
   quality.add(mask::dynamic_mask(points, where, image, options.mask).labels, truth);
 }
 

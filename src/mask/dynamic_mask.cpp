@@ -8,6 +8,12 @@
 
 namespace glidr::mask {
 
+bool input_support_from_name(const std::string& name) {
+  if (name == "input") return true;
+  if (name == "none") return false;
+  throw Error("mask support: '" + name + "' is not one of input, none");
+}
+
 PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image) {
   const int full_height = image.height > 0 ? image.height : image.sensor.beams;
   const int full_width = image.width > 0 ? image.width : image.sensor.columns;
@@ -37,10 +43,19 @@ DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, 
     throw Error("mask: " + std::to_string(coordinates.u.size()) + " pixel coordinates for " + std::to_string(scan.size()) + " points");
   }
   const NodeImageView& image = output.image;
+  const NodeImageView& input = output.input;
+  if (input.xyz && (input.height != image.height || input.width != image.width)) {
+    throw Error("mask: a " + std::to_string(input.height) + " x " + std::to_string(input.width) + " input for a " +
+                std::to_string(image.height) + " x " + std::to_string(image.width) + " output");
+  }
+  const bool supported_only = options.input_support && input.xyz;
   std::vector<float> output_range(std::size_t(image.nodes()), 0.f);
+  std::vector<std::uint8_t> input_dynamic(supported_only ? output_range.size() : 0, 0);
+  const auto range_of = [](const float* q) { return std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]); };
   for (std::size_t p = 0; p < output_range.size(); ++p) {
-    const float* q = image.xyz + 3 * p;
-    if (image.valid[p]) output_range[p] = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+    if (image.valid[p]) output_range[p] = range_of(image.xyz + 3 * p);
+    if (supported_only && input.valid[p])
+      input_dynamic[p] = (output.empty && output.empty[p]) || (image.valid[p] && range_of(input.xyz + 3 * p) < output_range[p] - options.tau);
   }
   DynamicMask mask;
   mask.labels.assign(scan.size(), kUnlabelled);
@@ -63,21 +78,29 @@ DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, 
     const int c0 = int(std::floor(u)), nearest_row = int(std::lround(v));
     const int other_row = nearest_row == int(std::floor(v)) ? nearest_row + 1 : nearest_row - 1;
     double nearest_static = std::numeric_limits<double>::infinity();
-    bool sampled = false;
+    bool sampled = false, supported = !supported_only;
+    // A point on a sampled column (a pixel's own point, or a raw point of that column) has one.
+    const int last = u - float(c0) < 1e-3f ? c0 : c0 + 1;
+    const auto pixel_at = [&](int row, int c) {
+      return std::size_t(row) * image.width + std::size_t(((c % image.width) + image.width) % image.width);
+    };
     for (int row : {nearest_row, other_row}) {
       if (row < 0 || row >= image.height) continue;
-      // A point on a sampled column (a pixel's own point, or a raw point of that column) has one.
-      const int last = u - float(c0) < 1e-3f ? c0 : c0 + 1;
       for (int c = c0; c <= last; ++c) {
-        const std::size_t pixel = std::size_t(row) * image.width + std::size_t(((c % image.width) + image.width) % image.width);
+        const std::size_t pixel = pixel_at(row, c);
         if (image.valid[pixel]) nearest_static = std::min(nearest_static, double(output_range[pixel]));
         sampled = sampled || image.valid[pixel] || (output.empty && output.empty[pixel]);
       }
       if (sampled) break;
     }
+    // The support is sought on both rows around the point: a raw point near an object's top or
+    // bottom edge has its nearest row above or below the object.
+    for (int row : {nearest_row, other_row})
+      for (int c = c0; c <= last && !supported; ++c)
+        if (row >= 0 && row < image.height) supported = input_dynamic[pixel_at(row, c)];
     if (!sampled) {
       ++mask.unlabelled;
-    } else if (range < nearest_static - options.tau) {
+    } else if (supported && range < nearest_static - options.tau) {
       mask.labels[i] = kDynamicLabel;
       ++mask.dynamic;
     } else {

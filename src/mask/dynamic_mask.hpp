@@ -7,7 +7,8 @@
 // holds a sample, those of the other row around it). A pixel the network calls empty (no static
 // return) is a sample at infinite range. Same elevation, so comparable ranges: the
 // point is dynamic when it lies more than `tau` in front of both samples, occluding the static
-// scene there as a car in front of a wall does. Otherwise it is static: on the static surface
+// scene there as a car in front of a wall does, and (MaskOptions::input_support, where the
+// network's input is given) the input is itself dynamic at one of those pixels. Otherwise it is static: on the static surface
 // (within tau), or behind it, which a raw point between the sparse image's rows can be and a real
 // obstacle in front of the static scene never is. A point with no output point around it, or one
 // the projection drops (non-finite, at the origin, outside the field of view), is left unlabelled.
@@ -15,6 +16,7 @@
 // Encoding of the written .label files: the LiDAR-MOS convention of SemanticKITTI, so existing
 // viewers show it: 9 static, 251 moving (dynamic), 0 unlabelled.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/node_image.hpp"
@@ -28,8 +30,19 @@ constexpr std::uint32_t kStaticLabel = 9, kDynamicLabel = 251, kUnlabelled = 0;
 
 struct MaskOptions {
   float tau = 1.0f;  // metres along the ray
+  /// Where the static scan carries the network's input: a raw point is dynamic only if the input
+  /// is dynamic at one of the pixels it is compared at (its point there more than tau in front of
+  /// the output, or the output empty there), so that the network has removed something there.
+  /// Without it, a thin or porous structure that the sparse input missed (a pole, a trunk, the
+  /// near side of a bush between two sampled columns) lies in front of the scene behind it and
+  /// is called dynamic.
+  bool input_support = true;
   GroundOptions ground;
 };
+
+/// MaskOptions::input_support by its name on the command line and in Python: "input" (true) or
+/// "none" (false); any other name throws naming it.
+bool input_support_from_name(const std::string& name);
 
 /// The augmented static scan as the network's image: a node image whose `valid` nodes hold a
 /// static point, and (optional) the nodes the network says have no static return at all (sky,
@@ -38,6 +51,7 @@ struct MaskOptions {
 struct StaticScan {
   NodeImageView image;
   const std::uint8_t* empty = nullptr;  // [height * width], or null
+  NodeImageView input;                   // the network's input, the same size; or none (xyz null)
 };
 
 struct DynamicMask {

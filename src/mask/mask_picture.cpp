@@ -1,8 +1,11 @@
 #include "mask/mask_picture.hpp"
 
 #include <algorithm>
+#include <string>
+#include <utility>
 
 #include "core/error.hpp"
+#include "data/chart.hpp"
 #include "mask/dynamic_mask.hpp"
 
 namespace glidr::mask {
@@ -32,11 +35,23 @@ data::RgbImage augmentation_picture(const Scan& input, const Scan& augmented,
   const data::RgbImage views[3] = {data::birds_eye_view(input, grey, half_extent, panel),
                                    data::birds_eye_view(augmented, height, half_extent, panel, 3),
                                    data::birds_eye_view(dynamic_last, mask_ordered, half_extent, panel)};
-  const int gap = 8;
-  data::RgbImage picture(3 * panel + 2 * gap, panel, {255, 255, 255});
+  // A band above the panels for their titles and the mask's legend.
+  const int gap = 8, band = 44;
+  data::RgbImage picture(3 * panel + 2 * gap, panel + band, {255, 255, 255});
   for (int v = 0; v < 3; ++v)
     for (int row = 0; row < panel; ++row)
-      for (int col = 0; col < panel; ++col) picture.at(v * (panel + gap) + col, row) = views[v].pixels[std::size_t(row) * panel + col];
+      for (int col = 0; col < panel; ++col) picture.at(v * (panel + gap) + col, band + row) = views[v].pixels[std::size_t(row) * panel + col];
+  const data::Rgb ink{20, 20, 20};
+  const char* titles[3] = {"INPUT SCAN", "AUGMENTED STATIC SCAN (COLOUR: HEIGHT)", "MASK OF THE INPUT POINTS"};
+  for (int v = 0; v < 3; ++v) data::draw_text(picture, v * (panel + gap) + 8, 6, titles[v], ink);
+  int x = 2 * (panel + gap) + 8;
+  for (const auto& [colour, name] : {std::pair{data::Rgb{20, 60, 230}, "DYNAMIC"}, std::pair{data::Rgb{220, 40, 40}, "STATIC"},
+                                     std::pair{data::Rgb{200, 200, 200}, "UNLABELLED"}}) {
+    for (int row = 24; row < 34; ++row)
+      for (int col = x; col < x + 10; ++col) picture.at(col, row) = colour;
+    data::draw_text(picture, x + 14, 24, name, ink);
+    x += 14 + 8 * int(std::string(name).size()) + 16;
+  }
   return picture;
 }
 

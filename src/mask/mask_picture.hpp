@@ -1,7 +1,8 @@
 #pragma once
 // The augmentation as a picture: three bird's-eye views side by side, as in the paper's figures:
 // the input scan (grey), the augmented static scan (coloured by height), and the input coloured
-// by the mask (dynamic blue, static red, unlabelled light grey).
+// by the mask (dynamic blue, static red, unlabelled light grey), each titled, the mask with its
+// legend, in a band above the panels.
 #include <cstdint>
 #include <vector>
 

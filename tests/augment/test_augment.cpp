@@ -10,6 +10,7 @@
 
 #include "augment/augmenter.hpp"
 #include "augment/default_model.hpp"
+#include "augment/runner.hpp"
 #include "core/error.hpp"
 #include "model/checkpoint.hpp"
 #include "test_util.hpp"
@@ -72,9 +73,34 @@ TEST(Augmenter, AnIdentityNetworkReturnsItsInputAndFindsAlmostNothingDynamic) {
     if (!a.input.valid[p]) continue;
     for (int c = 0; c < 3; ++c) ASSERT_NEAR(a.output.xyz[3 * p + c], a.input.xyz[3 * p + c], 1e-4) << "pixel " << p;
   }
-  // Only raw points between the sampled columns that lie in front of both samples beside them
-  // (thin structures, object edges) can be flagged: 1.9 % of the frame.
-  EXPECT_LT(double(a.mask.dynamic), 0.025 * double(a.mask.labels.size())) << a.mask.dynamic;
+  // The input is nowhere dynamic, so nothing has the input's support.
+  EXPECT_EQ(a.mask.dynamic, 0u);
+  // Without it, raw points between the sampled columns that lie in front of both samples beside
+  // them (thin structures, object edges) are flagged: 1.9 % of the frame.
+  AugmentOptions unsupported;
+  unsupported.mask.input_support = false;
+  Augmenter blind(small_model(dir, true), unsupported);
+  const auto b = blind.raw_scan(real_scan());
+  EXPECT_GT(b.mask.dynamic, 0u);
+  EXPECT_LT(double(b.mask.dynamic), 0.025 * double(b.mask.labels.size())) << b.mask.dynamic;
+}
+
+TEST(AugmentRun, ReportsEachLabelledFramesMaskCounts) {
+  test::TempDir dir;
+  Augmenter augmenter(small_model(dir, false), {});
+  RunOptions options;
+  options.in = test::kitti_sample();
+  options.out = dir / "out";
+  const auto totals = run(augmenter, options);
+  const auto j = to_json(totals, options, 1.f);
+  ASSERT_EQ(j["mask"]["frames"], 3);
+  ASSERT_EQ(j["mask"]["per_frame"].size(), 3u);
+  std::int64_t tp = 0, fp = 0, fn = 0;
+  for (const auto& f : j["mask"]["per_frame"]) tp += f[0].get<std::int64_t>(), fp += f[1].get<std::int64_t>(), fn += f[2].get<std::int64_t>();
+  EXPECT_EQ(tp, totals.quality.true_positive);
+  EXPECT_EQ(fp, totals.quality.false_positive);
+  EXPECT_EQ(fn, totals.quality.false_negative);
+  EXPECT_GT(tp + fn, 1000);  // the frames' parked cars
 }
 
 TEST(Augmenter, WhereTheReturnHeadSeesNoStaticReturnTheInputIsDynamic) {

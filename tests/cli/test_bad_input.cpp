@@ -171,6 +171,7 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"mismatched label count", "augment --model MODEL --in IN/seq-labels --out OUT/a", 1, "labels"},
       {"unwritable output", "augment --model MODEL --in SCAN --out /proc/glidr-no", 1, "glidr-no"},
       {"unknown SLAM input", "augment --model MODEL --in SCAN --out OUT/a --slam-points everything", 2, "--slam-points"},
+      {"unknown mask support", "augment --model MODEL --in SCAN --out OUT/a --mask-support labels", 2, "--mask-support"},
       {"unknown SLAM input", "slam-eval --data IN/empty-dir --sequences 00 --slam-points masked,raw", 2, "--slam-points"},
       {"empty split", "eval --data IN/empty-dir --models g=MODEL", 1, "empty-dir"},
       {"corrupt checkpoint", "train --data IN/empty-dir --out IN/corrupt-run --resume", 1, "last.pt"},

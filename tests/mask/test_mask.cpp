@@ -19,9 +19,12 @@ namespace {
 constexpr float kGroundZ = -1.7f;
 
 /// Rays of an HDL-64-like pattern (64 beams over +2..-24 deg, 2048 azimuths) against the ground
-/// z = -1.7, a wall x = 20 (|y| < 30, z < 5) and, with `car`, a car's rear face x = 10
-/// (|y| < 1, 0.35 m above the road up to z = -0.2). Labels: 40 road, 50 building, 10 car.
-Scan ray_cast(bool car, std::vector<std::uint32_t>& labels) {
+/// z = -1.7, a wall x = 20 (|y| < 30, z < 5), with `car` a car's rear face x = 10 (|y| < 1,
+/// 0.35 m above the road up to z = -0.2), and with `pole` a pole 0.12 m wide at x = 12 up to
+/// z = 3, at an azimuth half-way between two columns of the sparse 16 x 128 image (y = -6.79:
+/// full columns 595-596 of 1,024, the sparse image keeping every 8th). Labels: 40 road,
+/// 50 building, 10 car, 80 pole.
+Scan ray_cast(bool car, std::vector<std::uint32_t>& labels, bool pole = false) {
   Scan scan;
   labels.clear();
   constexpr double kPi = 3.14159265358979323846;
@@ -33,14 +36,15 @@ Scan ray_cast(bool car, std::vector<std::uint32_t>& labels) {
       double best = 80;
       std::uint32_t label = 0;
       if (d.z() < 0 && kGroundZ / d.z() < best) best = kGroundZ / d.z(), label = data::semantic::kRoad;
-      auto plane = [&](double x, double half_width, double bottom, double top, std::uint32_t id) {
+      auto plane = [&](double x, double y, double half_width, double bottom, double top, std::uint32_t id) {
         if (d.x() <= 0) return;
         const double t = x / d.x();
         const Eigen::Vector3d p = t * d;
-        if (t < best && std::abs(p.y()) < half_width && p.z() < top && p.z() > bottom) best = t, label = id;
+        if (t < best && std::abs(p.y() - y) < half_width && p.z() < top && p.z() > bottom) best = t, label = id;
       };
-      plane(20, 30, kGroundZ, 5, data::semantic::kBuilding);
-      if (car) plane(10, 1, kGroundZ + 0.35, -0.2, data::semantic::kCar);
+      plane(20, 0, 30, kGroundZ, 5, data::semantic::kBuilding);
+      if (car) plane(10, 0, 1, kGroundZ + 0.35, -0.2, data::semantic::kCar);
+      if (pole) plane(12, -6.79, 0.06, kGroundZ, 3, data::semantic::kPole);
       if (label == 0) continue;
       const Eigen::Vector3d p = best * d;
       scan.push_back({float(p.x()), float(p.y()), float(p.z()), 0.5f});
@@ -54,7 +58,7 @@ Scan ray_cast(bool car, std::vector<std::uint32_t>& labels) {
 struct NodeImage {
   std::vector<float> xyz;
   std::vector<std::uint8_t> valid;
-  StaticScan view(int h, int w) const { return {{xyz.data(), valid.data(), h, w}}; }
+  StaticScan view(int h, int w) const { return {{xyz.data(), valid.data(), h, w}, nullptr, {}}; }
 };
 
 NodeImage node_image(const data::RangeImage& image) {
@@ -123,6 +127,40 @@ TEST(DynamicMask, APerfectStaticOutputRevealsTheCar) {
   MaskQuality blind;
   blind.add(dynamic_mask(dynamic, sparse_coordinates(dynamic, options), identity.view(16, 128)).labels, labels);
   EXPECT_LT(blind.recall(), 0.4);
+}
+
+TEST(DynamicMask, TheInputsSupportKeepsAPoleTheSparseImageMissed) {
+  // The pole is static (in both scans) but between two sampled columns, so neither the input nor
+  // a perfect static output has it: its raw points lie 8 m in front of the wall samples.
+  std::vector<std::uint32_t> labels, static_labels;
+  const auto dynamic = ray_cast(true, labels, true);
+  const auto target = ray_cast(false, static_labels, true);
+  const auto options = data::ImageOptions::sparse();
+  const auto perfect = node_image(data::project_image(target, nullptr, options).image);
+  const auto input = node_image(data::project_image(dynamic, nullptr, options).image);
+  const auto where = sparse_coordinates(dynamic, options);
+  const auto pole_dynamic = [&](const DynamicMask& mask) {
+    std::size_t pole = 0, called = 0;
+    for (std::size_t i = 0; i < labels.size(); ++i)
+      if (labels[i] == data::semantic::kPole) ++pole, called += mask.labels[i] == kDynamicLabel;
+    EXPECT_GT(pole, 30u);
+    return double(called) / double(pole);
+  };
+  MaskOptions unsupported;
+  unsupported.input_support = false;
+  StaticScan output = perfect.view(16, 128);
+  output.input = {input.xyz.data(), input.valid.data(), 16, 128};
+  EXPECT_GT(pole_dynamic(dynamic_mask(dynamic, where, output, unsupported)), 0.8);
+  const auto mask = dynamic_mask(dynamic, where, output);
+  EXPECT_EQ(pole_dynamic(mask), 0.0);
+  MaskQuality quality;  // the car, which the input holds in front of the wall, is still found
+  quality.add(mask.labels, labels);
+  EXPECT_GT(quality.recall(), 0.9);
+  EXPECT_GT(quality.precision(), 0.95);
+  // Without the input there is nothing to support: the test is not made.
+  EXPECT_GT(pole_dynamic(dynamic_mask(dynamic, where, perfect.view(16, 128))), 0.8);
+  output.input.width = 64;
+  EXPECT_THROW(dynamic_mask(dynamic, where, output), Error);
 }
 
 TEST(DynamicMask, RejectsCoordinatesThatDoNotMatchTheScan) {
