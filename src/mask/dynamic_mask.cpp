@@ -51,11 +51,14 @@ DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, 
   const bool supported_only = options.input_support && input.xyz;
   std::vector<float> output_range(std::size_t(image.nodes()), 0.f);
   std::vector<std::uint8_t> input_dynamic(supported_only ? output_range.size() : 0, 0);
-  const auto range_of = [](const float* q) { return std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]); };
   for (std::size_t p = 0; p < output_range.size(); ++p) {
-    if (image.valid[p]) output_range[p] = range_of(image.xyz + 3 * p);
-    if (supported_only && input.valid[p])
-      input_dynamic[p] = (output.empty && output.empty[p]) || (image.valid[p] && range_of(input.xyz + 3 * p) < output_range[p] - options.tau);
+    const float* q = image.xyz + 3 * p;
+    if (image.valid[p]) output_range[p] = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+    if (!supported_only || !input.valid[p]) continue;
+    // In the arithmetic of the test below, so that an input node is its own support exactly.
+    const float* in = input.xyz + 3 * p;
+    const double range = std::sqrt(double(in[0]) * in[0] + double(in[1]) * in[1] + double(in[2]) * in[2]);
+    input_dynamic[p] = (output.empty && output.empty[p]) || (image.valid[p] && range < double(output_range[p]) - options.tau);
   }
   DynamicMask mask;
   mask.labels.assign(scan.size(), kUnlabelled);
