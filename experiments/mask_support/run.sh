@@ -16,12 +16,13 @@ GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
 DATA="${DATA:-/work/data/town}"
 scratch="$(mktemp -d)"
 trap 'rm -rf "$scratch"' EXIT
+kitti="$root/../shared/data/kitti-00-sample/sequences/00"
 mkdir -p "$here/results"
 for model in graph-sparse-town glidr-sparse-town cnn-sparse-town; do
   for support in none input; do
     for set in kitti town; do
       if [ "$set" = kitti ]; then
-        input=(--in "$root/../shared/data/kitti-00-sample/sequences/00")
+        input=(--in "$kitti")
       else
         input=(--in "$DATA/sequences/09" --sensor sim-hdl64)
       fi
@@ -31,7 +32,7 @@ for model in graph-sparse-town glidr-sparse-town cnn-sparse-town; do
         >"$scratch/result.json"
       mv "$scratch/result.json" "$here/results/$model-$support-$set.json"
       if [ "$set" = kitti ]; then
-        python3 "$here/false_alarms.py" "${input[1]}" "$scratch/out" >"$here/results/$model-$support-kitti-classes.json"
+        python3 "$here/false_alarms.py" "$kitti" "$scratch/out" >"$here/results/$model-$support-kitti-classes.json"
       fi
       rm -rf "$scratch/out"
     done

@@ -54,7 +54,7 @@ void count(RunTotals& totals, const Scan& input, const Augmented& a, double fram
   if (labels) {
     mask::MaskQuality frame;
     frame.add(a.mask.labels, *labels);
-    totals.quality.add(a.mask.labels, *labels);
+    totals.quality.add(frame);
     totals.frame_quality.push_back(frame);
     ++totals.labelled_frames;
   }

@@ -60,6 +60,9 @@ DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, 
     const double range = std::sqrt(double(in[0]) * in[0] + double(in[1]) * in[1] + double(in[2]) * in[2]);
     input_dynamic[p] = (output.empty && output.empty[p]) || (image.valid[p] && range < double(output_range[p]) - options.tau);
   }
+  const auto pixel_at = [&](int row, int c) {  // the column wraps round
+    return std::size_t(row) * image.width + std::size_t(((c % image.width) + image.width) % image.width);
+  };
   DynamicMask mask;
   mask.labels.assign(scan.size(), kUnlabelled);
   const auto ground = ground_points(scan, options.ground);
@@ -84,9 +87,6 @@ DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, 
     bool sampled = false, supported = !supported_only;
     // A point on a sampled column (a pixel's own point, or a raw point of that column) has one.
     const int last = u - float(c0) < 1e-3f ? c0 : c0 + 1;
-    const auto pixel_at = [&](int row, int c) {
-      return std::size_t(row) * image.width + std::size_t(((c % image.width) + image.width) % image.width);
-    };
     for (int row : {nearest_row, other_row}) {
       if (row < 0 || row >= image.height) continue;
       for (int c = c0; c <= last; ++c) {

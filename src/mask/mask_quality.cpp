@@ -22,6 +22,13 @@ void MaskQuality::add(const std::vector<std::uint32_t>& mask_labels, const std::
   points += std::int64_t(mask_labels.size());
 }
 
+void MaskQuality::add(const MaskQuality& other) {
+  true_positive += other.true_positive;
+  false_positive += other.false_positive;
+  false_negative += other.false_negative;
+  points += other.points;
+}
+
 namespace {
 double ratio(std::int64_t a, std::int64_t b) { return b > 0 ? double(a) / double(b) : 0.0; }
 }  // namespace

@@ -23,7 +23,6 @@ constexpr int kSubspace = 16;   // dimensions the tree is built in
 
 /// The points in leaf order: the rows of leaf l are [first[l], first[l + 1]) of `points`.
 struct Leaves {
-  int dim = 0;
   std::vector<float> points;      // [n, dim] centred on the valid mean, leaf order
   std::vector<std::int32_t> ids;  // [n] each row's index in the caller's order
   std::vector<int> first;         // [leaves + 1]
@@ -210,7 +209,6 @@ void feature_knn(const float* points, const bool* valid, int n, int dim, int k, 
   });
 
   Leaves t;
-  t.dim = dim;
   t.ids.resize(static_cast<std::size_t>(n));
   std::iota(t.ids.begin(), t.ids.end(), 0);
   {
@@ -295,11 +293,6 @@ void feature_knn(const float* points, const bool* valid, int n, int dim, int k, 
       if (!out_of_reach(gap[std::size_t(r) * leaves + J], r)) wanted[count++] = r;
     return count;
   };
-  // Offers columns [j0, j0 + nj) of a product's rows to the rows they were computed for.
-  const auto offer_rows = [&](const float* product, const int* row_ids, int count, int j0, int nj) {
-    for (int w = 0; w < count; ++w)
-      offer(rows[std::size_t(row_ids[w])], product + std::size_t(w) * nj, &column_term[std::size_t(j0)], &t.ids[std::size_t(j0)], nj);
-  };
   std::atomic<std::int64_t> entries{0};  // Gram entries computed
 
   for (const auto& round : schedule(gap, t.first, leaves)) {
@@ -336,7 +329,8 @@ void feature_knn(const float* points, const bool* valid, int n, int dim, int k, 
         cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, count, others, dim, 1.f, gathered.data(), dim,
                     &t.points[std::size_t(other0) * dim], dim, 0.f, tile.data(), others);
         entries += std::int64_t(count) * others;
-        offer_rows(tile.data(), from, count, other0, others);
+        for (int w = 0; w < count; ++w)
+          offer(rows[std::size_t(from[w])], &tile[std::size_t(w) * others], &column_term[std::size_t(other0)], &t.ids[std::size_t(other0)], others);
       }
     });
   }

@@ -12,6 +12,8 @@
 #include "augment/default_model.hpp"
 #include "augment/runner.hpp"
 #include "core/error.hpp"
+#include "data/kitti.hpp"
+#include "mask/mask_quality.hpp"
 #include "model/checkpoint.hpp"
 #include "test_util.hpp"
 
@@ -101,6 +103,14 @@ TEST(AugmentRun, ReportsEachLabelledFramesMaskCounts) {
   EXPECT_EQ(fp, totals.quality.false_positive);
   EXPECT_EQ(fn, totals.quality.false_negative);
   EXPECT_GT(tp + fn, 1000);  // the frames' parked cars
+  // Each frame's counts from the mask it wrote and its labels, in order.
+  for (int f = 0; f < 3; ++f) {
+    const std::string stem = "00000" + std::to_string(f);
+    const auto written = data::read_labels(options.out / "labels" / (stem + ".label"));
+    mask::MaskQuality expected;
+    expected.add(written, data::read_labels(test::kitti_sample() / "labels" / (stem + ".label"), (long long)written.size()));
+    EXPECT_EQ(j["mask"]["per_frame"][f], nlohmann::json({expected.true_positive, expected.false_positive, expected.false_negative})) << stem;
+  }
 }
 
 TEST(Augmenter, WhereTheReturnHeadSeesNoStaticReturnTheInputIsDynamic) {

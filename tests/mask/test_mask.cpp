@@ -183,6 +183,14 @@ TEST(MaskQuality, HandCounted) {
   EXPECT_DOUBLE_EQ(q.recall(), 0.5);
   EXPECT_DOUBLE_EQ(q.iou(), 1.0 / 3);
   EXPECT_THROW(q.add({kStaticLabel}, {}), Error);
+  // Another frame's counts add up: one more true positive.
+  MaskQuality frame;
+  frame.add({kDynamicLabel}, {data::semantic::kCar});
+  q.add(frame);
+  EXPECT_EQ(q.true_positive, 2);
+  EXPECT_EQ(q.false_positive, 1);
+  EXPECT_EQ(q.false_negative, 1);
+  EXPECT_EQ(q.points, 5);
 }
 
 }  // namespace

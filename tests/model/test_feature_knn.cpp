@@ -29,25 +29,22 @@ std::vector<float> smooth_features(int height, int width, int dim, unsigned seed
   return f;
 }
 
-/// The k smallest (distance in double, index) of row i among the valid points.
-std::vector<double> brute_force_distances(const std::vector<float>& f, const std::vector<char>& valid, int dim, int i, int k) {
-  const int n = int(f.size()) / dim;
-  std::vector<double> all;
-  for (int j = 0; j < n; ++j) {
-    if (!valid.empty() && !valid[std::size_t(j)]) continue;
-    double d = 0;
-    for (int c = 0; c < dim; ++c) d += std::pow(double(f[std::size_t(i) * dim + c]) - f[std::size_t(j) * dim + c], 2);
-    all.push_back(d);
-  }
-  std::sort(all.begin(), all.end());
-  all.resize(std::size_t(k));
-  return all;
-}
-
+/// The squared distance of rows i and j, in double.
 double distance(const std::vector<float>& f, int dim, int i, int j) {
   double d = 0;
   for (int c = 0; c < dim; ++c) d += std::pow(double(f[std::size_t(i) * dim + c]) - f[std::size_t(j) * dim + c], 2);
   return d;
+}
+
+/// The k smallest squared distances of row i to the valid points, in double, ascending.
+std::vector<double> brute_force_distances(const std::vector<float>& f, const std::vector<char>& valid, int dim, int i, int k) {
+  const int n = int(f.size()) / dim;
+  std::vector<double> all;
+  for (int j = 0; j < n; ++j)
+    if (valid.empty() || valid[std::size_t(j)]) all.push_back(distance(f, dim, i, j));
+  std::sort(all.begin(), all.end());
+  all.resize(std::size_t(k));
+  return all;
 }
 
 TEST(FeatureKnn, SmoothScanFeaturesMatchBruteForceAndSkipMostOfTheGramMatrix) {
