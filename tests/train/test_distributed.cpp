@@ -144,7 +144,7 @@ void expect_same_weights(const std::filesystem::path& a, const std::filesystem::
   }
   if (tolerance > 0) {
     const double difference = relative_difference(torch::cat(all_a), torch::cat(all_b));
-    std::fprintf(stderr, "the models' relative difference: %.3g\n", difference);  // 5.3e-5 when written
+    std::fprintf(stderr, "the models' relative difference: %.3g\n", difference);
     EXPECT_LE(difference, tolerance);
   }
 }
@@ -159,7 +159,10 @@ TEST_F(Distributed, TwoRanksOfBatch4TrainTheModelOfOneProcessOfBatch8AndResumeEx
   EXPECT_EQ(result.at("world_size"), 2);
   EXPECT_GT(result.at("allreduce_ms").get<double>(), 0.0);
 
-  expect_same_weights(dir_ / "two/last.pt", dir_ / "one/last.pt", 1e-4);
+  // The batch split rounds differently, and Adam's normalised steps magnify it, by an amount that
+  // depends on OpenBLAS's kernels: 4e-6 with its own choice on the development CPU, 1.5e-4 with
+  // OPENBLAS_CORETYPE=Haswell. The one-step gradients above are the sharp check (1e-5).
+  expect_same_weights(dir_ / "two/last.pt", dir_ / "one/last.pt", 5e-4);
   const auto l1 = losses(dir_ / "one/losses.csv"), l2 = losses(dir_ / "two/losses.csv");
   ASSERT_EQ(l1.at("val_l1").size(), 2u);
   // Validation within 1e-4 (the topology terms alone, MST lengths of near-zero outputs, within a
