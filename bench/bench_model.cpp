@@ -62,12 +62,12 @@ void BM_InferDense(benchmark::State& state) {
 BENCHMARK(BM_InferDense)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_TrainStepDense(benchmark::State& state) {
-  const auto work = bench::train_workload(dense_network(), model::Topology::Paper, 4);
+  const auto work = bench::train_workload(dense_network(), state.range(0) ? model::Topology::AuthorsCode : model::Topology::Paper, 4);
   for (auto _ : state) work.run();
   dense_network().module()->eval();
   state.counters["scans_per_s"] = benchmark::Counter(4.0 * double(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TrainStepDense)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TrainStepDense)->Arg(0)->Arg(1)->ArgName("authors_code")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_DslrTrainSteps(benchmark::State& state) {
   const auto work = bench::dslr_train_workload(8);

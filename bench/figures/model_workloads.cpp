@@ -255,9 +255,14 @@ nlohmann::json model_figures(int repeats) {
     figures["infer_dense_valid_nodes"] = infer.facts["valid_nodes"];
     figures["infer_dense_floor_ratio"] =
         figures["infer_dense_ms"].get<double>() / sgemm_ms(infer.facts["gflop"].get<double>() * 1e9, repeats);
-    std::cerr << "bench: train_dense_scans_per_s ...\n";
-    const auto train = train_workload(dense, model::Topology::Paper, 4);
-    figures["train_dense_scans_per_s"] = 4.0 / (median_ms(train.run, 3) / 1000.0);
+    // The paper's terms (the figure: two exact H0s of 512-d and 128-d 6,454-point sets a
+    // scan) and the term that the topology ablation ships (authors-code, a 4 x 4 level set).
+    for (const auto& [name, topology] : {std::pair{"train_dense_scans_per_s", model::Topology::Paper},
+                                         {"train_dense_scans_per_s_authors_code", model::Topology::AuthorsCode}}) {
+      std::cerr << "bench: " << name << " ...\n";
+      const auto train = train_workload(dense, topology, 4);
+      figures[name] = 4.0 / (median_ms(train.run, 3) / 1000.0);
+    }
   }
   return figures;
 }

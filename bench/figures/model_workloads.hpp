@@ -55,7 +55,8 @@ nlohmann::json ddp_figures(const std::filesystem::path& glidr);
 
 /// infer_ms, infer_floor_ratio, infer_all_valid_ms, ..., blas_core, augment_ms, emd_ms, h0_ms,
 /// py_augment_overhead_ms, train_scans_per_s, train_scans_per_s_matched, train_dslr_scans_per_s; the dense 64 x 128
-/// setting's infer_dense_ms (and its floor ratio, valid nodes) and train_dense_scans_per_s (batch 4).
+/// setting's infer_dense_ms (and its floor ratio, valid nodes) and train_dense_scans_per_s (batch 4,
+/// the paper's terms; _authors_code: the shipped term).
 nlohmann::json model_figures(int repeats);
 
 }  // namespace glidr::bench
