@@ -9,8 +9,8 @@ build=${1:-build}
 glidr="$build/apps/glidr/glidr"
 sample=../shared/data/kitti-00-sample/sequences/00
 out=demo-output
-glidr_model=models/glidr-sparse-town/model.pt  # GLiDR, the paper's loss weights
-model=models/graph-sparse-town/model.pt        # the same network without the topology terms: our best
+model=models/glidr-sparse-town/model.pt        # GLiDR, the topology ablation's pick: the default
+graph_model=models/graph-sparse-town/model.pt  # the same network without topology terms
 rm -rf "$out"
 mkdir -p "$out"
 
@@ -29,14 +29,14 @@ echo "== glidr simulate: a small procedural town, paired dynamic/static sequence
 "$glidr" simulate --preset town-tiny --out "$out/town-tiny" --preview
 echo
 echo "== glidr eval: the shipped models on the simulated test split, 16 x 128 sparse"
-"$glidr" eval --data "$out/town-tiny" --split test --models "glidr=$glidr_model,graph=$model" --with-target --json "$out/eval.json"
+"$glidr" eval --data "$out/town-tiny" --split test --models "glidr=$model,graph=$graph_model" --with-target --json "$out/eval.json"
 echo
 echo "== glidr augment ($model): the simulated test sequence (simulator sensor profile), then the real KITTI frames"
 "$glidr" augment --model "$model" --in "$out/town-tiny/sequences/02" --sensor sim-hdl64 --out "$out/augment-town" --png
 "$glidr" augment --model "$model" --in "$sample" --out "$out/augment-kitti" --png
 echo
 echo "== glidr slam-eval: odometry on the test sequence, dense static / dynamic / segmented-out / both models"
-"$glidr" slam-eval --data "$out/town-tiny" --sequences 02 --model "glidr=$glidr_model,graph=$model" --png "$out/slam"
+"$glidr" slam-eval --data "$out/town-tiny" --sequences 02 --model "glidr=$model,graph=$graph_model" --png "$out/slam"
 echo
 echo "Pictures: $out/town-tiny/preview/*.png (bird's-eye views by class); $out/augment-*/png/*.png"
 echo "(input, augmented static scan, mask: dynamic blue, static red); $out/slam/slam-02.png (trajectories)."

@@ -18,7 +18,7 @@ scratch="$(mktemp -d)"
 trap 'rm -rf "$scratch"' EXIT
 kitti="$root/../shared/data/kitti-00-sample/sequences/00"
 mkdir -p "$here/results"
-for model in graph-sparse-town glidr-sparse-town cnn-sparse-town; do
+for model in graph-sparse-town glidr-paper-sparse-town cnn-sparse-town; do
   for support in none input; do
     for set in kitti town; do
       if [ "$set" = kitti ]; then

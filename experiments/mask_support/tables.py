@@ -7,7 +7,7 @@ import random
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-MODELS = ["graph-sparse-town", "glidr-sparse-town", "cnn-sparse-town"]
+MODELS = ["graph-sparse-town", "glidr-paper-sparse-town", "cnn-sparse-town"]
 SETS = {"kitti": "real KITTI 00, the three labelled frames", "town": "simulated test sequence 09, 300 raw 64-beam frames"}
 RESAMPLES = 10000
 

@@ -180,6 +180,100 @@ def diagnostics_table(runs):
     return "\n".join(lines) if lines else "(no diagnosed run yet)"
 
 
+def load_ship(results):
+    """results/ship/ROW/: the ship run of ROW (ship.sh), evaluated beside the Graph model."""
+    ships = {}
+    folder = os.path.join(results, "ship")
+    for row in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+        path = os.path.join(folder, row)
+        entry = {}
+        for name in ("test", "val", "fresh", "diagnose", "graph-diagnose", f"kitti-{row}", f"kitti-{row}-classes",
+                     "kitti-graph", "kitti-graph-classes"):
+            file = os.path.join(path, name + ".json")
+            if os.path.exists(file):
+                with open(file) as f:
+                    entry[name] = json.load(f)
+        if os.path.exists(os.path.join(path, "losses.csv")):
+            with open(os.path.join(path, "losses.csv")) as f:
+                entry["history"] = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+        if "test" in entry:
+            ships[row] = entry
+    return ships
+
+
+def relative_change(model, base, metric, rng):
+    """(mean model - mean base) / mean base over the paired test scans, with its bootstrap interval."""
+    a = [s[metric] for s in model["per_scan"]]
+    b = [s[metric] for s in base["per_scan"]]
+    ratio = lambda idx: sum(a[i] for i in idx) / sum(b[i] for i in idx) - 1
+    lo, hi = bootstrap(ratio, len(a), rng)
+    return f"{100 * ratio(range(len(a))):+.1f} % [{100 * lo:+.1f}, {100 * hi:+.1f}]"
+
+
+def test_rows(methods, row, val_l1, rng):
+    """identity, the Graph model and ROW on one test split, each model's change against the identity."""
+    lines = ["| model | val L1 | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU | CD vs identity | RMSE vs identity | EMD vs identity |",
+             "|---|---|" + "---|" * (len(METRICS) + 4)]
+    for name in ("identity", "graph", row):
+        m = methods[name]
+        l1 = val_l1.get(name)
+        cells = ["-" if l1 is None else f"{l1:.4g}"] + [f"{m[k]:.4g}" for k in METRICS] + [f"{m['mask_iou']:.3f}"]
+        if name == "identity":
+            cells += ["-"] * 3
+        else:
+            cells += [relative_change(m, methods["identity"], k, rng) for k in ("cd", "rmse", "emd")]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    cells = []
+    for k in METRICS:  # ROW - Graph, paired over the scans
+        d = [a[k] - b[k] for a, b in zip(methods[row]["per_scan"], methods["graph"]["per_scan"])]
+        lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
+        cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]")
+    lines.append(f"| {row} - graph (paired) | - | " + " | ".join(cells) + " | " +
+                 f"{methods[row]['mask_iou'] - methods['graph']['mask_iou']:+.3f} | | | |")
+    return lines
+
+
+def ship_table(ships):
+    if not ships:
+        return "(no ship run yet)"
+    rng = random.Random(5)
+    lines = []
+    for row, entry in ships.items():
+        methods = entry["test"]["sparse"]["methods"]
+        val_l1 = {row: entry["diagnose"]["val_l1"] if "diagnose" in entry else None,
+                  "graph": entry["graph-diagnose"]["val_l1"] if "graph-diagnose" in entry else None}
+        lines += [f"### {LABELS[row]}, 1,600 frames x 8 epochs, against the Graph model (`models/graph-sparse-town`, the default before it)", ""]
+        if "history" in entry:
+            lines.append("Validation L1 by epoch: " + ", ".join(f"{h['val_l1']:.4g}" for h in entry["history"]) + ".")
+            lines.append("")
+        lines += test_rows(methods, row, val_l1, rng)
+        if "fresh" in entry:
+            lines += ["", f"The test split of a town of a seed not used before (`{entry['fresh']['data'].rstrip('/').split('/')[-3]}`):", ""]
+            lines += test_rows(entry["fresh"]["sparse"]["methods"], row, {}, rng)
+        if f"kitti-{row}" in entry:
+            lines += ["", "The mask on the three labelled real KITTI frames (`kitti-00-sample`); false alarms: points of a "
+                      "static class that the mask calls dynamic, of all that class's points:", ""]
+            classes = ["vegetation", "trunk", "pole", "traffic-sign", "other-object", "building", "terrain"]
+            lines.append("| model | precision | recall | IoU | " + " | ".join(classes) + " |")
+            lines.append("|---|---|---|---|" + "---|" * len(classes))
+            for name in ("graph", row):
+                if f"kitti-{name}" not in entry:
+                    continue
+                m, c = entry[f"kitti-{name}"]["mask"], entry.get(f"kitti-{name}-classes", {})
+                cells = [f"{m['precision']:.3f}", f"{m['recall']:.3f}", f"{m['iou']:.3f}"]
+                cells += [f"{c[k][0]} of {c[k][1]}" if k in c else "-" for k in classes]
+                lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        if "val" in entry:
+            v = entry["val"]["sparse"]["methods"]
+            lines += ["", "Validation frames (the same 150), paper metrics without EMD:", ""]
+            lines.append("| model | " + " | ".join(m.upper() for m in METRICS if m != "emd") + " | mask IoU |")
+            lines.append("|---|" + "---|" * len(METRICS))
+            for name in ("identity", "graph", row):
+                lines.append(f"| {name} | " + " | ".join(f"{v[name][k]:.4g}" for k in METRICS if k != "emd") + f" | {v[name]['mask_iou']:.3f} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     results = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "results")
@@ -199,6 +293,8 @@ def main():
     print(selection_table(runs))
     print("\n## Diagnostics (means over seeds; effective rank of each embedding over 16 validation scans)\n")
     print(diagnostics_table(runs))
+    print("\n## Ship run (ship.sh: the current simulator's town, test split and 150 validation frames)\n")
+    print(ship_table(load_ship(results)))
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@
 namespace glidr::augment {
 
 std::filesystem::path default_model() {
-  std::filesystem::path path = std::filesystem::path(GLIDR_MODELS_DIR) / "graph-sparse-town" / "model.pt";
+  std::filesystem::path path = std::filesystem::path(GLIDR_MODELS_DIR) / "glidr-sparse-town" / "model.pt";
   if (const char* env = std::getenv("GLIDR_MODEL")) {
     if (*env == '\0') throw Error("GLIDR_MODEL is set but empty (unset it for the shipped model, or name a checkpoint)");
     path = env;

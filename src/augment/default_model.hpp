@@ -1,10 +1,11 @@
 #pragma once
 // The model that `glidr augment`, `glidr eval` (and the library's users) get when they name none:
-// $GLIDR_MODEL if set, else the shipped sparse model that beats the identity on the test split,
-// models/graph-sparse-town/model.pt of the source tree this was built from (CD 18 %, RMSE 25 %,
-// EMD 44 % below the identity's, mask IoU 0.80; docs/RESULTS.md). The paper's GLiDR checkpoint,
-// models/glidr-sparse-town/, does worse than returning its input, so it is not the default until
-// the topology ablation (issue 14) ships a variant that earns the place.
+// $GLIDR_MODEL if set, else the shipped sparse model that is best on validation,
+// models/glidr-sparse-town/model.pt of the source tree this was built from: GLiDR with the
+// authors-code topology term, the topology ablation's pick (issue 14), trained on the current
+// simulator's town. On that town's test split its CD, RMSE and EMD are 14, 24 and 37 % below the
+// identity's and its mask IoU is 0.79, against 13, 21 and 35 % and 0.74 for the Graph model it
+// replaced (models/graph-sparse-town/, trained on the flat-road town); docs/RESULTS.md.
 #include <filesystem>
 
 namespace glidr::augment {

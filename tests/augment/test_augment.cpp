@@ -168,7 +168,7 @@ TEST(DefaultModel, IsTheShippedModelThatBeatsTheIdentityUnlessTheEnvironmentName
   {
     ScopedEnv unset("GLIDR_MODEL", nullptr);
     const auto path = default_model();
-    EXPECT_EQ(path.parent_path().filename(), "graph-sparse-town");
+    EXPECT_EQ(path.parent_path().filename(), "glidr-sparse-town");
     EXPECT_NO_THROW(Augmenter(path, {}));  // a loadable checkpoint, not only a file
   }
   test::TempDir dir;

@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# The ship run of the topology issue (issue 14, part 5): the ablation's best row by validation,
+# trained at the shipped models' budget (1,600 frames x 8 epochs, 2 threads) on the current
+# simulator's town, then evaluated on its test split (per scan, for the paired bootstrap) and its
+# validation frames beside the Graph model (models/graph-sparse-town, the default before it), and
+# diagnosed. Safe to rerun: a killed run is
+# resumed with --resume, finished steps are skipped.
+#
+#   experiments/topology/ship.sh [ROW]        (default authors-code)
+#
+# Environment: GLIDR (the binary), DATA (a town from this commit's simulator:
+# `glidr simulate --preset town --out DATA --seed 1 --preview`), RUNS (the scratch run folder).
+# Results land in experiments/topology/results/ship/ROW/: config.json, losses.csv, test.json,
+# val.json, diagnose.json (and graph-diagnose.json: the Graph model's), fresh.json (the test split of
+# a town of seed FRESH_SEED, default 7, simulated for this check), kitti-MODEL.json and
+# kitti-MODEL-classes.json (the mask on the labelled real frames), binary.txt. tables.py reads
+# them; the checkpoint is RUNS/ship-ROW/best.pt.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
+DATA="${DATA:-/work/data/town-main}"
+RUNS="${RUNS:-/work/runs}"
+FRESH_SEED="${FRESH_SEED:-7}"
+row="${1:-authors-code}"
+declare -A rows=([graph]="--topo none" [authors-code]="--topo authors-code" [matched-out]="--topo matched --lambda-128 0 --lambda-512 0 --lambda-auto 0.1")
+[ -n "${rows[$row]+set}" ] || { echo "ship.sh: unknown row '$row'" >&2; exit 2; }
+run="$RUNS/ship-$row" keep="$here/results/ship/$row" log="$RUNS/ship-$row.log"
+mkdir -p "$RUNS" "$keep"
+
+if [ ! -f "$keep/losses.csv" ] || [ "$(($(wc -l <"$keep/losses.csv") - 1))" -lt 8 ]; then
+  resume=()
+  [ -f "$run/last.pt" ] && resume=(--resume)
+  # shellcheck disable=SC2086
+  "$GLIDR" train --data "$DATA" --epochs 8 --max-train 1600 --max-val 150 --batch 8 --residual --threads 2 \
+    ${rows[$row]} --seed 0 --out "$run" "${resume[@]}" 2>>"$log" >/dev/null
+  cp "$run/config.json" "$run/losses.csv" "$keep/"
+  basename "$GLIDR" >"$keep/binary.txt"
+fi
+# Beside the Graph model (the shipped default until this run), on the same frames.
+graph="$root/models/graph-sparse-town/model.pt"
+models="$row=$run/best.pt,graph=$graph"
+evaluate() {  # NAME FLAGS...: written beside and renamed, so that tables.py never reads half a file
+  local name="$1"
+  shift
+  [ -f "$keep/$name.json" ] && return
+  "$GLIDR" eval --data "$DATA" --models "$models" --threads 2 --json "$keep/$name.json.part" "$@" 2>>"$log" >/dev/null
+  mv "$keep/$name.json.part" "$keep/$name.json"
+}
+evaluate test --split test --per-scan
+evaluate val --split val --max-frames 150 --no-emd
+diagnose() {  # NAME CHECKPOINT: BatchNorm norms, effective ranks and val L1 on DATA's 150 validation frames
+  [ -f "$keep/$1.json" ] && return
+  "$GLIDR" diagnose --model "$2" --data "$DATA" --threads 2 --json >"$keep/$1.json.part" 2>>"$log"
+  mv "$keep/$1.json.part" "$keep/$1.json"
+}
+diagnose diagnose "$run/best.pt"
+diagnose graph-diagnose "$graph"
+# A town of a seed never used for training or selection (the issue's own check), test split only.
+fresh="$RUNS/town-seed$FRESH_SEED"
+[ -f "$fresh/dataset.json" ] || "$GLIDR" simulate --preset town --split test --seed "$FRESH_SEED" --out "$fresh" 2>>"$log" >/dev/null
+DATA="$fresh" evaluate fresh --split test --per-scan
+# The mask of each model on the three labelled real KITTI frames: augment --json's mask figures and
+# the false alarms by SemanticKITTI class (experiments/mask_support/false_alarms.py).
+kitti="$root/../shared/data/kitti-00-sample/sequences/00"
+for spec in "$row=$run/best.pt" "graph=$graph"; do
+  name="${spec%%=*}"
+  [ -f "$keep/kitti-$name.json" ] && continue
+  rm -rf "$RUNS/ship-kitti"
+  "$GLIDR" augment --model "${spec#*=}" --in "$kitti" --threads 2 --out "$RUNS/ship-kitti" --json 2>>"$log" |
+    python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$keep/kitti-$name.json.part"
+  python3 "$root/experiments/mask_support/false_alarms.py" "$kitti" "$RUNS/ship-kitti" >"$keep/kitti-$name-classes.json"
+  mv "$keep/kitti-$name.json.part" "$keep/kitti-$name.json"
+done
+echo "ship: $row done ($run/best.pt)" >&2
