@@ -1,20 +1,21 @@
 #!/usr/bin/env bash
 # The ship run of the topology issue (issue 14, part 5): the ablation's best row by validation,
-# trained at the shipped models' budget (1,600 frames x 8 epochs, 2 threads) on the current
+# trained at the shipped models' budget (1,600 frames x 8 epochs, 2 threads; TRAIN and EPOCHS change it) on the current
 # simulator's town, then evaluated on its test split (per scan, for the paired bootstrap) and its
 # validation frames beside the Graph model (models/graph-sparse-town, the default before it), and
 # diagnosed. Safe to rerun: a killed run is
 # resumed with --resume, finished steps are skipped.
 #
 #   experiments/topology/ship.sh [ROW]        (default authors-code)
+#   TRAIN=3200 EPOCHS=8 experiments/topology/ship.sh authors-code
 #
 # Environment: GLIDR (the binary), DATA (a town from this commit's simulator:
 # `glidr simulate --preset town --out DATA --seed 1 --preview`), RUNS (the scratch run folder).
-# Results land in experiments/topology/results/ship/ROW/: config.json, losses.csv, test.json,
+# Results land in experiments/topology/results/ship/ROW/ (ROW-TRAINxEPOCHS/ for another budget): config.json, losses.csv, test.json,
 # val.json, diagnose.json (and graph-diagnose.json: the Graph model's), fresh.json (the test split of
 # a town of seed FRESH_SEED, default 7, simulated for this check), kitti-MODEL.json and
 # kitti-MODEL-classes.json (the mask on the labelled real frames), binary.txt. tables.py reads
-# them; the checkpoint is RUNS/ship-ROW/best.pt.
+# them; the checkpoint is RUNS/ship-NAME/best.pt.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -22,17 +23,21 @@ GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
 DATA="${DATA:-/work/data/town-main}"
 RUNS="${RUNS:-/work/runs}"
 FRESH_SEED="${FRESH_SEED:-7}"
+TRAIN="${TRAIN:-1600}"
+EPOCHS="${EPOCHS:-8}"
 row="${1:-authors-code}"
 declare -A rows=([graph]="--topo none" [authors-code]="--topo authors-code" [matched-out]="--topo matched --lambda-128 0 --lambda-512 0 --lambda-auto 0.1")
 [ -n "${rows[$row]+set}" ] || { echo "ship.sh: unknown row '$row'" >&2; exit 2; }
-run="$RUNS/ship-$row" keep="$here/results/ship/$row" log="$RUNS/ship-$row.log"
+name="$row"
+[ "$TRAIN.$EPOCHS" = 1600.8 ] || name="$row-${TRAIN}x$EPOCHS"
+run="$RUNS/ship-$name" keep="$here/results/ship/$name" log="$RUNS/ship-$name.log"
 mkdir -p "$RUNS" "$keep"
 
-if [ ! -f "$keep/losses.csv" ] || [ "$(($(wc -l <"$keep/losses.csv") - 1))" -lt 8 ]; then
+if [ ! -f "$keep/losses.csv" ] || [ "$(($(wc -l <"$keep/losses.csv") - 1))" -lt "$EPOCHS" ]; then
   resume=()
   [ -f "$run/last.pt" ] && resume=(--resume)
   # shellcheck disable=SC2086
-  "$GLIDR" train --data "$DATA" --epochs 8 --max-train 1600 --max-val 150 --batch 8 --residual --threads 2 \
+  "$GLIDR" train --data "$DATA" --epochs "$EPOCHS" --max-train "$TRAIN" --max-val 150 --batch 8 --residual --threads 2 \
     ${rows[$row]} --seed 0 --out "$run" "${resume[@]}" 2>>"$log" >/dev/null
   cp "$run/config.json" "$run/losses.csv" "$keep/"
   basename "$GLIDR" >"$keep/binary.txt"
@@ -64,12 +69,12 @@ DATA="$fresh" evaluate fresh --split test --per-scan
 # the false alarms by SemanticKITTI class (experiments/mask_support/false_alarms.py).
 kitti="$root/../shared/data/kitti-00-sample/sequences/00"
 for spec in "$row=$run/best.pt" "graph=$graph"; do
-  name="${spec%%=*}"
-  [ -f "$keep/kitti-$name.json" ] && continue
-  rm -rf "$RUNS/ship-kitti"
-  "$GLIDR" augment --model "${spec#*=}" --in "$kitti" --threads 2 --out "$RUNS/ship-kitti" --json 2>>"$log" |
-    python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$keep/kitti-$name.json.part"
-  python3 "$root/experiments/mask_support/false_alarms.py" "$kitti" "$RUNS/ship-kitti" >"$keep/kitti-$name-classes.json"
-  mv "$keep/kitti-$name.json.part" "$keep/kitti-$name.json"
+  model="${spec%%=*}"
+  [ -f "$keep/kitti-$model.json" ] && continue
+  rm -rf "$RUNS/ship-kitti-$name"
+  "$GLIDR" augment --model "${spec#*=}" --in "$kitti" --threads 2 --out "$RUNS/ship-kitti-$name" --json 2>>"$log" |
+    python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$keep/kitti-$model.json.part"
+  python3 "$root/experiments/mask_support/false_alarms.py" "$kitti" "$RUNS/ship-kitti-$name" >"$keep/kitti-$model-classes.json"
+  mv "$keep/kitti-$model.json.part" "$keep/kitti-$model.json"
 done
-echo "ship: $row done ($run/best.pt)" >&2
+echo "ship: $name done ($run/best.pt)" >&2

@@ -181,23 +181,25 @@ def diagnostics_table(runs):
 
 
 def load_ship(results):
-    """results/ship/ROW/: the ship run of ROW (ship.sh), evaluated beside the Graph model."""
+    """results/ship/NAME/: a ship run (ship.sh) of a row, at the shipped budget (NAME = ROW) or another
+    (NAME = ROW-TRAINxEPOCHS), evaluated beside the Graph model; keyed by NAME, its row in entry["row"]."""
     ships = {}
     folder = os.path.join(results, "ship")
-    for row in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
-        path = os.path.join(folder, row)
-        entry = {}
-        for name in ("test", "val", "fresh", "diagnose", "graph-diagnose", f"kitti-{row}", f"kitti-{row}-classes",
-                     "kitti-graph", "kitti-graph-classes"):
-            file = os.path.join(path, name + ".json")
+    for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+        path = os.path.join(folder, name)
+        row = name.rsplit("-", 1)[0] if name not in ROWS else name
+        entry = {"row": row}
+        for file_name in ("test", "val", "fresh", "diagnose", "graph-diagnose", "config", f"kitti-{row}",
+                          f"kitti-{row}-classes", "kitti-graph", "kitti-graph-classes"):
+            file = os.path.join(path, file_name + ".json")
             if os.path.exists(file):
                 with open(file) as f:
-                    entry[name] = json.load(f)
+                    entry[file_name] = json.load(f)
         if os.path.exists(os.path.join(path, "losses.csv")):
             with open(os.path.join(path, "losses.csv")) as f:
                 entry["history"] = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
         if "test" in entry:
-            ships[row] = entry
+            ships[name] = entry
     return ships
 
 
@@ -238,11 +240,12 @@ def ship_table(ships):
         return "(no ship run yet)"
     rng = random.Random(5)
     lines = []
-    for row, entry in ships.items():
+    for entry in ships.values():
+        row = entry["row"]
         methods = entry["test"]["sparse"]["methods"]
         val_l1 = {row: entry["diagnose"]["val_l1"] if "diagnose" in entry else None,
                   "graph": entry["graph-diagnose"]["val_l1"] if "graph-diagnose" in entry else None}
-        lines += [f"### {LABELS[row]}, 1,600 frames x 8 epochs, against the Graph model (`models/graph-sparse-town`, the default before it)", ""]
+        lines += [f"### {LABELS[row]}, {budget(entry)}, against the Graph model (`models/graph-sparse-town`, the default before it)", ""]
         if "history" in entry:
             lines.append("Validation L1 by epoch: " + ", ".join(f"{h['val_l1']:.4g}" for h in entry["history"]) + ".")
             lines.append("")
@@ -271,7 +274,41 @@ def ship_table(ships):
             for name in ("identity", "graph", row):
                 lines.append(f"| {name} | " + " | ".join(f"{v[name][k]:.4g}" for k in METRICS if k != "emd") + f" | {v[name]['mask_iou']:.3f} |")
         lines.append("")
-    return "\n".join(lines)
+    return "\n".join(lines + budget_table(ships, rng))
+
+
+def budget(entry):
+    config = entry.get("config", {"max_train_frames": 1600, "epochs": 8})
+    return f"{config['max_train_frames']:,} frames x {config['epochs']} epochs"
+
+
+def budget_table(ships, rng):
+    """Each row's ship runs at a larger budget against its run at the shipped one, paired over the test
+    scans (the same split: the identity's per-scan figures must agree, or the towns differ)."""
+    lines = []
+    for name, entry in ships.items():
+        row, base = entry["row"], ships.get(entry["row"])
+        if name == row or base is None:
+            continue
+        ours, theirs = entry["test"]["sparse"]["methods"], base["test"]["sparse"]["methods"]
+        same = all(abs(a["cd"] - b["cd"]) <= 1e-6 * max(1.0, abs(b["cd"]))
+                   for a, b in zip(ours["identity"]["per_scan"], theirs["identity"]["per_scan"]))
+        if not same or len(ours["identity"]["per_scan"]) != len(theirs["identity"]["per_scan"]):
+            raise SystemExit(f"tables.py: ship/{name} and ship/{row} were tested on different towns")
+        if not lines:
+            lines += ["### Budget: each larger ship run against the same row's run at 1,600 frames x 8 epochs "
+                      "(paired over the test scans)", "",
+                      "| run | val L1 | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |",
+                      "|---|---|" + "---|" * (len(METRICS) + 1)]
+        cells = [f"{entry['diagnose']['val_l1'] - base['diagnose']['val_l1']:+.4g}"
+                 if "diagnose" in entry and "diagnose" in base else "-"]
+        for k in METRICS:
+            d = [a[k] - b[k] for a, b in zip(ours[row]["per_scan"], theirs[row]["per_scan"])]
+            lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
+            cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]")
+        cells.append(f"{ours[row]['mask_iou'] - theirs[row]['mask_iou']:+.3f}")
+        lines.append(f"| {budget(entry)} - {budget(base)} | " + " | ".join(cells) + " |")
+    return lines + [""] if lines else []
 
 
 def main():
