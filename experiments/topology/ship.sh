@@ -28,7 +28,8 @@ EPOCHS="${EPOCHS:-8}"
 row="${1:-authors-code}"
 declare -A rows=([graph]="--topo none" [authors-code]="--topo authors-code" [matched-out]="--topo matched --lambda-128 0 --lambda-512 0 --lambda-auto 0.1")
 [ -n "${rows[$row]+set}" ] || { echo "ship.sh: unknown row '$row'" >&2; exit 2; }
-name="$row"
+name="$row" model="$row"
+[ "$row" = graph ] && model=graph-town  # the Graph row retrained here, beside the Graph reference
 [ "$TRAIN.$EPOCHS" = 1600.8 ] || name="$row-${TRAIN}x$EPOCHS"
 run="$RUNS/ship-$name" keep="$here/results/ship/$name" log="$RUNS/ship-$name.log"
 mkdir -p "$RUNS" "$keep"
@@ -44,7 +45,7 @@ if [ ! -f "$keep/losses.csv" ] || [ "$(($(wc -l <"$keep/losses.csv") - 1))" -lt 
 fi
 # Beside the Graph model (the shipped default until this run), on the same frames.
 graph="$root/models/graph-sparse-town/model.pt"
-models="$row=$run/best.pt,graph=$graph"
+models="$model=$run/best.pt,graph=$graph"
 evaluate() {  # NAME FLAGS...: written beside and renamed, so that tables.py never reads half a file
   local name="$1"
   shift
@@ -68,13 +69,13 @@ DATA="$fresh" evaluate fresh --split test --per-scan
 # The mask of each model on the three labelled real KITTI frames: augment --json's mask figures and
 # the false alarms by SemanticKITTI class (experiments/mask_support/false_alarms.py).
 kitti="$root/../shared/data/kitti-00-sample/sequences/00"
-for spec in "$row=$run/best.pt" "graph=$graph"; do
-  model="${spec%%=*}"
-  [ -f "$keep/kitti-$model.json" ] && continue
+for spec in "$model=$run/best.pt" "graph=$graph"; do
+  kitti_model="${spec%%=*}"
+  [ -f "$keep/kitti-$kitti_model.json" ] && continue
   rm -rf "$RUNS/ship-kitti-$name"
   "$GLIDR" augment --model "${spec#*=}" --in "$kitti" --threads 2 --out "$RUNS/ship-kitti-$name" --json 2>>"$log" |
-    python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$keep/kitti-$model.json.part"
-  python3 "$root/experiments/mask_support/false_alarms.py" "$kitti" "$RUNS/ship-kitti-$name" >"$keep/kitti-$model-classes.json"
-  mv "$keep/kitti-$model.json.part" "$keep/kitti-$model.json"
+    python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$keep/kitti-$kitti_model.json.part"
+  python3 "$root/experiments/mask_support/false_alarms.py" "$kitti" "$RUNS/ship-kitti-$name" >"$keep/kitti-$kitti_model-classes.json"
+  mv "$keep/kitti-$kitti_model.json.part" "$keep/kitti-$kitti_model.json"
 done
 echo "ship: $name done ($run/best.pt)" >&2

@@ -182,15 +182,18 @@ def diagnostics_table(runs):
 
 def load_ship(results):
     """results/ship/NAME/: a ship run (ship.sh) of a row, at the shipped budget (NAME = ROW) or another
-    (NAME = ROW-TRAINxEPOCHS), evaluated beside the Graph model; keyed by NAME, its row in entry["row"]."""
+    (NAME = ROW-TRAINxEPOCHS), evaluated beside the Graph model; keyed by NAME, its row in entry["row"]
+    and its model's name in the evaluations in entry["model"] (ROW; graph-town for the Graph row, whose
+    reference is also called graph)."""
     ships = {}
     folder = os.path.join(results, "ship")
     for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
         path = os.path.join(folder, name)
         row = name.rsplit("-", 1)[0] if name not in ROWS else name
-        entry = {"row": row}
-        for file_name in ("test", "val", "fresh", "diagnose", "graph-diagnose", "config", f"kitti-{row}",
-                          f"kitti-{row}-classes", "kitti-graph", "kitti-graph-classes"):
+        model = "graph-town" if row == "graph" else row
+        entry = {"row": row, "model": model}
+        for file_name in ("test", "val", "fresh", "diagnose", "graph-diagnose", "config", f"kitti-{model}",
+                          f"kitti-{model}-classes", "kitti-graph", "kitti-graph-classes"):
             file = os.path.join(path, file_name + ".json")
             if os.path.exists(file):
                 with open(file) as f:
@@ -241,25 +244,25 @@ def ship_table(ships):
     rng = random.Random(5)
     lines = []
     for entry in ships.values():
-        row = entry["row"]
+        row, model = entry["row"], entry["model"]
         methods = entry["test"]["sparse"]["methods"]
-        val_l1 = {row: entry["diagnose"]["val_l1"] if "diagnose" in entry else None,
+        val_l1 = {model: entry["diagnose"]["val_l1"] if "diagnose" in entry else None,
                   "graph": entry["graph-diagnose"]["val_l1"] if "graph-diagnose" in entry else None}
         lines += [f"### {LABELS[row]}, {budget(entry)}, against the Graph model (`models/graph-sparse-town`, the default before it)", ""]
         if "history" in entry:
             lines.append("Validation L1 by epoch: " + ", ".join(f"{h['val_l1']:.4g}" for h in entry["history"]) + ".")
             lines.append("")
-        lines += test_rows(methods, row, val_l1, rng)
+        lines += test_rows(methods, model, val_l1, rng)
         if "fresh" in entry:
             lines += ["", f"The test split of a town of a seed not used before (`{entry['fresh']['data'].rstrip('/').split('/')[-3]}`):", ""]
-            lines += test_rows(entry["fresh"]["sparse"]["methods"], row, {}, rng)
-        if f"kitti-{row}" in entry:
+            lines += test_rows(entry["fresh"]["sparse"]["methods"], model, {}, rng)
+        if f"kitti-{model}" in entry:
             lines += ["", "The mask on the three labelled real KITTI frames (`kitti-00-sample`); false alarms: points of a "
                       "static class that the mask calls dynamic, of all that class's points:", ""]
             classes = ["vegetation", "trunk", "pole", "traffic-sign", "other-object", "building", "terrain"]
             lines.append("| model | precision | recall | IoU | " + " | ".join(classes) + " |")
             lines.append("|---|---|---|---|" + "---|" * len(classes))
-            for name in ("graph", row):
+            for name in ("graph", model):
                 if f"kitti-{name}" not in entry:
                     continue
                 m, c = entry[f"kitti-{name}"]["mask"], entry.get(f"kitti-{name}-classes", {})
@@ -271,7 +274,7 @@ def ship_table(ships):
             lines += ["", "Validation frames (the same 150), paper metrics without EMD:", ""]
             lines.append("| model | " + " | ".join(m.upper() for m in METRICS if m != "emd") + " | mask IoU |")
             lines.append("|---|" + "---|" * len(METRICS))
-            for name in ("identity", "graph", row):
+            for name in ("identity", "graph", model):
                 lines.append(f"| {name} | " + " | ".join(f"{v[name][k]:.4g}" for k in METRICS if k != "emd") + f" | {v[name]['mask_iou']:.3f} |")
         lines.append("")
     return "\n".join(lines + budget_table(ships, rng))
@@ -287,7 +290,7 @@ def budget_table(ships, rng):
     scans (the same split: the identity's per-scan figures must agree, or the towns differ)."""
     lines = []
     for name, entry in ships.items():
-        row, base = entry["row"], ships.get(entry["row"])
+        row, model, base = entry["row"], entry["model"], ships.get(entry["row"])
         if name == row or base is None:
             continue
         ours, theirs = entry["test"]["sparse"]["methods"], base["test"]["sparse"]["methods"]
@@ -303,10 +306,10 @@ def budget_table(ships, rng):
         cells = [f"{entry['diagnose']['val_l1'] - base['diagnose']['val_l1']:+.4g}"
                  if "diagnose" in entry and "diagnose" in base else "-"]
         for k in METRICS:
-            d = [a[k] - b[k] for a, b in zip(ours[row]["per_scan"], theirs[row]["per_scan"])]
+            d = [a[k] - b[k] for a, b in zip(ours[model]["per_scan"], theirs[model]["per_scan"])]
             lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
             cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]")
-        cells.append(f"{ours[row]['mask_iou'] - theirs[row]['mask_iou']:+.3f}")
+        cells.append(f"{ours[model]['mask_iou'] - theirs[model]['mask_iou']:+.3f}")
         lines.append(f"| {budget(entry)} - {budget(base)} | " + " | ".join(cells) + " |")
     return lines + [""] if lines else []
 
