@@ -277,7 +277,7 @@ def ship_table(ships):
             for name in ("identity", "graph", model):
                 lines.append(f"| {name} | " + " | ".join(f"{v[name][k]:.4g}" for k in METRICS if k != "emd") + f" | {v[name]['mask_iou']:.3f} |")
         lines.append("")
-    return "\n".join(lines + budget_table(ships, rng))
+    return "\n".join(lines + comparison_tables(ships, rng))
 
 
 def budget(entry):
@@ -285,33 +285,45 @@ def budget(entry):
     return f"{config['max_train_frames']:,} frames x {config['epochs']} epochs"
 
 
-def budget_table(ships, rng):
-    """Each row's ship runs at a larger budget against its run at the shipped one, paired over the test
-    scans (the same split: the identity's per-scan figures must agree, or the towns differ)."""
+def paired_rows(pairs, rng):
+    """One table row per (label, entry A, entry B): A's model minus B's, paired over the test scans of
+    the same split (the identity's per-scan figures must agree, or the towns differ)."""
     lines = []
-    for name, entry in ships.items():
-        row, model, base = entry["row"], entry["model"], ships.get(entry["row"])
-        if name == row or base is None:
-            continue
-        ours, theirs = entry["test"]["sparse"]["methods"], base["test"]["sparse"]["methods"]
-        same = all(abs(a["cd"] - b["cd"]) <= 1e-6 * max(1.0, abs(b["cd"]))
-                   for a, b in zip(ours["identity"]["per_scan"], theirs["identity"]["per_scan"]))
-        if not same or len(ours["identity"]["per_scan"]) != len(theirs["identity"]["per_scan"]):
-            raise SystemExit(f"tables.py: ship/{name} and ship/{row} were tested on different towns")
-        if not lines:
-            lines += ["### Budget: each larger ship run against the same row's run at 1,600 frames x 8 epochs "
-                      "(paired over the test scans)", "",
-                      "| run | val L1 | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |",
-                      "|---|---|" + "---|" * (len(METRICS) + 1)]
-        cells = [f"{entry['diagnose']['val_l1'] - base['diagnose']['val_l1']:+.4g}"
-                 if "diagnose" in entry and "diagnose" in base else "-"]
+    for label, one, other in pairs:
+        ours, theirs = one["test"]["sparse"]["methods"], other["test"]["sparse"]["methods"]
+        same = len(ours["identity"]["per_scan"]) == len(theirs["identity"]["per_scan"]) and all(
+            abs(a["cd"] - b["cd"]) <= 1e-6 * max(1.0, abs(b["cd"]))
+            for a, b in zip(ours["identity"]["per_scan"], theirs["identity"]["per_scan"]))
+        if not same:
+            raise SystemExit(f"tables.py: {label}: the two ship runs were tested on different towns")
+        cells = [f"{one['diagnose']['val_l1'] - other['diagnose']['val_l1']:+.4g}"
+                 if "diagnose" in one and "diagnose" in other else "-"]
+        a, b = ours[one["model"]], theirs[other["model"]]
         for k in METRICS:
-            d = [a[k] - b[k] for a, b in zip(ours[model]["per_scan"], theirs[model]["per_scan"])]
+            d = [x[k] - y[k] for x, y in zip(a["per_scan"], b["per_scan"])]
             lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
             cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]")
-        cells.append(f"{ours[model]['mask_iou'] - theirs[model]['mask_iou']:+.3f}")
-        lines.append(f"| {budget(entry)} - {budget(base)} | " + " | ".join(cells) + " |")
-    return lines + [""] if lines else []
+        cells.append(f"{a['mask_iou'] - b['mask_iou']:+.3f}")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def comparison_tables(ships, rng):
+    """Each larger ship run against the same row's run at the shipped budget, and each topology row
+    against the Graph row retrained at its budget (the term's own effect on the current town)."""
+    header = ["| runs | val L1 | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |",
+              "|---|---|" + "---|" * (len(METRICS) + 1)]
+    budgets = [(f"{budget(e)} - {budget(ships[e['row']])}", e, ships[e["row"]])
+               for name, e in ships.items() if name != e["row"] and e["row"] in ships]
+    graphs = {budget(e): e for e in ships.values() if e["row"] == "graph"}
+    terms = [(f"{e['row']} - graph, {budget(e)}", e, graphs[budget(e)])
+             for e in ships.values() if e["row"] != "graph" and budget(e) in graphs]
+    lines = []
+    for title, pairs in (("Budget: each larger ship run against the same row's run at 1,600 frames x 8 epochs", budgets),
+                         ("The term: each ship run against the Graph row retrained on the same town at its budget", terms)):
+        if pairs:
+            lines += [f"### {title} (paired over the test scans)", ""] + header + paired_rows(pairs, rng) + [""]
+    return lines
 
 
 def main():
