@@ -74,6 +74,13 @@ def per_scan_mean(entries, row, metric):
     return [statistics.mean(s[i][metric] for s in scans) for i in range(len(scans[0]))]
 
 
+def mean_difference(a, b, rng):
+    """mean(a - b) over paired values, with its bootstrap 95 % interval, as a table cell."""
+    d = [x - y for x, y in zip(a, b)]
+    lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
+    return f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]"
+
+
 def pooled_counts(entries, row):
     scans = [method(e, row)["per_scan"] for e in entries]
     return [tuple(sum(s[i][k] for s in scans) for k in ("mask_tp", "mask_fp", "mask_fn")) for i in range(len(scans[0]))]
@@ -143,12 +150,7 @@ def test_table(runs):
         entries = evaluated[row]
         if not entries:
             continue
-        cells = []
-        for m in METRICS:
-            a, b = per_scan_mean(entries, row, m), per_scan_mean(graph, "graph", m)
-            d = [x - y for x, y in zip(a, b)]
-            lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
-            cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]")
+        cells = [mean_difference(per_scan_mean(entries, row, m), per_scan_mean(graph, "graph", m), rng) for m in METRICS]
         ca, cb = pooled_counts(entries, row), pooled_counts(graph, "graph")
         lo, hi = bootstrap(lambda idx: iou([ca[i] for i in idx]) - iou([cb[i] for i in idx]), len(ca), rng)
         cells.append(f"{iou(ca) - iou(cb):+.3f} [{lo:+.3f}, {hi:+.3f}]")
@@ -228,11 +230,8 @@ def test_rows(methods, row, val_l1, rng):
         else:
             cells += [relative_change(m, methods["identity"], k, rng) for k in ("cd", "rmse", "emd")]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    cells = []
-    for k in METRICS:  # ROW - Graph, paired over the scans
-        d = [a[k] - b[k] for a, b in zip(methods[row]["per_scan"], methods["graph"]["per_scan"])]
-        lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
-        cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]")
+    ours, graph = methods[row]["per_scan"], methods["graph"]["per_scan"]  # ROW - Graph, paired over the scans
+    cells = [mean_difference([s[k] for s in ours], [s[k] for s in graph], rng) for k in METRICS]
     lines.append(f"| {row} - graph (paired) | - | " + " | ".join(cells) + " | " +
                  f"{methods[row]['mask_iou'] - methods['graph']['mask_iou']:+.3f} | | | |")
     return lines
@@ -281,7 +280,7 @@ def ship_table(ships):
 
 
 def budget(entry):
-    config = entry.get("config", {"max_train_frames": 1600, "epochs": 8})
+    config = entry["config"]
     return f"{config['max_train_frames']:,} frames x {config['epochs']} epochs"
 
 
@@ -299,10 +298,7 @@ def paired_rows(pairs, rng):
         cells = [f"{one['diagnose']['val_l1'] - other['diagnose']['val_l1']:+.4g}"
                  if "diagnose" in one and "diagnose" in other else "-"]
         a, b = ours[one["model"]], theirs[other["model"]]
-        for k in METRICS:
-            d = [x[k] - y[k] for x, y in zip(a["per_scan"], b["per_scan"])]
-            lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
-            cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]")
+        cells += [mean_difference([x[k] for x in a["per_scan"]], [y[k] for y in b["per_scan"]], rng) for k in METRICS]
         cells.append(f"{a['mask_iou'] - b['mask_iou']:+.3f}")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return lines
