@@ -8,10 +8,13 @@
 #
 #   experiments/topology/ship.sh [ROW]        (default authors-code)
 #   TRAIN=3200 EPOCHS=8 experiments/topology/ship.sh authors-code
+#   BEAMS=64 TRAIN=3200 EPOCHS=8 experiments/topology/ship.sh authors-code   (the dense model, issue 20)
 #
 # Environment: GLIDR (the binary), DATA (a town from this commit's simulator:
 # `glidr simulate --preset town --out DATA --seed 1 --preview`), RUNS (the scratch run folder).
-# Results land in experiments/topology/results/ship/ROW/ (ROW-TRAINxEPOCHS/ for another budget): config.json, losses.csv, test.json,
+# Results land in experiments/topology/results/ship/ROW/ (ROW-TRAINxEPOCHS/ for another budget,
+# ROW-dense-TRAINxEPOCHS/ with BEAMS=64: the dense 64 x 128 setting, evaluated without the sparse
+# Graph reference): config.json, losses.csv, test.json,
 # val.json, diagnose.json (and graph-diagnose.json: the Graph model's), fresh.json (the test split of
 # a town of seed FRESH_SEED, default 7, simulated for this check), kitti-MODEL.json and
 # kitti-MODEL-classes.json (the mask on the labelled real frames), binary.txt. tables.py reads
@@ -25,12 +28,18 @@ RUNS="${RUNS:-/work/runs}"
 FRESH_SEED="${FRESH_SEED:-7}"
 TRAIN="${TRAIN:-1600}"
 EPOCHS="${EPOCHS:-8}"
+BEAMS="${BEAMS:-16}"
 row="${1:-authors-code}"
 declare -A rows=([graph]="--topo none" [authors-code]="--topo authors-code" [matched-out]="--topo matched --lambda-128 0 --lambda-512 0 --lambda-auto 0.1")
 [ -n "${rows[$row]+set}" ] || { echo "ship.sh: unknown row '$row'" >&2; exit 2; }
 name="$row" model="$row"
 [ "$row" = graph ] && model=graph-town  # the Graph row retrained here, beside the Graph reference
 [ "$TRAIN.$EPOCHS" = 1600.8 ] || name="$row-${TRAIN}x$EPOCHS"
+case "$BEAMS" in
+  16) ;;
+  64) name="$row-dense-${TRAIN}x$EPOCHS" ;;
+  *) echo "ship.sh: BEAMS must be 16 or 64, not '$BEAMS'" >&2; exit 2 ;;
+esac
 run="$RUNS/ship-$name" keep="$here/results/ship/$name" log="$RUNS/ship-$name.log"
 mkdir -p "$RUNS" "$keep"
 
@@ -38,14 +47,17 @@ if [ ! -f "$keep/losses.csv" ] || [ "$(($(wc -l <"$keep/losses.csv") - 1))" -lt 
   resume=()
   [ -f "$run/last.pt" ] && resume=(--resume)
   # shellcheck disable=SC2086
-  "$GLIDR" train --data "$DATA" --epochs "$EPOCHS" --max-train "$TRAIN" --max-val 150 --batch 8 --residual --threads 2 \
+  "$GLIDR" train --data "$DATA" --epochs "$EPOCHS" --max-train "$TRAIN" --max-val 150 --batch 8 --beams "$BEAMS" --residual --threads 2 \
     ${rows[$row]} --seed 0 --out "$run" "${resume[@]}" 2>>"$log" >/dev/null
   cp "$run/config.json" "$run/losses.csv" "$keep/"
   basename "$GLIDR" >"$keep/binary.txt"
 fi
-# Beside the Graph model (the shipped default until this run), on the same frames.
+# Beside the Graph model (the shipped default until this run), on the same frames; the dense model
+# alone (every model we have beside it is sparse).
 graph="$root/models/graph-sparse-town/model.pt"
-models="$model=$run/best.pt,graph=$graph"
+references=("graph=$graph")
+[ "$BEAMS" = 64 ] && references=()
+models="$model=$run/best.pt${references:+,${references[*]}}"
 evaluate() {  # NAME FLAGS...: written beside and renamed, so that tables.py never reads half a file
   local name="$1"
   shift
@@ -61,7 +73,7 @@ diagnose() {  # NAME CHECKPOINT: BatchNorm norms, effective ranks and val L1 on 
   mv "$keep/$1.json.part" "$keep/$1.json"
 }
 diagnose diagnose "$run/best.pt"
-diagnose graph-diagnose "$graph"
+[ ${#references[@]} -eq 0 ] || diagnose graph-diagnose "$graph"
 # A town of a seed never used for training or selection (the issue's own check), test split only.
 fresh="$RUNS/town-seed$FRESH_SEED"
 [ -f "$fresh/dataset.json" ] || "$GLIDR" simulate --preset town --split test --seed "$FRESH_SEED" --out "$fresh" 2>>"$log" >/dev/null
@@ -69,7 +81,7 @@ DATA="$fresh" evaluate fresh --split test --per-scan
 # The mask of each model on the three labelled real KITTI frames: augment --json's mask figures and
 # the false alarms by SemanticKITTI class (experiments/mask_support/false_alarms.py).
 kitti="$root/../shared/data/kitti-00-sample/sequences/00"
-for spec in "$model=$run/best.pt" "graph=$graph"; do
+for spec in "$model=$run/best.pt" "${references[@]}"; do
   kitti_model="${spec%%=*}"
   [ -f "$keep/kitti-$kitti_model.json" ] && continue
   rm -rf "$RUNS/ship-kitti-$name"
