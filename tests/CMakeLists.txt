@@ -37,7 +37,7 @@ glidr_test(odometry
           odometry/test_trajectory_metrics.cpp odometry/test_trajectory_picture.cpp odometry/test_sequence_runner.cpp odometry/test_rigidity.cpp
   DEPS glidr_odometry)
 glidr_test(metrics SOURCES metrics/test_metrics.cpp DEPS glidr_metrics)
-glidr_test(mask SOURCES mask/test_mask.cpp DEPS glidr_mask)
+glidr_test(mask SOURCES mask/test_mask.cpp mask/test_object_vote.cpp DEPS glidr_mask)
 if(GLIDR_WITH_TORCH)
   glidr_test(augment SOURCES augment/test_augment.cpp DEPS glidr_augment glidr_model)
   target_precompile_headers(test_augment PRIVATE <torch/torch.h>)

@@ -16,7 +16,7 @@ namespace glidr::cli {
 void register_augment(CLI::App& app) {
   auto* cmd = app.add_subcommand("augment", "Augmented static scan and static/dynamic mask from a sparse dynamic scan");
   struct Flags {
-    std::string model, in, out, slam_points = "masked", mask_support = "input";
+    std::string model, in, out, slam_points = "masked", mask_support = "input", mask_objects = "vote";
     bool json = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -35,6 +35,10 @@ void register_augment(CLI::App& app) {
                   "at (fewer false alarms on thin and porous structures the sparse input missed); none: wherever it "
                   "lies in front of the augmented static scan")
       ->capture_default_str();
+  cmd->add_option("--mask-objects", flags->mask_objects,
+                  "vote: each object of the non-ground points (voxel-connected) takes its majority's label, made dynamic "
+                  "as a whole only if it is shaped like a road vehicle; none: each point's own test")
+      ->capture_default_str();
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
   cmd->add_option("--max-frames", run->max_frames, "Only the first N frames (0: all)")->capture_default_str();
   cmd->add_option("--slam-points", flags->slam_points,
@@ -51,6 +55,11 @@ void register_augment(CLI::App& app) {
       o.mask.input_support = mask::input_support_from_name(flags->mask_support);
     } catch (const Error& e) {
       throw CLI::ValidationError("--mask-support", e.what());
+    }
+    try {
+      o.mask.objects.vote = mask::object_vote_from_name(flags->mask_objects);
+    } catch (const Error& e) {
+      throw CLI::ValidationError("--mask-objects", e.what());
     }
     o.image = image->resolve();
     augment::RunOptions r = *run;

@@ -53,13 +53,14 @@ AugmentResult to_result(const augment::Augmented& a) {
 }
 
 std::unique_ptr<augment::Augmenter> make_augmenter(std::optional<std::filesystem::path> model, int threads, float tau, const std::string& sensor,
-                                                   const std::string& mask_support) {
+                                                   const std::string& mask_support, const std::string& mask_objects) {
   if (threads < 0) throw Error("Augmenter: threads must not be negative");
   if (!(tau > 0)) throw Error("Augmenter: tau must be positive");
   augment::AugmentOptions options;
   options.threads = threads;
   options.mask.tau = tau;
   options.mask.input_support = mask::input_support_from_name(mask_support);
+  options.mask.objects.vote = mask::object_vote_from_name(mask_objects);
   options.image.sensor = data::sensor_profile(sensor);
   const auto path = model ? *model : augment::default_model();
   py::gil_scoped_release release;
@@ -86,10 +87,11 @@ void bind_augment(py::module_& m) {
 
   py::class_<augment::Augmenter>(m, "Augmenter", "GLiDR at inference: a raw scan in, the augmented static scan and the mask out.")
       .def(py::init(&make_augmenter), py::arg("model") = py::none(), py::arg("threads") = 0, py::arg("tau") = 1.0f,
-           py::arg("sensor") = "hdl64", py::arg("mask_support") = "input",
+           py::arg("sensor") = "hdl64", py::arg("mask_support") = "input", py::arg("mask_objects") = "vote",
            "model: a checkpoint (default: $GLIDR_MODEL, else the shipped models/glidr-sparse-town/model.pt); threads: 0 for all "
            "cores; tau: the mask threshold (metres along the ray); sensor: hdl64, vlp16 or sim-hdl64; mask_support: input (a "
-           "point is dynamic only where the network's input is dynamic too) or none.")
+           "point is dynamic only where the network's input is dynamic too) or none; mask_objects: vote (each object of the non-ground "
+           "points takes its majority's label, dynamic as a whole only if shaped like a road vehicle) or none.")
       .def_property_readonly("height", &augment::Augmenter::height)
       .def_property_readonly("width", &augment::Augmenter::width)
       .def(

@@ -101,11 +101,19 @@ def test_augment_equals_the_command_bit_for_bit(augmenter, tmp_path):
         labels = np.fromfile(out / "labels" / (scan.stem + ".label"), dtype=np.uint32)
         assert np.array_equal(result.labels, labels), scan.name
         assert np.array_equal(result.mask, (labels == 251).astype(np.uint8))
-    # Without the input's support: the command's labels again, and a superset of the dynamic points.
-    unsupported = glidr.Augmenter(threads=2, mask_support="none")
-    out = command("--mask-support", "none")
+    # Without the object voting: the command's labels again, and other labels than the default's.
+    unvoted = glidr.Augmenter(threads=2, mask_objects="none")
+    out = command("--mask-objects", "none")
     for scan in scans():
-        result, supported = unsupported.augment(glidr.read_bin(scan)), augmenter.augment(glidr.read_bin(scan))
+        result, voted = unvoted.augment(glidr.read_bin(scan)), augmenter.augment(glidr.read_bin(scan))
+        assert np.array_equal(result.labels, np.fromfile(out / "labels" / (scan.stem + ".label"), dtype=np.uint32)), scan.name
+        assert not np.array_equal(result.mask, voted.mask), scan.name
+        assert np.array_equal(result.masked_points, voted.masked_points), scan.name  # the SLAM input is not voted
+    # Without the input's support either: the command's labels again, and a superset of the dynamic points.
+    unsupported = glidr.Augmenter(threads=2, mask_support="none", mask_objects="none")
+    out = command("--mask-support", "none", "--mask-objects", "none")
+    for scan in scans():
+        result, supported = unsupported.augment(glidr.read_bin(scan)), unvoted.augment(glidr.read_bin(scan))
         assert np.array_equal(result.labels, np.fromfile(out / "labels" / (scan.stem + ".label"), dtype=np.uint32)), scan.name
         assert np.all(result.mask >= supported.mask) and result.mask.sum() > supported.mask.sum(), scan.name
 
@@ -146,6 +154,8 @@ def test_augmenter_takes_a_named_model_and_refuses_bad_ones(tmp_path):
         glidr.Augmenter(sensor="hdl1000")
     with pytest.raises(ValueError, match="'labels' is not one of input, none"):
         glidr.Augmenter(mask_support="labels")
+    with pytest.raises(ValueError, match="'majority' is not one of vote, none"):
+        glidr.Augmenter(mask_objects="majority")
 
 
 # ---- Odometry -------------------------------------------------------------------------------

@@ -35,7 +35,13 @@ struct EvalOptions {
   std::filesystem::path split_dir;  // a pair data set (data/pair_dataset.hpp)
   std::vector<ModelSpec> models;
   metrics::MetricOptions metrics;
-  mask::MaskOptions mask;
+  /// On the sparse image's own nodes, without the object voting (made for raw scans, whose points
+  /// its 0.4 m voxels connect; the 16 x 128 nodes are metres apart), as in the paper.
+  mask::MaskOptions mask = [] {
+    mask::MaskOptions m;
+    m.objects.vote = false;
+    return m;
+  }();
   double changed_m = 0.1;
   std::int64_t max_frames = 0;  // 0: all
   int batch = 8;

@@ -110,6 +110,10 @@ DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, 
       mask.labels[i] = kStaticLabel;
     }
   }
+  if (options.objects.vote) {
+    vote_objects(scan, mask.labels, ground, options.objects);
+    mask.dynamic = std::size_t(std::count(mask.labels.begin(), mask.labels.end(), kDynamicLabel));
+  }
   return mask;
 }
 

@@ -12,6 +12,7 @@
 // (within tau), or behind it, which a raw point between the sparse image's rows can be and a real
 // obstacle in front of the static scene never is. A point with no output point around it, or one
 // the projection drops (non-finite, at the origin, outside the field of view), is left unlabelled.
+// Last (MaskOptions::objects), the labels are voted over objects (object_vote.hpp).
 //
 // Encoding of the written .label files: the LiDAR-MOS convention of SemanticKITTI, so existing
 // viewers show it: 9 static, 251 moving (dynamic), 0 unlabelled.
@@ -23,6 +24,7 @@
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
 #include "mask/ground.hpp"
+#include "mask/object_vote.hpp"
 
 namespace glidr::mask {
 
@@ -38,6 +40,8 @@ struct MaskOptions {
   /// is called dynamic.
   bool input_support = true;
   GroundOptions ground;
+  /// Then each object of the scan's non-ground points takes its majority's label (object_vote.hpp).
+  ObjectVoteOptions objects;
 };
 
 /// MaskOptions::input_support by its name on the command line and in Python: "input" (true) or

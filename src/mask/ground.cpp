@@ -13,8 +13,8 @@ std::uint64_t cell_key(int cx, int cy) { return (std::uint64_t(std::uint32_t(cx)
 
 }  // namespace
 
-std::vector<std::uint8_t> ground_points(const Scan& scan, const GroundOptions& options) {
-  std::vector<std::uint8_t> ground(scan.size(), 0);
+std::vector<float> local_ground_heights(const Scan& scan, const GroundOptions& options) {
+  std::vector<float> heights(scan.size(), std::numeric_limits<float>::quiet_NaN());
   std::vector<std::uint64_t> keys(scan.size());
   std::unordered_map<std::uint64_t, float> lowest;  // cell -> lowest z in it
   auto cell_of = [&](float v) { return int(std::floor(v / options.cell)); };
@@ -42,9 +42,18 @@ std::vector<std::uint8_t> ground_points(const Scan& scan, const GroundOptions& o
   }
   for (std::size_t i = 0; i < scan.size(); ++i) {
     const auto& p = scan[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
-    ground[i] = p.z - local.at(keys[i]) < options.max_height;
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) heights[i] = local.at(keys[i]);
   }
+  return heights;
+}
+
+std::vector<std::uint8_t> ground_points(const Scan& scan, const GroundOptions& options) {
+  return ground_points(scan, local_ground_heights(scan, options), options);
+}
+
+std::vector<std::uint8_t> ground_points(const Scan& scan, const std::vector<float>& heights, const GroundOptions& options) {
+  std::vector<std::uint8_t> ground(scan.size(), 0);
+  for (std::size_t i = 0; i < scan.size(); ++i) ground[i] = scan[i].z - heights[i] < options.max_height;  // false for NaN
   return ground;
 }
 

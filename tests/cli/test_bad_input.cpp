@@ -172,6 +172,7 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"unwritable output", "augment --model MODEL --in SCAN --out /proc/glidr-no", 1, "glidr-no"},
       {"unknown SLAM input", "augment --model MODEL --in SCAN --out OUT/a --slam-points everything", 2, "--slam-points"},
       {"unknown mask support", "augment --model MODEL --in SCAN --out OUT/a --mask-support labels", 2, "--mask-support"},
+      {"unknown mask objects", "augment --model MODEL --in SCAN --out OUT/a --mask-objects majority", 2, "--mask-objects"},
       {"unknown SLAM input", "slam-eval --data IN/empty-dir --sequences 00 --slam-points masked,raw", 2, "--slam-points"},
       {"empty split", "eval --data IN/empty-dir --models g=MODEL", 1, "empty-dir"},
       {"corrupt checkpoint", "train --data IN/empty-dir --out IN/corrupt-run --resume", 1, "last.pt"},
