@@ -9,6 +9,7 @@
 #   experiments/topology/ship.sh [ROW]        (default authors-code)
 #   TRAIN=3200 EPOCHS=8 experiments/topology/ship.sh authors-code
 #   BEAMS=64 TRAIN=3200 EPOCHS=8 experiments/topology/ship.sh authors-code   (the dense model, issue 20)
+#   BEAMS=64 TRAIN=3200 EPOCHS=8 experiments/topology/ship.sh authors-code carry   (see below)
 #
 # Environment: GLIDR (the binary), DATA (a town from this commit's simulator:
 # `glidr simulate --preset town --out DATA --seed 1 --preview`), RUNS (the scratch run folder).
@@ -43,6 +44,17 @@ esac
 run="$RUNS/ship-$name" keep="$here/results/ship/$name" log="$RUNS/ship-$name.log"
 mkdir -p "$RUNS" "$keep"
 
+# A run longer than a session: its checkpoints, committed beside its results when a session ended
+# (`carry` below), start the next session's run folder.
+if [ ! -f "$run/last.pt" ] && [ -f "$keep/last.pt" ]; then
+  mkdir -p "$run"
+  cp "$keep/last.pt" "$keep/best.pt" "$keep/config.json" "$keep/losses.csv" "$run/"
+fi
+if [ "${2:-}" = carry ]; then  # ship.sh ROW carry: keep an unfinished run's checkpoints for the next session
+  cp "$run/last.pt" "$run/best.pt" "$run/config.json" "$run/losses.csv" "$keep/"
+  echo "ship: $name carried at epoch $(($(wc -l <"$keep/losses.csv") - 1)) of $EPOCHS ($keep)" >&2
+  exit 0
+fi
 if [ ! -f "$keep/losses.csv" ] || [ "$(($(wc -l <"$keep/losses.csv") - 1))" -lt "$EPOCHS" ]; then
   resume=()
   [ -f "$run/last.pt" ] && resume=(--resume)
@@ -50,6 +62,7 @@ if [ ! -f "$keep/losses.csv" ] || [ "$(($(wc -l <"$keep/losses.csv") - 1))" -lt 
   "$GLIDR" train --data "$DATA" --epochs "$EPOCHS" --max-train "$TRAIN" --max-val 150 --batch 8 --beams "$BEAMS" --residual --threads 2 \
     ${rows[$row]} --seed 0 --out "$run" "${resume[@]}" 2>>"$log" >/dev/null
   cp "$run/config.json" "$run/losses.csv" "$keep/"
+  rm -f "$keep/last.pt" "$keep/best.pt"  # carried checkpoints: done with (git history keeps them)
   basename "$GLIDR" >"$keep/binary.txt"
 fi
 # Beside the Graph model (the shipped default until this run), on the same frames; the dense model
