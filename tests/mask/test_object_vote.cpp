@@ -23,7 +23,7 @@ std::vector<int> oracle_objects(const Scan& scan, const std::vector<std::uint8_t
   const std::size_t n = scan.size();
   std::vector<int> id(n, -1);
   for (std::size_t i = 0; i < n; ++i)
-    if (member[i]) id[i] = int(i);
+    if (member[i] && std::isfinite(scan[i].x) && std::isfinite(scan[i].y) && std::isfinite(scan[i].z)) id[i] = int(i);
   const auto cell = [&](std::size_t i) {
     return Eigen::Vector3i(int(std::floor(scan[i].x / voxel)), int(std::floor(scan[i].y / voxel)), int(std::floor(scan[i].z / voxel)));
   };
@@ -56,8 +56,7 @@ TEST(ObjectIds, MatchBruteForceConnectivity) {
     member.push_back(1);
     std::int32_t objects = 0;
     const auto ids = object_ids(scan, member, 0.4f, objects);
-    auto oracle = oracle_objects(scan, member, 0.4f);
-    oracle.back() = -1;
+    const auto oracle = oracle_objects(scan, member, 0.4f);
     ASSERT_EQ(ids.back(), -1);
     EXPECT_GT(objects, 5);
     for (std::size_t i = 0; i < scan.size(); ++i) {
