@@ -3,10 +3,20 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <unordered_map>
+
+#include "core/error.hpp"
 
 namespace glidr::mask {
 namespace {
+
+/// Points this far out (metres) or farther are in no cell: their cell index would overflow.
+constexpr float kReach = 1e6f;
+
+bool in_reach(const PointXYZI& p) {
+  return std::isfinite(p.z) && std::abs(p.x) < kReach && std::abs(p.y) < kReach;  // false for NaN
+}
 
 /// A cell's two signed indices packed into 64 bits (as unsigned: no shift of a negative value).
 std::uint64_t cell_key(int cx, int cy) { return (std::uint64_t(std::uint32_t(cx)) << 32) | std::uint32_t(cy); }
@@ -20,7 +30,7 @@ std::vector<float> local_ground_heights(const Scan& scan, const GroundOptions& o
   auto cell_of = [&](float v) { return int(std::floor(v / options.cell)); };
   for (std::size_t i = 0; i < scan.size(); ++i) {
     const auto& p = scan[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    if (!in_reach(p)) continue;
     keys[i] = cell_key(cell_of(p.x), cell_of(p.y));
     auto [it, inserted] = lowest.try_emplace(keys[i], p.z);
     if (!inserted) it->second = std::min(it->second, p.z);
@@ -42,7 +52,7 @@ std::vector<float> local_ground_heights(const Scan& scan, const GroundOptions& o
   }
   for (std::size_t i = 0; i < scan.size(); ++i) {
     const auto& p = scan[i];
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) heights[i] = local.at(keys[i]);
+    if (in_reach(p)) heights[i] = local.at(keys[i]);
   }
   return heights;
 }
@@ -52,6 +62,9 @@ std::vector<std::uint8_t> ground_points(const Scan& scan, const GroundOptions& o
 }
 
 std::vector<std::uint8_t> ground_points(const Scan& scan, const std::vector<float>& heights, const GroundOptions& options) {
+  if (heights.size() != scan.size()) {
+    throw Error("ground: " + std::to_string(heights.size()) + " heights for " + std::to_string(scan.size()) + " points");
+  }
   std::vector<std::uint8_t> ground(scan.size(), 0);
   for (std::size_t i = 0; i < scan.size(); ++i) ground[i] = scan[i].z - heights[i] < options.max_height;  // false for NaN
   return ground;

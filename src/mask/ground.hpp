@@ -18,12 +18,14 @@ struct GroundOptions {
   float max_height = 0.3f;   // metres above the local ground height
 };
 
-/// Each point's local ground height, z metres in the scan's frame; NaN for non-finite points.
+/// Each point's local ground height, z metres in the scan's frame; NaN for non-finite points and
+/// those 1,000 km out or farther (in no cell).
 std::vector<float> local_ground_heights(const Scan& scan, const GroundOptions& options = {});
 
-/// One flag per point: 1 for ground. Non-finite points are not ground.
+/// One flag per point: 1 for ground. Non-finite and out-of-reach points are not ground.
 std::vector<std::uint8_t> ground_points(const Scan& scan, const GroundOptions& options = {});
-/// The same from the heights of local_ground_heights(scan, options).
+/// The same from the heights of local_ground_heights(scan, options); throws Error when their count
+/// is not the scan's.
 std::vector<std::uint8_t> ground_points(const Scan& scan, const std::vector<float>& heights, const GroundOptions& options);
 
 }  // namespace glidr::mask

@@ -95,6 +95,15 @@ TEST(Ground, FollowsAGentleSlope) {
   EXPECT_EQ(std::count(ground.begin(), ground.end(), 1), std::ptrdiff_t(slope.size()));
 }
 
+TEST(Ground, PointsOutOfReachOrNotFiniteAreInNoCell) {
+  Scan scan = {{1.f, 1.f, kGroundZ, 0.f}, {3e9f, 1.f, kGroundZ - 5.f, 0.f}, {1.f, NAN, kGroundZ, 0.f}, {1.2f, 1.f, INFINITY, 0.f}};
+  const auto heights = local_ground_heights(scan);
+  EXPECT_EQ(heights[0], kGroundZ);  // the far point's low z is in no cell near it
+  EXPECT_TRUE(std::isnan(heights[1]) && std::isnan(heights[2]) && std::isnan(heights[3]));
+  EXPECT_EQ(ground_points(scan, heights, {}), (std::vector<std::uint8_t>{1, 0, 0, 0}));
+  EXPECT_THROW(ground_points(scan, std::vector<float>(2, 0.f), {}), Error);
+}
+
 TEST(Ground, MatchesTheRealFramesGroundClasses) {
   const auto scan = data::read_bin(test::kitti_sample() / "velodyne/000000.bin");
   const auto labels = data::read_labels(test::kitti_sample() / "labels/000000.label", (long long)scan.size());
