@@ -90,7 +90,9 @@ diagnose diagnose "$run/best.pt"
 # A town of a seed never used for training or selection (the issue's own check), test split only.
 fresh="$RUNS/town-seed$FRESH_SEED"
 [ -f "$fresh/dataset.json" ] || "$GLIDR" simulate --preset town --split test --seed "$FRESH_SEED" --out "$fresh" 2>>"$log" >/dev/null
-DATA="$fresh" evaluate fresh --split test --per-scan
+fresh_flags=()
+[ "$BEAMS" = 64 ] && fresh_flags=(--no-emd)  # dense EMD: about 10 s a scan a model on one thread
+DATA="$fresh" evaluate fresh --split test --per-scan "${fresh_flags[@]}"
 # The mask of each model on the three labelled real KITTI frames: augment --json's mask figures and
 # the false alarms by SemanticKITTI class (experiments/mask_support/false_alarms.py).
 kitti="$root/../shared/data/kitti-00-sample/sequences/00"
