@@ -16,6 +16,7 @@ import json
 import math
 import os
 import random
+import re
 import statistics
 import sys
 
@@ -184,16 +185,18 @@ def diagnostics_table(runs):
 
 def load_ship(results):
     """results/ship/NAME/: a ship run (ship.sh) of a row, at the shipped budget (NAME = ROW) or another
-    (NAME = ROW-TRAINxEPOCHS), evaluated beside the Graph model; keyed by NAME, its row in entry["row"]
-    and its model's name in the evaluations in entry["model"] (ROW; graph-town for the Graph row, whose
-    reference is also called graph)."""
+    (NAME = ROW-TRAINxEPOCHS), evaluated beside the Graph model; or in the dense setting
+    (NAME = ROW-dense-TRAINxEPOCHS), evaluated alone. Keyed by NAME: its row in entry["row"], its
+    setting ("sparse" or "dense", the evaluations' key) in entry["setting"], and its model's name in
+    the evaluations in entry["model"] (ROW; graph-town for the Graph row, whose reference is also
+    called graph)."""
     ships = {}
     folder = os.path.join(results, "ship")
     for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
         path = os.path.join(folder, name)
-        row = name.rsplit("-", 1)[0] if name not in ROWS else name
+        row, dense, _ = re.fullmatch(r"(.+?)(-dense)?(-[0-9]+x[0-9]+)?", name).groups()
         model = "graph-town" if row == "graph" else row
-        entry = {"row": row, "model": model}
+        entry = {"row": row, "model": model, "setting": "dense" if dense else "sparse"}
         for file_name in ("test", "val", "fresh", "diagnose", "graph-diagnose", "config", f"kitti-{model}",
                           f"kitti-{model}-classes", "kitti-graph", "kitti-graph-classes"):
             file = os.path.join(path, file_name + ".json")
@@ -218,22 +221,70 @@ def relative_change(model, base, metric, rng):
 
 
 def test_rows(methods, row, val_l1, rng):
-    """identity, the Graph model and ROW on one test split, each model's change against the identity."""
+    """identity, the Graph model (where it was evaluated beside) and ROW on one test split, each
+    model's change against the identity; EMD "-" where the split was evaluated without it."""
+    names = [name for name in ("identity", "graph", row) if name in methods]
+    fmt = lambda v: "-" if v is None else f"{v:.4g}"
     lines = ["| model | val L1 | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU | CD vs identity | RMSE vs identity | EMD vs identity |",
              "|---|---|" + "---|" * (len(METRICS) + 4)]
-    for name in ("identity", "graph", row):
+    for name in names:
         m = methods[name]
-        l1 = val_l1.get(name)
-        cells = ["-" if l1 is None else f"{l1:.4g}"] + [f"{m[k]:.4g}" for k in METRICS] + [f"{m['mask_iou']:.3f}"]
+        cells = [fmt(val_l1.get(name))] + [fmt(m[k]) for k in METRICS] + [f"{m['mask_iou']:.3f}"]
         if name == "identity":
             cells += ["-"] * 3
         else:
-            cells += [relative_change(m, methods["identity"], k, rng) for k in ("cd", "rmse", "emd")]
+            cells += [relative_change(m, methods["identity"], k, rng) if m[k] is not None else "-" for k in ("cd", "rmse", "emd")]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    ours, graph = methods[row]["per_scan"], methods["graph"]["per_scan"]  # ROW - Graph, paired over the scans
-    cells = [mean_difference([s[k] for s in ours], [s[k] for s in graph], rng) for k in METRICS]
-    lines.append(f"| {row} - graph (paired) | - | " + " | ".join(cells) + " | " +
-                 f"{methods[row]['mask_iou'] - methods['graph']['mask_iou']:+.3f} | | | |")
+    if "graph" in methods:  # ROW - Graph, paired over the scans
+        ours, graph = methods[row]["per_scan"], methods["graph"]["per_scan"]
+        cells = [mean_difference([s[k] for s in ours], [s[k] for s in graph], rng) if methods[row][k] is not None else "-"
+                 for k in METRICS]
+        lines.append(f"| {row} - graph (paired) | - | " + " | ".join(cells) + " | " +
+                     f"{methods[row]['mask_iou'] - methods['graph']['mask_iou']:+.3f} | | | |")
+    return lines
+
+
+def ship_section(entry, rng):
+    """One ship run's tables: its test split against the identity (and the Graph model where it was
+    evaluated beside), the fresh town, the real frames' mask and the validation frames."""
+    lines = []
+    row, model = entry["row"], entry["model"]
+    setting = entry["setting"]
+    methods = entry["test"][setting]["methods"]
+    val_l1 = {model: entry["diagnose"]["val_l1"] if "diagnose" in entry else None,
+              "graph": entry["graph-diagnose"]["val_l1"] if "graph-diagnose" in entry else None}
+    if setting == "dense":
+        lines += [f"### {LABELS[row]}, {budget(entry)}, dense 64 x 128, against the identity (no other dense model)", ""]
+    else:
+        lines += [f"### {LABELS[row]}, {budget(entry)}, against the Graph model (`models/graph-sparse-town`, the default before it)", ""]
+    if "history" in entry:
+        lines.append("Validation L1 by epoch: " + ", ".join(f"{h['val_l1']:.4g}" for h in entry["history"]) + ".")
+        lines.append("")
+    lines += test_rows(methods, model, val_l1, rng)
+    if "fresh" in entry:
+        lines += ["", f"The test split of a town of a seed not used before (`{entry['fresh']['data'].rstrip('/').split('/')[-3]}`):", ""]
+        lines += test_rows(entry["fresh"][setting]["methods"], model, {}, rng)
+    if f"kitti-{model}" in entry:
+        lines += ["", "The mask on the three labelled real KITTI frames (`kitti-00-sample`); false alarms: points of a "
+                  "static class that the mask calls dynamic, of all that class's points:", ""]
+        classes = ["vegetation", "trunk", "pole", "traffic-sign", "other-object", "building", "terrain"]
+        lines.append("| model | precision | recall | IoU | " + " | ".join(classes) + " |")
+        lines.append("|---|---|---|---|" + "---|" * len(classes))
+        for name in ("graph", model):
+            if f"kitti-{name}" not in entry:
+                continue
+            m, c = entry[f"kitti-{name}"]["mask"], entry.get(f"kitti-{name}-classes", {})
+            cells = [f"{m['precision']:.3f}", f"{m['recall']:.3f}", f"{m['iou']:.3f}"]
+            cells += [f"{c[k][0]} of {c[k][1]}" if k in c else "-" for k in classes]
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    if "val" in entry:
+        v = entry["val"][setting]["methods"]
+        lines += ["", "Validation frames (the same 150), paper metrics without EMD:", ""]
+        lines.append("| model | " + " | ".join(m.upper() for m in METRICS if m != "emd") + " | mask IoU |")
+        lines.append("|---|" + "---|" * len(METRICS))
+        for name in (n for n in ("identity", "graph", model) if n in v):
+            lines.append(f"| {name} | " + " | ".join(f"{v[name][k]:.4g}" for k in METRICS if k != "emd") + f" | {v[name]['mask_iou']:.3f} |")
+    lines.append("")
     return lines
 
 
@@ -242,41 +293,14 @@ def ship_table(ships):
         return "(no ship run yet)"
     rng = random.Random(5)
     lines = []
+    for entry in ships.values():  # the dense runs after the sparse runs' comparisons, so that their bootstrap draws stay as they were
+        if entry["setting"] == "sparse":
+            lines += ship_section(entry, rng)
+    lines += comparison_tables(ships, rng)
     for entry in ships.values():
-        row, model = entry["row"], entry["model"]
-        methods = entry["test"]["sparse"]["methods"]
-        val_l1 = {model: entry["diagnose"]["val_l1"] if "diagnose" in entry else None,
-                  "graph": entry["graph-diagnose"]["val_l1"] if "graph-diagnose" in entry else None}
-        lines += [f"### {LABELS[row]}, {budget(entry)}, against the Graph model (`models/graph-sparse-town`, the default before it)", ""]
-        if "history" in entry:
-            lines.append("Validation L1 by epoch: " + ", ".join(f"{h['val_l1']:.4g}" for h in entry["history"]) + ".")
-            lines.append("")
-        lines += test_rows(methods, model, val_l1, rng)
-        if "fresh" in entry:
-            lines += ["", f"The test split of a town of a seed not used before (`{entry['fresh']['data'].rstrip('/').split('/')[-3]}`):", ""]
-            lines += test_rows(entry["fresh"]["sparse"]["methods"], model, {}, rng)
-        if f"kitti-{model}" in entry:
-            lines += ["", "The mask on the three labelled real KITTI frames (`kitti-00-sample`); false alarms: points of a "
-                      "static class that the mask calls dynamic, of all that class's points:", ""]
-            classes = ["vegetation", "trunk", "pole", "traffic-sign", "other-object", "building", "terrain"]
-            lines.append("| model | precision | recall | IoU | " + " | ".join(classes) + " |")
-            lines.append("|---|---|---|---|" + "---|" * len(classes))
-            for name in ("graph", model):
-                if f"kitti-{name}" not in entry:
-                    continue
-                m, c = entry[f"kitti-{name}"]["mask"], entry.get(f"kitti-{name}-classes", {})
-                cells = [f"{m['precision']:.3f}", f"{m['recall']:.3f}", f"{m['iou']:.3f}"]
-                cells += [f"{c[k][0]} of {c[k][1]}" if k in c else "-" for k in classes]
-                lines.append(f"| {name} | " + " | ".join(cells) + " |")
-        if "val" in entry:
-            v = entry["val"]["sparse"]["methods"]
-            lines += ["", "Validation frames (the same 150), paper metrics without EMD:", ""]
-            lines.append("| model | " + " | ".join(m.upper() for m in METRICS if m != "emd") + " | mask IoU |")
-            lines.append("|---|" + "---|" * len(METRICS))
-            for name in ("identity", "graph", model):
-                lines.append(f"| {name} | " + " | ".join(f"{v[name][k]:.4g}" for k in METRICS if k != "emd") + f" | {v[name]['mask_iou']:.3f} |")
-        lines.append("")
-    return "\n".join(lines + comparison_tables(ships, rng))
+        if entry["setting"] == "dense":
+            lines += ship_section(entry, rng)
+    return "\n".join(lines)
 
 
 def budget(entry):
@@ -309,11 +333,12 @@ def comparison_tables(ships, rng):
     against the Graph row retrained at its budget (the term's own effect on the current town)."""
     header = ["| runs | val L1 | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |",
               "|---|---|" + "---|" * (len(METRICS) + 1)]
-    budgets = [(f"{budget(e)} - {budget(ships[e['row']])}", e, ships[e["row"]])
-               for name, e in ships.items() if name != e["row"] and e["row"] in ships]
-    graphs = {budget(e): e for e in ships.values() if e["row"] == "graph"}
+    sparse = {name: e for name, e in ships.items() if e["setting"] == "sparse"}  # one dense run: nothing to pair it with
+    budgets = [(f"{budget(e)} - {budget(sparse[e['row']])}", e, sparse[e["row"]])
+               for name, e in sparse.items() if name != e["row"] and e["row"] in sparse]
+    graphs = {budget(e): e for e in sparse.values() if e["row"] == "graph"}
     terms = [(f"{e['row']} - graph, {budget(e)}", e, graphs[budget(e)])
-             for e in ships.values() if e["row"] != "graph" and budget(e) in graphs]
+             for e in sparse.values() if e["row"] != "graph" and budget(e) in graphs]
     lines = []
     for title, pairs in (("Budget: each larger ship run against the same row's run at 1,600 frames x 8 epochs", budgets),
                          ("The term: each ship run against the Graph row retrained on the same town at its budget", terms)):
