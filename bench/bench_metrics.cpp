@@ -1,5 +1,5 @@
 // The metrics on scan-sized sets: the real KITTI frames 0 and 1, sparsified to 16 x 128, on the
-// pixels that have a return in both (about 1,900 points, metres).
+// pixels that have a return in both (about 1,900 points, metres); BM_Emd also at 64 x 128.
 #include <benchmark/benchmark.h>
 
 #include "bench/figures/workloads.hpp"
@@ -14,9 +14,11 @@ struct ScanPair {
   glidr::Points3f a, b;
 };
 
-ScanPair sparse_pair() {
+/// beam_stride 4: the sparse 16 x 128 image; 1: the dense 64 x 128 one (about 7,000 points).
+ScanPair scan_pair(int beam_stride = glidr::data::kSparseBeamStride) {
   const auto dir = glidr::bench::kitti_sample_sequence() / "velodyne";
-  const auto options = glidr::data::ImageOptions::sparse();
+  auto options = glidr::data::ImageOptions::sparse();
+  options.beam_stride = beam_stride;
   const auto i0 = glidr::data::project_image(glidr::data::read_bin(dir / "000000.bin"), nullptr, options).image;
   const auto i1 = glidr::data::project_image(glidr::data::read_bin(dir / "000001.bin"), nullptr, options).image;
   ScanPair pair;
@@ -29,7 +31,7 @@ ScanPair sparse_pair() {
 }
 
 void BM_Emd(benchmark::State& state) {
-  const auto pair = sparse_pair();
+  const auto pair = scan_pair(int(state.range(0)));
   glidr::metrics::EmdResult r;
   for (auto _ : state) benchmark::DoNotOptimize(r = glidr::metrics::emd(pair.a, pair.b));
   state.counters["points"] = double(pair.a.size());
@@ -37,16 +39,16 @@ void BM_Emd(benchmark::State& state) {
   state.counters["phases"] = r.phases;
   state.counters["gap"] = (r.cost - r.lower_bound) / r.cost;
 }
-BENCHMARK(BM_Emd)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Emd)->ArgName("beam_stride")->Arg(4)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_Chamfer(benchmark::State& state) {
-  const auto pair = sparse_pair();
+  const auto pair = scan_pair();
   for (auto _ : state) benchmark::DoNotOptimize(glidr::metrics::chamfer(pair.a, pair.b));
 }
 BENCHMARK(BM_Chamfer)->Unit(benchmark::kMillisecond);
 
 void BM_MmdGaussian(benchmark::State& state) {
-  const auto pair = sparse_pair();
+  const auto pair = scan_pair();
   for (auto _ : state) benchmark::DoNotOptimize(glidr::metrics::mmd_gaussian(pair.a, pair.b, 1.0));
 }
 BENCHMARK(BM_MmdGaussian)->Unit(benchmark::kMillisecond);

@@ -36,7 +36,7 @@ glidr_test(odometry
           odometry/test_adaptive_threshold.cpp odometry/test_registration.cpp odometry/test_pipeline.cpp
           odometry/test_trajectory_metrics.cpp odometry/test_trajectory_picture.cpp odometry/test_sequence_runner.cpp odometry/test_rigidity.cpp
   DEPS glidr_odometry)
-glidr_test(metrics SOURCES metrics/test_metrics.cpp DEPS glidr_metrics)
+glidr_test(metrics SOURCES metrics/test_metrics.cpp DEPS glidr_metrics glidr_data)
 glidr_test(mask SOURCES mask/test_mask.cpp mask/test_object_vote.cpp DEPS glidr_mask)
 if(GLIDR_WITH_TORCH)
   glidr_test(augment SOURCES augment/test_augment.cpp DEPS glidr_augment glidr_model)

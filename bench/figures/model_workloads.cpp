@@ -173,8 +173,10 @@ Workload augment_workload(const std::filesystem::path& checkpoint) {
           {}};
 }
 
-Workload emd_workload() {
-  const auto sparse = data::sparse_scan(data::read_bin(kitti_sample_scan()), data::ImageOptions::sparse());
+Workload emd_workload(int beam_stride) {
+  auto image = data::ImageOptions::sparse();
+  image.beam_stride = beam_stride;
+  const auto sparse = data::sparse_scan(data::read_bin(kitti_sample_scan()), image);
   auto a = std::make_shared<Points3f>(), b = std::make_shared<Points3f>();
   for (const auto& p : sparse) a->emplace_back(p.x, p.y, p.z);
   *b = *a;
@@ -230,6 +232,10 @@ nlohmann::json model_figures(int repeats) {
   figures["emd_ms"] = median_ms(emd.run, std::max(3, repeats / 2));
   figures["emd_points"] = emd.facts["points"];
   figures["emd_certified_gap"] = emd.facts["certified_gap"];
+  std::cerr << "bench: emd_dense_ms ...\n";
+  const auto emd_dense = emd_workload(1);
+  figures["emd_dense_ms"] = median_ms(emd_dense.run, 3);
+  figures["emd_dense_points"] = emd_dense.facts["points"];
   std::cerr << "bench: h0_ms ...\n";
   figures["h0_ms"] = median_ms(h0_workload().run, repeats);
   for (const auto& [name, topology] : {std::pair{"train_scans_per_s", model::Topology::Paper},

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "bench/figures/workloads.hpp"
+#include "data/projection.hpp"
 #include "model/glidr_net.hpp"
 #include "model/loss.hpp"
 
@@ -33,9 +34,10 @@ Workload h0_workload(int points = 2048);
 /// Read, project, infer, mask and write the real scan with `checkpoint` (2 threads).
 Workload augment_workload(const std::filesystem::path& checkpoint);
 
-/// The certified EMD of the real frame's sparse points against a jittered, shuffled copy (0.3 m
-/// per axis): the size and structure of an output-target pair. facts: points, certified_gap.
-Workload emd_workload();
+/// The certified EMD of the real frame's points in the 16 x 128 (`beam_stride` 4) or 64 x 128
+/// (1) image against a jittered, shuffled copy (0.3 m per axis): the size and structure of an
+/// output-target pair. facts: points, certified_gap.
+Workload emd_workload(int beam_stride = data::kSparseBeamStride);
 
 /// Multiply-add FLOPs of one GlidrNet forward over `nodes` nodes: the kNN Gram products of every
 /// layer, its node-wise linear maps and the decoder (nominal: the full N x N products).
@@ -53,7 +55,7 @@ nlohmann::json python_overhead_ms(const std::filesystem::path& checkpoint, int r
 /// ddp_scans_per_s_1x1 and _2x1; nulls when a run failed). bench/figures/ddp_scaling.cpp.
 nlohmann::json ddp_figures(const std::filesystem::path& glidr);
 
-/// infer_ms, infer_floor_ratio, infer_all_valid_ms, ..., blas_core, augment_ms, emd_ms, h0_ms,
+/// infer_ms, infer_floor_ratio, infer_all_valid_ms, ..., blas_core, augment_ms, emd_ms, emd_dense_ms, h0_ms,
 /// py_augment_overhead_ms, train_scans_per_s, train_scans_per_s_matched, train_dslr_scans_per_s; the dense 64 x 128
 /// setting's infer_dense_ms (and its floor ratio, valid nodes) and train_dense_scans_per_s (batch 4,
 /// the paper's terms; _authors_code: the shipped term).

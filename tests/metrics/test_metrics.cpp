@@ -8,11 +8,14 @@
 #include <random>
 
 #include "core/error.hpp"
+#include "data/kitti.hpp"
 #include "metrics/authors_metrics.hpp"
 #include "metrics/emd.hpp"
 #include "metrics/point_metrics.hpp"
 #include "metrics/scan_metrics.hpp"
+#include "oracles/full_row_auction.hpp"
 #include "oracles/hungarian.hpp"
+#include "test_util.hpp"
 
 namespace glidr::metrics {
 namespace {
@@ -98,6 +101,45 @@ TEST(Emd, WithinItsCertifiedBoundOfTheHungarianOptimum) {
     EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int s) { return s == 1; }));
     EXPECT_NEAR(c, r.cost, 1e-6 * c);
   }
+}
+
+void expect_same_auction(const Points3f& a, const Points3f& b, const std::string& what) {
+  const auto ours = emd(a, b), plain = oracles::full_row_auction(a, b);
+  EXPECT_EQ(ours.cost, plain.cost) << what;
+  EXPECT_EQ(ours.lower_bound, plain.lower_bound) << what;
+  EXPECT_EQ(ours.bids, plain.bids) << what;
+  EXPECT_EQ(ours.phases, plain.phases) << what;
+  EXPECT_EQ(ours.assignment, plain.assignment) << what;
+}
+
+TEST(Emd, TheKdTreeBidsAreTheFullRowAuctionsExactly) {
+  // Uniform sets, a lattice and a copy with repeated points (many equal values: the ties must
+  // break as a row scan breaks them), and two real KITTI scans a frame apart, every 60th point.
+  expect_same_auction(random_points(700, 11), random_points(700, 12), "uniform");
+  Points3f lattice, shifted;
+  for (int i = 0; i < 12; ++i)
+    for (int j = 0; j < 12; ++j)
+      for (int k = 0; k < 3; ++k) {
+        lattice.emplace_back(float(i), float(j), float(k));
+        shifted.emplace_back(float((i * 7 + 3) % 12), float(j) + 0.5f, float(k % 2));  // repeats: k = 0, 2 coincide
+      }
+  expect_same_auction(lattice, shifted, "lattice with repeated points");
+  Points3f scans[2];
+  for (int f = 0; f < 2; ++f) {
+    const auto raw = data::read_bin(test::kitti_sample() / ("velodyne/00000" + std::to_string(f) + ".bin"));
+    for (std::size_t p = 0; p < raw.size() && scans[f].size() < 1500; p += 60) scans[f].emplace_back(raw[p].x, raw[p].y, raw[p].z);
+  }
+  ASSERT_EQ(scans[0].size(), 1500u);
+  ASSERT_EQ(scans[1].size(), 1500u);
+  expect_same_auction(scans[0], scans[1], "real KITTI frames 0 and 1");
+}
+
+TEST(Emd, RefusesNonFinitePoints) {
+  auto a = random_points(20, 5), b = random_points(20, 6);
+  b[7].y() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(emd(a, b), Error);
+  b[7].y() = std::numeric_limits<float>::infinity();
+  EXPECT_THROW(emd(b, a), Error);
 }
 
 TEST(Emd, IdenticalSetsCostNothingAndSizesMustAgree) {
