@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Simulated SLAM at full length over several realisations (issue 16, part 3). One town's four
+# 1000-frame SLAM sequences give one ATE a sequence, and over 1,000 sparse frames the ATE is
+# chaotic (full-4223a12/NOTE.md: inputs equal to seven digits end 0.05-0.5 m apart), so each row
+# is measured on the SLAM sequences of several towns (simulator seeds): every frame, sparse
+# 16 x 128, ground removed (slam-eval's default), each model x each SLAM input beside
+# dense-static, dynamic and segmented-out. Results in experiments/slam/realisations/seed-S/
+# (slam-eval's sim.md and sim.json, models.txt); tables.py pools them. Resumable: a finished
+# seed is skipped.
+#
+#   experiments/slam/realisations.sh
+#   SEEDS="1 2 3" experiments/slam/realisations.sh
+#
+# Environment: GLIDR (the binary), SEEDS (default 1 2 3 4 5), MODELS (NAME=CKPT,...; default the
+# shipped default model), TOWN1 (seed 1's town when it is already simulated, default
+# /work/data/town-main: `glidr simulate --preset town --seed 1`, kept), SCRATCH (where the other
+# seeds' SLAM sequences are simulated, 10 GB each, deleted after their run).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
+SEEDS="${SEEDS:-1 2 3 4 5}"
+MODELS="${MODELS:-glidr=$root/models/glidr-sparse-town/model.pt}"
+TOWN1="${TOWN1:-/work/data/town-main}"
+SCRATCH="${SCRATCH:-/work/data}"
+
+IFS=, read -r -a specs <<<"$MODELS"
+for seed in $SEEDS; do
+  out="$here/realisations/seed-$seed"
+  [ -f "$out/sim.json" ] && continue
+  mkdir -p "$out/png"
+  data="$SCRATCH/town-slam-seed$seed" simulated=1
+  if [ "$seed" = 1 ] && [ -f "$TOWN1/dataset.json" ]; then
+    data="$TOWN1" simulated=0
+  elif [ ! -f "$data/dataset.json" ]; then
+    echo "realisations: simulating seed $seed's SLAM sequences into $data" >&2
+    "$GLIDR" simulate --preset town --split slam --seed "$seed" --out "$data" >/dev/null
+  fi
+  : >"$out/models.txt"
+  for spec in "${specs[@]}"; do
+    echo "${spec%%=*} $(sha256sum "${spec#*=}" | cut -d' ' -f1)" >>"$out/models.txt"
+  done
+  "$GLIDR" slam-eval --data "$data" --sequences 10,11,12,13 --max-frames 0 --model "$MODELS" \
+    --png "$out/png" --json "$out/sim.json.part" >"$out/sim.md"
+  mv "$out/sim.json.part" "$out/sim.json"
+  [ "$simulated" = 0 ] || rm -rf "$data"
+  echo "realisations: seed $seed done ($out)" >&2
+done

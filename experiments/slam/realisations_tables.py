@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""Pools the full-length simulated SLAM runs of several towns (experiments/slam/realisations.sh).
+
+    python3 experiments/slam/realisations_tables.py [REALISATIONS_DIR] > experiments/slam/realisations/TABLES.md
+
+REALISATIONS_DIR (default: realisations/ beside this script) holds seed-S/sim.json, as
+`glidr slam-eval --json` writes it: {SEQUENCE: {INPUT: {ate_m, kitti_t_err_pct, rigidity, ...}}}.
+Each input's ATE is averaged over the four sequences of each town (the issue's "mean ATE over the
+four sequences"), then mean +- sample std over the towns; differences are paired over the
+(town, sequence) units, with a bootstrap over those units (95 % percentile interval). Standard
+library only.
+"""
+import json
+import random
+import statistics
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "topology"))
+from tables import mean_difference, mean_std  # noqa: E402
+
+BASELINES = ["dense-static", "dynamic", "segmented-out"]
+FIGURES = [("ate_m", "mean ATE (m)"), ("kitti_t_err_pct", "mean KITTI drift (%)"), ("rigidity", "mean rigidity (m)")]
+
+
+def load(folder):
+    """{seed: {sequence: {input: figures}}} of every finished realisation."""
+    runs = {}
+    for path in sorted(folder.glob("seed-*/sim.json"), key=lambda p: int(p.parent.name.split("-")[1])):
+        runs[int(path.parent.name.split("-")[1])] = json.loads(path.read_text())
+    return runs
+
+
+def units(runs, name, figure):
+    """The figure of input `name` on every (seed, sequence), in one fixed order."""
+    return [runs[s][q][name][figure] for s in sorted(runs) for q in sorted(runs[s])]
+
+
+def main():
+    folder = Path(sys.argv[1]) if len(sys.argv) > 1 else HERE / "realisations"
+    runs = load(folder)
+    if not runs:
+        print("(no finished realisation yet)")
+        return
+    sequences = {s: sorted(runs[s]) for s in runs}
+    first = runs[min(runs)][sequences[min(runs)][0]]
+    inputs = BASELINES + sorted(n for n in first if n not in BASELINES)
+    for s in runs:
+        for q in runs[s]:
+            if sorted(runs[s][q]) != sorted(inputs):
+                raise SystemExit(f"realisations_tables.py: seed {s}, sequence {q} has other inputs than seed {min(runs)}")
+    print("# Simulated SLAM at full length, several towns\n")
+    print("Built by `experiments/slam/realisations_tables.py` from `experiments/slam/realisations/` "
+          "(`experiments/slam/realisations.sh`). Towns (simulator seeds): " + ", ".join(map(str, sorted(runs))) +
+          f"; sequences {', '.join(sequences[min(runs)])}, every frame, sparse 16 x 128, ground removed.\n")
+    for figure, label in FIGURES:
+        print(f"## {label}: each town's mean over its sequences\n")
+        print("| input | " + " | ".join(f"seed {s}" for s in sorted(runs)) + " | mean +- std over towns |")
+        print("|---|" + "---|" * (len(runs) + 1))
+        for name in inputs:
+            per_town = [statistics.fmean(runs[s][q][name][figure] for q in runs[s]) for s in sorted(runs)]
+            print(f"| {name} | " + " | ".join(f"{v:.3f}" for v in per_town) + f" | {mean_std(per_town)} |")
+        print()
+    rng = random.Random(3)
+    print(f"## Differences in ATE (m), paired over the {len(units(runs, 'dynamic', 'ate_m'))} (town, sequence) units\n")
+    print("| input | - dynamic | - segmented-out |")
+    print("|---|---|---|")
+    for name in inputs[1:]:
+        a = units(runs, name, "ate_m")
+        cells = [mean_difference(a, units(runs, base, "ate_m"), rng) if base != name else "-" for base in ("dynamic", "segmented-out")]
+        print(f"| {name} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()
