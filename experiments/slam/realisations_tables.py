@@ -56,19 +56,26 @@ def main():
           f"; sequences {', '.join(sequences[min(runs)])}, every frame, sparse 16 x 128, ground removed.\n")
     for figure, label in FIGURES:
         print(f"## {label}: each town's mean over its sequences\n")
-        print("| input | " + " | ".join(f"seed {s}" for s in sorted(runs)) + " | mean +- std over towns |")
-        print("|---|" + "---|" * (len(runs) + 1))
+        print("| input | " + " | ".join(f"seed {s}" for s in sorted(runs)) + " | mean +- std over towns | median over the units |")
+        print("|---|" + "---|" * (len(runs) + 2))
         for name in inputs:
             per_town = [statistics.fmean(runs[s][q][name][figure] for q in runs[s]) for s in sorted(runs)]
-            print(f"| {name} | " + " | ".join(f"{v:.3f}" for v in per_town) + f" | {mean_std(per_town)} |")
+            print(f"| {name} | " + " | ".join(f"{v:.3f}" for v in per_town) +
+                  f" | {mean_std(per_town)} | {statistics.median(units(runs, name, figure)):.3f} |")
         print()
     rng = random.Random(3)
-    print(f"## Differences in ATE (m), paired over the {len(units(runs, 'dynamic', 'ate_m'))} (town, sequence) units\n")
-    print("| input | - dynamic | - segmented-out |")
-    print("|---|---|---|")
+    n = len(units(runs, "dynamic", "ate_m"))
+    print(f"## Differences in ATE (m), paired over the {n} (town, sequence) units\n")
+    print("The mean difference with its bootstrap interval (one lost sequence, tens of metres, moves it a "
+          "lot), and in how many units the input's ATE is the lower (robust to such a loss).\n")
+    print("| input | - dynamic | lower than dynamic | - segmented-out | lower than segmented-out |")
+    print("|---|---|---|---|---|")
     for name in inputs[1:]:
         a = units(runs, name, "ate_m")
-        cells = [mean_difference(a, units(runs, base, "ate_m"), rng) if base != name else "-" for base in ("dynamic", "segmented-out")]
+        cells = []
+        for base in ("dynamic", "segmented-out"):
+            b = units(runs, base, "ate_m")
+            cells += ["-", "-"] if base == name else [mean_difference(a, b, rng), f"{sum(x < y for x, y in zip(a, b))} of {n}"]
         print(f"| {name} | " + " | ".join(cells) + " |")
 
 
