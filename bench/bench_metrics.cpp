@@ -1,5 +1,6 @@
 // The metrics on scan-sized sets: the real KITTI frames 0 and 1, sparsified to 16 x 128, on the
-// pixels that have a return in both (about 1,900 points, metres); BM_Emd also at 64 x 128.
+// pixels that have a return in both (about 1,900 points, metres); BM_Emd and BM_MmdGaussian also at
+// 64 x 128.
 #include <benchmark/benchmark.h>
 
 #include "bench/figures/workloads.hpp"
@@ -48,9 +49,9 @@ void BM_Chamfer(benchmark::State& state) {
 BENCHMARK(BM_Chamfer)->Unit(benchmark::kMillisecond);
 
 void BM_MmdGaussian(benchmark::State& state) {
-  const auto pair = scan_pair();
+  const auto pair = scan_pair(int(state.range(0)));
   for (auto _ : state) benchmark::DoNotOptimize(glidr::metrics::mmd_gaussian(pair.a, pair.b, 1.0));
 }
-BENCHMARK(BM_MmdGaussian)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MmdGaussian)->ArgName("beam_stride")->Arg(4)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -5,20 +5,34 @@
 # killed one resumed with --resume.
 #
 #   experiments/baselines/run.sh            (one process of 2 threads at a time)
+#   BEAMS=64 TRAIN=3200 EPOCHS=8 experiments/baselines/run.sh   (the dense 64 x 128 setting, issue 20:
+#                                            the recipe of models/glidr-dense-town, on its data)
 #
-# Environment: GLIDR (the binary; pin a copy, named by its commit), DATA (the town data set), RUNS
-# (scratch run folders), ROWS and SEEDS (a subset, in the order to run them).
-# Results land in experiments/baselines/results/ROW/seed-S/: config.json, losses.csv, eval.json,
-# binary.txt. experiments/baselines/tables.py builds Table 1 from them and the topology rows.
+# Environment: GLIDR (the binary; pin a copy, named by its commit), DATA (the town data set;
+# default /work/data/town, /work/data/town-main with BEAMS=64: the dense model's town), RUNS
+# (scratch run folders), ROWS and SEEDS (a subset, in the order to run them), BEAMS, TRAIN and
+# EPOCHS (16, 1200 and 6 unless set).
+# Results land in experiments/baselines/results/ROW/seed-S/ (ROW-dense-TRAINxEPOCHS/seed-S/ with
+# BEAMS=64): config.json, losses.csv, eval.json, binary.txt. experiments/baselines/tables.py
+# builds Table 1 from them and the topology rows.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
-DATA="${DATA:-/work/data/town}"
 RUNS="${RUNS:-/work/runs/baselines}"
 THREADS="${THREADS:-2}"
+BEAMS="${BEAMS:-16}"
+TRAIN="${TRAIN:-1200}"
+EPOCHS="${EPOCHS:-6}"
+suffix=""
+case "$BEAMS" in
+  16) DATA="${DATA:-/work/data/town}"
+      [ "$TRAIN.$EPOCHS" = 1200.6 ] || suffix="-${TRAIN}x$EPOCHS" ;;
+  64) DATA="${DATA:-/work/data/town-main}" suffix="-dense-${TRAIN}x$EPOCHS" ;;
+  *) echo "run.sh: BEAMS must be 16 or 64, not '$BEAMS'" >&2; exit 2 ;;
+esac
 
-common=(--data "$DATA" --epochs 6 --max-train 1200 --max-val 150 --batch 8 --threads "$THREADS")
+common=(--data "$DATA" --epochs "$EPOCHS" --max-train "$TRAIN" --max-val 150 --batch 8 --beams "$BEAMS" --threads "$THREADS")
 # ROW: flags. The CNN predicts offsets as the Graph rows do; DSLR decodes its 160-d code (no
 # offsets), in its three stages (2, 1 and 3 epochs: trainer.hpp's default split), MOVES the same
 # code in one adversarial stage; TopoAE its 2-d
@@ -35,18 +49,18 @@ read -r -a seeds <<<"${SEEDS:-0 1 2}"
 for seed in "${seeds[@]}"; do
   for row in "${order[@]}"; do
     [ -n "${rows[$row]+set}" ] || { echo "run.sh: unknown row '$row'" >&2; exit 2; }
-    run="$RUNS/$row-s$seed" keep="$here/results/$row/seed-$seed"
+    run="$RUNS/$row$suffix-s$seed" keep="$here/results/$row$suffix/seed-$seed"
     [ -f "$keep/eval.json" ] && continue
     mkdir -p "$RUNS" "$keep"
     resume=()
     [ -f "$run/last.pt" ] && resume=(--resume)
     # shellcheck disable=SC2086
     nice -n 10 "$GLIDR" train "${common[@]}" ${rows[$row]} --seed "$seed" --out "$run" "${resume[@]}" \
-      2>>"$RUNS/$row-s$seed.log" >/dev/null
+      2>>"$run.log" >/dev/null
     cp "$run/config.json" "$run/losses.csv" "$keep/"
     basename "$GLIDR" >"$keep/binary.txt"
     nice -n 10 "$GLIDR" eval --data "$DATA" --split test --models "$row=$run/best.pt" --per-scan --threads "$THREADS" \
-      --json "$keep/eval.json" 2>>"$RUNS/$row-s$seed.log" >/dev/null
+      --json "$keep/eval.json" 2>>"$run.log" >/dev/null
     echo "done $row seed $seed" >&2
   done
 done

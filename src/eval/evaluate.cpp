@@ -166,12 +166,15 @@ EvalResult evaluate(const EvalOptions& options) {
         if (m.model) m.result.infer_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         const auto& output = inference.xyz;
         const std::size_t n = std::size_t(m.height) * m.width;
+        std::vector<NodeImageView> outputs, targets;
+        std::vector<std::vector<std::uint8_t>> valids;
         for (int k = 0; k < b; ++k) {
-          const NodeImageView out{output.data() + 3 * k * n, nullptr, m.height, m.width};
-          const NodeImageView target{batch.target.data() + 3 * k * n, nullptr, m.height, m.width};
-          const std::vector<std::uint8_t> valid(batch.both_valid.begin() + std::ptrdiff_t(k * n),
-                                                batch.both_valid.begin() + std::ptrdiff_t((k + 1) * n));
-          m.metrics.add(out, target, valid);
+          outputs.push_back({output.data() + 3 * k * n, nullptr, m.height, m.width});
+          targets.push_back({batch.target.data() + 3 * k * n, nullptr, m.height, m.width});
+          valids.emplace_back(batch.both_valid.begin() + std::ptrdiff_t(k * n), batch.both_valid.begin() + std::ptrdiff_t((k + 1) * n));
+        }
+        m.metrics.add_batch(outputs, targets, valids);
+        for (int k = 0; k < b; ++k) {
           mask::MaskQuality scan_mask;
           score_mask(batch, k, output, inference.empty, options, scan_mask);
           m.result.mask.true_positive += scan_mask.true_positive;

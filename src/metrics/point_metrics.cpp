@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -31,6 +32,16 @@ double directed_chamfer(const Points3f& from, const Points3f& to) {
       std::plus<double>());
 }
 
+/// The exponents beyond which exp(-e) cannot change `row`: std::exp(-e) is exactly 0 past 746, and
+/// past (54 - ilogb(row)) ln 2 it is below 2^(ilogb(row) - 54), under half an ulp of row, so that
+/// row + exp(-e) rounds back to row. Skipping those terms leaves every row's sum bit for bit what
+/// the plain loop gives, and skips most of a scan's pairs (those more than about 8 m apart at
+/// sigma 1 m), whose exp was three quarters of a dense evaluation's time.
+double exp_limit(double row) {
+  constexpr double kUnderflow = 746.0, kLn2 = 0.6931471805599453;
+  return row > 0 ? std::min(kUnderflow, double(54 - std::ilogb(row)) * kLn2) : kUnderflow;
+}
+
 /// mean_{x in a, y in b} exp(-|x - y|^2 * gamma).
 double mean_kernel(const Points3f& a, const Points3f& b, double gamma) {
   const double sum = tbb::parallel_deterministic_reduce(
@@ -38,8 +49,13 @@ double mean_kernel(const Points3f& a, const Points3f& b, double gamma) {
       [&](const tbb::blocked_range<std::size_t>& rows, double partial) {
         for (std::size_t i = rows.begin(); i != rows.end(); ++i) {
           const Eigen::Vector3f x = a[i];
-          double row = 0;
-          for (const auto& y : b) row += std::exp(-double((x - y).squaredNorm()) * gamma);
+          double row = 0, limit = exp_limit(row);
+          for (const auto& y : b) {
+            const double e = double((x - y).squaredNorm()) * gamma;
+            if (e > limit) continue;
+            row += std::exp(-e);
+            limit = exp_limit(row);
+          }
           partial += row;
         }
         return partial;

@@ -39,6 +39,10 @@ class MetricAccumulator {
   /// One scan: output and target node images [H * W, 3] metres; `valid` [H * W] the evaluation
   /// mask (used by the paper variant).
   void add(const NodeImageView& output, const NodeImageView& target, const std::vector<std::uint8_t>& valid);
+  /// A batch of scans, as add() one by one (the same values, in the same order), the paper
+  /// variant's scans computed in parallel.
+  void add_batch(const std::vector<NodeImageView>& outputs, const std::vector<NodeImageView>& targets,
+                 const std::vector<std::vector<std::uint8_t>>& valids);
   /// Means over the scans added; MMD of a partial last batch included.
   MetricValues finish();
   std::int64_t scans() const { return scans_; }
@@ -48,6 +52,7 @@ class MetricAccumulator {
 
  private:
   void flush_mmd_batch();
+  void add_values(const MetricValues& scan);  // one scan of the paper variant
 
   MetricOptions options_;
   MetricValues sum_;

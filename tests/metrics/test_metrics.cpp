@@ -15,6 +15,7 @@
 #include "metrics/scan_metrics.hpp"
 #include "oracles/full_row_auction.hpp"
 #include "oracles/hungarian.hpp"
+#include "oracles/naive_mmd.hpp"
 #include "test_util.hpp"
 
 namespace glidr::metrics {
@@ -166,6 +167,26 @@ TEST(Mmd, HandComputed) {
   const double sigma = 2.0;
   EXPECT_NEAR(mmd_gaussian(a, b, sigma), std::sqrt(2 - 2 * std::exp(-9 / (2 * sigma * sigma))), 1e-12);
   EXPECT_NEAR(mmd_gaussian(a, a, sigma), 0.0, 1e-12);
+}
+
+TEST(Mmd, SkippingTheTermsThatCannotCountLeavesThePlainLoopsBits) {
+  // Real KITTI frames 0 and 1 (every 40th point: a whole scan's extent, 80 m), at the metric's
+  // sigma of 1 m and at sigmas where no term or most terms count; uniform sets at three scales,
+  // the smallest with every exp near 1, and a set that is its own neighbour (MMD 0).
+  Points3f scans[2];
+  for (int f = 0; f < 2; ++f) {
+    const auto raw = data::read_bin(test::kitti_sample() / ("velodyne/00000" + std::to_string(f) + ".bin"));
+    for (std::size_t p = 0; p < raw.size(); p += 40) scans[f].emplace_back(raw[p].x, raw[p].y, raw[p].z);
+  }
+  ASSERT_GT(scans[0].size(), 2000u);
+  for (const double sigma : {1.0, 0.05, 30.0}) {
+    EXPECT_EQ(mmd_gaussian(scans[0], scans[1], sigma), oracles::naive_mmd_gaussian(scans[0], scans[1], sigma)) << "sigma " << sigma;
+  }
+  for (const float extent : {0.01f, 3.f, 200.f}) {
+    const auto a = random_points(900, 21, extent), b = random_points(700, 22, extent);
+    EXPECT_EQ(mmd_gaussian(a, b, 1.0), oracles::naive_mmd_gaussian(a, b, 1.0)) << "extent " << extent;
+  }
+  EXPECT_EQ(mmd_gaussian(scans[0], scans[0], 1.0), oracles::naive_mmd_gaussian(scans[0], scans[0], 1.0));
 }
 
 TEST(Rmse, HandComputed) {
