@@ -11,6 +11,10 @@ the identity, a paired bootstrap over test scans (each scan's value averaged ove
 95 % percentile interval). Then the SLAM comparison of experiments/baselines/slam/ (slam.sh): each
 row's ATE and RPE per SLAM input, mean +- std over its seeds' checkpoints, beside the reference
 inputs; the best baseline is the one with the lowest mean CD in Table 1, as in the paper.
+Last, Table 1's dense 64 x 128 columns (issue 20): the baselines of results/ROW-dense-3200x8/
+(`BEAMS=64 TRAIN=3200 EPOCHS=8 run.sh`) beside the dense ship runs of experiments/topology/results/
+ship/ROW-dense-3200x8/ (the shipped models/glidr-dense-town), all at that recipe, on the dense test
+split of the realistic town (/work/data/town-main), with the same statistics.
 Standard library only.
 """
 import json
@@ -83,6 +87,50 @@ def main():
 
     best = min((r for r in rows if r[0] in BASELINES), key=lambda r: statistics.fmean(topology.method(e, r[0])["cd"] for e in r[2]), default=None)
     slam_tables(rows, best[0] if best else None)
+    dense_tables()
+
+
+DENSE = "-dense-3200x8"  # the recipe of models/glidr-dense-town: 3,200 training frames x 8 epochs
+SHIP_MODELS = {"graph": "graph-town", "authors-code": "authors-code"}  # ship.sh's model name of each row
+
+
+def dense_tables():
+    """Table 1's dense columns: (method name in eval.json, label, runs) a row."""
+    runs = load(os.path.join(here, "results"), [row + DENSE for row in BASELINES])
+    rows = [(row, BASELINES[row], runs[row + DENSE]) for row in BASELINES if row + DENSE in runs]
+    for row, model in SHIP_MODELS.items():
+        file = os.path.join(here, "..", "topology", "results", "ship", row + DENSE, "test.json")
+        if os.path.exists(file):
+            with open(file) as f:
+                rows.append((model, topology.LABELS[row], [{"seed": 0, "eval": json.load(f)}]))
+    if not rows:
+        return
+    print("\n## Table 1, dense 64 x 128\n")
+    print("Every row at the dense model's recipe (3,200 training frames x 8 epochs, batch 8, seed 0 and up),")
+    print("on the dense test split of the realistic town (sequence 09, 300 frames, paper metrics, metres);")
+    print("the GLiDR and Graph rows are ship.sh's (`BEAMS=64 TRAIN=3200 EPOCHS=8`), one seed each.\n")
+    identity = topology.method(rows[0][2][0], "identity", "dense")
+    header = "| method | seeds | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |"
+    lines = [header, "|---|---|" + "---|" * (len(METRICS) + 1)]
+    lines.append("| identity (the input) | - | " + " | ".join(f"{identity[m]:.4g}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
+    for name, label, entries in rows:
+        cells = [topology.mean_std([topology.method(e, name, "dense")[m] for e in entries]) for m in METRICS + ["mask_iou"]]
+        lines.append(f"| {label} | {len(entries)} | " + " | ".join(cells) + " |")
+    print("\n".join(lines))
+    print("\nDifference from the identity (method - identity), paired bootstrap over the test scans, 95 %")
+    print("interval, and the relative change of the mean:\n")
+    rng = random.Random(20)
+    lines = ["| method | " + " | ".join(m.upper() for m in METRICS) + " |", "|---|" + "---|" * len(METRICS)]
+    for name, label, entries in rows:
+        cells = []
+        for m in METRICS:
+            a = topology.per_scan_mean(entries, name, m, "dense")
+            b = [s[m] for s in identity["per_scan"]]
+            d = [x - y for x, y in zip(a, b)]
+            lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
+            cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    print("\n".join(lines))
 
 
 SLAM_INPUTS = ("output", "masked", "hybrid")

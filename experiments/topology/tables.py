@@ -65,13 +65,13 @@ def mean_std(values):
     return f"{statistics.mean(values):.4g} +- {statistics.stdev(values):.2g}"
 
 
-def method(entry, row):
-    return entry["eval"]["sparse"]["methods"][row]
+def method(entry, row, setting="sparse"):
+    return entry["eval"][setting]["methods"][row]
 
 
-def per_scan_mean(entries, row, metric):
+def per_scan_mean(entries, row, metric, setting="sparse"):
     """Each test scan's value averaged over the row's seeds."""
-    scans = [method(e, row)["per_scan"] for e in entries]
+    scans = [method(e, row, setting)["per_scan"] for e in entries]
     return [statistics.mean(s[i][metric] for s in scans) for i in range(len(scans[0]))]
 
 
