@@ -151,6 +151,8 @@ EvalResult evaluate(const EvalOptions& options) {
     const auto pairs = data::load_pair_file(dataset.files[f], dataset.layout);
     int count = pairs.count;
     if (options.max_frames > 0) count = int(std::min<std::int64_t>(count, options.max_frames - frames));
+    // Within a file too: a split can be one file of hundreds of frames (the dense test split: 25 min).
+    Progress file_progress("eval " + dataset.files[f].dynamic.lexically_relative(options.split_dir).string(), std::size_t(count), "frames");
     for (int first = 0; first < count; first += options.batch) {
       const int b = std::min(options.batch, count - first);
       // One sparsified batch per image size, shared by the methods of that setting.
@@ -186,7 +188,9 @@ EvalResult evaluate(const EvalOptions& options) {
         m.result.frames += b;
       }
       frames += b;
+      file_progress.update(std::size_t(first + b));
     }
+    file_progress.finish();
     progress.update(f + 1, std::to_string(frames) + " frames");
   }
   progress.finish(std::to_string(frames) + " frames");
