@@ -1,4 +1,4 @@
-// glidr slam-eval: odometry on dense static, dynamic sparse, segmented-out sparse and augmented
+// glidr slam-eval: odometry on dense static, dynamic sparse, segmented-out and moving-out sparse, and augmented
 // sparse versions of simulated sequences (--data), or on the raw, sparse and augmented sparse
 // scans of a real KITTI sequence with deskewing off and on (--kitti); the paper's ATE and RPE
 // tables.

@@ -20,7 +20,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "topology"))
 from tables import mean_difference, mean_std  # noqa: E402
 
-BASELINES = ["dense-static", "dynamic", "segmented-out"]
+BASELINES = ["dense-static", "dynamic", "segmented-out", "moving-out"]  # moving-out: slam-eval since 8323849+
 FIGURES = [("ate_m", "mean ATE (m)"), ("kitti_t_err_pct", "mean KITTI drift (%)"), ("rigidity", "mean rigidity (m)")]
 
 
@@ -44,12 +44,11 @@ def main():
         print("(no finished realisation yet)")
         return
     sequences = {s: sorted(runs[s]) for s in runs}
-    first = runs[min(runs)][sequences[min(runs)][0]]
-    inputs = BASELINES + sorted(n for n in first if n not in BASELINES)
-    for s in runs:
-        for q in runs[s]:
-            if sorted(runs[s][q]) != sorted(inputs):
-                raise SystemExit(f"realisations_tables.py: seed {s}, sequence {q} has other inputs than seed {min(runs)}")
+    # The inputs every unit has (a reference row that slam-eval gained later is left out until every
+    # seed is rerun); those only some have are named below the tables.
+    every = set.intersection(*(set(runs[s][q]) for s in runs for q in runs[s]))
+    some = set.union(*(set(runs[s][q]) for s in runs for q in runs[s])) - every
+    inputs = [b for b in BASELINES if b in every] + sorted(n for n in every if n not in BASELINES)
     print("# Simulated SLAM at full length, several towns\n")
     print("Built by `experiments/slam/realisations_tables.py` from `experiments/slam/realisations/` "
           "(`experiments/slam/realisations.sh`). Towns (simulator seeds): " + ", ".join(map(str, sorted(runs))) +
@@ -77,6 +76,8 @@ def main():
             b = units(runs, base, "ate_m")
             cells += ["-", "-"] if base == name else [mean_difference(a, b, rng), f"{sum(x < y for x, y in zip(a, b))} of {n}"]
         print(f"| {name} | " + " | ".join(cells) + " |")
+    if some:
+        print(f"\nLeft out, not measured in every unit: {', '.join(sorted(some))}.")
 
 
 if __name__ == "__main__":

@@ -56,4 +56,6 @@ bool is_movable(std::uint16_t semantic) {
   return semantic < movable.size() && movable[semantic];
 }
 
+bool is_moving(std::uint16_t semantic) { return semantic >= semantic::kMovingCar && semantic <= semantic::kMovingOtherVehicle; }
+
 }  // namespace glidr::data

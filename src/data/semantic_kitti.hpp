@@ -30,6 +30,9 @@ Rgb class_colour(std::uint16_t semantic);
 /// person 30, bicyclist 31, motorcyclist 32 and the moving-* classes 252-259.
 bool is_movable(std::uint16_t semantic);
 
+/// Moving: the moving-* classes 252-259 only (a parked car is movable, not moving).
+bool is_moving(std::uint16_t semantic);
+
 /// Named ids the rest of the code refers to.
 namespace semantic {
 inline constexpr std::uint16_t kUnlabeled = 0, kCar = 10, kBicycle = 11, kTruck = 18,

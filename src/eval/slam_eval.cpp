@@ -48,7 +48,7 @@ std::string format(double v) {
 }  // namespace
 
 std::vector<std::string> slam_methods(const SlamEvalOptions& options) {
-  std::vector<std::string> names = {"dense-static", "dynamic", "segmented-out"};
+  std::vector<std::string> names = {"dense-static", "dynamic", "segmented-out", "moving-out"};
   for (auto& name : model_input_names(options.models, options.slam_points)) names.push_back(std::move(name));
   return names;
 }
@@ -88,7 +88,7 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     const auto dir = options.root / "sequences" / id;
     auto dynamic = data::open_sequence(dir);
     auto statics = data::open_sequence(dir, std::filesystem::path("static") / "velodyne");
-    if (!dynamic.has_labels()) fail(dir / "labels", "the segmented-out method needs labels");
+    if (!dynamic.has_labels()) fail(dir / "labels", "the segmented-out and moving-out methods need labels");
     if (dynamic.poses.empty()) fail_io(dir / "poses.txt", "no such file (ground truth needed)");
     if (statics.frames() != dynamic.frames()) {
       fail(statics.dir / "static", std::to_string(statics.frames()) + " static scans for " + std::to_string(dynamic.frames()) + " dynamic ones");
@@ -112,12 +112,15 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
       std::vector<std::uint32_t> sparse_labels;
       const auto sparse_scan = data::sparse_scan(scan, sparse, &labels, &sparse_labels);
       run(1, sparse_scan, i);
-      Scan segmented;
+      Scan segmented, moving_out;
       for (std::size_t p = 0; p < sparse_scan.size(); ++p) {
-        if (!data::is_movable(data::semantic_id(sparse_labels[p]))) segmented.push_back(sparse_scan[p]);
+        const auto semantic = data::semantic_id(sparse_labels[p]);
+        if (!data::is_movable(semantic)) segmented.push_back(sparse_scan[p]);
+        if (!data::is_moving(semantic)) moving_out.push_back(sparse_scan[p]);
       }
       run(2, segmented, i);
-      std::size_t method = 3;
+      run(3, moving_out, i);
+      std::size_t method = 4;
       for (const auto& points : models.slam_inputs(scan, options.slam_points)) run(method++, points, i);
       progress.update(i + 1);
     }

@@ -4,6 +4,8 @@
 //   dense-static   the dense static twin (the upper bound);
 //   dynamic        the original dynamic scans, sparsified to the network's input;
 //   segmented-out  the same sparse scans with the movable classes removed by the labels;
+//   moving-out     the same sparse scans with only the moving-* classes removed (parked cars kept):
+//                  what a perfect mask of the moving objects alone would give;
 //   NAME/INPUT     each model's augmented frames as each SLAM input (augment/slam_points.hpp):
 //                  output (the network's points), masked, hybrid;
 // each scored against the ground-truth poses: ATE, RPE (delta 1 frame), KITTI segment errors, and

@@ -142,6 +142,15 @@ TEST(SemanticKitti, MovableClassesAreExactlyTheVehiclesPeopleAndMovingIds) {
   EXPECT_EQ(class_name(1234), "unknown");
 }
 
+TEST(SemanticKitti, MovingClassesAreExactlyTheMovingIds) {
+  // Every id of the table: moving exactly when its name says so (a parked car is movable only).
+  for (const auto& c : semantic_classes()) {
+    EXPECT_EQ(is_moving(c.id), class_name(c.id).rfind("moving-", 0) == 0) << c.id;
+  }
+  EXPECT_FALSE(is_moving(251));  // LiDAR-MOS's dynamic label, not a SemanticKITTI class
+  EXPECT_FALSE(is_moving(260));
+}
+
 TEST(Sequence, LabelFilesMustPairWithScans) {
   TempDir dir;
   std::filesystem::create_directories(dir / "seq/velodyne");

@@ -106,7 +106,7 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFramesWithOrWith
   options.png_dir = dir / "png";
   const auto result = slam_evaluate(options);
   const auto& methods = result.at("00");
-  ASSERT_EQ(methods.size(), 3u);  // dense-static, dynamic, segmented-out
+  ASSERT_EQ(methods.size(), 4u);  // dense-static, dynamic, segmented-out, moving-out
   EXPECT_EQ(methods.at("dense-static").trajectory.frames, 100u);
   EXPECT_LT(methods.at("dense-static").trajectory.ate.rmse_m, 0.05);
   EXPECT_LT(methods.at("dense-static").trajectory.rpe.trans_rmse_m, 0.04);  // 0.032 on the undulating roads
@@ -119,6 +119,8 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFramesWithOrWith
   EXPECT_LT(methods.at("dense-static").rigidity_m, methods.at("dynamic").rigidity_m);
   const auto md = to_markdown(result, slam_methods(options));
   EXPECT_NE(md.find("| segmented-out |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| moving-out |"), std::string::npos) << md;
+  EXPECT_EQ(methods.at("moving-out").trajectory.frames, 100u);
   EXPECT_NE(md.find("Rigidity"), std::string::npos) << md;
   EXPECT_TRUE(to_json(result)["00"]["dynamic"].contains("rigidity"));
   // The undulating roads (issue 16): the dense static scans register as well with their ground,
