@@ -4,17 +4,20 @@
 # chaotic (full-4223a12/NOTE.md: inputs equal to seven digits end 0.05-0.5 m apart), so each row
 # is measured on the SLAM sequences of several towns (simulator seeds): every frame, sparse
 # 16 x 128, ground removed (slam-eval's default), each model x each SLAM input beside
-# dense-static, dynamic and segmented-out. Results in experiments/slam/realisations/seed-S/
+# dense-static, dynamic, segmented-out and moving-out. Results in OUT/seed-S/
 # (slam-eval's sim.md and sim.json, models.txt); tables.py pools them. Resumable: a finished
 # seed is skipped.
 #
 #   experiments/slam/realisations.sh
 #   SEEDS="1 2 3" experiments/slam/realisations.sh
+#   MODELS=none OUT=experiments/slam/moving-out experiments/slam/realisations.sh   (the reference rows
+#       only, moving-out among them: slam-eval gained it after the realisations above were run)
 #
 # Environment: GLIDR (the binary), SEEDS (default 1 2 3 4 5), MODELS (NAME=CKPT,...; default the
-# shipped default model), TOWN1 (seed 1's town when it is already simulated, default
-# /work/data/town-main: `glidr simulate --preset town --seed 1`, kept), SCRATCH (where the other
-# seeds' SLAM sequences are simulated, 10 GB each, deleted after their run).
+# shipped default model; none: no model), OUT (default experiments/slam/realisations), TOWN1
+# (seed 1's town when it is already simulated, default /work/data/town-main: `glidr simulate
+# --preset town --seed 1`, kept), SCRATCH (where the other seeds' SLAM sequences are simulated,
+# 10 GB each, deleted after their run).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -24,9 +27,12 @@ MODELS="${MODELS:-glidr=$root/models/glidr-sparse-town/model.pt}"
 TOWN1="${TOWN1:-/work/data/town-main}"
 SCRATCH="${SCRATCH:-/work/data}"
 
-IFS=, read -r -a specs <<<"$MODELS"
+OUT="${OUT:-$here/realisations}"
+
+specs=() model=()
+[ "$MODELS" = none ] || { IFS=, read -r -a specs <<<"$MODELS"; model=(--model "$MODELS"); }
 for seed in $SEEDS; do
-  out="$here/realisations/seed-$seed"
+  out="$OUT/seed-$seed"
   [ -f "$out/sim.json" ] && continue
   mkdir -p "$out/png"
   data="$SCRATCH/town-slam-seed$seed" simulated=1
@@ -37,10 +43,10 @@ for seed in $SEEDS; do
     "$GLIDR" simulate --preset town --split slam --seed "$seed" --out "$data" >/dev/null
   fi
   : >"$out/models.txt"
-  for spec in "${specs[@]}"; do
+  for spec in "${specs[@]+"${specs[@]}"}"; do
     echo "${spec%%=*} $(sha256sum "${spec#*=}" | cut -d' ' -f1)" >>"$out/models.txt"
   done
-  "$GLIDR" slam-eval --data "$data" --sequences 10,11,12,13 --max-frames 0 --model "$MODELS" \
+  "$GLIDR" slam-eval --data "$data" --sequences 10,11,12,13 --max-frames 0 "${model[@]+"${model[@]}"}" \
     --png "$out/png" --json "$out/sim.json.part" >"$out/sim.md"
   mv "$out/sim.json.part" "$out/sim.json"
   [ "$simulated" = 0 ] || rm -rf "$data"
