@@ -34,6 +34,7 @@ BASELINES = {
     "topoae": "TopoAE (`--arch topoae --lambda-auto 1`)",
 }
 METRICS = topology.METRICS
+sig = topology.sig
 
 
 def load(results, rows):
@@ -64,7 +65,7 @@ def main():
     identity = rows[0][2][0]["eval"]["sparse"]["methods"]["identity"]
     header = "| method | seeds | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |"
     lines = [header, "|---|---|" + "---|" * (len(METRICS) + 1)]
-    lines.append("| identity (the input) | - | " + " | ".join(f"{identity[m]:.4g}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
+    lines.append("| identity (the input) | - | " + " | ".join(f"{sig(identity[m], 4)}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
     for row, label, entries in rows:
         cells = [topology.mean_std([topology.method(e, row)[m] for e in entries]) for m in METRICS]
         cells.append(topology.mean_std([topology.method(e, row)["mask_iou"] for e in entries]))
@@ -81,7 +82,7 @@ def main():
             b = [s[m] for s in entries[0]["eval"]["sparse"]["methods"]["identity"]["per_scan"]]
             d = [x - y for x, y in zip(a, b)]
             lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
-            cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
+            cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     print("\n".join(lines))
 
@@ -112,7 +113,7 @@ def dense_tables():
     identity = topology.method(rows[0][2][0], "identity", "dense")
     header = "| method | seeds | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |"
     lines = [header, "|---|---|" + "---|" * (len(METRICS) + 1)]
-    lines.append("| identity (the input) | - | " + " | ".join(f"{identity[m]:.4g}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
+    lines.append("| identity (the input) | - | " + " | ".join(f"{sig(identity[m], 4)}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
     for name, label, entries in rows:
         cells = [topology.mean_std([topology.method(e, name, "dense")[m] for e in entries]) for m in METRICS + ["mask_iou"]]
         lines.append(f"| {label} | {len(entries)} | " + " | ".join(cells) + " |")
@@ -128,7 +129,7 @@ def dense_tables():
             b = [s[m] for s in identity["per_scan"]]
             d = [x - y for x, y in zip(a, b)]
             lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
-            cells.append(f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
+            cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     print("\n".join(lines))
 

@@ -57,12 +57,19 @@ def load(results):
     return runs
 
 
+def sig(value, digits, sign=False):
+    """`value` to `digits` significant digits as %g writes it, but a large number as a plain
+    integer (60730, not 6.073e+04)."""
+    text = f"{value:{'+' if sign else ''}.{digits}g}"
+    return f"{float(text):{'+' if sign else ''}.0f}" if "e+" in text else text
+
+
 def mean_std(values):
     if not values:
         return "-"
     if len(values) == 1:
-        return f"{values[0]:.4g}"
-    return f"{statistics.mean(values):.4g} +- {statistics.stdev(values):.2g}"
+        return f"{sig(values[0], 4)}"
+    return f"{sig(statistics.mean(values), 4)} +- {sig(statistics.stdev(values), 2)}"
 
 
 def method(entry, row, setting="sparse"):
@@ -79,7 +86,7 @@ def mean_difference(a, b, rng):
     """mean(a - b) over paired values, with its bootstrap 95 % interval, as a table cell."""
     d = [x - y for x, y in zip(a, b)]
     lo, hi = bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
-    return f"{statistics.fmean(d):+.4g} [{lo:+.3g}, {hi:+.3g}]"
+    return f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}]"
 
 
 def pooled_counts(entries, row):
@@ -108,7 +115,7 @@ def validation_table(runs):
             continue
         best = {e["seed"]: min(h["val_l1"] for h in e["history"]) for e in entries}
         epochs = sorted({len(e["history"]) for e in entries})
-        cells = [f"{best[s]:.4g}" if s in best else "-" for s in (0, 1, 2)]
+        cells = [f"{sig(best[s], 4)}" if s in best else "-" for s in (0, 1, 2)]
         lines.append(f"| {LABELS[row]} | {'/'.join(map(str, epochs))} | " + " | ".join(cells) + f" | {mean_std(list(best.values()))} |")
     return "\n".join(lines)
 
@@ -120,8 +127,8 @@ def selection_table(runs):
         for e in sorted(runs.get(row, []), key=lambda e: e["seed"]):
             by_l1 = min(e["history"], key=lambda h: h["val_l1"])
             by_total = min(e["history"], key=lambda h: h["val_total"])
-            lines.append(f"| {LABELS[row]} | {e['seed']} | {int(by_l1['epoch'])} ({by_l1['val_l1']:.4g}) | "
-                         f"{int(by_total['epoch'])} ({by_total['val_l1']:.4g}) |")
+            lines.append(f"| {LABELS[row]} | {e['seed']} | {int(by_l1['epoch'])} ({sig(by_l1['val_l1'], 4)}) | "
+                         f"{int(by_total['epoch'])} ({sig(by_total['val_l1'], 4)}) |")
     return "\n".join(lines)
 
 
@@ -134,7 +141,7 @@ def test_table(runs):
     identity = any_entry["eval"]["sparse"]["methods"]["identity"]
     header = "| row | seeds | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |"
     lines = [header, "|---|---|" + "---|" * (len(METRICS) + 1)]
-    lines.append("| identity (the input) | - | " + " | ".join(f"{identity[m]:.4g}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
+    lines.append("| identity (the input) | - | " + " | ".join(f"{sig(identity[m], 4)}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
     for row in ROWS:
         entries = evaluated[row]
         if not entries:
@@ -224,7 +231,7 @@ def test_rows(methods, row, val_l1, rng):
     """identity, the Graph model (where it was evaluated beside) and ROW on one test split, each
     model's change against the identity; EMD "-" where the split was evaluated without it."""
     names = [name for name in ("identity", "graph", row) if name in methods]
-    fmt = lambda v: "-" if v is None else f"{v:.4g}"
+    fmt = lambda v: "-" if v is None else f"{sig(v, 4)}"
     lines = ["| model | val L1 | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU | CD vs identity | RMSE vs identity | EMD vs identity |",
              "|---|---|" + "---|" * (len(METRICS) + 4)]
     for name in names:
@@ -258,7 +265,7 @@ def ship_section(entry, rng):
     else:
         lines += [f"### {LABELS[row]}, {budget(entry)}, against the Graph model (`models/graph-sparse-town`, the default before it)", ""]
     if "history" in entry:
-        lines.append("Validation L1 by epoch: " + ", ".join(f"{h['val_l1']:.4g}" for h in entry["history"]) + ".")
+        lines.append("Validation L1 by epoch: " + ", ".join(f"{sig(h['val_l1'], 4)}" for h in entry["history"]) + ".")
         lines.append("")
     lines += test_rows(methods, model, val_l1, rng)
     if "fresh" in entry:
@@ -283,7 +290,7 @@ def ship_section(entry, rng):
         lines.append("| model | " + " | ".join(m.upper() for m in METRICS if m != "emd") + " | mask IoU |")
         lines.append("|---|" + "---|" * len(METRICS))
         for name in (n for n in ("identity", "graph", model) if n in v):
-            lines.append(f"| {name} | " + " | ".join(f"{v[name][k]:.4g}" for k in METRICS if k != "emd") + f" | {v[name]['mask_iou']:.3f} |")
+            lines.append(f"| {name} | " + " | ".join(f"{sig(v[name][k], 4)}" for k in METRICS if k != "emd") + f" | {v[name]['mask_iou']:.3f} |")
     lines.append("")
     return lines
 
@@ -319,7 +326,7 @@ def paired_rows(pairs, rng):
             for a, b in zip(ours["identity"]["per_scan"], theirs["identity"]["per_scan"]))
         if not same:
             raise SystemExit(f"tables.py: {label}: the two ship runs were tested on different towns")
-        cells = [f"{one['diagnose']['val_l1'] - other['diagnose']['val_l1']:+.4g}"
+        cells = [f"{sig(one['diagnose']['val_l1'] - other['diagnose']['val_l1'], 4, True)}"
                  if "diagnose" in one and "diagnose" in other else "-"]
         a, b = ours[one["model"]], theirs[other["model"]]
         cells += [mean_difference([x[k] for x in a["per_scan"]], [y[k] for y in b["per_scan"]], rng) for k in METRICS]
