@@ -132,6 +132,24 @@ def dense_tables():
             cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     print("\n".join(lines))
+    shipped = [r for r in rows if r[0] == SHIP_MODELS["authors-code"]]
+    others = [r for r in rows if r[0] != SHIP_MODELS["authors-code"]]
+    if not shipped or not others:
+        return
+    print("\nThe shipped dense model against each other row (shipped - row; negative: the shipped model is")
+    print("better), paired over the test scans as above:\n")
+    glidr = shipped[0]
+    lines = ["| row | " + " | ".join(m.upper() for m in METRICS) + " |", "|---|" + "---|" * len(METRICS)]
+    for name, label, entries in others:
+        cells = []
+        for m in METRICS:
+            a = topology.per_scan_mean(glidr[2], glidr[0], m, "dense")
+            b = topology.per_scan_mean(entries, name, m, "dense")
+            d = [x - y for x, y in zip(a, b)]
+            lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
+            cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}]")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    print("\n".join(lines))
 
 
 SLAM_INPUTS = ("output", "masked", "hybrid")
