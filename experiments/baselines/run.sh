@@ -13,7 +13,8 @@
 # (scratch run folders), ROWS and SEEDS (a subset, in the order to run them), BEAMS, TRAIN and
 # EPOCHS (16, 1200 and 6 unless set).
 # Results land in experiments/baselines/results/ROW/seed-S/ (ROW-dense-TRAINxEPOCHS/seed-S/ with
-# BEAMS=64): config.json, losses.csv, eval.json, binary.txt. experiments/baselines/tables.py
+# BEAMS=64): config.json, losses.csv, eval.json, binary.txt (and, dense, kitti.json and
+# kitti-classes.json: the mask on the labelled real frames). experiments/baselines/tables.py
 # builds Table 1 from them and the topology rows.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -32,6 +33,7 @@ case "$BEAMS" in
   *) echo "run.sh: BEAMS must be 16 or 64, not '$BEAMS'" >&2; exit 2 ;;
 esac
 
+kitti="$root/../shared/data/kitti-00-sample/sequences/00"
 common=(--data "$DATA" --epochs "$EPOCHS" --max-train "$TRAIN" --max-val 150 --batch 8 --beams "$BEAMS" --threads "$THREADS")
 # ROW: flags. The CNN predicts offsets as the Graph rows do; DSLR decodes its 160-d code (no
 # offsets), in its three stages (2, 1 and 3 epochs: trainer.hpp's default split), MOVES the same
@@ -50,17 +52,27 @@ for seed in "${seeds[@]}"; do
   for row in "${order[@]}"; do
     [ -n "${rows[$row]+set}" ] || { echo "run.sh: unknown row '$row'" >&2; exit 2; }
     run="$RUNS/$row$suffix-s$seed" keep="$here/results/$row$suffix/seed-$seed"
-    [ -f "$keep/eval.json" ] && continue
-    mkdir -p "$RUNS" "$keep"
-    resume=()
-    [ -f "$run/last.pt" ] && resume=(--resume)
-    # shellcheck disable=SC2086
-    nice -n 10 "$GLIDR" train "${common[@]}" ${rows[$row]} --seed "$seed" --out "$run" "${resume[@]}" \
-      2>>"$run.log" >/dev/null
-    cp "$run/config.json" "$run/losses.csv" "$keep/"
-    basename "$GLIDR" >"$keep/binary.txt"
-    nice -n 10 "$GLIDR" eval --data "$DATA" --split test --models "$row=$run/best.pt" --per-scan --threads "$THREADS" \
-      --json "$keep/eval.json" 2>>"$run.log" >/dev/null
-    echo "done $row seed $seed" >&2
+    if [ ! -f "$keep/eval.json" ]; then
+      mkdir -p "$RUNS" "$keep"
+      resume=()
+      [ -f "$run/last.pt" ] && resume=(--resume)
+      # shellcheck disable=SC2086
+      nice -n 10 "$GLIDR" train "${common[@]}" ${rows[$row]} --seed "$seed" --out "$run" "${resume[@]}" \
+        2>>"$run.log" >/dev/null
+      cp "$run/config.json" "$run/losses.csv" "$keep/"
+      basename "$GLIDR" >"$keep/binary.txt"
+      nice -n 10 "$GLIDR" eval --data "$DATA" --split test --models "$row=$run/best.pt" --per-scan --threads "$THREADS" \
+        --json "$keep/eval.json" 2>>"$run.log" >/dev/null
+      echo "done $row seed $seed" >&2
+    fi
+    # The mask on the three labelled real KITTI frames (dense rows; the sparse ones are in the mask
+    # section of docs/RESULTS.md): augment --json's mask figures and the false alarms by class.
+    if [ "$BEAMS" = 64 ] && [ ! -f "$keep/kitti.json" ] && [ -f "$run/best.pt" ]; then
+      rm -rf "$run-kitti"
+      nice -n 10 "$GLIDR" augment --model "$run/best.pt" --in "$kitti" --threads "$THREADS" --out "$run-kitti" --json 2>>"$run.log" |
+        python3 -c 'import json, sys; print(json.dumps({"mask": json.load(sys.stdin)["mask"]}))' >"$keep/kitti.json.part"
+      python3 "$root/experiments/mask_support/false_alarms.py" "$kitti" "$run-kitti" >"$keep/kitti-classes.json"
+      mv "$keep/kitti.json.part" "$keep/kitti.json"
+    fi
   done
 done

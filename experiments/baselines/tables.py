@@ -95,15 +95,27 @@ DENSE = "-dense-3200x8"  # the recipe of models/glidr-dense-town: 3,200 training
 SHIP_MODELS = {"graph": "graph-town", "authors-code": "authors-code"}  # ship.sh's model name of each row
 
 
+def read_json(file):
+    with open(file) as f:
+        return json.load(f)
+
+
 def dense_tables():
     """Table 1's dense columns: (method name in eval.json, label, runs) a row."""
     runs = load(os.path.join(here, "results"), [row + DENSE for row in BASELINES])
     rows = [(row, BASELINES[row], runs[row + DENSE]) for row in BASELINES if row + DENSE in runs]
+    # The mask on the labelled real frames: (label, seed, mask, false alarms by class) a run.
+    real = [(BASELINES[row], seed_dir, read_json(os.path.join(folder, seed_dir, "kitti.json"))["mask"],
+             read_json(os.path.join(folder, seed_dir, "kitti-classes.json")))
+            for row in BASELINES for folder in [os.path.join(here, "results", row + DENSE)] if os.path.isdir(folder)
+            for seed_dir in sorted(os.listdir(folder)) if os.path.exists(os.path.join(folder, seed_dir, "kitti.json"))]
     for row, model in SHIP_MODELS.items():
-        file = os.path.join(here, "..", "topology", "results", "ship", row + DENSE, "test.json")
-        if os.path.exists(file):
-            with open(file) as f:
-                rows.append((model, topology.LABELS[row], [{"seed": 0, "eval": json.load(f)}]))
+        folder = os.path.join(here, "..", "topology", "results", "ship", row + DENSE)
+        if os.path.exists(os.path.join(folder, "test.json")):
+            rows.append((model, topology.LABELS[row], [{"seed": 0, "eval": read_json(os.path.join(folder, "test.json"))}]))
+        if os.path.exists(os.path.join(folder, f"kitti-{model}.json")):
+            real.append((topology.LABELS[row], "seed-0", read_json(os.path.join(folder, f"kitti-{model}.json"))["mask"],
+                         read_json(os.path.join(folder, f"kitti-{model}-classes.json"))))
     if not rows:
         return
     print("\n## Table 1, dense 64 x 128\n")
@@ -132,6 +144,16 @@ def dense_tables():
             cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     print("\n".join(lines))
+    if real:
+        classes = ["vegetation", "trunk", "pole", "other-object", "building"]
+        print("\nThe mask on the three labelled real KITTI frames (`kitti-00-sample`, raw 64-beam points, object")
+        print("voting on); false alarms: points of a static class called dynamic, of all that class's points:\n")
+        lines = ["| row | seed | precision | recall | IoU | " + " | ".join(classes) + " |", "|---|---|---|---|---|" + "---|" * len(classes)]
+        for label, seed, mask, alarms in real:
+            cells = [f"{mask['precision']:.3f}", f"{mask['recall']:.3f}", f"{mask['iou']:.3f}"]
+            cells += [f"{alarms[k][0]} of {alarms[k][1]}" if k in alarms else "-" for k in classes]
+            lines.append(f"| {label} | {seed.split('-')[1]} | " + " | ".join(cells) + " |")
+        print("\n".join(lines))
     shipped = [r for r in rows if r[0] == SHIP_MODELS["authors-code"]]
     others = [r for r in rows if r[0] != SHIP_MODELS["authors-code"]]
     if not shipped or not others:
