@@ -25,11 +25,13 @@ void draw_segment(data::RgbImage& image, double x0, double y0, double x1, double
 }
 
 /// World x-y to picture pixels: seen from above with x up the picture and y to the left
-/// (data::birds_eye_view's convention), equal scales, a 5 % margin, at least 1 m across.
+/// (data::birds_eye_view's convention), equal scales, a 5 % margin, at least 1 m across, in the
+/// picture below its top `top` pixels (the title and legend's band, kept clear of the paths).
 struct PictureFrame {
   double scale = 1, cx = 0, cy = 0;
-  int size = 0;
-  PictureFrame(const std::vector<const Trajectory*>& trajectories, int picture_size) : size(picture_size) {
+  int size = 0, top = 0;
+  PictureFrame(const std::vector<const Trajectory*>& trajectories, int picture_size, int legend_top)
+      : size(picture_size), top(std::min(legend_top, picture_size / 2)) {
     double min_x = 1e300, max_x = -1e300, min_y = 1e300, max_y = -1e300;
     for (const Trajectory* t : trajectories) {
       if (!t) continue;
@@ -41,12 +43,12 @@ struct PictureFrame {
       }
     }
     const double span = std::max({max_x - min_x, max_y - min_y, 1.0});
-    scale = 0.9 * (size - 2) / span;
+    scale = 0.9 * (size - top - 2) / span;
     cx = 0.5 * (min_x + max_x);
     cy = 0.5 * (min_y + max_y);
   }
   double px(const Eigen::Matrix4d& T) const { return 0.5 * size - scale * (T(1, 3) - cy); }
-  double py(const Eigen::Matrix4d& T) const { return 0.5 * size - scale * (T(0, 3) - cx); }
+  double py(const Eigen::Matrix4d& T) const { return top + 0.5 * (size - top) - scale * (T(0, 3) - cx); }
 };
 
 void draw_ground_truth(data::RgbImage& image, const PictureFrame& f, const Trajectory* ground_truth) {
@@ -72,7 +74,7 @@ data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* 
   if (size < 16) throw Error("trajectory_picture: size must be at least 16 pixels");
   data::RgbImage image(size, size, {255, 255, 255});
   if (estimate.empty()) return image;
-  const PictureFrame f({&estimate, ground_truth}, size);
+  const PictureFrame f({&estimate, ground_truth}, size, ground_truth ? 62 : 46);
   draw_ground_truth(image, f, ground_truth);
   for (std::size_t i = 1; i < estimate.size(); ++i) {
     const float t = float(i) / float(estimate.size());
@@ -92,7 +94,7 @@ data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimate
   data::RgbImage image(size, size, {255, 255, 255});
   std::vector<const Trajectory*> all = {ground_truth};
   for (const auto& e : estimates) all.push_back(&e.poses);
-  const PictureFrame f(all, size);
+  const PictureFrame f(all, size, 30 + 16 * int(estimates.size() + (ground_truth ? 1 : 0)));
   draw_ground_truth(image, f, ground_truth);
   for (std::size_t k = 0; k < estimates.size(); ++k) {
     const auto& poses = estimates[k].poses;
