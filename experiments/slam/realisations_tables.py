@@ -11,6 +11,7 @@ four sequences"), then mean +- sample std over the towns; differences are paired
 library only.
 """
 import json
+import os
 import random
 import statistics
 import sys
@@ -50,7 +51,8 @@ def main():
     some = set.union(*(set(runs[s][q]) for s in runs for q in runs[s])) - every
     inputs = [b for b in BASELINES if b in every] + sorted(n for n in every if n not in BASELINES)
     print("# Simulated SLAM at full length, several towns\n")
-    print("Built by `experiments/slam/realisations_tables.py` from `experiments/slam/realisations/` "
+    shown = os.path.relpath(folder.resolve(), HERE.parent.parent)
+    print(f"Built by `experiments/slam/realisations_tables.py {shown}` from `{shown}/` "
           "(`experiments/slam/realisations.sh`). Towns (simulator seeds): " + ", ".join(map(str, sorted(runs))) +
           f"; sequences {', '.join(sequences[min(runs)])}, every frame, sparse 16 x 128, ground removed.\n")
     for figure, label in FIGURES:
