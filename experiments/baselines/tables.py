@@ -132,7 +132,8 @@ def dense_tables():
     print("\n".join(lines))
     print("\nDifference from the identity (method - identity), paired bootstrap over the test scans, 95 %")
     print("interval, and the relative change of the mean:\n")
-    rng = random.Random(20)
+    # Each cell's own draws (seeded by its row and metric), so that a row's interval does not move
+    # when another row arrives.
     lines = ["| method | " + " | ".join(m.upper() for m in METRICS) + " |", "|---|" + "---|" * len(METRICS)]
     for name, label, entries in rows:
         cells = []
@@ -140,7 +141,7 @@ def dense_tables():
             a = topology.per_scan_mean(entries, name, m, "dense")
             b = [s[m] for s in identity["per_scan"]]
             d = [x - y for x, y in zip(a, b)]
-            lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
+            lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), random.Random(f"dense {name} {m} identity"))
             cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     print("\n".join(lines))
@@ -168,7 +169,7 @@ def dense_tables():
             a = topology.per_scan_mean(glidr[2], glidr[0], m, "dense")
             b = topology.per_scan_mean(entries, name, m, "dense")
             d = [x - y for x, y in zip(a, b)]
-            lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
+            lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), random.Random(f"dense {name} {m} shipped"))
             cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}]")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     print("\n".join(lines))
