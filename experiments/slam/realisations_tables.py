@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Pools the full-length simulated SLAM runs of several towns (experiments/slam/realisations.sh).
 
-    python3 experiments/slam/realisations_tables.py [REALISATIONS_DIR] > experiments/slam/realisations/TABLES.md
+    python3 experiments/slam/realisations_tables.py [REALISATIONS_DIR [SETTING]] > experiments/slam/realisations/TABLES.md
 
 REALISATIONS_DIR (default: realisations/ beside this script) holds seed-S/sim.json, as
 `glidr slam-eval --json` writes it: {SEQUENCE: {INPUT: {ate_m, kitti_t_err_pct, rigidity, ...}}}.
 Each input's ATE is averaged over the four sequences of each town (the issue's "mean ATE over the
 four sequences"), then mean +- sample std over the towns; differences are paired over the
-(town, sequence) units, with a bootstrap over those units (95 % percentile interval). Standard
-library only.
+(town, sequence) units, with a bootstrap over those units (95 % percentile interval). SETTING
+names the scans' image in the header (default "sparse 16 x 128"). Standard library only.
 """
 import json
 import os
@@ -40,6 +40,7 @@ def units(runs, name, figure):
 
 def main():
     folder = Path(sys.argv[1]) if len(sys.argv) > 1 else HERE / "realisations"
+    setting = sys.argv[2] if len(sys.argv) > 2 else "sparse 16 x 128"
     runs = load(folder)
     if not runs:
         print("(no finished realisation yet)")
@@ -54,7 +55,7 @@ def main():
     shown = os.path.relpath(folder.resolve(), HERE.parent.parent)
     print(f"Built by `experiments/slam/realisations_tables.py {shown}` from `{shown}/` "
           "(`experiments/slam/realisations.sh`). Towns (simulator seeds): " + ", ".join(map(str, sorted(runs))) +
-          f"; sequences {', '.join(sequences[min(runs)])}, every frame, sparse 16 x 128, ground removed.\n")
+          f"; sequences {', '.join(sequences[min(runs)])}, every frame, {setting}, ground removed.\n")
     for figure, label in FIGURES:
         print(f"## {label}: each town's mean over its sequences\n")
         print("| input | " + " | ".join(f"seed {s}" for s in sorted(runs)) + " | mean +- std over towns | median over the units |")
