@@ -232,5 +232,43 @@ TEST(Accumulator, AveragesScansAndUsesTheMaskInThePaperVariant) {
   EXPECT_THROW(parse_variant("best"), Error);
 }
 
+TEST(Accumulator, ABatchInParallelGivesWhatItsScansGiveOneByOne) {
+  // Five 8 x 16 scans of random points and masks, both variants (authors-code's MMD per batch of 2).
+  constexpr int kHeight = 8, kWidth = 16, kScans = 5;
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<float> u(-20.f, 20.f);
+  std::vector<std::vector<float>> outputs(kScans), targets(kScans);
+  std::vector<std::vector<std::uint8_t>> valids(kScans);
+  std::vector<NodeImageView> out_views, target_views;
+  for (int k = 0; k < kScans; ++k) {
+    for (int p = 0; p < 3 * kHeight * kWidth; ++p) outputs[k].push_back(u(rng)), targets[k].push_back(u(rng));
+    for (int p = 0; p < kHeight * kWidth; ++p) valids[k].push_back(std::uint8_t(rng() % 4 != 0));
+    out_views.push_back({outputs[k].data(), nullptr, kHeight, kWidth});
+    target_views.push_back({targets[k].data(), nullptr, kHeight, kWidth});
+  }
+  for (const char* variant : {"paper", "authors-code"}) {
+    MetricOptions options;
+    options.variant = parse_variant(variant);
+    options.mmd_batch = 2;
+    MetricAccumulator one_by_one(options), batch(options);
+    for (int k = 0; k < kScans; ++k) one_by_one.add(out_views[k], target_views[k], valids[k]);
+    batch.add_batch(out_views, target_views, valids);
+    ASSERT_EQ(batch.per_scan().size(), one_by_one.per_scan().size()) << variant;
+    for (std::size_t k = 0; k < batch.per_scan().size(); ++k) {
+      const auto &a = batch.per_scan()[k], &b = one_by_one.per_scan()[k];
+      EXPECT_EQ(std::vector<double>({a.cd, a.emd, a.jsd, a.mmd, a.rmse}), std::vector<double>({b.cd, b.emd, b.jsd, b.mmd, b.rmse}))
+          << variant << " scan " << k;
+    }
+    const auto a = batch.finish(), b = one_by_one.finish();
+    EXPECT_EQ(std::vector<double>({a.cd, a.emd, a.jsd, a.mmd, a.rmse}), std::vector<double>({b.cd, b.emd, b.jsd, b.mmd, b.rmse})) << variant;
+    EXPECT_GT(a.emd, 0.0) << variant;
+  }
+  MetricAccumulator accumulator(MetricOptions{});
+  EXPECT_THROW(accumulator.add_batch(out_views, target_views, {valids[0]}), Error);  // counts disagree
+  auto short_mask = valids;
+  short_mask[3].pop_back();
+  EXPECT_THROW(accumulator.add_batch(out_views, target_views, short_mask), Error);
+}
+
 }  // namespace
 }  // namespace glidr::metrics
