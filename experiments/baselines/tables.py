@@ -62,33 +62,39 @@ def main():
     if not rows:
         print("(no evaluated run yet)")
         return
-    identity = rows[0][2][0]["eval"]["sparse"]["methods"]["identity"]
-    header = "| method | seeds | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |"
-    lines = [header, "|---|---|" + "---|" * (len(METRICS) + 1)]
-    lines.append("| identity (the input) | - | " + " | ".join(f"{sig(identity[m], 4)}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
-    for row, label, entries in rows:
-        cells = [topology.mean_std([topology.method(e, row)[m] for e in entries]) for m in METRICS]
-        cells.append(topology.mean_std([topology.method(e, row)["mask_iou"] for e in entries]))
-        lines.append(f"| {label} | {len(entries)} | " + " | ".join(cells) + " |")
-    print("\n".join(lines))
-    print("\nDifference from the identity (method - identity; negative is better but for the mask), paired")
-    print("bootstrap over the test scans, 95 % interval, and the relative change of the mean:\n")
-    rng = random.Random(17)
-    lines = ["| method | " + " | ".join(m.upper() for m in METRICS) + " |", "|---|" + "---|" * len(METRICS)]
-    for row, label, entries in rows:
-        cells = []
-        for m in METRICS:
-            a = topology.per_scan_mean(entries, row, m)
-            b = [s[m] for s in entries[0]["eval"]["sparse"]["methods"]["identity"]["per_scan"]]
-            d = [x - y for x, y in zip(a, b)]
-            lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), rng)
-            cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    print("\n".join(lines))
+    rng = random.Random(17)  # one sequence of draws over the sparse table's cells, as before
+    print_table1(rows, "sparse", "method - identity; negative is better but for the mask", lambda name, m: rng)
 
     best = min((r for r in rows if r[0] in BASELINES), key=lambda r: statistics.fmean(topology.method(e, r[0])["cd"] for e in r[2]), default=None)
     slam_tables(rows, best[0] if best else None)
     dense_tables()
+
+
+def print_table1(rows, setting, sign_note, rng_for):
+    """Table 1 in `setting` ("sparse" or "dense"): each row's mean +- std over its seeds, then its
+    difference from the identity (each scan's value averaged over the row's seeds), with a paired
+    bootstrap interval drawn from rng_for(name, metric), and the relative change of the mean. Rows:
+    (method name in eval.json, label, runs)."""
+    identity = topology.method(rows[0][2][0], "identity", setting)
+    header = "| method | seeds | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |"
+    lines = [header, "|---|---|" + "---|" * (len(METRICS) + 1)]
+    lines.append("| identity (the input) | - | " + " | ".join(f"{sig(identity[m], 4)}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
+    for name, label, entries in rows:
+        cells = [topology.mean_std([topology.method(e, name, setting)[m] for e in entries]) for m in METRICS + ["mask_iou"]]
+        lines.append(f"| {label} | {len(entries)} | " + " | ".join(cells) + " |")
+    print("\n".join(lines))
+    print(f"\nDifference from the identity ({sign_note}), paired")
+    print("bootstrap over the test scans, 95 % interval, and the relative change of the mean:\n")
+    lines = ["| method | " + " | ".join(m.upper() for m in METRICS) + " |", "|---|" + "---|" * len(METRICS)]
+    for name, label, entries in rows:
+        cells = []
+        for m in METRICS:
+            a = topology.per_scan_mean(entries, name, m, setting)
+            b = [s[m] for s in topology.method(entries[0], "identity", setting)["per_scan"]]
+            change = 100 * statistics.fmean(x - y for x, y in zip(a, b)) / statistics.fmean(b)
+            cells.append(f"{topology.mean_difference(a, b, rng_for(name, m))} ({change:+.0f} %)")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    print("\n".join(lines))
 
 
 DENSE = "-dense-3200x8"  # the recipe of models/glidr-dense-town: 3,200 training frames x 8 epochs
@@ -122,29 +128,9 @@ def dense_tables():
     print("Every row at the dense model's recipe (3,200 training frames x 8 epochs, batch 8, seed 0 and up),")
     print("on the dense test split of the realistic town (sequence 09, 300 frames, paper metrics, metres);")
     print("the GLiDR and Graph rows are ship.sh's (`BEAMS=64 TRAIN=3200 EPOCHS=8`), one seed each.\n")
-    identity = topology.method(rows[0][2][0], "identity", "dense")
-    header = "| method | seeds | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |"
-    lines = [header, "|---|---|" + "---|" * (len(METRICS) + 1)]
-    lines.append("| identity (the input) | - | " + " | ".join(f"{sig(identity[m], 4)}" for m in METRICS) + f" | {identity['mask_iou']:.3f} |")
-    for name, label, entries in rows:
-        cells = [topology.mean_std([topology.method(e, name, "dense")[m] for e in entries]) for m in METRICS + ["mask_iou"]]
-        lines.append(f"| {label} | {len(entries)} | " + " | ".join(cells) + " |")
-    print("\n".join(lines))
-    print("\nDifference from the identity (method - identity), paired bootstrap over the test scans, 95 %")
-    print("interval, and the relative change of the mean:\n")
     # Each cell's own draws (seeded by its row and metric), so that a row's interval does not move
     # when another row arrives.
-    lines = ["| method | " + " | ".join(m.upper() for m in METRICS) + " |", "|---|" + "---|" * len(METRICS)]
-    for name, label, entries in rows:
-        cells = []
-        for m in METRICS:
-            a = topology.per_scan_mean(entries, name, m, "dense")
-            b = [s[m] for s in identity["per_scan"]]
-            d = [x - y for x, y in zip(a, b)]
-            lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), random.Random(f"dense {name} {m} identity"))
-            cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}] ({100 * statistics.fmean(d) / statistics.fmean(b):+.0f} %)")
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    print("\n".join(lines))
+    print_table1(rows, "dense", "method - identity", lambda name, m: random.Random(f"dense {name} {m} identity"))
     if real:
         classes = ["vegetation", "trunk", "pole", "other-object", "building"]
         print("\nThe mask on the three labelled real KITTI frames (`kitti-00-sample`, raw 64-beam points, object")
@@ -164,13 +150,9 @@ def dense_tables():
     glidr = shipped[0]
     lines = ["| row | " + " | ".join(m.upper() for m in METRICS) + " |", "|---|" + "---|" * len(METRICS)]
     for name, label, entries in others:
-        cells = []
-        for m in METRICS:
-            a = topology.per_scan_mean(glidr[2], glidr[0], m, "dense")
-            b = topology.per_scan_mean(entries, name, m, "dense")
-            d = [x - y for x, y in zip(a, b)]
-            lo, hi = topology.bootstrap(lambda idx: statistics.fmean(d[i] for i in idx), len(d), random.Random(f"dense {name} {m} shipped"))
-            cells.append(f"{sig(statistics.fmean(d), 4, True)} [{sig(lo, 3, True)}, {sig(hi, 3, True)}]")
+        cells = [topology.mean_difference(topology.per_scan_mean(glidr[2], glidr[0], m, "dense"),
+                                          topology.per_scan_mean(entries, name, m, "dense"), random.Random(f"dense {name} {m} shipped"))
+                 for m in METRICS]
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     print("\n".join(lines))
 
