@@ -14,7 +14,7 @@ function(glidr_test name)
 endfunction()
 
 glidr_test(data
-  SOURCES data/test_kitti.cpp data/test_npy.cpp data/test_projection.cpp data/test_files.cpp data/test_allocator.cpp
+  SOURCES data/test_kitti.cpp data/test_npy.cpp data/test_projection.cpp data/test_files.cpp data/test_allocator.cpp data/test_progress.cpp
   DEPS glidr_data)
 glidr_test(sim SOURCES sim/test_sim.cpp DEPS glidr_sim)
 glidr_test(pairs SOURCES pairs/test_pairs.cpp DEPS glidr_pairs glidr_sim)

@@ -22,6 +22,7 @@ double Progress::elapsed_seconds() const {
 }
 
 void Progress::update(std::size_t done, const std::string& extra) {
+  done_ = done;
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_print_).count();
   if (since < interval_s_) return;
@@ -29,7 +30,7 @@ void Progress::update(std::size_t done, const std::string& extra) {
   print(done, extra, false);
 }
 
-void Progress::finish(const std::string& extra) { print(total_, extra, true); }
+void Progress::finish(const std::string& extra) { print(done_, extra, true); }
 
 void Progress::print(std::size_t done, const std::string& extra, bool final_line) {
   const double elapsed = elapsed_seconds();

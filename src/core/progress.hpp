@@ -11,14 +11,15 @@ class Progress {
   Progress(std::string label, std::size_t total, std::string unit = "frames");
   /// Reports `done` items; `extra` is appended (e.g. "loss 0.12").
   void update(std::size_t done, const std::string& extra = "");
-  /// Prints the final line.
+  /// Prints the final line with the items last reported done: work stopped early (a frame
+  /// limit) says how far it got, not the total.
   void finish(const std::string& extra = "");
   double elapsed_seconds() const;
 
  private:
   void print(std::size_t done, const std::string& extra, bool final_line);
   std::string label_, unit_;
-  std::size_t total_;
+  std::size_t total_, done_ = 0;
   bool tty_;
   double interval_s_;  // between lines: 0.2 s on a terminal, else 5 s or $GLIDR_PROGRESS_SECONDS
   std::chrono::steady_clock::time_point start_, last_print_;
