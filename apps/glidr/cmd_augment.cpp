@@ -2,6 +2,7 @@
 // of the input points out (paper, Sec. 4). Scans (.bin), range images (.npy) or a whole sequence.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -39,8 +40,8 @@ void register_augment(CLI::App& app) {
                   "vote: each object of the non-ground points (voxel-connected) takes its majority's label, made dynamic "
                   "as a whole only if it is shaped like a road vehicle; none: each point's own test")
       ->capture_default_str();
-  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
-  cmd->add_option("--max-frames", run->max_frames, "Only the first N frames (0: all)")->capture_default_str();
+  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-frames", run->max_frames, "Only the first N frames (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--slam-points", flags->slam_points,
                   "What velodyne/ and ply/ hold: masked (the input's static points; odometry does best with them), output "
                   "(the network's augmented static scan) or hybrid (the masked points and the network's where the input is "
@@ -49,7 +50,7 @@ void register_augment(CLI::App& app) {
   cmd->add_flag("--json", flags->json, "Print the summary as JSON");
   add_image_flags(cmd, image);
   cmd->callback([=] {
-    if (!(options->mask.tau > 0)) throw CLI::ValidationError("--tau", "must be positive");
+    if (!(std::isfinite(options->mask.tau) && options->mask.tau > 0)) throw CLI::ValidationError("--tau", "must be a finite number > 0");
     augment::AugmentOptions o = *options;
     try {
       o.mask.input_support = mask::input_support_from_name(flags->mask_support);

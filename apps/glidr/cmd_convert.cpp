@@ -1,4 +1,5 @@
 // glidr convert: between .bin scans, (3, H, W) range-image .npy arrays and .ply clouds.
+#include <cmath>
 #include <iostream>
 
 #include "commands.hpp"
@@ -47,8 +48,12 @@ void register_convert(CLI::App& app) {
       throw CLI::ValidationError("--out", "unknown output type '" + ext.string() + "' (expected .bin, .npy or .ply)");
     }
     const data::ImageOptions options = image->resolve();
-    const Scan points = load_points(*in);
-    if (points.empty()) fail(*in, "no points (an empty scan, or an image without a return)");
+    const Scan loaded = load_points(*in);
+    if (loaded.empty()) fail(*in, "no points (an empty scan, or an image without a return)");
+    Scan points;  // the finite ones: a NaN or Inf coordinate is no point
+    for (const auto& p : loaded)
+      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.intensity)) points.push_back(p);
+    if (points.empty()) fail(*in, "no finite point (all " + std::to_string(loaded.size()) + " are NaN or Inf)");
     if (ext == ".bin") {
       data::write_bin(out_path, points);
     } else if (ext == ".ply") {
@@ -57,7 +62,9 @@ void register_convert(CLI::App& app) {
       const auto ri = data::project_image(points, nullptr, options).image;
       data::write_npy(out_path, {3, std::size_t(ri.height), std::size_t(ri.width)}, data::to_xyz_chw(ri));
     }
-    std::cout << "wrote " << *out << " (" << points.size() << " points from " << *in << ")\n";
+    std::cout << "wrote " << *out << " (" << points.size() << " points from " << *in;
+    if (points.size() < loaded.size()) std::cout << ", " << loaded.size() - points.size() << " non-finite dropped";
+    std::cout << ")\n";
   });
 }
 

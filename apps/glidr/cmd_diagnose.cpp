@@ -16,7 +16,7 @@ void register_diagnose(CLI::App& app) {
   cmd->add_option("--val-frames", options->val_frames, "Validation frames (0: all)")->capture_default_str();
   cmd->add_option("--calibration-frames", options->calibration_frames, "Training frames of the recalibration")->capture_default_str();
   cmd->add_option("--rank-frames", options->rank_frames, "Validation frames for the effective ranks")->capture_default_str();
-  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", *json, "Print JSON");
   cmd->callback([=] {
     if (options->val_frames < 0 || options->calibration_frames < 1 || options->rank_frames < 1) {

@@ -1,5 +1,6 @@
 // glidr eval: the paper's Table 1 on data we can all run: every model and the identity baseline
 // on a paired split, CD / JSD / MMD / RMSE / EMD per setting, and the quality of the mask.
+#include <cmath>
 #include <iostream>
 
 #include "augment/default_model.hpp"
@@ -24,9 +25,9 @@ void register_eval(CLI::App& app) {
                   "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (identity is always added; default: default=the default model, see augment --help)");
   cmd->add_option("--variant", flags->variant, "Metric definitions: paper or authors-code")->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
-  cmd->add_option("--max-frames", options->max_frames, "Only the first N frames (0: all)")->capture_default_str();
+  cmd->add_option("--max-frames", options->max_frames, "Only the first N frames (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--tau", options->mask.tau, "Mask threshold, metres along the ray")->capture_default_str();
-  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-emd", flags->no_emd, "Skip EMD (the slow metric)");
   cmd->add_flag("--with-target", options->with_target, "Add the static target as a method: the best mask from a perfect output");
   cmd->add_flag("--per-scan", options->per_scan, "The JSON also holds every scan's metrics and mask counts (for paired bootstraps)");
@@ -40,8 +41,7 @@ void register_eval(CLI::App& app) {
       throw CLI::ValidationError(e.what());
     }
     if (o.models.empty()) o.models.push_back({"default", augment::default_model()});
-    if (o.max_frames < 0) throw CLI::ValidationError("--max-frames", "must not be negative");
-    if (!(o.mask.tau > 0)) throw CLI::ValidationError("--tau", "must be positive");
+    if (!(std::isfinite(o.mask.tau) && o.mask.tau > 0)) throw CLI::ValidationError("--tau", "must be a finite number > 0");
     o.metrics.with_emd = !flags->no_emd;
     const std::filesystem::path data = flags->data;
     std::error_code ec;

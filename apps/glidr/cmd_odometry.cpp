@@ -59,7 +59,7 @@ void register_odometry(CLI::App& app) {
   cmd->add_option("--png", flags->png, "Draw the bird's-eye trajectory, estimate (aligned) over ground truth");
   cmd->add_flag("--json", flags->json, "Print the figures as one JSON object");
   cmd->add_flag("--deskew", o.deskew, "Constant-velocity motion compensation (times from the azimuth)");
-  cmd->add_option("--max-frames", options->max_frames, "Register only the first N frames (0: all)")->capture_default_str();
+  cmd->add_option("--max-frames", options->max_frames, "Register only the first N frames (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-range", o.max_range, "Maximum range, metres")->capture_default_str();
   cmd->add_option("--min-range", o.min_range, "Minimum range, metres")->capture_default_str();
   cmd->add_option("--voxel-size", flags->voxel_size, "Map voxel size, metres (0: max range / 100)")->capture_default_str();
@@ -73,7 +73,7 @@ void register_odometry(CLI::App& app) {
     run_options.ground_truth = flags->gt;
     run_options.image = image->resolve();
     auto& odometry = run_options.odometry;
-    odometry.voxel_size = flags->voxel_size > 0.0 ? flags->voxel_size : odometry.max_range / 100.0;
+    odometry.voxel_size = flags->voxel_size == 0.0 ? odometry.max_range / 100.0 : flags->voxel_size;  // a bad one fails validate()
     try {
       odometry.validate();
     } catch (const Error& e) {

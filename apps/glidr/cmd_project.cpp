@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
@@ -28,6 +29,8 @@ void register_project(CLI::App& app) {
   add_image_flags(cmd, image);
   cmd->callback([=] {
     const data::ImageOptions options = image->resolve();
+    for (const auto& target : {flags->out, flags->png})  // before any is written: all or none
+      if (!target.empty()) check_output_target(target);
     const Scan scan = data::read_bin(flags->in);
     std::vector<std::uint32_t> labels;
     if (!flags->labels.empty()) labels = data::read_labels(flags->labels, (long long)scan.size());

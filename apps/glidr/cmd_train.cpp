@@ -58,9 +58,9 @@ void register_train(CLI::App& app) {
                   "Training frames over which BatchNorm's statistics are recomputed before each validation (0: none)")
       ->capture_default_str();
   cmd->add_option("--loss-norm", flags->norm, "scan (per-scan sums) or element (means)")->capture_default_str();
-  cmd->add_option("--max-train", config->max_train_frames, "Use at most N training frames (0: all)");
-  cmd->add_option("--max-val", config->max_val_frames, "Use at most N validation frames (0: all)");
-  cmd->add_option("--threads", config->threads, "Threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--max-train", config->max_train_frames, "Use at most N training frames (0: all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-val", config->max_val_frames, "Use at most N validation frames (0: all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", config->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", config->seed, "Seed")->capture_default_str();
   cmd->add_flag("--resume", flags->resume, "Continue the run in --out from its last checkpoint");
   cmd->add_option("--nproc", flags->nproc,

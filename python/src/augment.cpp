@@ -2,6 +2,7 @@
 #include <pybind11/stl.h>
 
 #include <chrono>
+#include <cmath>
 #include <pybind11/stl/filesystem.h>
 
 #include "arrays.hpp"
@@ -55,7 +56,7 @@ AugmentResult to_result(const augment::Augmented& a) {
 std::unique_ptr<augment::Augmenter> make_augmenter(std::optional<std::filesystem::path> model, int threads, float tau, const std::string& sensor,
                                                    const std::string& mask_support, const std::string& mask_objects) {
   if (threads < 0) throw Error("Augmenter: threads must not be negative");
-  if (!(tau > 0)) throw Error("Augmenter: tau must be positive");
+  if (!(std::isfinite(tau) && tau > 0)) throw Error("Augmenter: tau must be a finite number > 0");
   augment::AugmentOptions options;
   options.threads = threads;
   options.mask.tau = tau;
@@ -65,6 +66,18 @@ std::unique_ptr<augment::Augmenter> make_augmenter(std::optional<std::filesystem
   const auto path = model ? *model : augment::default_model();
   py::gil_scoped_release release;
   return std::make_unique<augment::Augmenter>(path, options);
+}
+
+/// One scan through the network; `what` names it in the errors (a scan with no point in the image).
+AugmentResult augment_one(augment::Augmenter& self, const FloatArray& points, const std::string& what) {
+  const Scan scan = to_scan(points, what);
+  augment::Augmented a;
+  {
+    py::gil_scoped_release release;
+    a = self.raw_scan(scan);
+  }
+  if (a.input.returns() == 0) throw Error(what + ": no point of the scan falls in the network's image");
+  return to_result(a);
 }
 
 }  // namespace
@@ -96,30 +109,13 @@ void bind_augment(py::module_& m) {
       .def_property_readonly("width", &augment::Augmenter::width)
       .def(
           "augment",
-          [](augment::Augmenter& self, const FloatArray& points) {
-            const Scan scan = to_scan(points, "augment points");
-            augment::Augmented a;
-            {
-              py::gil_scoped_release release;
-              a = self.raw_scan(scan);
-            }
-            if (a.input.returns() == 0) throw Error("augment: no point of the scan falls in the network's image");
-            return to_result(a);
-          },
+          [](augment::Augmenter& self, const FloatArray& points) { return augment_one(self, points, "augment points"); },
           py::arg("points"), "Augments one scan, points (N, 3) or (N, 4).")
       .def(
           "augment_batch",
           [](augment::Augmenter& self, const std::vector<FloatArray>& scans) {
             std::vector<AugmentResult> out;
-            for (std::size_t i = 0; i < scans.size(); ++i) {
-              const Scan scan = to_scan(scans[i], "augment_batch scan " + std::to_string(i));
-              augment::Augmented a;
-              {
-                py::gil_scoped_release release;
-                a = self.raw_scan(scan);
-              }
-              out.push_back(to_result(a));
-            }
+            for (std::size_t i = 0; i < scans.size(); ++i) out.push_back(augment_one(self, scans[i], "augment_batch scan " + std::to_string(i)));
             return out;
           },
           py::arg("scans"), "Augments each scan of a list.")

@@ -127,6 +127,12 @@ def test_augment_result_shapes_and_batches(augmenter):
     assert result.points.shape[1] == 3 and len(result.points) <= np.count_nonzero(result.input_image.any(axis=0))
     batch = augmenter.augment_batch([points, points[:, :3]])
     assert len(batch) == 2 and np.array_equal(batch[0].points, result.points) and np.array_equal(batch[1].points, result.points)
+    # A scan of which no point falls in the image, in a batch as alone: named, not an empty result.
+    overhead = np.array([[0, 0, 10]], np.float32)
+    with pytest.raises(ValueError, match="augment_batch scan 1: no point of the scan falls"):
+        augmenter.augment_batch([points, overhead])
+    with pytest.raises(ValueError, match="augment points: no point of the scan falls"):
+        augmenter.augment(overhead)
     # The masked and hybrid SLAM inputs: x y z reflectance; the masked points are input points.
     assert result.masked_points.shape[1] == 4 and result.hybrid_points.shape[1] == 4
     sparse = {tuple(p) for p in result.input_image.reshape(3, -1).T if p.any()}
@@ -148,8 +154,9 @@ def test_augmenter_takes_a_named_model_and_refuses_bad_ones(tmp_path):
     (tmp_path / "cut.pt").write_bytes(good[: len(good) // 2])
     with pytest.raises(ValueError, match="cut.pt: truncated checkpoint"):
         glidr.Augmenter(model=tmp_path / "cut.pt")
-    with pytest.raises(ValueError, match="tau must be positive"):
-        glidr.Augmenter(tau=0)
+    for tau in (0, float("inf"), float("nan")):
+        with pytest.raises(ValueError, match="tau must be a finite number > 0"):
+            glidr.Augmenter(tau=tau)
     with pytest.raises(ValueError, match="unknown sensor"):
         glidr.Augmenter(sensor="hdl1000")
     with pytest.raises(ValueError, match="'labels' is not one of input, none"):

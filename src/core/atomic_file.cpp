@@ -79,6 +79,7 @@ OutputFolder::OutputFolder(const std::filesystem::path& folder) {
   const bool existed = std::filesystem::exists(folder, ec);
   std::filesystem::create_directories(folder, ec);
   if (ec || !std::filesystem::is_directory(folder)) fail(folder, "cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
+  if (existed && ::access(folder.c_str(), W_OK) != 0) fail(folder, std::string("cannot write to the output folder: ") + std::strerror(errno));
   if (!existed) created_ = outermost;
 }
 

@@ -2,8 +2,11 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+
+#include "core/error.hpp"
 
 namespace glidr {
 
@@ -13,7 +16,10 @@ Progress::Progress(std::string label, std::size_t total, std::string unit)
   if (const char* env = std::getenv("GLIDR_PROGRESS_SECONDS")) {  // a log's own pace, e.g. 0 for every step
     char* end = nullptr;
     const double seconds = std::strtod(env, &end);
-    if (end != env && seconds >= 0) interval_s_ = seconds;
+    if (end == env || *end != '\0' || !std::isfinite(seconds) || seconds < 0) {
+      throw Error(std::string("GLIDR_PROGRESS_SECONDS='") + env + "' is not a number of seconds >= 0");
+    }
+    interval_s_ = seconds;
   }
 }
 

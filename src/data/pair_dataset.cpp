@@ -20,7 +20,11 @@ std::map<long, std::filesystem::path> numbered_files(const std::filesystem::path
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     std::smatch match;
     const std::string name = entry.path().filename().string();
-    if (entry.is_regular_file() && std::regex_match(name, match, pattern)) files[std::stol(match[1])] = entry.path();
+    if (!entry.is_regular_file() || !std::regex_match(name, match, pattern)) continue;
+    const std::string digits = match[1];
+    if (digits.size() > 9) fail(entry.path(), "a pair-file number of more than 9 digits");
+    const auto [at, fresh] = files.emplace(std::stol(digits), entry.path());
+    if (!fresh) fail(entry.path(), "has the same number as " + at->second.filename().string());
   }
   return files;
 }

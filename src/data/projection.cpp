@@ -66,6 +66,10 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
                    const SensorProfile& sensor, int height, int width) {
   if (height <= 0) height = sensor.beams;
   if (width <= 0) width = sensor.columns;
+  if (height > kMaxImageSide || width > kMaxImageSide || std::int64_t(height) * width > kMaxImagePixels) {
+    throw Error("a " + std::to_string(height) + " x " + std::to_string(width) + " image is more than " + std::to_string(kMaxImageSide) +
+                " a side or " + std::to_string(kMaxImagePixels) + " pixels");
+  }
   if (sensor.fov_up_deg <= sensor.fov_down_deg) {
     throw Error("sensor '" + sensor.name + "': fov_up must be above fov_down");
   }
@@ -159,8 +163,9 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
 
 RangeImage sparsify(const RangeImage& image, int beam_stride, int col_stride) {
   if (col_stride <= 0 || beam_stride <= 0) throw Error("sparsify: strides must be positive");
-  const int height = (image.height + beam_stride - 1) / beam_stride;
-  const int width = (image.width + col_stride - 1) / col_stride;
+  // Rounded up, without the overflow of (height + stride - 1) at a stride near INT_MAX.
+  const int height = image.height > 0 ? 1 + (image.height - 1) / beam_stride : 0;
+  const int width = image.width > 0 ? 1 + (image.width - 1) / col_stride : 0;
   RangeImage sparse(height, width);
   for (int row = 0; row < height; ++row) {
     for (int col = 0; col < width; ++col) {

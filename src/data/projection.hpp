@@ -68,6 +68,9 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
 
 /// The paper's sparse setting: every 4th beam and every 8th column (64 x 1024 -> 16 x 128).
 constexpr int kSparseBeamStride = 4, kSparseColStride = 8;
+/// The largest image project() makes: a side, and pixels in all (about 450 MB of RangeImage).
+constexpr int kMaxImageSide = 1 << 16;
+constexpr std::int64_t kMaxImagePixels = 1 << 24;
 
 /// Keeps every `beam_stride`-th row and every `col_stride`-th column, starting at row 0 and
 /// column 0 (the paper's sparsification with kSparseBeamStride and kSparseColStride).

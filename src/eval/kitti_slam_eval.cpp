@@ -1,7 +1,9 @@
 #include "eval/kitti_slam_eval.hpp"
 
+#include <optional>
 #include <utility>
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "data/kitti.hpp"
@@ -45,6 +47,9 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
                                std::to_string(options.judge_from) + " on and needs two frames there");
   }
   truth.resize(frames);
+  // Made now, so that a picture folder that cannot be made fails before the run, not after it.
+  std::optional<OutputFolder> png_folder;
+  if (!options.png_dir.empty()) png_folder.emplace(options.png_dir);
   SlamModels models(options.models, options.threads, "hdl64");
   const auto& sparse = models.sparse();
   const auto bases = base_methods(options);
@@ -86,6 +91,7 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
                               ", aligned to the ground truth";
     write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), title, result[id], names, judged);
   }
+  if (png_folder) png_folder->keep();
   return result;
 }
 

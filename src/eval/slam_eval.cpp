@@ -4,9 +4,11 @@
 #include <functional>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <utility>
 
 #include "augment/augmenter.hpp"
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/png.hpp"
@@ -80,6 +82,9 @@ std::vector<Scan> SlamModels::slam_inputs(const Scan& scan, const std::vector<au
 }
 
 SlamResult slam_evaluate(const SlamEvalOptions& options) {
+  // Made now, so that a picture folder that cannot be made fails before the run, not after it.
+  std::optional<OutputFolder> png_folder;
+  if (!options.png_dir.empty()) png_folder.emplace(options.png_dir);
   SlamModels models(options.models, options.threads, "sim-hdl64");  // the simulator's sensor profile
   const auto& sparse = models.sparse();
   const auto names = slam_methods(options);
@@ -132,6 +137,7 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
                              result[id], names, truth);
     }
   }
+  if (png_folder) png_folder->keep();
   return result;
 }
 

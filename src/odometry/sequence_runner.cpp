@@ -43,6 +43,7 @@ SequenceRun run_sequence(const SequenceRunOptions& options) {
   Progress progress("odometry", sequence.frames());
   for (std::size_t i = 0; i < sequence.frames(); ++i) {
     const Scan scan = data::sparse_scan(data::read_bin(sequence.scans[i]), options.image);
+    if (scan.empty()) fail(sequence.scans[i], "no finite point falls in the image: a frame odometry cannot register");
     const auto start = std::chrono::steady_clock::now();
     pipeline.register_frame(scan);
     run.odometry_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

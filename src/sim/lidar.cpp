@@ -25,9 +25,9 @@ void LidarModel::validate() const {
   auto bad = [&](const std::string& what) { throw Error("sensor '" + name + "': " + what); };
   if (beams < 1) bad("needs at least one beam");
   if (columns < 1) bad("needs at least one column");
-  if (!(max_range > 0)) bad("max range must be positive");
+  if (!(std::isfinite(max_range) && max_range > 0)) bad("max range must be a finite number > 0");
   if (!(min_range >= 0) || min_range >= max_range) bad("min range must be in [0, max range)");
-  if (!(range_noise >= 0)) bad("range noise must not be negative");
+  if (!(std::isfinite(range_noise) && range_noise >= 0)) bad("range noise must be a finite number >= 0");
   if (!(dropout >= 0 && dropout < 1)) bad("dropout must be in [0, 1)");
   if (!(fov_up_deg > fov_down_deg) || fov_up_deg > 90 || fov_down_deg < -90) bad("field of view must satisfy -90 <= down < up <= 90");
 }

@@ -165,6 +165,9 @@ void auto_lambdas(model::Generator& net, const torch::Tensor& input, const model
 }
 
 TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const model::Collective>& group_or_null) {
+  // What this run's checkpoints must pass when read back (--resume, eval, augment), checked now
+  // rather than after hours of training: the options go through config.json's own reader.
+  (void)TrainOptions::from_json(config.to_json(), "the training options");
   const auto group = group_or_null ? group_or_null : std::make_shared<const model::Collective>();
   const bool lead = group->rank() == 0;  // writes the run folder
   const int world = group->world_size();

@@ -73,6 +73,16 @@ struct BadInputs {
     std::filesystem::create_directories(root / "corrupt-run");
     test::write_bytes(root / "corrupt-run" / "last.pt", "PK\3\4 not really a zip");
     std::filesystem::create_directories(root / "empty-dir");
+    // A sequence with an empty second frame; pair files numbered beyond a long, and twice.
+    std::filesystem::create_directories(root / "seq-empty-frame" / "velodyne");
+    std::filesystem::copy_file(scan0(), root / "seq-empty-frame" / "velodyne" / "000000.bin");
+    test::write_bytes(root / "seq-empty-frame" / "velodyne" / "000001.bin", "");
+    for (const auto& [folder, numbers] : {std::pair{"pairs-long", std::vector<std::string>{"99999999999999999999"}},
+                                          std::pair{"pairs-twice", std::vector<std::string>{"1", "01"}}}) {
+      std::filesystem::create_directories(root / folder);
+      for (const auto& number : numbers)
+        for (const char* prefix : {"d", "s"}) std::filesystem::copy_file(root / "good.npy", root / folder / (prefix + number + ".npy"));
+    }
   }
   std::string operator/(const std::string& name) const { return (root / name).string(); }
   std::filesystem::path root;
@@ -135,6 +145,9 @@ TEST(BadInput, ScanAndLabelFiles) {
       {"unwritable output", "project --in SCAN --out /proc/glidr-no/ri.npy", 1, "ri.npy"},
       {"misaligned scan", "convert --in IN/misaligned.bin --out OUT/a.ply", 1, "misaligned.bin"},
       {"empty scan", "convert --in IN/empty.bin --out OUT/a.ply", 1, "empty.bin"},
+      {"only NaN/Inf points", "convert --in IN/nonfinite.bin --out OUT/a.ply", 1, "nonfinite.bin"},
+      {"unwritable picture beside a writable image", "project --in SCAN --out OUT/ri.npy --png /proc/glidr-no/ri.png", 1, "ri.png"},
+      {"an image too large to hold", "project --in SCAN --out OUT/ri.npy --width 2000000000", 2, "--height/--width"},
   });
 }
 
@@ -153,6 +166,17 @@ TEST(BadInput, ArraysAndSequences) {
       {"unwritable output", "simulate --preset town-tiny --frames 1 --sequences 1 --out /proc/glidr-no", 1, "glidr-no"},
       {"a split the preset lacks", "simulate --preset town-tiny --split slam --out OUT/sim", 1, "no sequence of split 'slam'"},
       {"unknown split", "simulate --preset town-tiny --split holdout --out OUT/sim", 2, "--split"},
+      {"infinite range noise", "simulate --preset town-tiny --noise inf --out OUT/sim", 2, "range noise"},
+      {"infinite range", "simulate --preset town-tiny --max-range inf --out OUT/sim", 2, "max range"},
+      {"an empty frame", "odometry --in IN/seq-empty-frame --out OUT/poses.txt", 1, "000001.bin"},
+      {"negative frame count", "odometry --in KITTI --out OUT/poses.txt --max-frames -1", 2, "--max-frames"},
+      {"NaN voxel size", "odometry --in KITTI --out OUT/poses.txt --voxel-size nan", 2, "voxel_size"},
+      {"negative voxel size", "odometry --in KITTI --out OUT/poses.txt --voxel-size -2", 2, "voxel_size"},
+      {"infinite range", "odometry --in KITTI --out OUT/poses.txt --max-range inf", 2, "max_range"},
+      {"a progress pace that is not a number", "GLIDR_PROGRESS_SECONDS=abc odometry --in KITTI --out OUT/poses.txt", 1,
+       "GLIDR_PROGRESS_SECONDS='abc'"},
+      {"a negative progress pace", "GLIDR_PROGRESS_SECONDS=-1 odometry --in KITTI --out OUT/poses.txt", 1, "GLIDR_PROGRESS_SECONDS"},
+      {"a progress pace with junk", "GLIDR_PROGRESS_SECONDS=5x odometry --in KITTI --out OUT/poses.txt", 1, "GLIDR_PROGRESS_SECONDS"},
   });
 }
 
@@ -173,6 +197,20 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"unknown SLAM input", "augment --model MODEL --in SCAN --out OUT/a --slam-points everything", 2, "--slam-points"},
       {"unknown mask support", "augment --model MODEL --in SCAN --out OUT/a --mask-support labels", 2, "--mask-support"},
       {"unknown mask objects", "augment --model MODEL --in SCAN --out OUT/a --mask-objects majority", 2, "--mask-objects"},
+      {"negative threads", "augment --model MODEL --in SCAN --out OUT/a --threads -3", 2, "--threads"},
+      {"negative frame count", "augment --model MODEL --in SCAN --out OUT/a --max-frames -1", 2, "--max-frames"},
+      {"infinite tau", "augment --model MODEL --in SCAN --out OUT/a --tau inf", 2, "--tau"},
+      {"infinite tau", "eval --data IN/empty-dir --models g=MODEL --tau inf", 2, "--tau"},
+      {"a pair-file number beyond a long", "eval --data IN/pairs-long --models g=MODEL", 1, "d99999999999999999999.npy"},
+      {"two pair files of one number", "eval --data IN/pairs-twice --models g=MODEL", 1, "has the same number as"},
+      {"unwritable pictures", "slam-eval --data IN/empty-dir --sequences 00 --png /proc/glidr-no/png", 1, "glidr-no/png"},
+      {"negative threads", "slam-eval --data IN/empty-dir --sequences 00 --threads -1", 2, "--threads"},
+      {"NaN learning rate", "train --data IN/empty-dir --out OUT/run --lr nan", 1, "lr must be"},
+      {"negative weight decay", "train --data IN/empty-dir --out OUT/run --weight-decay -1", 1, "weight_decay must be"},
+      {"no neighbours", "train --data IN/empty-dir --out OUT/run --k 0", 1, "k must be"},
+      {"an image wider than a checkpoint holds", "train --data IN/empty-dir --out OUT/run --width 100000", 1, "width must be"},
+      {"a stage of no epochs", "train --data IN/empty-dir --out OUT/run --arch dslr --epochs 4 --stage-epochs 0,1,3", 1, "stage_epochs must be"},
+      {"negative training frames", "train --data IN/empty-dir --out OUT/run --max-train -5", 2, "--max-train"},
       {"unknown SLAM input", "slam-eval --data IN/empty-dir --sequences 00 --slam-points masked,raw", 2, "--slam-points"},
       {"empty split", "eval --data IN/empty-dir --models g=MODEL", 1, "empty-dir"},
       {"corrupt checkpoint", "train --data IN/empty-dir --out IN/corrupt-run --resume", 1, "last.pt"},
