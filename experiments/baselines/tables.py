@@ -14,7 +14,8 @@ inputs; the best baseline is the one with the lowest mean CD in Table 1, as in t
 Last, Table 1's dense 64 x 128 columns (issue 20): the baselines of results/ROW-dense-3200x8/
 (`BEAMS=64 TRAIN=3200 EPOCHS=8 run.sh`) beside the dense ship runs of experiments/topology/results/
 ship/ROW-dense-3200x8/ (the shipped models/glidr-dense-town), all at that recipe, on the dense test
-split of the realistic town (/work/data/town-main), with the same statistics.
+split of the realistic town (/work/data/town-main), with the same statistics, and their SLAM
+comparison of slam-dense/ (`BEAMS=64 slam.sh`) when it has been run.
 Standard library only.
 """
 import json
@@ -65,8 +66,7 @@ def main():
     rng = random.Random(17)  # one sequence of draws over the sparse table's cells, as before
     print_table1(rows, "sparse", "method - identity; negative is better but for the mask", lambda name, m: rng)
 
-    best = min((r for r in rows if r[0] in BASELINES), key=lambda r: statistics.fmean(topology.method(e, r[0])["cd"] for e in r[2]), default=None)
-    slam_tables(rows, best[0] if best else None)
+    slam_tables([(row, label) for row, label, _ in rows], best_baseline(rows, "sparse"), os.path.join(here, "slam"), "sparse 16 x 128")
     dense_tables()
 
 
@@ -143,28 +143,38 @@ def dense_tables():
         print("\n".join(lines))
     shipped = [r for r in rows if r[0] == SHIP_MODELS["authors-code"]]
     others = [r for r in rows if r[0] != SHIP_MODELS["authors-code"]]
-    if not shipped or not others:
-        return
-    print("\nThe shipped dense model against each other row (shipped - row; negative: the shipped model is")
-    print("better), paired over the test scans as above:\n")
-    glidr = shipped[0]
-    lines = ["| row | " + " | ".join(m.upper() for m in METRICS) + " |", "|---|" + "---|" * len(METRICS)]
-    for name, label, entries in others:
-        cells = [topology.mean_difference(topology.per_scan_mean(glidr[2], glidr[0], m, "dense"),
-                                          topology.per_scan_mean(entries, name, m, "dense"), random.Random(f"dense {name} {m} shipped"))
-                 for m in METRICS]
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    print("\n".join(lines))
+    if shipped and others:
+        print("\nThe shipped dense model against each other row (shipped - row; negative: the shipped model is")
+        print("better), paired over the test scans as above:\n")
+        glidr = shipped[0]
+        lines = ["| row | " + " | ".join(m.upper() for m in METRICS) + " |", "|---|" + "---|" * len(METRICS)]
+        for name, label, entries in others:
+            cells = [topology.mean_difference(topology.per_scan_mean(glidr[2], glidr[0], m, "dense"),
+                                              topology.per_scan_mean(entries, name, m, "dense"), random.Random(f"dense {name} {m} shipped"))
+                     for m in METRICS]
+            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+        print("\n".join(lines))
+    # The SLAM comparison of `BEAMS=64 slam.sh` (slam-dense/): the baselines' rows, then the ship runs'.
+    slam_rows = [(row, BASELINES[row]) for row in BASELINES] + [(row, topology.LABELS[row]) for row in SHIP_MODELS]
+    slam_tables(slam_rows, best_baseline(rows, "dense"), os.path.join(here, "slam-dense"), "dense 64 x 128")
 
 
 SLAM_INPUTS = ("output", "masked", "hybrid")
 
 
-def slam_tables(rows, best):
-    folder = os.path.join(here, "slam")
-    sets = [("sim.json", "Simulated SLAM sequences, first 300 frames, sparse 16 x 128, ground removed",
-             ("dense-static", "dynamic", "segmented-out"), [""]),
-            ("kitti.json", "Real KITTI 00, frames 0-49, scored on 20-49, sparse 16 x 128, ground kept",
+def best_baseline(rows, setting):
+    """The baseline of `rows` (row, label, runs) with the lowest mean CD, as the paper picks it."""
+    baselines = [r for r in rows if r[0] in BASELINES]
+    if not baselines:
+        return None
+    return min(baselines, key=lambda r: statistics.fmean(topology.method(e, r[0], setting)["cd"] for e in r[2]))[0]
+
+
+def slam_tables(rows, best, folder, setting):
+    """The SLAM comparison of slam.sh's `folder`: rows (row, label), each model named ROW-sSEED."""
+    sets = [("sim.json", f"Simulated SLAM sequences, first 300 frames, {setting}, ground removed",
+             ("dense-static", "dynamic", "segmented-out", "moving-out"), [""]),
+            ("kitti.json", f"Real KITTI 00, frames 0-49, scored on 20-49, {setting}, ground kept",
              ("dense", "raw"), ["", "+deskew"])]
     for file, title, references, suffixes in sets:
         path = os.path.join(folder, file)
@@ -179,10 +189,10 @@ def slam_tables(rows, best):
         print(f"is the baseline with the lowest mean CD in Table 1 ({best}).\n")
         head = " | ".join(f"{s}{x or ''}" for s, x in columns)
         lines = [f"| method | input | seeds | {head} |", "|---|---|---|" + "---|" * len(columns)]
-        for name in references:
+        for name in (r for r in references if r in results[sequences[0]]):  # moving-out: slam-eval's since 2ecf10f
             cells = [f"{results[s][name + x]['ate_m']:.3f} / {results[s][name + x]['rpe_trans_m']:.3f}" for s, x in columns]
             lines.append(f"| {name} | - | - | " + " | ".join(cells) + " |")
-        for row, label, _ in rows:
+        for row, label in rows:
             for slam_input in SLAM_INPUTS:
                 keys = sorted({k.split("/")[0] for k in results[sequences[0]] if k.startswith(row + "-s") and k.endswith("/" + slam_input)})
                 if not keys:
