@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "core/allocator.hpp"
 #include "core/error.hpp"
+#include "core/progress.hpp"
 
 int main(int argc, char** argv) {
   glidr::keep_freed_memory_for_reuse();
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
   glidr::cli::register_odometry(app);
   glidr::cli::register_bench(app);
   try {
+    (void)glidr::Progress::environment_interval(0);  // a bad $GLIDR_PROGRESS_SECONDS fails before any output
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     std::cout << app.help();  // CLI11 delegates to the chosen subcommand

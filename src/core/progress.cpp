@@ -11,16 +11,18 @@
 namespace glidr {
 
 Progress::Progress(std::string label, std::size_t total, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total), tty_(::isatty(2) != 0), interval_s_(tty_ ? 0.2 : 5.0),
-      start_(std::chrono::steady_clock::now()), last_print_(start_) {
-  if (const char* env = std::getenv("GLIDR_PROGRESS_SECONDS")) {  // a log's own pace, e.g. 0 for every step
-    char* end = nullptr;
-    const double seconds = std::strtod(env, &end);
-    if (end == env || *end != '\0' || !std::isfinite(seconds) || seconds < 0) {
-      throw Error(std::string("GLIDR_PROGRESS_SECONDS='") + env + "' is not a number of seconds >= 0");
-    }
-    interval_s_ = seconds;
+    : label_(std::move(label)), unit_(std::move(unit)), total_(total), tty_(::isatty(2) != 0),
+      interval_s_(environment_interval(tty_ ? 0.2 : 5.0)), start_(std::chrono::steady_clock::now()), last_print_(start_) {}
+
+double Progress::environment_interval(double fallback) {
+  const char* env = std::getenv("GLIDR_PROGRESS_SECONDS");  // a log's own pace, e.g. 0 for every step
+  if (!env) return fallback;
+  char* end = nullptr;
+  const double seconds = std::strtod(env, &end);
+  if (end == env || *end != '\0' || !std::isfinite(seconds) || seconds < 0) {
+    throw Error(std::string("GLIDR_PROGRESS_SECONDS='") + env + "' is not a number of seconds >= 0");
   }
+  return seconds;
 }
 
 double Progress::elapsed_seconds() const {

@@ -15,13 +15,17 @@ class Progress {
   /// limit) says how far it got, not the total.
   void finish(const std::string& extra = "");
   double elapsed_seconds() const;
+  /// $GLIDR_PROGRESS_SECONDS (the pace of a log's lines), or `fallback` where it is unset; throws
+  /// Error where it is anything but a number of seconds >= 0 (glidr checks it at start-up, before
+  /// any output is written).
+  static double environment_interval(double fallback);
 
  private:
   void print(std::size_t done, const std::string& extra, bool final_line);
   std::string label_, unit_;
   std::size_t total_, done_ = 0;
   bool tty_;
-  double interval_s_;  // between lines: 0.2 s on a terminal, else 5 s or $GLIDR_PROGRESS_SECONDS
+  double interval_s_;  // between lines: $GLIDR_PROGRESS_SECONDS, else 0.2 s on a terminal and 5 s in a log
   std::chrono::steady_clock::time_point start_, last_print_;
 };
 

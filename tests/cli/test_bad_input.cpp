@@ -211,6 +211,8 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"an image wider than a checkpoint holds", "train --data IN/empty-dir --out OUT/run --width 100000", 1, "width must be"},
       {"a stage of no epochs", "train --data IN/empty-dir --out OUT/run --arch dslr --epochs 4 --stage-epochs 0,1,3", 1, "stage_epochs must be"},
       {"negative training frames", "train --data IN/empty-dir --out OUT/run --max-train -5", 2, "--max-train"},
+      {"a progress pace that is not a number, checked before anything else",
+       "GLIDR_PROGRESS_SECONDS=fast train --data IN/empty-dir --out OUT/run", 1, "GLIDR_PROGRESS_SECONDS='fast'"},
       {"unknown SLAM input", "slam-eval --data IN/empty-dir --sequences 00 --slam-points masked,raw", 2, "--slam-points"},
       {"empty split", "eval --data IN/empty-dir --models g=MODEL", 1, "empty-dir"},
       {"corrupt checkpoint", "train --data IN/empty-dir --out IN/corrupt-run --resume", 1, "last.pt"},
