@@ -63,6 +63,9 @@ void register_odometry(CLI::App& app) {
   cmd->add_option("--max-range", o.max_range, "Maximum range, metres")->capture_default_str();
   cmd->add_option("--min-range", o.min_range, "Minimum range, metres")->capture_default_str();
   cmd->add_option("--voxel-size", flags->voxel_size, "Map voxel size, metres (0: max range / 100)")->capture_default_str();
+  cmd->add_option("--kernel-scale-factor", o.kernel_scale_factor,
+                  "Geman-McClure kernel scale, times sigma (large: plain least squares within the 3 sigma gate)")
+      ->capture_default_str();
   add_image_flags(cmd, image);  // --beam-stride / --col-stride sparsify through the projection
   cmd->callback([=] {
     for (const auto& target : {flags->out, flags->png})
@@ -77,7 +80,7 @@ void register_odometry(CLI::App& app) {
     try {
       odometry.validate();
     } catch (const Error& e) {
-      throw CLI::ValidationError("--max-range/--min-range/--voxel-size", e.what());
+      throw CLI::ValidationError("--max-range/--min-range/--voxel-size/--kernel-scale-factor", e.what());
     }
     const auto wall_start = std::chrono::steady_clock::now();
     const auto run = odometry::run_sequence(run_options);

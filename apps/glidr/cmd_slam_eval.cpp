@@ -48,6 +48,9 @@ void register_slam_eval(CLI::App& app) {
   cmd->add_option("--max-frames", options->max_frames, "Only the first N frames of each sequence (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--png", options->png_dir, "Folder for one trajectory picture per sequence");
+  cmd->add_option("--kernel-scale-factor", options->odometry.kernel_scale_factor,
+                  "Odometry's Geman-McClure kernel scale, times sigma (large: plain least squares within the 3 sigma gate)")
+      ->capture_default_str();
   cmd->add_option("--ground", flags->ground, "With --data: remove (every method's scans lose their ground) or keep")
       ->capture_default_str()
       ->check(CLI::IsMember({"remove", "keep"}))
@@ -57,6 +60,12 @@ void register_slam_eval(CLI::App& app) {
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->callback([=] {
     if (flags->data.empty() == flags->kitti.empty()) throw CLI::ValidationError("slam-eval", "needs --data or --kitti");
+    try {
+      options->odometry.validate();
+    } catch (const Error& e) {
+      throw CLI::ValidationError("--kernel-scale-factor", e.what());
+    }
+    kitti->odometry.kernel_scale_factor = options->odometry.kernel_scale_factor;
     if (!flags->json.empty()) check_output_target(flags->json);
     options->remove_ground = flags->ground == "remove";
     std::vector<augment::SlamPoints> inputs;

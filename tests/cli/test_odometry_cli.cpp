@@ -1,5 +1,5 @@
 // `glidr odometry` driven as a user would: the rate and errors against the sequence's poses, the
-// real KITTI frames without ground truth, and failures that name the file.
+// real KITTI frames without ground truth, the kernel scale, and failures that name the file.
 #include <nlohmann/json.hpp>
 
 #include "odometry/scene.hpp"
@@ -40,6 +40,28 @@ TEST(Cli, OdometryOfTheRealFramesWithoutGroundTruth) {
   const auto report = nlohmann::json::parse(run.out);
   EXPECT_EQ(report["frames"], 3);
   EXPECT_FALSE(report.contains("ate_m"));
+}
+
+TEST(Cli, OdometryTakesTheKernelScale) {
+  // The real frames (their residuals are not all zero, as a synthetic drive's are): a kernel of a
+  // thousand sigma weighs every correspondence within the gate almost alike, which moves the
+  // poses; both are still an odometry of the drive (ATE from frame 0, whose poses are off).
+  TempDir dir;
+  std::vector<std::vector<Eigen::Matrix4d>> poses;
+  for (const std::string factor : {"1", "1000"}) {
+    const auto out = dir / ("est-" + factor + ".txt");
+    const auto run = glidr("odometry --in " + test::kitti_frames().string() + " --max-frames 30 --out " + out.string() +
+                               " --json --kernel-scale-factor " + factor,
+                           dir);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_LT(nlohmann::json::parse(run.out)["ate_m"].get<double>(), 1.0) << factor;
+    poses.push_back(data::read_poses(out));
+  }
+  ASSERT_EQ(poses[0].size(), 30u);
+  ASSERT_EQ(poses[1].size(), 30u);
+  double largest = 0;
+  for (std::size_t i = 0; i < poses[0].size(); ++i) largest = std::max(largest, (poses[0][i] - poses[1][i]).cwiseAbs().maxCoeff());
+  EXPECT_GT(largest, 1e-4);
 }
 
 TEST(Cli, OdometryFailuresNameTheFile) {
