@@ -12,12 +12,14 @@
 #   SEEDS="1 2 3" experiments/slam/realisations.sh
 #   MODELS=none OUT=experiments/slam/moving-out experiments/slam/realisations.sh   (the reference rows
 #       only, moving-out among them: slam-eval gained it after the realisations above were run)
+#   KERNEL=1000 MODELS=none OUT=experiments/slam/kernel-1000 experiments/slam/realisations.sh   (the
+#       reference rows with the odometry's robust kernel all but off: what it does with the movers)
 #
 # Environment: GLIDR (the binary), SEEDS (default 1 2 3 4 5), MODELS (NAME=CKPT,...; default the
 # shipped default model; none: no model), OUT (default experiments/slam/realisations), TOWN1
 # (seed 1's town when it is already simulated, default /work/data/town-main: `glidr simulate
 # --preset town --seed 1`, kept), SCRATCH (where the other seeds' SLAM sequences are simulated,
-# 10 GB each, deleted after their run).
+# 10 GB each, deleted after their run), KERNEL (slam-eval --kernel-scale-factor, default 1).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -46,7 +48,7 @@ for seed in $SEEDS; do
   for spec in "${specs[@]+"${specs[@]}"}"; do
     echo "${spec%%=*} $(sha256sum "${spec#*=}" | cut -d' ' -f1)" >>"$out/models.txt"
   done
-  "$GLIDR" slam-eval --data "$data" --sequences 10,11,12,13 --max-frames 0 "${model[@]+"${model[@]}"}" \
+  "$GLIDR" slam-eval --data "$data" --sequences 10,11,12,13 --max-frames 0 --kernel-scale-factor "${KERNEL:-1}" "${model[@]+"${model[@]}"}" \
     --png "$out/png" --json "$out/sim.json.part" >"$out/sim.md"
   mv "$out/sim.json.part" "$out/sim.json"
   [ "$simulated" = 0 ] || rm -rf "$data"
