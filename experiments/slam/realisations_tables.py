@@ -22,7 +22,8 @@ sys.path.insert(0, str(HERE.parent / "topology"))
 from tables import mean_difference, mean_std  # noqa: E402
 
 BASELINES = ["dense-static", "dynamic", "segmented-out", "moving-out"]  # moving-out: slam-eval since 8323849+
-FIGURES = [("ate_m", "mean ATE (m)"), ("kitti_t_err_pct", "mean KITTI drift (%)"), ("rigidity", "mean rigidity (m)")]
+FIGURES = [("ate_m", "mean ATE (m)"), ("rpe_trans_m", "mean RPE translation (m a frame)"), ("kitti_t_err_pct", "mean KITTI drift (%)"),
+           ("rigidity", "mean rigidity (m)")]
 
 
 def load(folder):
@@ -65,22 +66,26 @@ def main():
             print(f"| {name} | " + " | ".join(f"{v:.3f}" for v in per_town) +
                   f" | {mean_std(per_town)} | {statistics.median(units(runs, name, figure)):.3f} |")
         print()
-    rng = random.Random(3)
+    rng = random.Random(3)  # one sequence of draws, ATE's cells first (as before RPE's were added)
     n = len(units(runs, "dynamic", "ate_m"))
-    print(f"## Differences in ATE (m), paired over the {n} (town, sequence) units\n")
-    print("The mean difference with its bootstrap interval (one lost sequence, tens of metres, moves it a "
-          "lot), and in how many units the input's ATE is the lower (robust to such a loss).\n")
-    print("| input | - dynamic | lower than dynamic | - segmented-out | lower than segmented-out |")
-    print("|---|---|---|---|---|")
-    for name in inputs[1:]:
-        a = units(runs, name, "ate_m")
-        cells = []
-        for base in ("dynamic", "segmented-out"):
-            b = units(runs, base, "ate_m")
-            cells += ["-", "-"] if base == name else [mean_difference(a, b, rng), f"{sum(x < y for x, y in zip(a, b))} of {n}"]
-        print(f"| {name} | " + " | ".join(cells) + " |")
+    for figure, label, note in [("ate_m", "ATE (m)", "The mean difference with its bootstrap interval (one lost sequence, tens of metres, moves it a "
+                                 "lot), and in how many units the input's ATE is the lower (robust to such a loss)."),
+                                ("rpe_trans_m", "RPE translation (m a frame)", "The frame-to-frame error, which no lost sequence "
+                                 "dominates: the mean difference with its bootstrap interval, and in how many units it is the lower.")]:
+        print(f"## Differences in {label}, paired over the {n} (town, sequence) units\n")
+        print(note + "\n")
+        print("| input | - dynamic | lower than dynamic | - segmented-out | lower than segmented-out |")
+        print("|---|---|---|---|---|")
+        for name in inputs[1:]:
+            a = units(runs, name, figure)
+            cells = []
+            for base in ("dynamic", "segmented-out"):
+                b = units(runs, base, figure)
+                cells += ["-", "-"] if base == name else [mean_difference(a, b, rng), f"{sum(x < y for x, y in zip(a, b))} of {n}"]
+            print(f"| {name} | " + " | ".join(cells) + " |")
+        print()
     if some:
-        print(f"\nLeft out, not measured in every unit: {', '.join(sorted(some))}.")
+        print(f"Left out, not measured in every unit: {', '.join(sorted(some))}.")
 
 
 if __name__ == "__main__":
