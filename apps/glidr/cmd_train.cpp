@@ -117,6 +117,11 @@ void register_train(CLI::App& app) {
     if (c.net.height < 1 || c.net.width < 1) throw CLI::ValidationError("--beams/--width", "must be positive");
     if (flags->nproc < 1) throw CLI::ValidationError("--nproc", "must be positive");
     if (!(flags->dist_timeout > 0 && flags->dist_timeout <= 86400)) throw CLI::ValidationError("--dist-timeout", "must be in (0, 86400] s");
+    try {  // the bounds of config.json's reader, which the run's checkpoints must pass (named by its keys)
+      (void)train::TrainOptions::from_json(c.to_json(), "the training flags");
+    } catch (const Error& e) {
+      throw CLI::ValidationError(e.what());
+    }
     const auto timeout = std::chrono::milliseconds(std::llround(flags->dist_timeout * 1000));
     if (flags->nproc > 1) {  // this process launches the ranks and waits for them
       if (c.batch % flags->nproc != 0) throw CLI::ValidationError("--batch", "the global batch must divide by --nproc");

@@ -65,5 +65,5 @@ case "$BEAMS" in
     ;;
   *) echo "slam.sh: BEAMS must be 16 or 64, not '$BEAMS'" >&2; exit 2 ;;
 esac
-[ ${#models[@]} -gt 0 ] || { echo "slam.sh: no finished run for BEAMS=$BEAMS" >&2; exit 2; }
+[ ${#models[@]} -gt 0 ] || { echo "slam.sh: no finished run in $RUNS or $TOPOLOGY_RUNS" >&2; exit 2; }  # dense: the shipped model at least
 MODELS="$(IFS=,; echo "${models[*]}")" "$here/../slam/run.sh"

@@ -67,7 +67,10 @@ def main():
     print_table1(rows, "sparse", "method - identity; negative is better but for the mask", lambda name, m: rng)
 
     slam_tables([(row, label) for row, label, _ in rows], best_baseline(rows, "sparse"), os.path.join(here, "slam"), "sparse 16 x 128")
-    dense_tables()
+    dense = dense_tables()
+    # The SLAM comparison of `BEAMS=64 slam.sh` (slam-dense/): the baselines' rows, then the ship runs'.
+    slam_rows = [(row, BASELINES[row]) for row in BASELINES] + [(row, topology.LABELS[row]) for row in SHIP_MODELS]
+    slam_tables(slam_rows, best_baseline(dense, "dense"), os.path.join(here, "slam-dense"), "dense 64 x 128")
 
 
 def print_table1(rows, setting, sign_note, rng_for):
@@ -107,7 +110,7 @@ def read_json(file):
 
 
 def dense_tables():
-    """Table 1's dense columns: (method name in eval.json, label, runs) a row."""
+    """Prints Table 1's dense columns; returns their rows, (method name in eval.json, label, runs) each."""
     runs = load(os.path.join(here, "results"), [row + DENSE for row in BASELINES])
     rows = [(row, BASELINES[row], runs[row + DENSE]) for row in BASELINES if row + DENSE in runs]
     # The mask on the labelled real frames: (label, seed, mask, false alarms by class) a run.
@@ -123,7 +126,7 @@ def dense_tables():
             real.append((topology.LABELS[row], "seed-0", read_json(os.path.join(folder, f"kitti-{model}.json"))["mask"],
                          read_json(os.path.join(folder, f"kitti-{model}-classes.json"))))
     if not rows:
-        return
+        return rows
     print("\n## Table 1, dense 64 x 128\n")
     print("Every row at the dense model's recipe (3,200 training frames x 8 epochs, batch 8, seed 0 and up),")
     print("on the dense test split of the realistic town (sequence 09, 300 frames, paper metrics, metres);")
@@ -154,9 +157,7 @@ def dense_tables():
                      for m in METRICS]
             lines.append(f"| {label} | " + " | ".join(cells) + " |")
         print("\n".join(lines))
-    # The SLAM comparison of `BEAMS=64 slam.sh` (slam-dense/): the baselines' rows, then the ship runs'.
-    slam_rows = [(row, BASELINES[row]) for row in BASELINES] + [(row, topology.LABELS[row]) for row in SHIP_MODELS]
-    slam_tables(slam_rows, best_baseline(rows, "dense"), os.path.join(here, "slam-dense"), "dense 64 x 128")
+    return rows
 
 
 SLAM_INPUTS = ("output", "masked", "hybrid")

@@ -5,7 +5,7 @@
 # is measured on the SLAM sequences of several towns (simulator seeds): every frame, sparse
 # 16 x 128, ground removed (slam-eval's default), each model x each SLAM input beside
 # dense-static, dynamic, segmented-out and moving-out. Results in OUT/seed-S/
-# (slam-eval's sim.md and sim.json, models.txt); tables.py pools them. Resumable: a finished
+# (slam-eval's sim.md and sim.json, models.txt, odometry.txt: the kernel scale); tables.py pools them. Resumable: a finished
 # seed is skipped.
 #
 #   experiments/slam/realisations.sh
@@ -33,10 +33,17 @@ OUT="${OUT:-$here/realisations}"
 
 specs=() model=()
 [ "$MODELS" = none ] || { IFS=, read -r -a specs <<<"$MODELS"; model=(--model "$MODELS"); }
+kernel="${KERNEL:-1}"
 for seed in $SEEDS; do
   out="$OUT/seed-$seed"
-  [ -f "$out/sim.json" ] && continue
+  if [ -f "$out/sim.json" ]; then  # finished: with this odometry (odometry.txt; none: the default kernel)?
+    done_kernel="$(sed -n 's/^kernel-scale-factor //p' "$out/odometry.txt" 2>/dev/null || true)"
+    [ "${done_kernel:-1}" = "$kernel" ] ||
+      { echo "realisations: $out ran with kernel scale ${done_kernel:-1}, not KERNEL=$kernel: another OUT" >&2; exit 2; }
+    continue
+  fi
   mkdir -p "$out/png"
+  echo "kernel-scale-factor $kernel" >"$out/odometry.txt"
   data="$SCRATCH/town-slam-seed$seed" simulated=1
   if [ "$seed" = 1 ] && [ -f "$TOWN1/dataset.json" ]; then
     data="$TOWN1" simulated=0
@@ -48,7 +55,7 @@ for seed in $SEEDS; do
   for spec in "${specs[@]+"${specs[@]}"}"; do
     echo "${spec%%=*} $(sha256sum "${spec#*=}" | cut -d' ' -f1)" >>"$out/models.txt"
   done
-  "$GLIDR" slam-eval --data "$data" --sequences 10,11,12,13 --max-frames 0 --kernel-scale-factor "${KERNEL:-1}" "${model[@]+"${model[@]}"}" \
+  "$GLIDR" slam-eval --data "$data" --sequences 10,11,12,13 --max-frames 0 --kernel-scale-factor "$kernel" "${model[@]+"${model[@]}"}" \
     --png "$out/png" --json "$out/sim.json.part" >"$out/sim.md"
   mv "$out/sim.json.part" "$out/sim.json"
   [ "$simulated" = 0 ] || rm -rf "$data"

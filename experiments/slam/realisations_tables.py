@@ -54,7 +54,8 @@ def main():
     inputs = [b for b in BASELINES if b in every] + sorted(n for n in every if n not in BASELINES)
     print("# Simulated SLAM at full length, several towns\n")
     shown = os.path.relpath(folder.resolve(), HERE.parent.parent)
-    print(f"Built by `experiments/slam/realisations_tables.py {shown}` from `{shown}/` "
+    argument = f' "{sys.argv[2]}"' if len(sys.argv) > 2 else ""
+    print(f"Built by `experiments/slam/realisations_tables.py {shown}{argument}` from `{shown}/` "
           "(`experiments/slam/realisations.sh`). Towns (simulator seeds): " + ", ".join(map(str, sorted(runs))) +
           f"; sequences {', '.join(sequences[min(runs)])}, every frame, {setting}, ground removed.\n")
     for figure, label in FIGURES:

@@ -16,7 +16,7 @@ Progress::Progress(std::string label, std::size_t total, std::string unit)
 
 double Progress::environment_interval(double fallback) {
   const char* env = std::getenv("GLIDR_PROGRESS_SECONDS");  // a log's own pace, e.g. 0 for every step
-  if (!env) return fallback;
+  if (!env || !*env) return fallback;
   char* end = nullptr;
   const double seconds = std::strtod(env, &end);
   if (end == env || *end != '\0' || !std::isfinite(seconds) || seconds < 0) {

@@ -15,7 +15,7 @@ class Progress {
   /// limit) says how far it got, not the total.
   void finish(const std::string& extra = "");
   double elapsed_seconds() const;
-  /// $GLIDR_PROGRESS_SECONDS (the pace of a log's lines), or `fallback` where it is unset; throws
+  /// $GLIDR_PROGRESS_SECONDS (the pace of a log's lines), or `fallback` where it is unset or empty; throws
   /// Error where it is anything but a number of seconds >= 0 (glidr checks it at start-up, before
   /// any output is written).
   static double environment_interval(double fallback);

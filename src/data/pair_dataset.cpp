@@ -22,7 +22,7 @@ std::map<long, std::filesystem::path> numbered_files(const std::filesystem::path
     const std::string name = entry.path().filename().string();
     if (!entry.is_regular_file() || !std::regex_match(name, match, pattern)) continue;
     const std::string digits = match[1];
-    if (digits.size() > 9) fail(entry.path(), "a pair-file number of more than 9 digits");
+    if (digits.size() - std::min(digits.find_first_not_of('0'), digits.size()) > 9) fail(entry.path(), "a pair-file number of more than 9 digits");
     const auto [at, fresh] = files.emplace(std::stol(digits), entry.path());
     if (!fresh) fail(entry.path(), "has the same number as " + at->second.filename().string());
   }

@@ -155,6 +155,22 @@ TEST(PairDataset, LoadsTheAuthorsKittiLayout) {
   EXPECT_ERROR_MENTIONS(open_pair_dataset(dir.path()), "2.npy", "no static twin");
 }
 
+TEST(PairDataset, NumbersAreTheirValuesLeadingZerosAside) {
+  // 0000000001 is pair 1 (ten digits, one number); 1 and 01 in one folder are two files of one
+  // number; a number of ten significant digits is beyond what the files may hold.
+  TempDir dir;
+  const std::vector<float> xyz(3 * 4 * 8, 1.f);
+  for (const char* name : {"d0000000001.npy", "s0000000001.npy", "d7.npy", "s7.npy"}) write_npy(dir / name, {1, 2, 4, 8}, xyz);
+  const auto dataset = open_pair_dataset(dir.path());
+  ASSERT_EQ(dataset.files.size(), 2u);
+  EXPECT_EQ(dataset.files[0].dynamic.filename(), "d0000000001.npy");  // 1 before 7
+  write_npy(dir / "d01.npy", {1, 2, 4, 8}, xyz);
+  EXPECT_ERROR_MENTIONS(open_pair_dataset(dir.path()), "has the same number as");
+  std::filesystem::remove(dir / "d01.npy");
+  write_npy(dir / "d1234567890.npy", {1, 2, 4, 8}, xyz);
+  EXPECT_ERROR_MENTIONS(open_pair_dataset(dir.path()), "d1234567890.npy", "more than 9 digits");
+}
+
 TEST(PairDataset, ConvertsThePolarCarlaLayoutToXyz) {
   TempDir dir;
   const int h = 2, w = 5;

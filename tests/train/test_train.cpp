@@ -2,6 +2,8 @@
 // identical results, and bad runs.
 #include <torch/torch.h>
 
+#include <limits>
+
 #include "data/npy.hpp"
 #include "model/checkpoint.hpp"
 #include "sim/simulate.hpp"
@@ -172,6 +174,26 @@ TEST(Train, RefusesToOverwriteARunAndReportsCorruptCheckpoints) {
   config.out = dir / "other";
   config.net.width = 100;
   EXPECT_ERROR_MENTIONS(train(config, false), "does not divide");
+}
+
+TEST(Train, OptionsItsCheckpointsCouldNotHoldAreRefusedBeforeAnythingIsWritten) {
+  // What config.json's reader refuses (and so --resume, eval and augment would) fails at once,
+  // before the data is read or the run folder made; good options get as far as the data.
+  test::TempDir dir;
+  TrainOptions config;
+  config.data = dir / "no-data";
+  config.out = dir / "run";
+  config.lr = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_ERROR_MENTIONS(train(config, false), "the training options", "lr must be");
+  config.lr = 1e-3;
+  config.net.k = 0;
+  EXPECT_ERROR_MENTIONS(train(config, false), "the training options", "k must be");
+  config.net.k = 16;
+  config.net.width = 100000;
+  EXPECT_ERROR_MENTIONS(train(config, false), "the training options", "width must be");
+  config.net.width = 128;
+  EXPECT_ERROR_MENTIONS(train(config, false), "no-data");
+  EXPECT_FALSE(std::filesystem::exists(dir / "run"));
 }
 
 TEST(Train, AKilledRunResumesToTheCheckpointOfAnUninterruptedOne) {
