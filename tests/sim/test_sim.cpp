@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "core/atomic_file.hpp"
@@ -314,7 +315,12 @@ TEST(Sim, BadParametersAreRefused) {
   EXPECT_ERROR_MENTIONS(lidar_model("custom:16:2:-20"), "expected custom:");
   LidarModel lidar;
   lidar.max_range = -5;
-  EXPECT_ERROR_MENTIONS(lidar.validate(), "max range must be positive");
+  EXPECT_ERROR_MENTIONS(lidar.validate(), "max range must be a finite number > 0");
+  lidar.max_range = std::numeric_limits<float>::infinity();  // a limit that limits nothing
+  EXPECT_ERROR_MENTIONS(lidar.validate(), "max range must be a finite number > 0");
+  lidar.max_range = 120;
+  lidar.range_noise = std::numeric_limits<float>::infinity();  // every return beyond the range: only empty scans
+  EXPECT_ERROR_MENTIONS(lidar.validate(), "range noise must be a finite number >= 0");
   test::TempDir dir;
   test::write_bytes(dir / "file", "x");
   SimulateOptions options;
