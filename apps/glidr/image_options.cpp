@@ -19,9 +19,10 @@ data::ImageOptions ImageFlags::resolve() const {
     options.sensor.fov_down_deg = fov_down;
   }
   if (height < 0 || width < 0) throw CLI::ValidationError("--height/--width", "must be positive");
-  if (height > data::kMaxImageSide || width > data::kMaxImageSide || std::int64_t(height) * width > data::kMaxImagePixels) {
-    throw CLI::ValidationError("--height/--width", "must be at most " + std::to_string(data::kMaxImageSide) + " and " +
-                                                       std::to_string(data::kMaxImagePixels) + " pixels in all");
+  try {
+    data::check_image_size(height, width);
+  } catch (const Error& e) {
+    throw CLI::ValidationError("--height/--width", e.what());
   }
   if (col_stride < 1 || beam_stride < 1) throw CLI::ValidationError("--col-stride/--beam-stride", "must be at least 1");
   options.height = height;

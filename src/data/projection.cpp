@@ -62,14 +62,18 @@ inline float fast_atan2(float y, float x) {
 
 }  // namespace
 
-Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
-                   const SensorProfile& sensor, int height, int width) {
-  if (height <= 0) height = sensor.beams;
-  if (width <= 0) width = sensor.columns;
+void check_image_size(int height, int width) {
   if (height > kMaxImageSide || width > kMaxImageSide || std::int64_t(height) * width > kMaxImagePixels) {
     throw Error("a " + std::to_string(height) + " x " + std::to_string(width) + " image is more than " + std::to_string(kMaxImageSide) +
                 " a side or " + std::to_string(kMaxImagePixels) + " pixels");
   }
+}
+
+Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
+                   const SensorProfile& sensor, int height, int width) {
+  if (height <= 0) height = sensor.beams;
+  if (width <= 0) width = sensor.columns;
+  check_image_size(height, width);
   if (sensor.fov_up_deg <= sensor.fov_down_deg) {
     throw Error("sensor '" + sensor.name + "': fov_up must be above fov_down");
   }

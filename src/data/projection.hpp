@@ -71,6 +71,8 @@ constexpr int kSparseBeamStride = 4, kSparseColStride = 8;
 /// The largest image project() makes: a side, and pixels in all (about 450 MB of RangeImage).
 constexpr int kMaxImageSide = 1 << 16;
 constexpr std::int64_t kMaxImagePixels = 1 << 24;
+/// Throws Error unless a height x width image is within those bounds.
+void check_image_size(int height, int width);
 
 /// Keeps every `beam_stride`-th row and every `col_stride`-th column, starting at row 0 and
 /// column 0 (the paper's sparsification with kSparseBeamStride and kSparseColStride).
