@@ -25,8 +25,10 @@ int main(int argc, char** argv) {
 #endif
   glidr::cli::register_odometry(app);
   glidr::cli::register_bench(app);
+  // A bad $GLIDR_PROGRESS_SECONDS fails once the command line is read, before any command runs
+  // (so --help still answers).
+  app.parse_complete_callback([] { (void)glidr::Progress::environment_interval(0); });
   try {
-    (void)glidr::Progress::environment_interval(0);  // a bad $GLIDR_PROGRESS_SECONDS fails before any output
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     std::cout << app.help();  // CLI11 delegates to the chosen subcommand

@@ -143,6 +143,10 @@ TEST(Cli, HelpExitsZeroForEveryCommand) {
     EXPECT_EQ(run.exit_code, 0) << command;
     EXPECT_NE(run.out.find("--help"), std::string::npos) << command;
   }
+  // A bad progress pace fails every command (tests/cli/test_bad_input.cpp), but not the help.
+  const auto help = test::run_glidr("info --help", dir, "GLIDR_PROGRESS_SECONDS=abc ");
+  EXPECT_EQ(help.exit_code, 0) << help.err;
+  EXPECT_NE(help.out.find("--help"), std::string::npos);
 }
 
 }  // namespace
