@@ -56,7 +56,8 @@ case "$BEAMS" in
           ;;
         authors-code) models+=("authors-code-s0=$root/models/glidr-dense-town/model.pt") ;;  # its ship run, shipped
         *)
-          if [ -f "$SHIP_RUNS/ship-$row$dense/best.pt" ] && [ -f "$here/../topology/results/ship/$row$dense/test.json" ]; then
+          # Its training finished: ship.sh writes binary.txt after the last epoch, before its evaluations.
+          if [ -f "$SHIP_RUNS/ship-$row$dense/best.pt" ] && [ -f "$here/../topology/results/ship/$row$dense/binary.txt" ]; then
             models+=("$row-s0=$SHIP_RUNS/ship-$row$dense/best.pt")
           fi
           ;;
