@@ -261,7 +261,7 @@ def ship_section(entry, rng):
     val_l1 = {model: entry["diagnose"]["val_l1"] if "diagnose" in entry else None,
               "graph": entry["graph-diagnose"]["val_l1"] if "graph-diagnose" in entry else None}
     if setting == "dense":
-        lines += [f"### {LABELS[row]}, {budget(entry)}, dense 64 x 128, against the identity (no other dense model)", ""]
+        lines += [f"### {LABELS[row]}, {budget(entry)}, dense 64 x 128, against the identity (evaluated alone; the dense rows are paired in experiments/baselines/TABLES.md)", ""]
     else:
         lines += [f"### {LABELS[row]}, {budget(entry)}, against the Graph model (`models/graph-sparse-town`, the default before it)", ""]
     if "history" in entry:
@@ -340,7 +340,7 @@ def comparison_tables(ships, rng):
     against the Graph row retrained at its budget (the term's own effect on the current town)."""
     header = ["| runs | val L1 | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |",
               "|---|---|" + "---|" * (len(METRICS) + 1)]
-    sparse = {name: e for name, e in ships.items() if e["setting"] == "sparse"}  # one dense run: nothing to pair it with
+    sparse = {name: e for name, e in ships.items() if e["setting"] == "sparse"}  # the dense runs are paired in experiments/baselines/tables.py
     budgets = [(f"{budget(e)} - {budget(sparse[e['row']])}", e, sparse[e["row"]])
                for name, e in sparse.items() if name != e["row"] and e["row"] in sparse]
     graphs = {budget(e): e for e in sparse.values() if e["row"] == "graph"}
