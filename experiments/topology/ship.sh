@@ -15,7 +15,8 @@
 # `glidr simulate --preset town --out DATA --seed 1 --preview`), RUNS (the scratch run folder).
 # Results land in experiments/topology/results/ship/ROW/ (ROW-TRAINxEPOCHS/ for another budget,
 # ROW-dense-TRAINxEPOCHS/ with BEAMS=64: the dense 64 x 128 setting, evaluated without the sparse
-# Graph reference): config.json, losses.csv, test.json,
+# Graph reference; -PRESET appended for DATA of another preset than town, whose fresh town is
+# still a `town` one, the shipped model's): config.json, losses.csv, test.json,
 # val.json, diagnose.json (and graph-diagnose.json: the Graph model's), fresh.json (the test split of
 # a town of seed FRESH_SEED, default 7, simulated for this check), kitti-MODEL.json and
 # kitti-MODEL-classes.json (the mask on the labelled real frames), binary.txt. tables.py reads
@@ -41,6 +42,9 @@ case "$BEAMS" in
   64) name="$row-dense-${TRAIN}x$EPOCHS" ;;
   *) echo "ship.sh: BEAMS must be 16 or 64, not '$BEAMS'" >&2; exit 2 ;;
 esac
+# A town of another preset (town-leafy): its name after the row's, as ROW-TRAINxEPOCHS-town-leafy/.
+preset="$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["preset"])' "$DATA/dataset.json")"
+[ "$preset" = town ] || name="$name-$preset"
 run="$RUNS/ship-$name" keep="$here/results/ship/$name" log="$RUNS/ship-$name.log"
 mkdir -p "$RUNS" "$keep"
 

@@ -33,6 +33,13 @@ struct TownOptions {
   float road_roughness = 0.06f;     // rms height of the road's undulation, metres
   float terrain_roughness = 0.15f;  // rms height of the undulation off the road, metres
   float ground_cell = 0.5f;         // grid spacing of the ground mesh, metres
+  // Street vegetation. The defaults are the `town` preset's; `town-leafy` raises them towards
+  // the class shares of real KITTI streets (issue 16: vegetation is a fifth of a real frame's
+  // points and parked vehicles a twentieth, against a twentieth and a seventh in `town`).
+  float tree_spacing_min = 7.f, tree_spacing_max = 13.f;  // metres between street-tree slots
+  float tree_probability = 0.75f;                          // a slot holds a tree
+  float crown_min = 1.4f, crown_max = 2.8f;                // crown radius, metres
+  float verge_hedge_probability = 0.f;  // a stretch of a sidewalk's back edge is lined by a porous hedge
 };
 
 /// One plane wave of the ground's undulation: amplitude x sin(direction . p x wavenumber + phase).

@@ -58,8 +58,9 @@ struct EdgeFurnisher {
           town.static_meshes[sk::kTrafficSign].append(box(p, centre.heading_at(s), 0.06f, 0.7f, 2.2f, 2.9f));
         }
       }
-      for (float s = margin + uniform(rng, 2, 8); s < centre.length() - margin; s += uniform(rng, 7, 13)) {
-        if (!chance(rng, 0.75f)) continue;
+      for (float s = margin + uniform(rng, 2, 8); s < centre.length() - margin;
+           s += uniform(rng, o.tree_spacing_min, o.tree_spacing_max)) {
+        if (!chance(rng, o.tree_probability)) continue;
         const Vector2f p = centre.point_at(s) + side * (hw + sw - 0.9f) * left_of(centre.heading_at(s));
         add_tree(p);
       }
@@ -86,11 +87,31 @@ struct EdgeFurnisher {
         parked.yaw = centre.heading_at(s + 3.25f) + (side < 0 ? 0.f : float(M_PI)) + uniform(rng, -0.05f, 0.05f);
         town.agents.push_back(parked);
       }
+      if (o.verge_hedge_probability > 0) add_verge_hedges(centre, side);
+    }
+  }
+
+  /// Stretches of porous hedge (overlapping bushes, 1-1.6 m high) just behind a sidewalk, where
+  /// real streets have their front-garden hedges.
+  void add_verge_hedges(const Path& centre, float side) {
+    const auto& o = town.options;
+    const float margin = o.road_half_width + o.sidewalk_width, lateral = margin + 0.6f;
+    float s = margin + uniform(rng, 0, 4);
+    while (s < centre.length() - margin) {
+      const float stretch = uniform(rng, 6, 18);
+      if (chance(rng, o.verge_hedge_probability)) {
+        for (float a = s; a < std::min(s + stretch, centre.length() - margin); a += 1.2f) {
+          const float r = uniform(rng, 0.55f, 0.85f);
+          const Vector2f p = centre.point_at(a) + side * lateral * left_of(centre.heading_at(a));
+          porous_crown(town.static_meshes[sk::kVegetation], rng, {p.x(), p.y(), 0.8f * r}, r);
+        }
+      }
+      s += stretch + uniform(rng, 1, 6);
     }
   }
 
   void add_tree(const Vector2f& p) {
-    const float trunk = uniform(rng, 2.2f, 3.5f), crown = uniform(rng, 1.4f, 2.8f);
+    const float trunk = uniform(rng, 2.2f, 3.5f), crown = uniform(rng, town.options.crown_min, town.options.crown_max);
     town.static_meshes[sk::kTrunk].append(cylinder(p, uniform(rng, 0.15f, 0.3f), 0.f, trunk + 0.5f * crown, 8));
     porous_crown(town.static_meshes[sk::kVegetation], rng, {p.x(), p.y(), trunk + 0.8f * crown}, crown);
   }
