@@ -137,6 +137,40 @@ TEST(Sim, StaticScansHoldNoMovableObjectAndEqualDynamicElsewhere) {
   EXPECT_GT(revealed, movable_rays / 2);  // and the static scan sees what they hid
 }
 
+TEST(Sim, TheLeafyTownHoldsMoreVegetationAndFewerParkedVehicles) {
+  // The presets' street furniture on towns of town-tiny's size: share of the dynamic scans'
+  // returns that are vegetation, and parked vehicles, over frames of two towns' drives.
+  auto shares = [](const std::string& preset_name) {
+    double vegetation = 0, parked = 0, returns = 0;
+    for (std::uint64_t seed : {3u, 4u}) {
+      TownOptions options = make_preset(preset_name, 0).town;
+      options.blocks_x = options.blocks_y = 2;
+      const Town town = generate_town(options, seed);
+      std::mt19937_64 rng(seed);
+      const EgoDrive ego = drive(town, 40, 1.73f, rng);
+      RayCaster caster(town);
+      FramePair frame;
+      for (std::size_t f = 0; f < 40; f += 10) {
+        caster.set_time(ego.times[f], ego.T_world_lidar[f].block<2, 1>(0, 3).cast<float>());
+        caster.cast(noiseless_hdl64(), ego.T_world_lidar[f], f, frame);
+        for (std::size_t ray = 0; ray < frame.rays(); ++ray) {
+          if (!(frame.dynamic_range[ray] > 0.f && std::isfinite(frame.dynamic_range[ray]))) continue;
+          const std::uint16_t semantic = data::semantic_id(frame.dynamic_label[ray]);
+          returns += 1;
+          vegetation += semantic == sk::kVegetation;
+          parked += semantic == sk::kCar || semantic == sk::kOtherVehicle;
+        }
+      }
+    }
+    return std::pair{vegetation / returns, parked / returns};
+  };
+  const auto [town_vegetation, town_parked] = shares("town");
+  const auto [leafy_vegetation, leafy_parked] = shares("town-leafy");
+  EXPECT_GT(leafy_vegetation, 2.0 * town_vegetation) << town_vegetation << " -> " << leafy_vegetation;
+  EXPECT_GT(leafy_vegetation, 0.08);
+  EXPECT_LT(leafy_parked, 0.7 * town_parked) << town_parked << " -> " << leafy_parked;
+}
+
 TEST(Sim, PosesMapStaticPointsOfTwoFramesOntoTheSameSurfaces) {
   test::TempDir dir;
   SimulateOptions options;
