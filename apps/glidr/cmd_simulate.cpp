@@ -19,7 +19,7 @@ void register_simulate(CLI::App& app) {
     bool preview = false;
   };
   auto flags = std::make_shared<Flags>();
-  cmd->add_option("--preset", flags->preset, "town-tiny (seconds), town (training scale) or town-leafy (town with real streets' share of vegetation and parked vehicles)")->capture_default_str();
+  cmd->add_option("--preset", flags->preset, "town-tiny (seconds), town (training scale), town-leafy (town with real streets' share of vegetation and parked vehicles) or town-leafy-parked (town-leafy with town's parked vehicles)")->capture_default_str();
   cmd->add_option("--out", flags->out, "Output folder (layout: README, data formats)")->required();
   cmd->add_option("--seed", flags->seed, "Seed: the same seed gives the same bytes")->capture_default_str();
   cmd->add_option("--sensor", flags->sensor, "hdl64, vlp16 or custom:BEAMS:UP_DEG:DOWN_DEG:COLUMNS")->capture_default_str();

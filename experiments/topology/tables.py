@@ -202,7 +202,7 @@ def load_ship(results):
     folder = os.path.join(results, "ship")
     for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
         path = os.path.join(folder, name)
-        row, dense, _, preset = re.fullmatch(r"(.+?)(-dense)?(-[0-9]+x[0-9]+)?(-town-[a-z]+)?", name).groups()
+        row, dense, _, preset = re.fullmatch(r"(.+?)(-dense)?(-[0-9]+x[0-9]+)?(-town-[a-z-]+)?", name).groups()
         model = "graph-town" if row == "graph" else row
         entry = {"row": row, "model": model, "setting": "dense" if dense else "sparse",
                  "preset": preset[1:] if preset else "town"}

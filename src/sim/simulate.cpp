@@ -134,28 +134,29 @@ Preset make_preset(const std::string& name, std::uint64_t seed) {
     add("train", 24);
     add("val", 8);
     add("test", 16);
-  } else if (name == "town" || name == "town-leafy") {
+  } else if (name == "town" || name == "town-leafy" || name == "town-leafy-parked") {
     preset.town.blocks_x = 4;
     preset.town.blocks_y = 4;
     preset.town.moving_cars = 26;
     preset.town.moving_trucks = 7;
     preset.town.cyclists = 8;
     preset.town.pedestrians = 32;
-    if (name == "town-leafy") {  // towards real KITTI streets' class shares (town.hpp)
+    if (name != "town") {  // towards real KITTI streets' class shares (town.hpp)
       preset.town.tree_spacing_min = 6.f;
       preset.town.tree_spacing_max = 10.f;
       preset.town.crown_min = 2.4f;
       preset.town.crown_max = 4.f;
       preset.town.verge_hedge_probability = 1.f;
       preset.town.park_probability = 0.3f;
-      preset.town.parked_probability = 0.2f;
+      // town-leafy-parked keeps town's parked vehicles: the leafy town's two changes apart.
+      if (name == "town-leafy") preset.town.parked_probability = 0.2f;
     }
     for (int k = 0; k < 8; ++k) add("train", 400);
     add("val", 300);
     add("test", 300);
     for (int k = 0; k < 4; ++k) add("slam", 1000);
   } else {
-    throw Error("unknown preset '" + name + "' (known: town-tiny, town, town-leafy)");
+    throw Error("unknown preset '" + name + "' (known: town-tiny, town, town-leafy, town-leafy-parked)");
   }
   return preset;
 }
