@@ -137,7 +137,7 @@ TEST(Sim, StaticScansHoldNoMovableObjectAndEqualDynamicElsewhere) {
   EXPECT_GT(revealed, movable_rays / 2);  // and the static scan sees what they hid
 }
 
-TEST(Sim, TheLeafyTownHoldsMoreVegetationAndFewerParkedVehicles) {
+TEST(Sim, TheLeafyTownsHoldMoreVegetationAndTheirPresetsParkedVehicles) {
   // The presets' street furniture on towns of town-tiny's size: share of the dynamic scans'
   // returns that are vegetation, and parked vehicles, over frames of two towns' drives.
   auto shares = [](const std::string& preset_name) {
@@ -169,6 +169,11 @@ TEST(Sim, TheLeafyTownHoldsMoreVegetationAndFewerParkedVehicles) {
   EXPECT_GT(leafy_vegetation, 2.0 * town_vegetation) << town_vegetation << " -> " << leafy_vegetation;
   EXPECT_GT(leafy_vegetation, 0.08);
   EXPECT_LT(leafy_parked, 0.7 * town_parked) << town_parked << " -> " << leafy_parked;
+  // town-leafy-parked: the leafy town's vegetation with town's parked vehicles.
+  const auto [parked_vegetation, parked_parked] = shares("town-leafy-parked");
+  EXPECT_GT(parked_vegetation, 2.0 * town_vegetation) << town_vegetation << " -> " << parked_vegetation;
+  EXPECT_GT(parked_parked, 0.7 * town_parked) << town_parked << " -> " << parked_parked;
+  EXPECT_GT(parked_parked, leafy_parked / 0.7) << leafy_parked << " -> " << parked_parked;
 }
 
 TEST(Sim, PosesMapStaticPointsOfTwoFramesOntoTheSameSurfaces) {
