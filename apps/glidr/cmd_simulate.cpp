@@ -12,7 +12,8 @@ namespace glidr::cli {
 void register_simulate(CLI::App& app) {
   auto* cmd = app.add_subcommand("simulate", "Simulate paired dynamic/static LiDAR sequences with labels and poses");
   struct Flags {
-    std::string preset = "town-tiny", out, sensor = "hdl64", split;
+    std::string preset = "town-tiny", out, sensor = "hdl64";
+    std::vector<std::string> splits;
     std::uint64_t seed = 0;
     int sequences = -1, frames = -1;
     float noise = 0.02f, dropout = 0.01f, max_range = 120.f;
@@ -23,7 +24,9 @@ void register_simulate(CLI::App& app) {
   cmd->add_option("--out", flags->out, "Output folder (layout: README, data formats)")->required();
   cmd->add_option("--seed", flags->seed, "Seed: the same seed gives the same bytes")->capture_default_str();
   cmd->add_option("--sensor", flags->sensor, "hdl64, vlp16 or custom:BEAMS:UP_DEG:DOWN_DEG:COLUMNS")->capture_default_str();
-  cmd->add_option("--split", flags->split, "Simulate only the preset's sequences of this split")->check(CLI::IsMember({"train", "val", "test", "slam"}));
+  cmd->add_option("--split", flags->splits, "Simulate only the preset's sequences of these splits (comma-separated)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"train", "val", "test", "slam"}));
   cmd->add_option("--sequences", flags->sequences, "Simulate only the preset's first N sequences (of --split)");
   cmd->add_option("--frames", flags->frames, "Frames per sequence instead of the preset's");
   cmd->add_option("--noise", flags->noise, "Range noise sigma, metres")->capture_default_str();
@@ -47,7 +50,7 @@ void register_simulate(CLI::App& app) {
     }
     if (flags->sequences == 0 || flags->sequences < -1) throw CLI::ValidationError("--sequences", "must be positive");
     if (flags->frames == 0 || flags->frames < -1) throw CLI::ValidationError("--frames", "must be positive");
-    options.split = flags->split;
+    options.splits = flags->splits;
     options.sequences = flags->sequences;
     options.frames = flags->frames;
     options.preview = flags->preview;

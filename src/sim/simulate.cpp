@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -166,11 +167,13 @@ SimulateSummary simulate(const SimulateOptions& options) {
   Preset preset = make_preset(options.preset, options.seed);
   if (options.sequences == 0 || options.frames == 0) throw Error("simulate: --sequences and --frames must be positive");
   if (options.pair_col_stride < 1 || options.pair_chunk < 1) throw Error("simulate: pair stride and chunk must be positive");
-  if (!options.split.empty()) {
+  if (!options.splits.empty()) {
     std::vector<SequencePlan> kept;
     for (const auto& s : preset.sequences)
-      if (s.split == options.split) kept.push_back(s);
-    if (kept.empty()) throw Error("simulate: preset '" + preset.name + "' has no sequence of split '" + options.split + "'");
+      if (std::find(options.splits.begin(), options.splits.end(), s.split) != options.splits.end()) kept.push_back(s);
+    for (const auto& split : options.splits)
+      if (std::none_of(kept.begin(), kept.end(), [&](const SequencePlan& s) { return s.split == split; }))
+        throw Error("simulate: preset '" + preset.name + "' has no sequence of split '" + split + "'");
     preset.sequences = std::move(kept);
   }
   if (options.sequences > 0 && std::size_t(options.sequences) < preset.sequences.size()) preset.sequences.resize(std::size_t(options.sequences));

@@ -49,8 +49,8 @@ struct SimulateOptions {
   std::filesystem::path out;
   std::uint64_t seed = 0;
   LidarModel lidar;
-  std::string split;   // keep only the sequences of this split (train, val, test, slam); empty: all
-  int sequences = -1;  // keep only the first N sequences of the preset (after `split`)
+  std::vector<std::string> splits;  // keep only the sequences of these splits (train, val, test, slam); empty: all
+  int sequences = -1;  // keep only the first N sequences of the preset (after `splits`)
   int frames = -1;     // frames per sequence instead of the preset's
   bool preview = false;
   int pair_col_stride = 8;  // pairs keep every 8th column: 64 x 1024 -> 64 x 128 (the paper's dense)
