@@ -1,0 +1,152 @@
+#!/usr/bin/env python3
+"""Tables of experiments/leafy_town (run.sh): the shipped default model against the same recipe
+trained on the town-leafy preset and on town-leafy-parked, on both towns' test splits (Table 1's
+metrics, each retrained model's minus the shipped one's paired over the scans), the mask on the
+simulated raw 64-beam test sequences and on the three labelled real frames (paired bootstrap over
+frames), the SLAM inputs, and the class shares the presets were set by. Standard library only.
+
+    python3 experiments/leafy_town/tables.py > experiments/leafy_town/TABLES.md
+"""
+import importlib.util
+import json
+import random
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+
+def module(name, path):
+    """Another experiment's tables.py (two of them are called tables) under a name of its own."""
+    spec = importlib.util.spec_from_file_location(name, path)
+    loaded = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(loaded)
+    return loaded
+
+
+topology = module("topology_tables", HERE.parent / "topology" / "tables.py")  # paired statistics over test scans
+mask_support = module("mask_support_tables", HERE.parent / "mask_support" / "tables.py")  # pooled masks, bootstrap over frames
+METRICS, mean_difference, relative_change, sig = topology.METRICS, topology.mean_difference, topology.relative_change, topology.sig
+
+MODELS = {"shipped": "shipped default (`models/glidr-sparse-town`, trained on `town`)",
+          "leafy": "the same recipe trained on `town-leafy`",
+          "leafy-parked": "the same recipe trained on `town-leafy-parked`"}
+# Paired differences: each retrained model against the shipped one, and the parked vehicles' own effect.
+PAIRS = [("leafy", "shipped"), ("leafy-parked", "shipped"), ("leafy-parked", "leafy")]
+SETS = {"town": "`town` (seed 1), test sequence 09", "town-leafy": "`town-leafy` (seed 1), test sequence 09"}
+CLASSES = ["road", "sidewalk", "parking", "terrain", "vegetation", "trunk", "building", "fence", "pole",
+           "other-object", "car", "other-vehicle", "moving-car"]
+ALARM_CLASSES = ["vegetation", "trunk", "pole", "traffic-sign", "other-object", "building", "fence", "terrain"]
+
+
+def load(name):
+    with open(HERE / "results" / f"{name}.json") as f:
+        return json.load(f)
+
+
+def class_table():
+    shares = {name: load(f"classes-{name}") for name in ("kitti", "town", "town-leafy", "town-leafy-parked")}
+    print("## Class shares\n")
+    print("Share of each class among all points (ground included): the real frames (3), each town's")
+    print("eight training sequences (every 20th frame; `class_shares.py`).\n")
+    print("| class | real KITTI 00, 3 labelled frames | `town` | `town-leafy` | `town-leafy-parked` |")
+    print("|---|---|---|---|---|")
+    for c in CLASSES:
+        print(f"| {c} | " + " | ".join(f"{100 * shares[s]['shares'].get(c, 0):.1f} %" for s in shares) + " |")
+    print("| points a frame | " + " | ".join(f"{shares[s]['points_per_frame']:,.0f}" for s in shares) + " |\n")
+
+
+def test_tables(rng):
+    print("## Table 1's metrics on the test splits\n")
+    print("Per-scan means; each model's change against the identity (its input) with a bootstrap interval")
+    print("over the scans; differences paired over the same scans. Mask IoU: the network's sparse nodes,")
+    print("as in Table 1.\n")
+    for set_name, title in SETS.items():
+        runs = {name: load(f"eval-{name}-{set_name}")["sparse"]["methods"] for name in MODELS}
+        identity = runs["shipped"]["identity"]
+        for name, methods in runs.items():  # one test split: each file's identity is the same scans'
+            if methods["identity"]["per_scan"] != identity["per_scan"]:
+                raise SystemExit(f"tables.py: eval-{name}-{set_name}.json: its identity row is not the other files' (other scans?)")
+        methods = {"identity": identity, **{name: runs[name][name] for name in MODELS}}
+        print(f"### {title}\n")
+        print("| model | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU | CD vs identity | RMSE vs identity | EMD vs identity |")
+        print("|---|" + "---|" * (len(METRICS) + 4))
+        for name, m in methods.items():
+            cells = [sig(m[k], 4) for k in METRICS] + [f"{m['mask_iou']:.3f}"]
+            cells += ["-"] * 3 if name == "identity" else [relative_change(m, identity, k, rng) for k in ("cd", "rmse", "emd")]
+            print(f"| {name} | " + " | ".join(cells) + " |")
+        for a, b in PAIRS:
+            cells = [mean_difference([s[k] for s in methods[a]["per_scan"]], [s[k] for s in methods[b]["per_scan"]], rng) for k in METRICS]
+            print(f"| {a} - {b} (paired) | " + " | ".join(cells) +
+                  f" | {methods[a]['mask_iou'] - methods[b]['mask_iou']:+.3f} | | | |")
+        print()
+
+
+def mask_tables():
+    print("## The mask (`glidr augment`'s default: input support, object voting)\n")
+    print("Precision, recall and IoU of the dynamic class pooled over the frames; IoU differences with a")
+    print("paired bootstrap over frames (10,000 resamples; three real frames of one street can only say so much).\n")
+    print("| data | model | precision | recall | IoU | " + " | ".join(f"{a} - {b} [95 %]" for a, b in PAIRS) + " |")
+    print("|---|---|---|---|---|" + "---|" * len(PAIRS))
+    titles = {"kitti": "real KITTI 00, the three labelled frames",
+              **{s: f"{t}, 300 raw 64-beam frames" for s, t in SETS.items()}}
+    for set_name, title in titles.items():
+        frames = {name: load(f"mask-{name}-{set_name}")["mask"]["per_frame"] for name in MODELS}
+        for name in MODELS:
+            p, r, iou = mask_support.pooled(frames[name])
+            diffs = []
+            for a, b in PAIRS:
+                if a == name:
+                    low, high = mask_support.bootstrap(frames[b], frames[a])
+                    diffs.append(f"{iou - mask_support.pooled(frames[b])[2]:+.3f} [{low:+.3f}, {high:+.3f}]")
+                else:
+                    diffs.append("")
+            print(f"| {title} | {name} | {p:.3f} | {r:.3f} | {iou:.3f} | " + " | ".join(diffs) + " |")
+    print("\nFalse alarms on the real frames: points of each static class that the mask calls dynamic, of")
+    print("all that class's points (`experiments/mask_support/false_alarms.py`).\n")
+    print("| model | " + " | ".join(ALARM_CLASSES) + " | all |")
+    print("|---|" + "---|" * (len(ALARM_CLASSES) + 1))
+    for name in MODELS:
+        c = load(f"mask-{name}-kitti-classes")
+        cells = [f"{c[k][0]} of {c[k][1]}" if k in c else "-" for k in ALARM_CLASSES]
+        print(f"| {name} | " + " | ".join(cells) + f" | {sum(v[0] for v in c.values())} |")
+    print()
+
+
+def slam_tables():
+    print("## SLAM inputs (`experiments/slam/run.sh` into `slam/`)\n")
+    sim, kitti = (json.loads((HERE / "slam" / f"{n}.json").read_text()) for n in ("sim", "kitti"))
+    sequences = sorted(sim)
+    print("ATE (m) on the realistic town's SLAM sequences (first 300 frames, sparse 16 x 128, ground removed)")
+    print("and on the real KITTI 00 frames 0-49 (sparse, judged on frames 20-49, deskewing off / on).\n")
+    slam_models = [line.split()[0] for line in (HERE / "slam" / "models.txt").read_text().splitlines()]
+    rows = ["dense-static", "dynamic", "segmented-out"] + [f"{m}/{i}" for m in slam_models for i in ("masked", "hybrid", "output")]
+    real = {"dense-static": "dense", "dynamic": "raw"}
+    print("| input | " + " | ".join(f"sim {s}" for s in sequences) + " | sim mean | real, deskew off | real, deskew on |")
+    print("|---|" + "---|" * (len(sequences) + 3))
+    for row in rows:
+        ates = [sim[s][row]["ate_m"] for s in sequences]
+        name = real.get(row, row)
+        cells = [f"{a:.3f}" for a in ates] + [f"{sum(ates) / len(ates):.3f}"]
+        cells += [f"{kitti['00'][key]['ate_m']:.3f}" if key in kitti["00"] else "-" for key in (name, name + "+deskew")]
+        print(f"| {row} | " + " | ".join(cells) + " |")
+    print("\n(the real frames' `dense-static` and `dynamic` cells are the raw dense and raw sparse scans.)\n")
+
+
+def main():
+    models = dict((line.split()[0], line.split()[1:]) for line in (HERE / "results" / "models.txt").read_text().splitlines())
+    print("# Training on a town with real streets' vegetation (issue 16, part 4)\n")
+    print("Built by `python3 experiments/leafy_town/tables.py` from `experiments/leafy_town/results/` and `slam/`")
+    print("(`experiments/leafy_town/run.sh`). Models (sha256, and the binary that evaluated each):\n")
+    for name, description in MODELS.items():
+        digest, binary = models[name]
+        print(f"- `{name}`: {description}, {digest[:16]}..., {binary}")
+    print()
+    rng = random.Random(7)
+    class_table()
+    test_tables(rng)
+    mask_tables()
+    slam_tables()
+
+
+if __name__ == "__main__":
+    main()
