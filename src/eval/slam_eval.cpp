@@ -131,7 +131,8 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     }
     progress.finish();
     for (std::size_t m = 0; m < names.size(); ++m)
-      result[id][names[m]] = {odometry::score_trajectory(pipelines[m].poses(), truth), rigidity[m].rigidity_m()};
+      result[id][names[m]] = {odometry::score_trajectory(pipelines[m].poses(), truth), rigidity[m].rigidity_m(),
+                              pipelines[m].empty_frames()};
     if (!options.png_dir.empty()) {
       write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), "Simulated sequence " + id + ", aligned to the ground truth",
                              result[id], names, truth);
@@ -165,7 +166,8 @@ nlohmann::json to_json(const SlamResult& result) {
                      {"rpe_rot_deg", s.rpe.rot_rmse_deg},
                      {"kitti_t_err_pct", segments ? nlohmann::json(s.kitti.t_err_pct) : nlohmann::json(nullptr)},
                      {"kitti_r_err_deg_per_100m", segments ? nlohmann::json(s.kitti.r_err_deg_per_100m) : nlohmann::json(nullptr)},
-                     {"rigidity", score.rigidity_m}};
+                     {"rigidity", score.rigidity_m},
+                     {"empty_frames", score.empty_frames}};
     }
   }
   return j;
@@ -191,12 +193,21 @@ std::string to_markdown(const SlamResult& result, const std::vector<std::string>
     const auto& k = s.trajectory.kitti;
     return k.segments > 0 ? format(k.t_err_pct) + " / " + format(k.r_err_deg_per_100m) : std::string("-");
   };
+  // An input that left frames empty drifts at its guesses: say so beside its score.
+  std::string empty;
+  for (const auto& name : methods) {
+    for (const auto& [id, scores] : result) {
+      if (const auto n = scores.at(name).empty_frames) empty += (empty.empty() ? "" : ", ") + name + " " + id + ": " + std::to_string(n);
+    }
+  }
+  if (!empty.empty()) empty = "\nFrames with no point to register, each placed at its constant-velocity guess: " + empty + ".\n";
   return table("ATE (m)", [](const SlamScore& s) { return format(s.trajectory.ate.rmse_m); }) + "\n" +
          table("RPE translation (m) / rotation (deg), delta 1 frame",
                [](const SlamScore& s) { return format(s.trajectory.rpe.trans_rmse_m) + " / " + format(s.trajectory.rpe.rot_rmse_deg); }) +
          "\n" + table("KITTI drift, translation (%) / rotation (deg / 100 m)", kitti) + "\n" +
          table("Rigidity (m): RMS distance of a frame's points to the previous frame's under the true motion, capped at 1 m",
-               [](const SlamScore& s) { return format(s.rigidity_m); });
+               [](const SlamScore& s) { return format(s.rigidity_m); }) +
+         empty;
 }
 
 }  // namespace glidr::eval

@@ -45,6 +45,7 @@ struct SlamEvalOptions {
 struct SlamScore {
   odometry::TrajectoryScore trajectory;
   double rigidity_m = 0;  // of the points given to the odometry, under the true motion
+  std::size_t empty_frames = 0;  // of all frames given: none left to register (OdometryPipeline::empty_frames)
 };
 
 /// The augmentation models of a SLAM comparison (shared by the simulated and the real one).
@@ -80,7 +81,8 @@ void write_trajectories_png(const std::filesystem::path& png, const std::string&
 
 nlohmann::json to_json(const SlamResult& result);
 /// The paper's two tables, ATE and RPE (translation / rotation), then KITTI drift and rigidity: a
-/// row per method (in the order given), a column per sequence.
+/// row per method (in the order given), a column per sequence; and a line naming each method's
+/// empty frames, where it had any.
 std::string to_markdown(const SlamResult& result, const std::vector<std::string>& methods);
 
 }  // namespace glidr::eval

@@ -44,6 +44,7 @@ FrameResult OdometryPipeline::register_frame(const Points3d& frame, const std::v
   FrameResult result;
   result.sigma = threshold_.sigma();
   result.source_points = source.size();
+  if (source.empty()) ++empty_frames_;
   const RegistrationResult icp = align_points_to_map(source, map_, guess, 3.0 * result.sigma,
                                                      config_.kernel_scale_factor * result.sigma, config_.registration);
   Eigen::Matrix4d pose = icp.T_world_lidar;

@@ -56,6 +56,9 @@ class OdometryPipeline {
 
   /// T_world_lidar of every frame so far.
   const std::vector<Eigen::Matrix4d>& poses() const { return poses_; }
+  /// Frames with no point left to register (none given, or none within the range filter): each
+  /// was placed at its constant-velocity guess, and only such an input's score explains them.
+  std::size_t empty_frames() const { return empty_frames_; }
   const VoxelHashMap& local_map() const { return map_; }
   const OdometryOptions& config() const { return config_; }
   double sigma() const { return threshold_.sigma(); }
@@ -66,6 +69,7 @@ class OdometryPipeline {
   AdaptiveThreshold threshold_;
   std::vector<Eigen::Matrix4d> poses_;
   Eigen::Matrix4d T_prev_cur_ = Eigen::Matrix4d::Identity();  // the last frame-to-frame motion
+  std::size_t empty_frames_ = 0;
 };
 
 }  // namespace glidr::odometry

@@ -123,6 +123,13 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFramesWithOrWith
   EXPECT_EQ(methods.at("moving-out").trajectory.frames, 100u);
   EXPECT_NE(md.find("Rigidity"), std::string::npos) << md;
   EXPECT_TRUE(to_json(result)["00"]["dynamic"].contains("rigidity"));
+  // Every input had points in every frame; a method that had none in some is named with its count.
+  EXPECT_EQ(to_json(result)["00"]["segmented-out"]["empty_frames"], 0);
+  EXPECT_EQ(md.find("no point to register"), std::string::npos) << md;
+  auto emptied = result;
+  emptied["00"]["moving-out"].empty_frames = 3;
+  EXPECT_NE(to_markdown(emptied, slam_methods(options)).find("constant-velocity guess: moving-out 00: 3."), std::string::npos);
+  EXPECT_EQ(to_json(emptied)["00"]["moving-out"]["empty_frames"], 3);
   // The undulating roads (issue 16): the dense static scans register as well with their ground,
   // as real ones do (0.034 m ATE here; 2.6 m over 24 frames on the flat roads before).
   options.remove_ground = false;

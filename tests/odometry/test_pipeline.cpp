@@ -35,6 +35,35 @@ TEST(Pipeline, TracksASimulatedDriveWithinFiveCentimetres) {
               rpe.trans_rmse_m, rpe.rot_rmse_deg, odometry.sigma());
 }
 
+TEST(Pipeline, AFrameWithNoPointIsCountedAndPlacedAtItsConstantVelocityGuess) {
+  // Frame 20 given no point, frame 21 only points inside min_range (5 m): both empty after the
+  // range filter. Each lands exactly at its guess (the last motion again), and the drive is still
+  // tracked after them.
+  const Scene scene;
+  const Trajectory truth = drive(40);
+  std::mt19937 rng(2);
+  OdometryPipeline odometry;
+  const Points3d near = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, -2, 0.5), Eigen::Vector3d(-3, 3, 0)};
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    if (i == 20) {
+      odometry.register_frame(Points3d{});
+    } else if (i == 21) {
+      odometry.register_frame(near);
+    } else {
+      odometry.register_frame(scene.scan(truth[i], rng));
+    }
+  }
+  EXPECT_EQ(odometry.empty_frames(), 2u);
+  const auto& poses = odometry.poses();
+  for (std::size_t i : {20, 21}) {
+    const Eigen::Matrix4d guess = poses[i - 1] * se3_inverse(poses[i - 2]) * poses[i - 1];
+    EXPECT_LT((poses[i] - guess).norm(), 1e-9) << "frame " << i;
+  }
+  const auto ate = absolute_trajectory_error(odometry.poses(), relative_to_first(truth));
+  EXPECT_LT(ate.rmse_m, 0.15);
+  std::printf("[ two empty frames: ATE %.4f m ]\n", ate.rmse_m);
+}
+
 // ---- The real KITTI frames --------------------------------------------------------------------
 
 /// The three real KITTI 00 scans, optionally thinned to every `beam_stride`-th beam through the
