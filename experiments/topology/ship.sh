@@ -12,11 +12,12 @@
 #   BEAMS=64 TRAIN=3200 EPOCHS=8 experiments/topology/ship.sh authors-code carry   (see below)
 #
 # Environment: GLIDR (the binary), DATA (a town from this commit's simulator:
-# `glidr simulate --preset town --out DATA --seed 1 --preview`), RUNS (the scratch run folder).
+# `glidr simulate --preset town --out DATA --seed 1 --preview`), RUNS (the scratch run folder),
+# SEED (train's --seed, default 0; another seed's run is NAME-seedSEED).
 # Results land in experiments/topology/results/ship/ROW/ (ROW-TRAINxEPOCHS/ for another budget,
 # ROW-dense-TRAINxEPOCHS/ with BEAMS=64: the dense 64 x 128 setting, evaluated without the sparse
 # Graph reference; -PRESET appended for DATA of another preset than town, whose fresh town is
-# still a `town` one, the shipped model's): config.json, losses.csv, test.json,
+# still a `town` one, the shipped model's; -seedSEED last for SEED other than 0): config.json, losses.csv, test.json,
 # val.json, diagnose.json (and graph-diagnose.json: the Graph model's), fresh.json (the test split of
 # a town of seed FRESH_SEED, default 7, simulated for this check), kitti-MODEL.json and
 # kitti-MODEL-classes.json (the mask on the labelled real frames), binary.txt. tables.py reads
@@ -31,6 +32,8 @@ FRESH_SEED="${FRESH_SEED:-7}"
 TRAIN="${TRAIN:-1600}"
 EPOCHS="${EPOCHS:-8}"
 BEAMS="${BEAMS:-16}"
+SEED="${SEED:-0}"
+[[ "$SEED" =~ ^(0|[1-9][0-9]*)$ ]] || { echo "ship.sh: SEED must be a whole number, not '$SEED'" >&2; exit 2; }
 row="${1:-authors-code}"
 declare -A rows=([graph]="--topo none" [authors-code]="--topo authors-code" [matched-out]="--topo matched --lambda-128 0 --lambda-512 0 --lambda-auto 0.1")
 [ -n "${rows[$row]+set}" ] || { echo "ship.sh: unknown row '$row'" >&2; exit 2; }
@@ -45,6 +48,7 @@ esac
 # A town of another preset (town-leafy): its name after the row's, as ROW-TRAINxEPOCHS-town-leafy/.
 preset="$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["preset"])' "$DATA/dataset.json")"
 [ "$preset" = town ] || name="$name-$preset"
+[ "$SEED" = 0 ] || name="$name-seed$SEED"
 run="$RUNS/ship-$name" keep="$here/results/ship/$name" log="$RUNS/ship-$name.log"
 mkdir -p "$RUNS" "$keep"
 
@@ -64,7 +68,7 @@ if [ ! -f "$keep/losses.csv" ] || [ "$(($(wc -l <"$keep/losses.csv") - 1))" -lt 
   [ -f "$run/last.pt" ] && resume=(--resume)
   # shellcheck disable=SC2086
   "$GLIDR" train --data "$DATA" --epochs "$EPOCHS" --max-train "$TRAIN" --max-val 150 --batch 8 --beams "$BEAMS" --residual --threads 2 \
-    ${rows[$row]} --seed 0 --out "$run" "${resume[@]}" 2>>"$log" >/dev/null
+    ${rows[$row]} --seed "$SEED" --out "$run" "${resume[@]}" 2>>"$log" >/dev/null
   cp "$run/config.json" "$run/losses.csv" "$keep/"
   rm -f "$keep/last.pt" "$keep/best.pt"  # carried checkpoints: done with (git history keeps them)
   basename "$GLIDR" >"$keep/binary.txt"

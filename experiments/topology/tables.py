@@ -194,7 +194,8 @@ def load_ship(results):
     """results/ship/NAME/: a ship run (ship.sh) of a row, at the shipped budget (NAME = ROW) or another
     (NAME = ROW-TRAINxEPOCHS), evaluated beside the Graph model; or in the dense setting
     (NAME = ROW-dense-TRAINxEPOCHS), evaluated alone; NAME-PRESET: trained and tested on a town of
-    another preset (entry["preset"], else town). Keyed by NAME: its row in entry["row"], its
+    another preset (entry["preset"], else town); NAME-seedS: trained with another seed than 0
+    (entry["seed"]). Keyed by NAME: its row in entry["row"], its
     setting ("sparse" or "dense", the evaluations' key) in entry["setting"], and its model's name in
     the evaluations in entry["model"] (ROW; graph-town for the Graph row, whose reference is also
     called graph)."""
@@ -202,10 +203,10 @@ def load_ship(results):
     folder = os.path.join(results, "ship")
     for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
         path = os.path.join(folder, name)
-        row, dense, _, preset = re.fullmatch(r"(.+?)(-dense)?(-[0-9]+x[0-9]+)?(-town-[a-z-]+)?", name).groups()
+        row, dense, _, preset, seed = re.fullmatch(r"(.+?)(-dense)?(-[0-9]+x[0-9]+)?(-town-[a-z-]+)?(-seed[0-9]+)?", name).groups()
         model = "graph-town" if row == "graph" else row
         entry = {"row": row, "model": model, "setting": "dense" if dense else "sparse",
-                 "preset": preset[1:] if preset else "town"}
+                 "preset": preset[1:] if preset else "town", "seed": int(seed[5:]) if seed else 0}
         for file_name in ("test", "val", "fresh", "diagnose", "graph-diagnose", "config", f"kitti-{model}",
                           f"kitti-{model}-classes", "kitti-graph", "kitti-graph-classes"):
             file = os.path.join(path, file_name + ".json")
@@ -266,6 +267,7 @@ def ship_section(entry, rng):
         lines += [f"### {LABELS[row]}, {budget(entry)}, dense 64 x 128, against the identity (evaluated alone; the dense rows are paired in experiments/baselines/TABLES.md)", ""]
     else:
         town = "" if entry["preset"] == "town" else f", trained and tested on `{entry['preset']}` (experiments/leafy_town/TABLES.md pairs it with the shipped model)"
+        town += f", seed {entry['seed']}" if entry["seed"] else ""
         lines += [f"### {LABELS[row]}, {budget(entry)}{town}, against the Graph model (`models/graph-sparse-town`, the default before it)", ""]
     if "history" in entry:
         lines.append("Validation L1 by epoch: " + ", ".join(f"{sig(h['val_l1'], 4)}" for h in entry["history"]) + ".")
@@ -298,22 +300,27 @@ def ship_section(entry, rng):
     return lines
 
 
+def standard(entry):
+    """A ship run on `town` with seed 0, the comparisons' own; the others are printed after them."""
+    return entry["preset"] == "town" and entry["seed"] == 0
+
+
 def ship_table(ships):
     if not ships:
         return "(no ship run yet)"
     rng = random.Random(5)
     lines = []
-    # The dense runs after the sparse runs' comparisons, and the runs on other towns last, so that the
+    # The dense runs after the sparse runs' comparisons, and the runs on other towns or seeds last, so that the
     # earlier tables' bootstrap draws stay as they were.
     for entry in ships.values():
-        if entry["setting"] == "sparse" and entry["preset"] == "town":
+        if entry["setting"] == "sparse" and standard(entry):
             lines += ship_section(entry, rng)
     lines += comparison_tables(ships, rng)
     for entry in ships.values():
-        if entry["setting"] == "dense" and entry["preset"] == "town":
+        if entry["setting"] == "dense" and standard(entry):
             lines += ship_section(entry, rng)
     for entry in ships.values():
-        if entry["preset"] != "town":
+        if not standard(entry):
             lines += ship_section(entry, rng)
     return "\n".join(lines)
 
@@ -349,7 +356,7 @@ def comparison_tables(ships, rng):
     header = ["| runs | val L1 | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU |",
               "|---|---|" + "---|" * (len(METRICS) + 1)]
     # The dense runs are paired in experiments/baselines/tables.py, those of another town in experiments/leafy_town/tables.py.
-    sparse = {name: e for name, e in ships.items() if e["setting"] == "sparse" and e["preset"] == "town"}
+    sparse = {name: e for name, e in ships.items() if e["setting"] == "sparse" and standard(e)}
     budgets = [(f"{budget(e)} - {budget(sparse[e['row']])}", e, sparse[e["row"]])
                for name, e in sparse.items() if name != e["row"] and e["row"] in sparse]
     graphs = {budget(e): e for e in sparse.values() if e["row"] == "graph"}
