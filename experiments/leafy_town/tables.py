@@ -29,9 +29,11 @@ METRICS, mean_difference, relative_change, sig = topology.METRICS, topology.mean
 
 MODELS = {"shipped": "shipped default (`models/glidr-sparse-town`, trained on `town`)",
           "leafy": "the same recipe trained on `town-leafy`",
-          "leafy-parked": "the same recipe trained on `town-leafy-parked`"}
-# Paired differences: each retrained model against the shipped one, and the parked vehicles' own effect.
-PAIRS = [("leafy", "shipped"), ("leafy-parked", "shipped"), ("leafy-parked", "leafy")]
+          "leafy-parked": "the same recipe trained on `town-leafy-parked`",
+          "leafy-parked-seed1": "leafy-parked's recipe and data, train seed 1 (the others: seed 0)"}
+# Paired differences: each retrained model against the shipped one, the parked vehicles' own effect,
+# and one seed against another (how far a seed alone moves the figures).
+PAIRS = [("leafy", "shipped"), ("leafy-parked", "shipped"), ("leafy-parked", "leafy"), ("leafy-parked-seed1", "leafy-parked")]
 SETS = {"town": "`town` (seed 1), test sequence 09", "town-leafy": "`town-leafy` (seed 1), test sequence 09"}
 CLASSES = ["road", "sidewalk", "parking", "terrain", "vegetation", "trunk", "building", "fence", "pole",
            "other-object", "car", "other-vehicle", "moving-car"]
@@ -134,6 +136,9 @@ def slam_tables():
 
 def main():
     models = dict((line.split()[0], line.split()[1:]) for line in (HERE / "results" / "models.txt").read_text().splitlines())
+    for name in [n for n in MODELS if n not in models]:  # not evaluated (yet): left out of every table
+        del MODELS[name]
+    PAIRS[:] = [(a, b) for a, b in PAIRS if a in MODELS and b in MODELS]
     print("# Training on a town with real streets' vegetation (issue 16, part 4)\n")
     print("Built by `python3 experiments/leafy_town/tables.py` from `experiments/leafy_town/results/` and `slam/`")
     print("(`experiments/leafy_town/run.sh`). Models (sha256, and the binary that evaluated each):\n")
