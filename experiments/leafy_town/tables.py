@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Tables of experiments/leafy_town (run.sh): the shipped default model against the same recipe
-trained on the town-leafy preset and on town-leafy-parked, on both towns' test splits (Table 1's
+trained on the town-leafy preset and on town-leafy-parked (train seeds 0 and 1), on both towns' test splits (Table 1's
 metrics, each retrained model's minus the shipped one's paired over the scans), the mask on the
 simulated raw 64-beam test sequences and on the three labelled real frames (paired bootstrap over
 frames), the SLAM inputs, and the class shares the presets were set by. Standard library only.
@@ -33,7 +33,8 @@ MODELS = {"shipped": "shipped default (`models/glidr-sparse-town`, trained on `t
           "leafy-parked-seed1": "leafy-parked's recipe and data, train seed 1 (the others: seed 0)"}
 # Paired differences: each retrained model against the shipped one, the parked vehicles' own effect,
 # and one seed against another (how far a seed alone moves the figures).
-PAIRS = [("leafy", "shipped"), ("leafy-parked", "shipped"), ("leafy-parked", "leafy"), ("leafy-parked-seed1", "leafy-parked")]
+PAIRS = [("leafy", "shipped"), ("leafy-parked", "shipped"), ("leafy-parked", "leafy"), ("leafy-parked-seed1", "leafy-parked"),
+         ("leafy-parked-seed1", "shipped")]
 SETS = {"town": "`town` (seed 1), test sequence 09", "town-leafy": "`town-leafy` (seed 1), test sequence 09"}
 CLASSES = ["road", "sidewalk", "parking", "terrain", "vegetation", "trunk", "building", "fence", "pole",
            "other-object", "car", "other-vehicle", "moving-car"]
