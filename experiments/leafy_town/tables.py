@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Tables of experiments/leafy_town (run.sh): the shipped default model against the same recipe
-trained on the town-leafy preset and on town-leafy-parked (train seeds 0 and 1), on both towns' test splits (Table 1's
-metrics, each retrained model's minus the shipped one's paired over the scans), the mask on the
+trained on the town-leafy preset and on town-leafy-parked (train seeds 0 and 1), on both towns'
+test splits (Table 1's metrics, the models' differences paired over the scans), the mask on the
 simulated raw 64-beam test sequences and on the three labelled real frames (paired bootstrap over
 frames), the SLAM inputs, and the class shares the presets were set by. Standard library only.
 
