@@ -58,18 +58,18 @@ def class_table():
     print("| points a frame | " + " | ".join(f"{shares[s]['points_per_frame']:,.0f}" for s in shares) + " |\n")
 
 
-def test_tables(rng):
+def test_tables(names, pairs, rng):
     print("## Table 1's metrics on the test splits\n")
     print("Per-scan means; each model's change against the identity (its input) with a bootstrap interval")
     print("over the scans; differences paired over the same scans. Mask IoU: the network's sparse nodes,")
     print("as in Table 1.\n")
     for set_name, title in SETS.items():
-        runs = {name: load(f"eval-{name}-{set_name}")["sparse"]["methods"] for name in MODELS}
+        runs = {name: load(f"eval-{name}-{set_name}")["sparse"]["methods"] for name in names}
         identity = runs["shipped"]["identity"]
         for name, methods in runs.items():  # one test split: each file's identity is the same scans'
             if methods["identity"]["per_scan"] != identity["per_scan"]:
                 raise SystemExit(f"tables.py: eval-{name}-{set_name}.json: its identity row is not the other files' (other scans?)")
-        methods = {"identity": identity, **{name: runs[name][name] for name in MODELS}}
+        methods = {"identity": identity, **{name: runs[name][name] for name in names}}
         print(f"### {title}\n")
         print("| model | " + " | ".join(m.upper() for m in METRICS) + " | mask IoU | CD vs identity | RMSE vs identity | EMD vs identity |")
         print("|---|" + "---|" * (len(METRICS) + 4))
@@ -77,27 +77,27 @@ def test_tables(rng):
             cells = [sig(m[k], 4) for k in METRICS] + [f"{m['mask_iou']:.3f}"]
             cells += ["-"] * 3 if name == "identity" else [relative_change(m, identity, k, rng) for k in ("cd", "rmse", "emd")]
             print(f"| {name} | " + " | ".join(cells) + " |")
-        for a, b in PAIRS:
+        for a, b in pairs:
             cells = [mean_difference([s[k] for s in methods[a]["per_scan"]], [s[k] for s in methods[b]["per_scan"]], rng) for k in METRICS]
             print(f"| {a} - {b} (paired) | " + " | ".join(cells) +
                   f" | {methods[a]['mask_iou'] - methods[b]['mask_iou']:+.3f} | | | |")
         print()
 
 
-def mask_tables():
+def mask_tables(names, pairs):
     print("## The mask (`glidr augment`'s default: input support, object voting)\n")
     print("Precision, recall and IoU of the dynamic class pooled over the frames; IoU differences with a")
     print("paired bootstrap over frames (10,000 resamples; three real frames of one street can only say so much).\n")
-    print("| data | model | precision | recall | IoU | " + " | ".join(f"{a} - {b} [95 %]" for a, b in PAIRS) + " |")
-    print("|---|---|---|---|---|" + "---|" * len(PAIRS))
+    print("| data | model | precision | recall | IoU | " + " | ".join(f"{a} - {b} [95 %]" for a, b in pairs) + " |")
+    print("|---|---|---|---|---|" + "---|" * len(pairs))
     titles = {"kitti": "real KITTI 00, the three labelled frames",
               **{s: f"{t}, 300 raw 64-beam frames" for s, t in SETS.items()}}
     for set_name, title in titles.items():
-        frames = {name: load(f"mask-{name}-{set_name}")["mask"]["per_frame"] for name in MODELS}
-        for name in MODELS:
+        frames = {name: load(f"mask-{name}-{set_name}")["mask"]["per_frame"] for name in names}
+        for name in names:
             p, r, iou = mask_support.pooled(frames[name])
             diffs = []
-            for a, b in PAIRS:
+            for a, b in pairs:
                 if a == name:
                     low, high = mask_support.bootstrap(frames[b], frames[a])
                     diffs.append(f"{iou - mask_support.pooled(frames[b])[2]:+.3f} [{low:+.3f}, {high:+.3f}]")
@@ -108,7 +108,7 @@ def mask_tables():
     print("all that class's points (`experiments/mask_support/false_alarms.py`).\n")
     print("| model | " + " | ".join(ALARM_CLASSES) + " | all |")
     print("|---|" + "---|" * (len(ALARM_CLASSES) + 1))
-    for name in MODELS:
+    for name in names:
         c = load(f"mask-{name}-kitti-classes")
         cells = [f"{c[k][0]} of {c[k][1]}" if k in c else "-" for k in ALARM_CLASSES]
         print(f"| {name} | " + " | ".join(cells) + f" | {sum(v[0] for v in c.values())} |")
@@ -137,20 +137,19 @@ def slam_tables():
 
 def main():
     models = dict((line.split()[0], line.split()[1:]) for line in (HERE / "results" / "models.txt").read_text().splitlines())
-    for name in [n for n in MODELS if n not in models]:  # not evaluated (yet): left out of every table
-        del MODELS[name]
-    PAIRS[:] = [(a, b) for a, b in PAIRS if a in MODELS and b in MODELS]
+    names = [n for n in MODELS if n in models]  # a model not evaluated (yet) is left out of every table
+    pairs = [(a, b) for a, b in PAIRS if a in models and b in models]
     print("# Training on a town with real streets' vegetation (issue 16, part 4)\n")
     print("Built by `python3 experiments/leafy_town/tables.py` from `experiments/leafy_town/results/` and `slam/`")
     print("(`experiments/leafy_town/run.sh`). Models (sha256, and the binary that evaluated each):\n")
-    for name, description in MODELS.items():
+    for name in names:
         digest, binary = models[name]
-        print(f"- `{name}`: {description}, {digest[:16]}..., {binary}")
+        print(f"- `{name}`: {MODELS[name]}, {digest[:16]}..., {binary}")
     print()
     rng = random.Random(7)
     class_table()
-    test_tables(rng)
-    mask_tables()
+    test_tables(names, pairs, rng)
+    mask_tables(names, pairs)
     slam_tables()
 
 
