@@ -62,7 +62,9 @@ Path Town::edge(const Eigen::Vector2i& a, const Eigen::Vector2i& b) const {
 Path Town::random_route(std::mt19937_64& rng, float min_length) const {
   const int nx = int(north_south.size()), ny = int(east_west.size());
   std::uniform_int_distribution<int> pick_x(0, nx - 1), pick_y(0, ny - 1);
-  Eigen::Vector2i at(pick_x(rng), pick_y(rng)), previous(-1, -1);
+  Eigen::Vector2i at, previous(-1, -1);
+  at.y() = pick_y(rng);  // y before x, one draw a statement: argument order is the compiler's
+  at.x() = pick_x(rng);
   std::vector<Eigen::Vector2f> points = {node(at.x(), at.y())};
   float length = 0.f;
   const Eigen::Vector2i steps[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};

@@ -24,10 +24,17 @@ Vector2f left_of(float heading) { return {-std::sin(heading), std::cos(heading)}
 void porous_crown(Mesh& vegetation, std::mt19937_64& rng, const Eigen::Vector3f& centre, float radius) {
   const int clumps = std::clamp(int(12.f * radius * radius * radius), 6, 160);
   for (int k = 0; k < clumps; ++k) {
+    // One draw a statement: a call's arguments are evaluated in an order the compiler picks.
+    // The order is z, y, x and the seed before the size: GCC's, which built the committed data.
     Eigen::Vector3f offset;
-    do offset = Eigen::Vector3f(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
-    while (offset.squaredNorm() > 1.f);
-    vegetation.append(sphere(centre + radius * offset, uniform(rng, 0.25f, 0.5f), 0, 0.3f, rng()));
+    do {
+      offset.z() = uniform(rng, -1, 1);
+      offset.y() = uniform(rng, -1, 1);
+      offset.x() = uniform(rng, -1, 1);
+    } while (offset.squaredNorm() > 1.f);
+    const std::uint64_t roughness_seed = rng();
+    const float size = uniform(rng, 0.25f, 0.5f);
+    vegetation.append(sphere(centre + radius * offset, size, 0, 0.3f, roughness_seed));
   }
 }
 
@@ -182,8 +189,9 @@ void build_block(Town& town, std::mt19937_64& rng, int i, int j, EdgeFurnisher& 
   if (chance(rng, o.park_probability)) {
     const Vector2f a = town.node(i, j), b = town.node(i + 1, j + 1);
     for (int k = 0; k < 40; ++k) {
-      const Vector2f p(uniform(rng, std::min(a.x(), b.x()), std::max(a.x(), b.x())),
-                       uniform(rng, std::min(a.y(), b.y()), std::max(a.y(), b.y())));
+      Vector2f p;  // y before x, one draw a statement (see porous_crown)
+      p.y() = uniform(rng, std::min(a.y(), b.y()), std::max(a.y(), b.y()));
+      p.x() = uniform(rng, std::min(a.x(), b.x()), std::max(a.x(), b.x()));
       if (town.street_distance(p) < clearance + 2) continue;
       if (chance(rng, 0.5f))
         furnisher.add_tree(p);

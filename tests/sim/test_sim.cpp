@@ -345,6 +345,12 @@ TEST(Sim, SameSeedSameBytesOtherSeedOtherBytes) {
   const std::string a = run("a", 3), b = run("b", 3), c = run("c", 4);
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
+  // And the same bytes from every compiler: the town, the drive and the scans of a seed do not
+  // hang on the order in which a compiler evaluates a call's arguments (CI's clang build once
+  // drew a town's random numbers in another order than GCC did, and built another town).
+  std::uint64_t fnv1a = 14695981039346656037ull;  // FNV-1a, 64 bits
+  for (unsigned char byte : a) fnv1a = (fnv1a ^ byte) * 1099511628211ull;
+  EXPECT_EQ(fnv1a, 6803740427419981742ull) << "seed 3's scans, labels, poses and pair changed";
 }
 
 TEST(Sim, BadParametersAreRefused) {
