@@ -9,12 +9,13 @@
 #   GLIDR=... TRAIN=3200 EPOCHS=8 DATA=/work/data/town-leafy experiments/topology/ship.sh authors-code          # leafy
 #   GLIDR=... TRAIN=3200 EPOCHS=8 DATA=/work/data/town-leafy-parked experiments/topology/ship.sh authors-code   # leafy-parked
 #   GLIDR=... SEED=1 TRAIN=3200 EPOCHS=8 DATA=/work/data/town-leafy-parked experiments/topology/ship.sh authors-code   # -seed1
+#   GLIDR=... SEED=2 TRAIN=3200 EPOCHS=8 DATA=/work/data/town-leafy-parked experiments/topology/ship.sh authors-code   # -seed2
 #   experiments/leafy_town/run.sh && python3 experiments/leafy_town/tables.py > experiments/leafy_town/TABLES.md
 #
 # Environment: GLIDR (the binary), TOWN (`glidr simulate --preset town --seed 1`; its test and
 # SLAM splits are used), LEAFY_TOWN and PARKED_TOWN (the same with --preset town-leafy and
 # town-leafy-parked: the test split, and the parked town's training sequences for its class
-# shares), LEAFY_MODEL, PARKED_MODEL and PARKED_SEED1_MODEL (the ship runs' best.pt), SLAM (the models of the SLAM
+# shares), LEAFY_MODEL, PARKED_MODEL, PARKED_SEED1_MODEL and PARKED_SEED2_MODEL (the ship runs' best.pt), SLAM (the models of the SLAM
 # comparison, default "shipped leafy-parked": leafy's checkpoint was lost with a machine before its
 # SLAM step had run). Writes results/classes-SET.json (class_shares.py), results/eval-MODEL-SET.json
 # (glidr eval per scan: MODEL and the identity on SET's test split), results/mask-MODEL-SET.json
@@ -28,11 +29,12 @@ root="$(cd "$here/../.." && pwd)"
 GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
 TOWN="${TOWN:-/work/data/town-main}"
 SLAM="${SLAM:-shipped leafy-parked}"
-names=(shipped leafy leafy-parked leafy-parked-seed1)
+names=(shipped leafy leafy-parked leafy-parked-seed1 leafy-parked-seed2)
 declare -A models=([shipped]="$root/models/glidr-sparse-town/model.pt"
   [leafy]="${LEAFY_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy/best.pt}"
   [leafy-parked]="${PARKED_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy-parked/best.pt}"
-  [leafy-parked-seed1]="${PARKED_SEED1_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy-parked-seed1/best.pt}")
+  [leafy-parked-seed1]="${PARKED_SEED1_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy-parked-seed1/best.pt}"
+  [leafy-parked-seed2]="${PARKED_SEED2_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy-parked-seed2/best.pt}")
 declare -A towns=([town]="$TOWN" [town-leafy]="${LEAFY_TOWN:-/work/data/town-leafy}"
   [town-leafy-parked]="${PARKED_TOWN:-/work/data/town-leafy-parked}")
 sets=(town town-leafy)  # the test splits each model is measured on

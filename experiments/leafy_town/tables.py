@@ -1,15 +1,17 @@
 #!/usr/bin/env python3
 """Tables of experiments/leafy_town (run.sh): the shipped default model against the same recipe
-trained on the town-leafy preset and on town-leafy-parked (train seeds 0 and 1), on both towns'
+trained on the town-leafy preset and on town-leafy-parked (train seeds 0, 1 and 2), on both towns'
 test splits (Table 1's metrics, the models' differences paired over the scans), the mask on the
 simulated raw 64-beam test sequences and on the three labelled real frames (paired bootstrap over
-frames), the SLAM inputs, and the class shares the presets were set by. Standard library only.
+frames), leafy-parked's train seeds' spread and mean, the SLAM inputs, and the class shares the
+presets were set by. Standard library only.
 
     python3 experiments/leafy_town/tables.py > experiments/leafy_town/TABLES.md
 """
 import importlib.util
 import json
 import random
+import statistics
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -30,11 +32,13 @@ METRICS, mean_difference, relative_change, sig = topology.METRICS, topology.mean
 MODELS = {"shipped": "shipped default (`models/glidr-sparse-town`, trained on `town`)",
           "leafy": "the same recipe trained on `town-leafy`",
           "leafy-parked": "the same recipe trained on `town-leafy-parked`",
-          "leafy-parked-seed1": "leafy-parked's recipe and data, train seed 1 (the others: seed 0)"}
+          "leafy-parked-seed1": "leafy-parked's recipe and data, train seed 1 (the others: seed 0)",
+          "leafy-parked-seed2": "leafy-parked's recipe and data, train seed 2"}
+SEEDS = ["leafy-parked", "leafy-parked-seed1", "leafy-parked-seed2"]  # one recipe, train seeds 0, 1 and 2
 # Paired differences: each retrained model against the shipped one, the parked vehicles' own effect,
 # and one seed against another (how far a seed alone moves the figures).
 PAIRS = [("leafy", "shipped"), ("leafy-parked", "shipped"), ("leafy-parked", "leafy"), ("leafy-parked-seed1", "leafy-parked"),
-         ("leafy-parked-seed1", "shipped")]
+         ("leafy-parked-seed1", "shipped"), ("leafy-parked-seed2", "leafy-parked"), ("leafy-parked-seed2", "shipped")]
 SETS = {"town": "`town` (seed 1), test sequence 09", "town-leafy": "`town-leafy` (seed 1), test sequence 09"}
 CLASSES = ["road", "sidewalk", "parking", "terrain", "vegetation", "trunk", "building", "fence", "pole",
            "other-object", "car", "other-vehicle", "moving-car"]
@@ -115,6 +119,44 @@ def mask_tables(names, pairs):
     print()
 
 
+def seed_table(rng):
+    """leafy-parked over its train seeds: each seed's figure, mean +- std over the seeds, and the
+    seeds' mean against the shipped model, paired over the same scans (or frames)."""
+    print("## leafy-parked over its three train seeds\n")
+    print("Each seed's figure, their mean +- std (over the seeds), the shipped model's, and the seeds' mean")
+    print("minus the shipped model's with a paired bootstrap 95 % interval: over the test scans (the seeds'")
+    print("per-scan mean against the shipped model's scan) or over the frames (the mask, pooled per model).\n")
+    print("| data | figure | seed 0 | seed 1 | seed 2 | mean +- std | shipped | seeds' mean - shipped [95 %] |")
+    print("|---|---|---|---|---|---|---|---|")
+    for set_name, title in SETS.items():
+        runs = {name: load(f"eval-{name}-{set_name}")["sparse"]["methods"][name] for name in SEEDS + ["shipped"]}
+        for k in ("cd", "rmse", "emd"):
+            values = [runs[name][k] for name in SEEDS]
+            per_scan = [[scan[k] for scan in runs[name]["per_scan"]] for name in SEEDS]
+            seed_mean = [statistics.fmean(scan) for scan in zip(*per_scan)]
+            shipped = [scan[k] for scan in runs["shipped"]["per_scan"]]
+            print(f"| {title} | {k.upper()} | " + " | ".join(sig(v, 4) for v in values) +
+                  f" | {sig(statistics.fmean(values), 4)} +- {sig(statistics.stdev(values), 2)} | {sig(runs['shipped'][k], 4)} | " +
+                  mean_difference(seed_mean, shipped, rng) + " |")
+    titles = {"kitti": "real KITTI 00, the three labelled frames",
+              **{s: f"{t}, raw 64-beam" for s, t in SETS.items()}}
+    for set_name, title in titles.items():
+        frames = {name: load(f"mask-{name}-{set_name}")["mask"]["per_frame"] for name in SEEDS + ["shipped"]}
+        ious = [mask_support.pooled(frames[name])[2] for name in SEEDS]
+        shipped = mask_support.pooled(frames["shipped"])[2]
+
+        def seed_mean_minus_shipped(idx):
+            pick = lambda name: [frames[name][i] for i in idx]
+            return statistics.fmean(mask_support.pooled(pick(name))[2] for name in SEEDS) - mask_support.pooled(pick("shipped"))[2]
+
+        n = len(frames["shipped"])
+        low, high = topology.bootstrap(seed_mean_minus_shipped, n, rng)
+        print(f"| {title} | mask IoU | " + " | ".join(f"{v:.3f}" for v in ious) +
+              f" | {statistics.fmean(ious):.3f} +- {statistics.stdev(ious):.3f} | {shipped:.3f} | "
+              f"{statistics.fmean(ious) - shipped:+.3f} [{low:+.3f}, {high:+.3f}] |")
+    print()
+
+
 def slam_tables():
     print("## SLAM inputs (`experiments/slam/run.sh` into `slam/`)\n")
     sim, kitti = (json.loads((HERE / "slam" / f"{n}.json").read_text()) for n in ("sim", "kitti"))
@@ -150,6 +192,8 @@ def main():
     class_table()
     test_tables(names, pairs, rng)
     mask_tables(names, pairs)
+    if all(name in models for name in SEEDS):
+        seed_table(rng)
     slam_tables()
 
 
