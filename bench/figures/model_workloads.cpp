@@ -183,7 +183,7 @@ Workload emd_workload(int beam_stride) {
   std::mt19937 rng(5);
   std::normal_distribution<float> jitter(0.f, 0.3f);
   std::shuffle(b->begin(), b->end(), rng);
-  for (auto& p : *b) p += Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng));
+  for (auto& p : *b) p += Eigen::Vector3f{jitter(rng), jitter(rng), jitter(rng)};  // braces: drawn in order
   auto result = std::make_shared<metrics::EmdResult>();
   Workload w{[a, b, result] { *result = metrics::emd(*a, *b); }, {}};
   w.run();

@@ -25,7 +25,7 @@ Points3f random_points(std::size_t n, std::uint32_t seed, float extent = 10.f) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-extent, extent);
   Points3f p(n);
-  for (auto& x : p) x = Eigen::Vector3f(u(rng), u(rng), u(rng));
+  for (auto& x : p) x = Eigen::Vector3f{u(rng), u(rng), u(rng)};  // braces: drawn left to right
   return p;
 }
 
@@ -82,7 +82,7 @@ TEST(Emd, WithinItsCertifiedBoundOfTheHungarianOptimum) {
     std::mt19937 rng(seed);
     std::normal_distribution<float> jitter(0.f, 0.3f);
     std::shuffle(b.begin(), b.end(), rng);
-    for (auto& p : b) p += Eigen::Vector3f(0.5f + jitter(rng), jitter(rng), jitter(rng));
+    for (auto& p : b) p += Eigen::Vector3f{0.5f + jitter(rng), jitter(rng), jitter(rng)};  // braces: in order
     std::vector<std::vector<double>> cost(a.size(), std::vector<double>(b.size()));
     for (std::size_t i = 0; i < a.size(); ++i)
       for (std::size_t j = 0; j < b.size(); ++j) cost[i][j] = distance(a[i], b[j]);

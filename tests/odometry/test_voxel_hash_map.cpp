@@ -46,13 +46,13 @@ TEST(VoxelHashMap, NearestIsTheBruteForceNearestOverTheNeighbouringVoxels) {
   std::uniform_real_distribution<double> u(-4.0, 4.0);
   VoxelHashMap map(1.0, 20);
   Points3d cloud;
-  for (int i = 0; i < 3000; ++i) cloud.emplace_back(u(rng), u(rng), u(rng));
+  for (int i = 0; i < 3000; ++i) cloud.push_back(Eigen::Vector3d{u(rng), u(rng), u(rng)});  // braces: drawn left to right
   map.add_points(cloud);
   const Points3d stored = map.point_cloud();
   EXPECT_EQ(stored.size(), map.points());
   EXPECT_LT(stored.size(), cloud.size());  // 512 voxels of at most 20 points
   for (int q = 0; q < 300; ++q) {
-    const Eigen::Vector3d query(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d query{u(rng), u(rng), u(rng)};  // braces: in order
     const Voxel c = voxel_of(query, 1.0);
     double best = 1e300;
     for (const auto& p : stored) {
