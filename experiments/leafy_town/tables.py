@@ -45,6 +45,12 @@ CLASSES = ["road", "sidewalk", "parking", "terrain", "vegetation", "trunk", "bui
 ALARM_CLASSES = ["vegetation", "trunk", "pole", "traffic-sign", "other-object", "building", "fence", "terrain"]
 
 
+def cell_rng(*key):
+    """The bootstrap's generator for one table cell, seeded by the cell's names: a cell's interval
+    stays the same when models or rows are added."""
+    return random.Random("/".join(key))
+
+
 def load(name):
     with open(HERE / "results" / f"{name}.json") as f:
         return json.load(f)
@@ -62,7 +68,7 @@ def class_table():
     print("| points a frame | " + " | ".join(f"{shares[s]['points_per_frame']:,.0f}" for s in shares) + " |\n")
 
 
-def test_tables(names, pairs, rng):
+def test_tables(names, pairs):
     print("## Table 1's metrics on the test splits\n")
     print("Per-scan means; each model's change against the identity (its input) with a bootstrap interval")
     print("over the scans; differences paired over the same scans. Mask IoU: the network's sparse nodes,")
@@ -79,10 +85,11 @@ def test_tables(names, pairs, rng):
         print("|---|" + "---|" * (len(METRICS) + 4))
         for name, m in methods.items():
             cells = [sig(m[k], 4) for k in METRICS] + [f"{m['mask_iou']:.3f}"]
-            cells += ["-"] * 3 if name == "identity" else [relative_change(m, identity, k, rng) for k in ("cd", "rmse", "emd")]
+            cells += ["-"] * 3 if name == "identity" else [relative_change(m, identity, k, cell_rng(set_name, name, k)) for k in ("cd", "rmse", "emd")]
             print(f"| {name} | " + " | ".join(cells) + " |")
         for a, b in pairs:
-            cells = [mean_difference([s[k] for s in methods[a]["per_scan"]], [s[k] for s in methods[b]["per_scan"]], rng) for k in METRICS]
+            cells = [mean_difference([s[k] for s in methods[a]["per_scan"]], [s[k] for s in methods[b]["per_scan"]], cell_rng(set_name, a, b, k))
+                     for k in METRICS]
             print(f"| {a} - {b} (paired) | " + " | ".join(cells) +
                   f" | {methods[a]['mask_iou'] - methods[b]['mask_iou']:+.3f} | | | |")
         print()
@@ -119,7 +126,7 @@ def mask_tables(names, pairs):
     print()
 
 
-def seed_table(rng):
+def seed_table():
     """leafy-parked over its train seeds: each seed's figure, mean +- std over the seeds, and the
     seeds' mean against the shipped model, paired over the same scans (or frames)."""
     print("## leafy-parked over its three train seeds\n")
@@ -137,7 +144,7 @@ def seed_table(rng):
             shipped = [scan[k] for scan in runs["shipped"]["per_scan"]]
             print(f"| {title} | {k.upper()} | " + " | ".join(sig(v, 4) for v in values) +
                   f" | {sig(statistics.fmean(values), 4)} +- {sig(statistics.stdev(values), 2)} | {sig(runs['shipped'][k], 4)} | " +
-                  mean_difference(seed_mean, shipped, rng) + " |")
+                  mean_difference(seed_mean, shipped, cell_rng(set_name, "seeds", k)) + " |")
     titles = {"kitti": "real KITTI 00, the three labelled frames",
               **{s: f"{t}, raw 64-beam" for s, t in SETS.items()}}
     for set_name, title in titles.items():
@@ -150,7 +157,7 @@ def seed_table(rng):
             return statistics.fmean(mask_support.pooled(pick(name))[2] for name in SEEDS) - mask_support.pooled(pick("shipped"))[2]
 
         n = len(frames["shipped"])
-        low, high = topology.bootstrap(seed_mean_minus_shipped, n, rng)
+        low, high = topology.bootstrap(seed_mean_minus_shipped, n, cell_rng(set_name, "seeds", "mask"))
         print(f"| {title} | mask IoU | " + " | ".join(f"{v:.3f}" for v in ious) +
               f" | {statistics.fmean(ious):.3f} +- {statistics.stdev(ious):.3f} | {shipped:.3f} | "
               f"{statistics.fmean(ious) - shipped:+.3f} [{low:+.3f}, {high:+.3f}] |")
@@ -188,12 +195,11 @@ def main():
         digest, binary = models[name]
         print(f"- `{name}`: {MODELS[name]}, {digest[:16]}..., {binary}")
     print()
-    rng = random.Random(7)
     class_table()
-    test_tables(names, pairs, rng)
+    test_tables(names, pairs)
     mask_tables(names, pairs)
     if all(name in models for name in SEEDS):
-        seed_table(rng)
+        seed_table()
     slam_tables()
 
 
