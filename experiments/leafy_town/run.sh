@@ -7,6 +7,7 @@
 # presets were set by. tables.py reads the results.
 #
 #   GLIDR=... TRAIN=3200 EPOCHS=8 DATA=/work/data/town-leafy experiments/topology/ship.sh authors-code          # leafy
+#   GLIDR=... SEED=1 TRAIN=3200 EPOCHS=8 DATA=/work/data/town-leafy experiments/topology/ship.sh authors-code   # leafy-seed1
 #   GLIDR=... TRAIN=3200 EPOCHS=8 DATA=/work/data/town-leafy-parked experiments/topology/ship.sh authors-code   # leafy-parked
 #   GLIDR=... SEED=1 TRAIN=3200 EPOCHS=8 DATA=/work/data/town-leafy-parked experiments/topology/ship.sh authors-code   # -seed1
 #   GLIDR=... SEED=2 TRAIN=3200 EPOCHS=8 DATA=/work/data/town-leafy-parked experiments/topology/ship.sh authors-code   # -seed2
@@ -15,13 +16,14 @@
 # Environment: GLIDR (the binary), TOWN (`glidr simulate --preset town --seed 1`; its test and
 # SLAM splits are used), LEAFY_TOWN and PARKED_TOWN (the same with --preset town-leafy and
 # town-leafy-parked: the test split, and the parked town's training sequences for its class
-# shares), LEAFY_MODEL, PARKED_MODEL, PARKED_SEED1_MODEL and PARKED_SEED2_MODEL (the ship runs' best.pt), SLAM (the models of the SLAM
-# comparison, default "shipped leafy-parked": leafy's checkpoint was lost with a machine before its
-# SLAM step had run). Writes results/classes-SET.json (class_shares.py), results/eval-MODEL-SET.json
-# (glidr eval per scan: MODEL and the identity on SET's test split), results/mask-MODEL-SET.json
-# (augment --json's mask figures, per frame) and, for the real frames, mask-MODEL-kitti-classes.json
-# (false alarms by class), results/models.txt (each model's sha256 and the binary that evaluated
-# it) and slam/ (experiments/slam/run.sh). A model whose results are all there is skipped (its
+# shares), LEAFY_MODEL, LEAFY_SEED1_MODEL, PARKED_MODEL, PARKED_SEED1_MODEL and PARKED_SEED2_MODEL
+# (the ship runs' best.pt), SLAM (the models of the SLAM comparison, default "shipped
+# leafy-parked": leafy's checkpoint was lost with a machine before its SLAM step had run).
+# Writes results/classes-SET.json (class_shares.py), results/eval-MODEL-SET.json (glidr eval per
+# scan: MODEL and the identity on SET's test split), results/mask-MODEL-SET.json (augment --json's
+# mask figures, per frame) and, for the real frames, mask-MODEL-kitti-classes.json (false alarms by
+# class), results/models.txt (each model's sha256 and the binary that evaluated it) and slam/
+# (experiments/slam/run.sh). A model whose results are all there is skipped (its
 # checkpoint is not needed), as is every finished step; each file is written beside and renamed.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -29,9 +31,10 @@ root="$(cd "$here/../.." && pwd)"
 GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
 TOWN="${TOWN:-/work/data/town-main}"
 SLAM="${SLAM:-shipped leafy-parked}"
-names=(shipped leafy leafy-parked leafy-parked-seed1 leafy-parked-seed2)
+names=(shipped leafy leafy-seed1 leafy-parked leafy-parked-seed1 leafy-parked-seed2)
 declare -A models=([shipped]="$root/models/glidr-sparse-town/model.pt"
   [leafy]="${LEAFY_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy/best.pt}"
+  [leafy-seed1]="${LEAFY_SEED1_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy-seed1/best.pt}"
   [leafy-parked]="${PARKED_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy-parked/best.pt}"
   [leafy-parked-seed1]="${PARKED_SEED1_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy-parked-seed1/best.pt}"
   [leafy-parked-seed2]="${PARKED_SEED2_MODEL:-/work/runs/ship-authors-code-3200x8-town-leafy-parked-seed2/best.pt}")

@@ -31,6 +31,7 @@ METRICS, mean_difference, relative_change, sig = topology.METRICS, topology.mean
 
 MODELS = {"shipped": "shipped default (`models/glidr-sparse-town`, trained on `town`)",
           "leafy": "the same recipe trained on `town-leafy`",
+          "leafy-seed1": "leafy's recipe and data, train seed 1",
           "leafy-parked": "the same recipe trained on `town-leafy-parked`",
           "leafy-parked-seed1": "leafy-parked's recipe and data, train seed 1 (the others: seed 0)",
           "leafy-parked-seed2": "leafy-parked's recipe and data, train seed 2"}
@@ -38,7 +39,8 @@ SEEDS = ["leafy-parked", "leafy-parked-seed1", "leafy-parked-seed2"]  # one reci
 # Paired differences: each retrained model against the shipped one, the parked vehicles' own effect,
 # and one seed against another (how far a seed alone moves the figures).
 PAIRS = [("leafy", "shipped"), ("leafy-parked", "shipped"), ("leafy-parked", "leafy"), ("leafy-parked-seed1", "leafy-parked"),
-         ("leafy-parked-seed1", "shipped"), ("leafy-parked-seed2", "leafy-parked"), ("leafy-parked-seed2", "shipped")]
+         ("leafy-parked-seed1", "shipped"), ("leafy-parked-seed2", "leafy-parked"), ("leafy-parked-seed2", "shipped"),
+         ("leafy-seed1", "leafy"), ("leafy-seed1", "shipped")]
 SETS = {"town": "`town` (seed 1), test sequence 09", "town-leafy": "`town-leafy` (seed 1), test sequence 09"}
 CLASSES = ["road", "sidewalk", "parking", "terrain", "vegetation", "trunk", "building", "fence", "pole",
            "other-object", "car", "other-vehicle", "moving-car"]
@@ -99,22 +101,22 @@ def mask_tables(names, pairs):
     print("## The mask (`glidr augment`'s default: input support, object voting)\n")
     print("Precision, recall and IoU of the dynamic class pooled over the frames; IoU differences with a")
     print("paired bootstrap over frames (10,000 resamples; three real frames of one street can only say so much).\n")
-    print("| data | model | precision | recall | IoU | " + " | ".join(f"{a} - {b} [95 %]" for a, b in pairs) + " |")
-    print("|---|---|---|---|---|" + "---|" * len(pairs))
     titles = {"kitti": "real KITTI 00, the three labelled frames",
               **{s: f"{t}, 300 raw 64-beam frames" for s, t in SETS.items()}}
+    frames = {set_name: {name: load(f"mask-{name}-{set_name}")["mask"]["per_frame"] for name in names} for set_name in titles}
+    print("| data | model | precision | recall | IoU |")
+    print("|---|---|---|---|---|")
     for set_name, title in titles.items():
-        frames = {name: load(f"mask-{name}-{set_name}")["mask"]["per_frame"] for name in names}
         for name in names:
-            p, r, iou = mask_support.pooled(frames[name])
-            diffs = []
-            for a, b in pairs:
-                if a == name:
-                    low, high = mask_support.bootstrap(frames[b], frames[a])
-                    diffs.append(f"{iou - mask_support.pooled(frames[b])[2]:+.3f} [{low:+.3f}, {high:+.3f}]")
-                else:
-                    diffs.append("")
-            print(f"| {title} | {name} | {p:.3f} | {r:.3f} | {iou:.3f} | " + " | ".join(diffs) + " |")
+            p, r, iou = mask_support.pooled(frames[set_name][name])
+            print(f"| {title} | {name} | {p:.3f} | {r:.3f} | {iou:.3f} |")
+    print("\n| data | models | IoU difference [95 %] |")
+    print("|---|---|---|")
+    for set_name, title in titles.items():
+        for a, b in pairs:
+            low, high = mask_support.bootstrap(frames[set_name][b], frames[set_name][a])
+            difference = mask_support.pooled(frames[set_name][a])[2] - mask_support.pooled(frames[set_name][b])[2]
+            print(f"| {title} | {a} - {b} | {difference:+.3f} [{low:+.3f}, {high:+.3f}] |")
     print("\nFalse alarms on the real frames: points of each static class that the mask calls dynamic, of")
     print("all that class's points (`experiments/mask_support/false_alarms.py`).\n")
     print("| model | " + " | ".join(ALARM_CLASSES) + " | all |")
