@@ -42,6 +42,8 @@ PAIRS = [("leafy", "shipped"), ("leafy-parked", "shipped"), ("leafy-parked", "le
          ("leafy-parked-seed1", "shipped"), ("leafy-parked-seed2", "leafy-parked"), ("leafy-parked-seed2", "shipped"),
          ("leafy-seed1", "leafy"), ("leafy-seed1", "shipped")]
 SETS = {"town": "`town` (seed 1), test sequence 09", "town-leafy": "`town-leafy` (seed 1), test sequence 09"}
+MASK_SETS = {"kitti": "real KITTI 00, the three labelled frames",  # the mask's data: the real frames and the raw test sequences
+             **{s: f"{t}, 300 raw 64-beam frames" for s, t in SETS.items()}}
 CLASSES = ["road", "sidewalk", "parking", "terrain", "vegetation", "trunk", "building", "fence", "pole",
            "other-object", "car", "other-vehicle", "moving-car"]
 ALARM_CLASSES = ["vegetation", "trunk", "pole", "traffic-sign", "other-object", "building", "fence", "terrain"]
@@ -101,18 +103,16 @@ def mask_tables(names, pairs):
     print("## The mask (`glidr augment`'s default: input support, object voting)\n")
     print("Precision, recall and IoU of the dynamic class pooled over the frames; IoU differences with a")
     print("paired bootstrap over frames (10,000 resamples; three real frames of one street can only say so much).\n")
-    titles = {"kitti": "real KITTI 00, the three labelled frames",
-              **{s: f"{t}, 300 raw 64-beam frames" for s, t in SETS.items()}}
-    frames = {set_name: {name: load(f"mask-{name}-{set_name}")["mask"]["per_frame"] for name in names} for set_name in titles}
+    frames = {set_name: {name: load(f"mask-{name}-{set_name}")["mask"]["per_frame"] for name in names} for set_name in MASK_SETS}
     print("| data | model | precision | recall | IoU |")
     print("|---|---|---|---|---|")
-    for set_name, title in titles.items():
+    for set_name, title in MASK_SETS.items():
         for name in names:
             p, r, iou = mask_support.pooled(frames[set_name][name])
             print(f"| {title} | {name} | {p:.3f} | {r:.3f} | {iou:.3f} |")
     print("\n| data | models | IoU difference [95 %] |")
     print("|---|---|---|")
-    for set_name, title in titles.items():
+    for set_name, title in MASK_SETS.items():
         for a, b in pairs:
             low, high = mask_support.bootstrap(frames[set_name][b], frames[set_name][a])
             difference = mask_support.pooled(frames[set_name][a])[2] - mask_support.pooled(frames[set_name][b])[2]
@@ -147,9 +147,7 @@ def seed_table():
             print(f"| {title} | {k.upper()} | " + " | ".join(sig(v, 4) for v in values) +
                   f" | {sig(statistics.fmean(values), 4)} +- {sig(statistics.stdev(values), 2)} | {sig(runs['shipped'][k], 4)} | " +
                   mean_difference(seed_mean, shipped, cell_rng(set_name, "seeds", k)) + " |")
-    titles = {"kitti": "real KITTI 00, the three labelled frames",
-              **{s: f"{t}, raw 64-beam" for s, t in SETS.items()}}
-    for set_name, title in titles.items():
+    for set_name, title in MASK_SETS.items():
         frames = {name: load(f"mask-{name}-{set_name}")["mask"]["per_frame"] for name in SEEDS + ["shipped"]}
         ious = [mask_support.pooled(frames[name])[2] for name in SEEDS]
         shipped = mask_support.pooled(frames["shipped"])[2]
