@@ -66,12 +66,8 @@ for name in "${names[@]}"; do
   [ "$missing" = 0 ] && continue
   model="${models[$name]}"
   [ -f "$model" ] || { echo "leafy_town: $name: no checkpoint at $model (skipped; tables.py leaves it out)" >&2; continue; }
-  if [ -f "$(dirname "$model")/config.json" ]; then  # a run folder: its training must have finished
-    python3 -c 'import json, os, sys; d = sys.argv[1]; f = os.path.join(d, "losses.csv")
-rows = sum(1 for _ in open(f)) - 1 if os.path.exists(f) else 0
-sys.exit(rows < json.load(open(os.path.join(d, "config.json")))["epochs"])' \
-      "$(dirname "$model")" || { echo "leafy_town: $name: $(dirname "$model") is still training (skipped)" >&2; continue; }
-  fi
+  python3 "$root/experiments/finished_run.py" "$model" ||
+    { echo "leafy_town: $name: $(dirname "$model") is still training (skipped)" >&2; continue; }
   for set in "${sets[@]}"; do
     file="$results/eval-$name-$set.json"
     [ -f "$file" ] && continue
