@@ -24,7 +24,9 @@ void register_augment(CLI::App& app) {
   auto run = std::make_shared<augment::RunOptions>();
   auto options = std::make_shared<augment::AugmentOptions>();
   auto image = std::make_shared<ImageFlags>();
-  cmd->add_option("--model", flags->model, "Checkpoint (default: $GLIDR_MODEL, else the shipped models/glidr-sparse-town/model.pt)");
+  cmd->add_option("--model", flags->model,
+                  "Checkpoint, or an ensemble manifest (.json: {\"ensemble\": [checkpoints]}; default: $GLIDR_MODEL, else the "
+                  "shipped models/glidr-sparse-town/model.pt)");
   cmd->add_option("--in", flags->in, "A scan (.bin), range images (.npy, [N,]3,H,W xyz) or a sequence folder")->required();
   cmd->add_option("--out", flags->out, "Output folder (velodyne/, labels/, and ply/ npy/ png/ on request)")->required();
   cmd->add_flag("--png", run->png, "Bird's-eye pictures: input, augmented scan, mask (dynamic blue, static red)");

@@ -22,7 +22,8 @@ void register_eval(CLI::App& app) {
   cmd->add_option("--data", flags->data, "Pair data: a simulator output (pairs/SPLIT/), a folder with SPLIT/, or a pair set")->required();
   cmd->add_option("--split", flags->split, "Split to evaluate")->capture_default_str();
   cmd->add_option("--models", flags->models,
-                  "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (identity is always added; default: default=the default model, see augment --help)");
+                  "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (a checkpoint or an ensemble manifest; identity is always added; "
+                  "default: default=the default model, see augment --help)");
   cmd->add_option("--variant", flags->variant, "Metric definitions: paper or authors-code")->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->add_option("--max-frames", options->max_frames, "Only the first N frames (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);

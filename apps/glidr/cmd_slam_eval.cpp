@@ -44,7 +44,8 @@ void register_slam_eval(CLI::App& app) {
   cmd->add_option("--deskew", flags->deskew, "With --kitti: deskew settings, comma separated (off, on)")
       ->capture_default_str()
       ->excludes(data);
-  cmd->add_option("--model", flags->models, "Augmentation models: CHECKPOINT or NAME=CHECKPOINT[,NAME=CHECKPOINT...]");
+  cmd->add_option("--model", flags->models,
+                  "Augmentation models: CHECKPOINT or NAME=CHECKPOINT[,NAME=CHECKPOINT...] (a checkpoint or an ensemble manifest)");
   cmd->add_option("--max-frames", options->max_frames, "Only the first N frames of each sequence (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--png", options->png_dir, "Folder for one trajectory picture per sequence");

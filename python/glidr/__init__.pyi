@@ -56,7 +56,8 @@ class AugmentResult:
     infer_ms: float
 
 class Augmenter:
-    """GLiDR at inference; model None: $GLIDR_MODEL, else the shipped default model."""
+    """GLiDR at inference; model: a checkpoint or an ensemble manifest (.json); None: $GLIDR_MODEL, else the
+    shipped default model."""
     height: int
     width: int
     def __init__(self, model: Optional[_Path] = None, threads: int = 0, tau: float = 1.0, sensor: str = "hdl64",

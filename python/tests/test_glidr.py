@@ -165,6 +165,26 @@ def test_augmenter_takes_a_named_model_and_refuses_bad_ones(tmp_path):
         glidr.Augmenter(mask_objects="majority")
 
 
+def test_an_ensemble_manifest_is_a_model_and_a_bad_one_raises(tmp_path):
+    root = Path(__file__).resolve().parents[2]
+    graph, shipped = (root / "models" / m / "model.pt" for m in ("graph-sparse-town", "glidr-sparse-town"))
+    points = glidr.read_bin(SCAN)
+    (tmp_path / "one.json").write_text(json.dumps({"ensemble": [str(graph)]}))
+    alone = glidr.Augmenter(model=graph, threads=1).augment(points)
+    assert np.array_equal(glidr.Augmenter(model=tmp_path / "one.json", threads=1).augment(points).points, alone.points)
+    # Two members: node by node the nearer output (the lower median), neither member's alone.
+    (tmp_path / "two.json").write_text(json.dumps({"ensemble": [str(graph), str(shipped)]}))
+    both = glidr.Augmenter(model=tmp_path / "two.json", threads=1).augment(points).points
+    other = glidr.Augmenter(model=shipped, threads=1).augment(points).points
+    assert both.shape[1] == 3 and not np.array_equal(both, alone.points) and not np.array_equal(both, other)
+    (tmp_path / "gone.json").write_text(json.dumps({"ensemble": [str(graph), "gone.pt"]}))
+    with pytest.raises(OSError, match="gone.json: member .*gone.pt: no such checkpoint"):
+        glidr.Augmenter(model=tmp_path / "gone.json")
+    (tmp_path / "empty.json").write_text(json.dumps({"ensemble": []}))
+    with pytest.raises(ValueError, match="empty.json: an ensemble holds 1 to 16 checkpoints, not 0"):
+        glidr.Augmenter(model=tmp_path / "empty.json")
+
+
 # ---- Odometry -------------------------------------------------------------------------------
 
 

@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "augment/ensemble.hpp"
 #include "core/error.hpp"
 #include "model/checkpoint.hpp"
 #include "model/threads.hpp"
@@ -12,9 +13,30 @@ namespace glidr::augment {
 
 struct Augmenter::Model {
   model::ComputeThreads threads;
-  model::Generator net;
-  Model(const std::filesystem::path& checkpoint, int thread_count)
-      : threads(thread_count), net(model::load_generator(checkpoint)) {}
+  std::vector<model::Generator> nets;  // one, or an ensemble's members (augment/ensemble.hpp)
+  Model(const std::filesystem::path& checkpoint, int thread_count) : threads(thread_count) {
+    for (const auto& member : ensemble_members(checkpoint)) {
+      if (!is_ensemble_manifest(checkpoint)) {
+        nets.push_back(model::load_generator(member));
+      } else {  // a member's failure: its own line after the manifest's name, of the same kind
+        try {
+          nets.push_back(model::load_generator(member));
+        } catch (const IoError& e) {
+          fail_io(checkpoint, std::string("ensemble member: ") + e.what());
+        } catch (const Error& e) {
+          fail(checkpoint, std::string("ensemble member: ") + e.what());
+        }
+      }
+      const auto& first = nets.front().options();
+      const auto& last = nets.back().options();
+      if (last.height != first.height || last.width != first.width) {
+        fail(checkpoint, "member " + member.string() + " takes " + std::to_string(last.height) + " x " +
+                             std::to_string(last.width) + " images, the first " + std::to_string(first.height) +
+                             " x " + std::to_string(first.width));
+      }
+    }
+  }
+  const model::NetOptions& options() const { return nets.front().options(); }
 };
 
 Augmenter::Augmenter(const std::filesystem::path& checkpoint, AugmentOptions options)
@@ -36,8 +58,8 @@ Augmenter::Augmenter(const std::filesystem::path& checkpoint, AugmentOptions opt
 
 Augmenter::~Augmenter() = default;
 
-int Augmenter::height() const { return model_->net.options().height; }
-int Augmenter::width() const { return model_->net.options().width; }
+int Augmenter::height() const { return model_->options().height; }
+int Augmenter::width() const { return model_->options().width; }
 
 Inference Augmenter::infer(const std::vector<float>& xyz, const std::vector<std::uint8_t>& valid, int batch) {
   const std::int64_t n = std::int64_t(height()) * width();
@@ -45,19 +67,22 @@ Inference Augmenter::infer(const std::vector<float>& xyz, const std::vector<std:
     throw Error("augment: " + std::to_string(batch) + " images of " + std::to_string(n) + " nodes expected");
   }
   torch::NoGradGuard no_grad;
-  const float scale = model_->net.options().scale;
-  const auto input = torch::from_blob(const_cast<float*>(xyz.data()), {batch, n, 3}, torch::kFloat32) / scale;
+  const auto points = torch::from_blob(const_cast<float*>(xyz.data()), {batch, n, 3}, torch::kFloat32);
   const auto mask = torch::from_blob(const_cast<std::uint8_t*>(valid.data()), {batch, n}, torch::kUInt8).to(torch::kBool);
-  const auto net_output = model_->net.forward(input, mask);
-  const auto output = (net_output.xyz * scale).contiguous();
-  Inference result;
-  result.xyz.assign(output.data_ptr<float>(), output.data_ptr<float>() + output.numel());
-  result.empty.assign(std::size_t(batch * n), 0);
-  if (net_output.return_logit.defined()) {  // logit < 0: p(return) < 1/2
-    const auto empty = (mask & net_output.return_logit.lt(0)).to(torch::kUInt8).contiguous();
-    result.empty.assign(empty.data_ptr<std::uint8_t>(), empty.data_ptr<std::uint8_t>() + empty.numel());
+  std::vector<Inference> members;
+  for (auto& net : model_->nets) {
+    const float scale = net.options().scale;
+    const auto net_output = net.forward(points / scale, mask);
+    const auto output = (net_output.xyz * scale).contiguous();
+    Inference& result = members.emplace_back();
+    result.xyz.assign(output.data_ptr<float>(), output.data_ptr<float>() + output.numel());
+    result.empty.assign(std::size_t(batch * n), 0);
+    if (net_output.return_logit.defined()) {  // logit < 0: p(return) < 1/2
+      const auto empty = (mask & net_output.return_logit.lt(0)).to(torch::kUInt8).contiguous();
+      result.empty.assign(empty.data_ptr<std::uint8_t>(), empty.data_ptr<std::uint8_t>() + empty.numel());
+    }
   }
-  return result;
+  return median_of_members(std::move(members));
 }
 
 Augmented Augmenter::finish(const data::RangeImage& sparse, const Scan& points, const mask::PixelCoordinates& where) {

@@ -46,8 +46,8 @@ struct Augmented {
 
 class Augmenter {
  public:
-  /// Loads the model; fails with one line naming the checkpoint, or when `options.image` does not
-  /// sparsify to the model's input size.
+  /// Loads the model (a checkpoint, or an ensemble manifest: augment/ensemble.hpp); fails with one
+  /// line naming the file, or when `options.image` does not sparsify to the model's input size.
   Augmenter(const std::filesystem::path& checkpoint, AugmentOptions options);
   ~Augmenter();
   Augmenter(const Augmenter&) = delete;

@@ -59,6 +59,10 @@ struct BadInputs {
     test::write_bytes(root / "corrupt.pt", std::string(4096, 'x'));
     test::write_bytes(root / "truncated.pt", slurp(model_path()).substr(0, 100000));
     test::write_bytes(root / "empty.pt", "");
+    // Ensemble manifests (augment/ensemble.hpp): a member missing, one corrupt, a manifest not JSON.
+    test::write_bytes(root / "ensemble-missing.json", "{\"ensemble\": [\"" + model_path() + "\", \"none.pt\"]}");
+    test::write_bytes(root / "ensemble-corrupt.json", "{\"ensemble\": [\"" + model_path() + "\", \"corrupt.pt\"]}");
+    test::write_bytes(root / "ensemble-junk.json", "{\"ensemble\": ");
     // A sequence whose labels do not match its scans in number, one whose poses are cut short.
     for (const char* name : {"seq-labels", "seq-poses"}) {
       std::filesystem::create_directories(root / name / "velodyne");
@@ -188,6 +192,9 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"truncated checkpoint", "augment --model IN/truncated.pt --in SCAN --out OUT/a", 1, "truncated.pt"},
       {"empty checkpoint", "augment --model IN/empty.pt --in SCAN --out OUT/a", 1, "empty.pt"},
       {"missing checkpoint", "augment --model IN/none.pt --in SCAN --out OUT/a", 1, "none.pt"},
+      {"ensemble member missing", "augment --model IN/ensemble-missing.json --in SCAN --out OUT/a", 1, "ensemble-missing.json"},
+      {"ensemble member corrupt", "augment --model IN/ensemble-corrupt.json --in SCAN --out OUT/a", 1, "ensemble-corrupt.json"},
+      {"ensemble manifest not JSON", "augment --model IN/ensemble-junk.json --in SCAN --out OUT/a", 1, "ensemble-junk.json"},
       {"truncated scan", "augment --model MODEL --in IN/truncated.bin --out OUT/a", 1, "truncated.bin"},
       {"empty scan", "augment --model MODEL --in IN/empty.bin --out OUT/a", 1, "empty.bin"},
       {"only NaN/Inf points", "augment --model MODEL --in IN/nonfinite.bin --out OUT/a", 1, "nonfinite.bin"},
