@@ -8,25 +8,17 @@ presets were set by. Standard library only.
 
     python3 experiments/leafy_town/tables.py > experiments/leafy_town/TABLES.md
 """
-import importlib.util
 import json
-import random
 import statistics
+import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+from experiment_tables import cell_rng, load_tables  # noqa: E402
 
-
-def module(name, path):
-    """Another experiment's tables.py (two of them are called tables) under a name of its own."""
-    spec = importlib.util.spec_from_file_location(name, path)
-    loaded = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(loaded)
-    return loaded
-
-
-topology = module("topology_tables", HERE.parent / "topology" / "tables.py")  # paired statistics over test scans
-mask_support = module("mask_support_tables", HERE.parent / "mask_support" / "tables.py")  # pooled masks, bootstrap over frames
+topology = load_tables("topology")  # paired statistics over test scans
+mask_support = load_tables("mask_support")  # pooled masks, bootstrap over frames
 METRICS, mean_difference, relative_change, sig = topology.METRICS, topology.mean_difference, topology.relative_change, topology.sig
 
 MODELS = {"shipped": "shipped default (`models/glidr-sparse-town`, trained on `town`)",
@@ -47,12 +39,6 @@ MASK_SETS = {"kitti": "real KITTI 00, the three labelled frames",  # the mask's 
 CLASSES = ["road", "sidewalk", "parking", "terrain", "vegetation", "trunk", "building", "fence", "pole",
            "other-object", "car", "other-vehicle", "moving-car"]
 ALARM_CLASSES = ["vegetation", "trunk", "pole", "traffic-sign", "other-object", "building", "fence", "terrain"]
-
-
-def cell_rng(*key):
-    """The bootstrap's generator for one table cell, seeded by the cell's names: a cell's interval
-    stays the same when models or rows are added."""
-    return random.Random("/".join(key))
 
 
 def load(name):

@@ -3,7 +3,7 @@
 # the three labelled real KITTI frames and on the current town's test sequence 09 (every third
 # frame: 100 raw 64-beam frames), each turned about the sensor's vertical axis by k/8 of the
 # sparse image's column (360 / 128 deg), k = 0..7 (rotate.py). Phase 0 is the frames as they are,
-# the figure every other table reports. The turn moves the objects against the columns that the
+# on the real frames the figure every other table reports. The turn moves the objects against the columns that the
 # network samples (and against the object voting's grids, which are the sensor's: the
 # `shipped-no-vote` row is the shipped model without the voting), so the spread over phases is
 # how far one phase's figure can be from the model's. tables.py reads the results.
@@ -11,25 +11,27 @@
 #   experiments/mask_phase/run.sh && python3 experiments/mask_phase/tables.py > experiments/mask_phase/TABLES.md
 #
 # Environment: GLIDR (the binary), TOWN (`glidr simulate --preset town --seed 1`: its test
-# split), LEAFY_SEED1_MODEL, PARKED_SEED2_MODEL, TOWN_SEED1_MODEL, TOWN_SEED2_MODEL (ship runs'
-# best.pt: experiments/leafy_town/run.sh, experiments/topology/ship.sh). A model without its
-# checkpoint, or whose run is still training, is skipped. Writes results/mask-MODEL-SET-k.json
-# (augment --json's mask figures, per frame) and results/models.txt (sha256 and binary); each
-# file is written beside and renamed, and a finished one is not redone.
+# split), RUNS (the ship runs' folder: experiments/leafy_town/run.sh, experiments/topology/ship.sh;
+# their best.pt, and experiments/seed_ensemble's manifest town-seeds/ensemble.json). A model
+# without its checkpoint, or whose run is still training, is skipped. Writes
+# results/mask-MODEL-SET-k.json (augment --json's mask figures, per frame) and results/models.txt
+# (sha256 and binary of each model measured here); each file is written beside as .part and
+# renamed, and a finished one is not redone. augment's messages go to RUNS/mask_phase.log.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
 TOWN="${TOWN:-/work/data/town-main}"
-runs=/work/runs
-names=(shipped shipped-no-vote graph cnn town-seed1 town-seed2 leafy-seed1 leafy-parked-seed2)
+RUNS="${RUNS:-/work/runs}"
+log="$RUNS/mask_phase.log"
+names=(shipped shipped-no-vote graph cnn town-seed1 town-seed2 town-seeds leafy-seed1 leafy-parked-seed2)
 declare -A models=([shipped]="$root/models/glidr-sparse-town/model.pt"
   [shipped-no-vote]="$root/models/glidr-sparse-town/model.pt" [graph]="$root/models/graph-sparse-town/model.pt"
   [cnn]="$root/models/cnn-sparse-town/model.pt"
-  [town-seed1]="${TOWN_SEED1_MODEL:-$runs/ship-authors-code-3200x8-seed1/best.pt}"
-  [town-seed2]="${TOWN_SEED2_MODEL:-$runs/ship-authors-code-3200x8-seed2/best.pt}"
-  [leafy-seed1]="${LEAFY_SEED1_MODEL:-$runs/ship-authors-code-3200x8-town-leafy-seed1/best.pt}"
-  [leafy-parked-seed2]="${PARKED_SEED2_MODEL:-$runs/ship-authors-code-3200x8-town-leafy-parked-seed2/best.pt}")
+  [town-seed1]="$RUNS/ship-authors-code-3200x8-seed1/best.pt" [town-seed2]="$RUNS/ship-authors-code-3200x8-seed2/best.pt"
+  [town-seeds]="$RUNS/town-seeds/ensemble.json"
+  [leafy-seed1]="$RUNS/ship-authors-code-3200x8-town-leafy-seed1/best.pt"
+  [leafy-parked-seed2]="$RUNS/ship-authors-code-3200x8-town-leafy-parked-seed2/best.pt")
 declare -A flags=([shipped-no-vote]="--mask-objects none")
 kitti="$root/../shared/data/kitti-00-sample/sequences/00"
 column=2.8125  # deg: 360 / 128
@@ -42,8 +44,11 @@ touch "$results/models.txt"
 for name in "${names[@]}"; do
   model="${models[$name]}"
   [ -f "$model" ] || { echo "mask_phase: $name: no checkpoint at $model (skipped)" >&2; continue; }
-  python3 "$root/experiments/finished_run.py" "$model" ||
-    { echo "mask_phase: $name: $(dirname "$model") is still training (skipped)" >&2; continue; }
+  status=0
+  python3 "$root/experiments/finished_run.py" "$model" || status=$?
+  [ "$status" = 1 ] && { echo "mask_phase: $name: $model is still training (skipped)" >&2; continue; }
+  [ "$status" = 0 ] || exit 1
+  measured=0
   for set in kitti town; do
     for k in 0 1 2 3 4 5 6 7; do
       file="$results/mask-$name-$set-$k.json"
@@ -56,16 +61,18 @@ for name in "${names[@]}"; do
           python3 "$here/rotate.py" "$TOWN/sequences/09" "$input" "$(python3 -c "print($column * $k / 8)")" 3
         fi
       fi
-      extra=(${flags[$name]:-})
+      extra=(${flags[$name]:-} --threads 1)
       [ "$set" = town ] && extra+=(--sensor sim-hdl64)
       echo "mask_phase: $name $set phase $k/8" >&2
-      "$GLIDR" augment --model "$model" --in "$input" "${extra[@]}" --threads 1 --out "$scratch/out" --json 2>/dev/null |
-        python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$scratch/mask.json"
-      mv "$scratch/mask.json" "$file"
+      "$GLIDR" augment --model "$model" --in "$input" "${extra[@]}" --out "$scratch/out" --json 2>>"$log" |
+        python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$file.part"
+      mv "$file.part" "$file"
       rm -rf "$scratch/out"
+      measured=1
     done
   done
+  [ "$measured" = 1 ] || continue
   { grep -v "^$name " "$results/models.txt" || true
-    echo "$name $(sha256sum "$model" | cut -d' ' -f1) $(basename "$GLIDR")"; } >"$scratch/models.txt"
-  mv "$scratch/models.txt" "$results/models.txt"
+    echo "$name $(sha256sum "$model" | cut -d' ' -f1) $(basename "$GLIDR")"; } >"$results/models.txt.part"
+  mv "$results/models.txt.part" "$results/models.txt"
 done

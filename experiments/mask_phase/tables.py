@@ -7,15 +7,16 @@ over frames (bootstrap; a frame keeps its eight phases). Standard library only.
 
     python3 experiments/mask_phase/tables.py > experiments/mask_phase/TABLES.md
 """
-import importlib.util
 import json
 import statistics
+import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-spec = importlib.util.spec_from_file_location("mask_support_tables", HERE.parent / "mask_support" / "tables.py")
-mask_support = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(mask_support)  # pooled masks, paired bootstrap over frames
+sys.path.insert(0, str(HERE.parent))
+from experiment_tables import load_tables  # noqa: E402
+
+mask_support = load_tables("mask_support")  # pooled masks, paired bootstrap over frames
 pooled, bootstrap = mask_support.pooled, mask_support.bootstrap
 
 MODELS = {"shipped": "shipped default (`models/glidr-sparse-town`: authors-code, `town`, train seed 0)",
@@ -25,7 +26,8 @@ MODELS = {"shipped": "shipped default (`models/glidr-sparse-town`: authors-code,
           "graph": "Graph (`models/graph-sparse-town`, the flat-road town)",
           "cnn": "ConvNets (`models/cnn-sparse-town`)",
           "leafy-seed1": "the shipped recipe on `town-leafy`, train seed 1 (experiments/leafy_town)",
-          "leafy-parked-seed2": "the shipped recipe on `town-leafy-parked`, train seed 2 (experiments/leafy_town)"}
+          "leafy-parked-seed2": "the shipped recipe on `town-leafy-parked`, train seed 2 (experiments/leafy_town)",
+          "town-seeds": "the ensemble of the shipped recipe's three seeds (experiments/seed_ensemble)"}
 SEEDS = ["shipped", "town-seed1", "town-seed2"]  # one recipe, train seeds 0, 1 and 2
 SETS = {"kitti": "real KITTI 00, the three labelled frames",
         "town": "`town` (seed 1), test sequence 09, every third frame (100 raw 64-beam frames)"}
@@ -54,7 +56,8 @@ def main():
     print("Built by `python3 experiments/mask_phase/tables.py` from `experiments/mask_phase/results/`")
     print("(`experiments/mask_phase/run.sh`). Each frame is turned about the sensor's vertical axis by k/8 of")
     print("the sparse image's column (2.8125 deg), k = 0..7, and masked by `glidr augment`'s default (input")
-    print("support, object voting). Phase 0 is the frames as they are: the figure every other table reports.")
+    print("support, object voting). Phase 0 is the frames as they are: on the real frames, the figure every")
+    print("other table reports.")
     print("The turn moves the objects against the columns the network samples, and against the object")
     print("voting's grids (the sensor's; `shipped-no-vote` is the mask without the voting). Models (sha256,")
     print("and the binary that ran them):\n")
