@@ -20,6 +20,9 @@ import re
 import statistics
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from experiment_tables import cell_rng  # noqa: E402
+
 ROWS = ["graph", "paper", "authors-code", "matched-out", "matched-emb", "matched-all"]
 LABELS = {
     "graph": "Graph (no topology)",
@@ -319,9 +322,9 @@ def ship_table(ships):
     for entry in ships.values():
         if entry["setting"] == "dense" and standard(entry):
             lines += ship_section(entry, rng)
-    for entry in ships.values():
+    for name, entry in ships.items():  # each with a generator of its own: another run moves no interval
         if not standard(entry):
-            lines += ship_section(entry, rng)
+            lines += ship_section(entry, cell_rng("ship", name))
     return "\n".join(lines)
 
 
