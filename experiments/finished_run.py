@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Exit 0 when a model may be measured: a lone checkpoint (a shipped model), a run folder's
 checkpoint (config.json beside it) whose losses.csv holds all of the config's epochs, or an
-ensemble manifest (.json) whose every member is one of those. Exit 1 while a run is still
-training, so that an experiment never measures a half-trained best.pt; exit 2 on anything else
-(a missing file, a config or manifest that cannot be read).
+ensemble manifest (.json) whose every member is one of those. Exit 1, saying so on stderr, while
+a run is still training, so that an experiment never measures a half-trained best.pt; exit 2 on
+anything else (a missing file, a config or manifest that cannot be read).
 
     finished_run.py MODEL"""
 import json
@@ -36,7 +36,10 @@ def main(model):
     for member in members:
         if not os.path.isfile(member):
             raise OSError("no such checkpoint" if member == model else f"member {member}: no such checkpoint")
-    return 0 if all(finished(m) for m in members) else 1
+    training = [m for m in members if not finished(m)]
+    for member in training:
+        print(f"finished_run.py: {member}: its run is still training (skipped)", file=sys.stderr)
+    return 1 if training else 0
 
 
 if __name__ == "__main__":

@@ -66,10 +66,7 @@ for name in "${names[@]}"; do
   [ "$missing" = 0 ] && continue
   model="${models[$name]}"
   [ -f "$model" ] || { echo "leafy_town: $name: no checkpoint at $model (skipped; tables.py leaves it out)" >&2; continue; }
-  status=0
-  python3 "$root/experiments/finished_run.py" "$model" || status=$?
-  [ "$status" = 1 ] && { echo "leafy_town: $name: $(dirname "$model") is still training (skipped)" >&2; continue; }
-  [ "$status" = 0 ] || exit 1
+  python3 "$root/experiments/finished_run.py" "$model" || { [ $? = 1 ] || exit 1; continue; }  # 1: still training
   for set in "${sets[@]}"; do
     file="$results/eval-$name-$set.json"
     [ -f "$file" ] && continue

@@ -44,22 +44,17 @@ touch "$results/models.txt"
 for name in "${names[@]}"; do
   model="${models[$name]}"
   [ -f "$model" ] || { echo "mask_phase: $name: no checkpoint at $model (skipped)" >&2; continue; }
-  status=0
-  python3 "$root/experiments/finished_run.py" "$model" || status=$?
-  [ "$status" = 1 ] && { echo "mask_phase: $name: $model is still training (skipped)" >&2; continue; }
-  [ "$status" = 0 ] || exit 1
+  python3 "$root/experiments/finished_run.py" "$model" || { [ $? = 1 ] || exit 1; continue; }  # 1: still training
   measured=0
   for set in kitti town; do
     for k in 0 1 2 3 4 5 6 7; do
       file="$results/mask-$name-$set-$k.json"
       [ -f "$file" ] && continue
       input="$scratch/$set-$k"
-      if [ ! -d "$input" ]; then
-        if [ "$set" = kitti ]; then
-          python3 "$here/rotate.py" "$kitti" "$input" "$(python3 -c "print($column * $k / 8)")"
-        else
-          python3 "$here/rotate.py" "$TOWN/sequences/09" "$input" "$(python3 -c "print($column * $k / 8)")" 3
-        fi
+      if [ ! -d "$input" ]; then  # the real frames all, the town's every third frame
+        degrees="$(python3 -c "print($column * $k / 8)")"
+        if [ "$set" = kitti ]; then rotate=("$kitti" "$input" "$degrees"); else rotate=("$TOWN/sequences/09" "$input" "$degrees" 3); fi
+        python3 "$here/rotate.py" "${rotate[@]}"
       fi
       extra=(${flags[$name]:-} --threads 1)
       [ "$set" = town ] && extra+=(--sensor sim-hdl64)

@@ -29,10 +29,7 @@ results="$here/results"
 mkdir -p "$RUNS/town-seeds" "$results"
 python3 -c 'import json, sys; print(json.dumps({"ensemble": sys.argv[1:]}))' "${members[@]}" >"$manifest.part"
 mv "$manifest.part" "$manifest"
-status=0
-python3 "$root/experiments/finished_run.py" "$manifest" || status=$?
-[ "$status" = 1 ] && { echo "seed_ensemble: a member of $manifest is still training" >&2; exit 1; }
-[ "$status" = 0 ] || exit 1
+python3 "$root/experiments/finished_run.py" "$manifest"  # every member's training has finished
 for set in town fresh; do
   file="$results/eval-$set.json"
   [ -f "$file" ] && continue
@@ -41,7 +38,9 @@ for set in town fresh; do
   echo "seed_ensemble: eval $set" >&2
   "$GLIDR" eval --data "$data" --split test --models "town-seeds=$manifest" --per-scan --threads 2 --json "$file.part" >/dev/null
   mv "$file.part" "$file"
-  { for member in "${members[@]}"; do echo "$(sha256sum "$member" | cut -d' ' -f1) $member"; done
-    basename "$GLIDR"; } >"$results/models.txt.part"
-  mv "$results/models.txt.part" "$results/models.txt"
+  evaluated=1
 done
+[ "${evaluated:-0}" = 1 ] || exit 0
+{ for member in "${members[@]}"; do echo "$(sha256sum "$member" | cut -d' ' -f1) $member"; done
+  basename "$GLIDR"; } >"$results/models.txt.part"
+mv "$results/models.txt.part" "$results/models.txt"

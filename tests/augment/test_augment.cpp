@@ -4,8 +4,8 @@
 // one and a brute-force median, and bad checkpoints, manifests and image sizes.
 #include <torch/torch.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
