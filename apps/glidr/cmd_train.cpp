@@ -57,6 +57,13 @@ void register_train(CLI::App& app) {
   cmd->add_option("--bn-calibration", config->bn_calibration,
                   "Training frames over which BatchNorm's statistics are recomputed before each validation (0: none)")
       ->capture_default_str();
+  cmd->add_option("--static-clutter", config->static_clutter,
+                  "Synthetic static poles and porous bushes put in each training frame's input and target, F a frame on average "
+                  "(not in the paper; 0: none)")
+      ->capture_default_str();
+  auto* init = cmd->add_option("--init", config->init,
+                               "Start from this checkpoint's weights with a fresh optimiser and schedule (a fine-tune; its network "
+                               "options must match the run's)");
   cmd->add_option("--loss-norm", flags->norm, "scan (per-scan sums) or element (means)")->capture_default_str();
   cmd->add_option("--max-train", config->max_train_frames, "Use at most N training frames (0: all)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-val", config->max_val_frames, "Use at most N validation frames (0: all)")->check(CLI::NonNegativeNumber);
@@ -88,6 +95,7 @@ void register_train(CLI::App& app) {
     } else if (stage_epochs->count()) {
       throw CLI::ValidationError("--stage-epochs", "is for --arch dslr only");
     }
+    if (init->count() && flags->resume) throw CLI::ValidationError("--init", "starts a run; --resume continues one");
     c.data = flags->data;
     c.out = flags->out;
     c.net.return_head = !flags->no_return_head;

@@ -5,7 +5,7 @@ find_library(GLIDR_GLOO_LIBRARY gloo REQUIRED)
 find_library(GLIDR_GLOG_LIBRARY glog REQUIRED)
 find_path(GLIDR_GLOO_INCLUDE gloo/allreduce.h REQUIRED)
 glidr_library(train
-  SOURCES pair_tensors.cpp train_config.cpp batches.cpp trainer.cpp diagnose.cpp distributed.cpp
+  SOURCES pair_tensors.cpp train_config.cpp batches.cpp clutter.cpp trainer.cpp diagnose.cpp distributed.cpp
   DEPS glidr_model glidr_data
   PRIVATE_DEPS TBB::tbb ${GLIDR_GLOO_LIBRARY} ${GLIDR_GLOG_LIBRARY})
 target_include_directories(glidr_train PRIVATE ${GLIDR_GLOO_INCLUDE})

@@ -17,9 +17,14 @@ Batch make_batch(const PairTensors& data, const torch::Tensor& index, float scal
   return b;
 }
 
+torch::Tensor rank_frames(const torch::Tensor& index, const model::Collective& group) {
+  if (!group.distributed()) return index;
+  return index.slice(0, group.rank(), index.size(0), group.world_size()).contiguous();
+}
+
 Batch rank_batch(const PairTensors& data, const torch::Tensor& index, float scale, const model::Collective& group) {
   if (!group.distributed()) return make_batch(data, index, scale);
-  Batch b = make_batch(data, index.slice(0, group.rank(), index.size(0), group.world_size()).contiguous(), scale);
+  Batch b = make_batch(data, rank_frames(index, group), scale);
   b.target.totals.scans = double(index.size(0));
   b.target.totals.both_valid = data.both_valid.index_select(0, index).sum().item<double>();
   b.target.totals.input_valid = data.input_valid.index_select(0, index).sum().item<double>();

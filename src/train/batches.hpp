@@ -21,8 +21,10 @@ struct Batch {
 
 /// Frames `index` [B] (int64) of `data`, normalised by `scale` (metres a unit).
 Batch make_batch(const PairTensors& data, const torch::Tensor& index, float scale);
-/// This rank's part of the global batch `index` (possibly no frame), with the whole batch's
-/// totals for the loss; in one process, make_batch.
+/// This rank's frames of the global batch `index` (possibly none); in one process, `index`.
+torch::Tensor rank_frames(const torch::Tensor& index, const model::Collective& group);
+/// This rank's part of the global batch `index` (rank_frames), with the whole batch's totals for
+/// the loss; in one process, make_batch.
 Batch rank_batch(const PairTensors& data, const torch::Tensor& index, float scale, const model::Collective& group);
 
 /// The network on the batch's input nodes, and its loss.

@@ -81,6 +81,8 @@ json TrainOptions::to_json() const {
           {"seed", seed},
           {"bn_calibration", bn_calibration},
           {"lambda_auto", lambda_auto},
+          {"static_clutter", static_clutter},
+          {"init", init.string()},
           {"world_size", world_size},
           {"stage_epochs", stage_epochs},
           {"net", model::to_json(net)},
@@ -118,6 +120,8 @@ TrainOptions TrainOptions::from_json(const json& j, const std::filesystem::path&
     c.seed = decltype(c.seed)(bounded_int(j, "seed", 0, std::numeric_limits<long long>::max()));
     c.bn_calibration = j.contains("bn_calibration") ? bounded_int(j, "bn_calibration", 0, 1LL << 40) : 0;
     c.lambda_auto = j.contains("lambda_auto") ? bounded_number(j, "lambda_auto", 0, 1e6) : 0;
+    c.static_clutter = j.contains("static_clutter") ? bounded_number(j, "static_clutter", 0, 1000) : 0;
+    c.init = j.contains("init") ? j.at("init").get<std::string>() : "";
     c.world_size = j.contains("world_size") ? int(bounded_int(j, "world_size", 1, 4096)) : 1;
     if (j.contains("stage_epochs")) {
       const auto& stages = j.at("stage_epochs");

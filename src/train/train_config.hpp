@@ -27,6 +27,11 @@ struct TrainOptions {
   /// > 0: the topology weights were set at initialisation so that each term's gradient is this
   /// fraction of L1's (the computed weights are in `loss`).
   double lambda_auto = 0;
+  /// --static-clutter: synthetic static structures per training frame on average
+  /// (train/clutter.hpp; 0: none).
+  double static_clutter = 0;
+  /// --init: the checkpoint whose weights the run starts from (a fine-tune; empty: a fresh network).
+  std::filesystem::path init;
   /// --arch dslr: the epochs of its three stages (model/dslr.hpp), summing to `epochs`.
   std::vector<int> stage_epochs;
   /// The ranks that trained it (the latest session's, for a resumed run): --batch is their sum.

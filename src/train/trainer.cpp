@@ -18,6 +18,7 @@
 #include "model/moves.hpp"
 #include "model/threads.hpp"
 #include "train/batches.hpp"
+#include "train/clutter.hpp"
 
 namespace glidr::train {
 namespace {
@@ -186,6 +187,8 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     fail(config.out, "already holds a run (last.pt); use --resume to continue it or choose another --out");
   }
   if (config.batch < 1 || config.epochs < 1) throw Error("train: --batch and --epochs must be positive");
+  if (!config.init.empty() && config.net.arch != "glidr" && config.net.arch != "cnn")
+    throw Error("train: --init is for --arch glidr and cnn (the others train in stages or pairs of networks)");
   if (config.batch % world != 0) {
     throw Error("train: --batch " + std::to_string(config.batch) + " is the global batch and must divide by the world size " +
                 std::to_string(world));
@@ -219,13 +222,16 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     if (net.dslr()) net.dslr()->begin_stage(stage);  // E_d from the loaded E_s when stage 3 begins now
     std::istringstream(meta.rng_state) >> rng;
     for (const auto& r : meta.config.value("history", json::array())) result.history.push_back(EpochRecord::from_json(r));
-  } else if (config.lambda_auto > 0) {
-    // Every rank on the whole first batch, alone: the same weights everywhere, as one process's.
-    const Batch first = make_batch(train_set, torch::arange(std::min<std::int64_t>(config.batch, train_set.frames())), config.net.scale);
-    auto_lambdas(net, first.input, first.target, config.loss, config.lambda_auto);
-    if (lead) {
-      std::fprintf(stderr, "train: --lambda-auto %g: lambda_out %.4g, lambda_128 %.4g, lambda_512 %.4g, lambda_latent %.4g\n",
-                   config.lambda_auto, config.loss.lambda_out, config.loss.lambda_128, config.loss.lambda_512, config.loss.lambda_latent);
+  } else {
+    if (!config.init.empty()) (void)model::load_checkpoint(config.init, net, nullptr);  // its weights, a fresh optimiser
+    if (config.lambda_auto > 0) {
+      // Every rank on the whole first batch, alone: the same weights everywhere, as one process's.
+      const Batch first = make_batch(train_set, torch::arange(std::min<std::int64_t>(config.batch, train_set.frames())), config.net.scale);
+      auto_lambdas(net, first.input, first.target, config.loss, config.lambda_auto);
+      if (lead) {
+        std::fprintf(stderr, "train: --lambda-auto %g: lambda_out %.4g, lambda_128 %.4g, lambda_512 %.4g, lambda_latent %.4g\n",
+                     config.lambda_auto, config.loss.lambda_out, config.loss.lambda_128, config.loss.lambda_512, config.loss.lambda_latent);
+      }
     }
   }
   if (group->distributed()) net.set_collective(group);
@@ -261,7 +267,9 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     const auto start = std::chrono::steady_clock::now();
     for (std::int64_t b = 0; b < batches; ++b) {
       const auto index = shuffled.slice(0, b * config.batch, std::min(train_set.frames(), (b + 1) * config.batch));
-      const Batch batch = rank_batch(train_set, index, config.net.scale, *group);
+      Batch batch = rank_batch(train_set, index, config.net.scale, *group);
+      add_static_clutter(batch.input, batch.target.xyz, batch.target.input_valid, batch.target.static_valid, rank_frames(index, *group),
+                         epoch, config.net.scale, config.net.height, config.net.width, {config.static_clutter, config.seed});
       double discriminator = 0;
       if (critic) {  // MOVES: a discriminator step, then the generator's
         const auto d = model::moves_discriminator_loss(moves, batch.input, batch.target);
