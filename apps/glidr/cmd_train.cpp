@@ -61,6 +61,8 @@ void register_train(CLI::App& app) {
                   "Synthetic static poles and porous bushes put in each training frame's input and target, F a frame on average "
                   "(not in the paper; 0: none)")
       ->capture_default_str();
+  cmd->add_option("--clutter-poles", config->clutter_poles, "--static-clutter: the share of poles among the structures (the rest bushes)")
+      ->capture_default_str();
   auto* init = cmd->add_option("--init", config->init,
                                "Start from this checkpoint's weights with a fresh optimiser and schedule (a fine-tune; its network "
                                "options must match the run's)");

@@ -22,10 +22,10 @@ struct Structure {
   bool pole = true;
 };
 
-Structure draw(std::mt19937_64& rng, int width) {
+Structure draw(std::mt19937_64& rng, int width, double poles) {
   auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
   Structure s;
-  s.pole = std::bernoulli_distribution(0.5)(rng);
+  s.pole = std::bernoulli_distribution(poles)(rng);
   s.first_column = std::uniform_int_distribution<int>(0, width - 1)(rng);
   if (s.pole) {
     s.distance = uniform(2.5, 30);
@@ -65,7 +65,7 @@ std::int64_t add_static_clutter(torch::Tensor& input, torch::Tensor& target, con
     const bool* v_out = out_valid.data_ptr<bool>() + b * n;
     const int count = std::poisson_distribution<int>(options.per_frame)(rng);
     for (int k = 0; k < count; ++k) {
-      const Structure s = draw(rng, width);
+      const Structure s = draw(rng, width, options.poles);
       const double jitter_sd = s.pole ? 0.03 : 0.0;
       for (int c = 0; c < s.columns; ++c) {
         const int column = (s.first_column + c) % width;

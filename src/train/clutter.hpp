@@ -21,14 +21,15 @@ namespace glidr::train {
 inline constexpr double kClutterMargin = 0.5;  // metres in front of the surface behind
 inline constexpr double kSameSurface = 0.05;   // metres: input and target see one surface
 
-/// `per_frame` structures per frame on average (Poisson), half of them poles (one column, 2.5-30 m
-/// away, from below the ground to 0-3.5 m above the sensor, range noise 3 cm) and half bushes
+/// `per_frame` structures per frame on average (Poisson), a share `poles` of them poles (one column, 2.5-30 m
+/// away, from below the ground to 0-3.5 m above the sensor, range noise 3 cm), the others bushes
 /// (1-4 columns, 2.5-20 m, 0.6-3 m tall from 1.8 m below to 0.5 m above the sensor, each ray hit
 /// with a probability of 0.4-0.9 at up to 0.8 m behind the front). Each frame's structures are
 /// drawn from (seed, epoch, frame) alone: the same in any batch, on any rank, after a resume.
 struct ClutterOptions {
   double per_frame = 0;  // 0: none
   std::uint64_t seed = 0;
+  double poles = 0.5;  // the share of poles, in [0, 1]
 };
 
 /// Adds the clutter of `epoch` to frames `frames` [B] (int64: their indices in the training set)

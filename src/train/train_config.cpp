@@ -82,6 +82,7 @@ json TrainOptions::to_json() const {
           {"bn_calibration", bn_calibration},
           {"lambda_auto", lambda_auto},
           {"static_clutter", static_clutter},
+          {"clutter_poles", clutter_poles},
           {"init", init.string()},
           {"world_size", world_size},
           {"stage_epochs", stage_epochs},
@@ -121,6 +122,7 @@ TrainOptions TrainOptions::from_json(const json& j, const std::filesystem::path&
     c.bn_calibration = j.contains("bn_calibration") ? bounded_int(j, "bn_calibration", 0, 1LL << 40) : 0;
     c.lambda_auto = j.contains("lambda_auto") ? bounded_number(j, "lambda_auto", 0, 1e6) : 0;
     c.static_clutter = j.contains("static_clutter") ? bounded_number(j, "static_clutter", 0, 1000) : 0;
+    c.clutter_poles = j.contains("clutter_poles") ? bounded_number(j, "clutter_poles", 0, 1) : 0.5;
     c.init = j.contains("init") ? j.at("init").get<std::string>() : "";
     c.world_size = j.contains("world_size") ? int(bounded_int(j, "world_size", 1, 4096)) : 1;
     if (j.contains("stage_epochs")) {

@@ -30,6 +30,7 @@ struct TrainOptions {
   /// --static-clutter: synthetic static structures per training frame on average
   /// (train/clutter.hpp; 0: none).
   double static_clutter = 0;
+  double clutter_poles = 0.5;  // --clutter-poles: the share of poles among them (the rest bushes)
   /// --init: the checkpoint whose weights the run starts from (a fine-tune; empty: a fresh network).
   std::filesystem::path init;
   /// --arch dslr: the epochs of its three stages (model/dslr.hpp), summing to `epochs`.

@@ -269,7 +269,7 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
       const auto index = shuffled.slice(0, b * config.batch, std::min(train_set.frames(), (b + 1) * config.batch));
       Batch batch = rank_batch(train_set, index, config.net.scale, *group);
       add_static_clutter(batch.input, batch.target.xyz, batch.target.input_valid, batch.target.static_valid, rank_frames(index, *group),
-                         epoch, config.net.scale, config.net.height, config.net.width, {config.static_clutter, config.seed});
+                         epoch, config.net.scale, config.net.height, config.net.width, {config.static_clutter, config.seed, config.clutter_poles});
       double discriminator = 0;
       if (critic) {  // MOVES: a discriminator step, then the generator's
         const auto d = model::moves_discriminator_loss(moves, batch.input, batch.target);

@@ -2,6 +2,8 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <numeric>
+#include <utility>
 
 #include "test_util.hpp"
 #include "train/clutter.hpp"
@@ -46,9 +48,9 @@ Frames wall_frames(int batch) {
   return {input, target, valid, valid.clone()};
 }
 
-std::int64_t clutter(Frames& f, const std::vector<std::int64_t>& frames, int epoch, double per_frame = 12) {
+std::int64_t clutter(Frames& f, const std::vector<std::int64_t>& frames, int epoch, double per_frame = 12, double poles = 0.5) {
   return add_static_clutter(f.input, f.target, f.input_valid, f.target_valid, torch::tensor(frames), epoch, kScale, kHeight, kWidth,
-                            {per_frame, 3});
+                            {per_frame, 3, poles});
 }
 
 TEST(StaticClutter, MovesOnlyStaticReturnsCloserAlongTheirRaysInInputAndTargetAlike) {
@@ -75,6 +77,43 @@ TEST(StaticClutter, MovesOnlyStaticReturnsCloserAlongTheirRaysInInputAndTargetAl
   EXPECT_TRUE(changed.slice(1, (kHeight - 1) * kWidth, kHeight * kWidth).any().item<bool>());
 }
 
+/// The widest spread (max - min) of the changed rays' horizontal distances within one column of
+/// one frame, in metres, and how many columns were changed.
+std::pair<double, int> widest_column_spread(const Frames& before, const Frames& after) {
+  const auto changed = (after.target != before.target).any(2);
+  const auto horizontal = (after.target * kScale).slice(2, 0, 2).norm(2, 2);  // [B, N]
+  double widest = 0;
+  int columns = 0;
+  for (std::int64_t b = 0; b < changed.size(0); ++b)
+    for (int col = 0; col < kWidth; ++col) {
+      double lo = 1e9, hi = -1e9;
+      for (int row = 0; row < kHeight; ++row)
+        if (changed[b][row * kWidth + col].item<bool>()) {
+          lo = std::min(lo, horizontal[b][row * kWidth + col].item<double>());
+          hi = std::max(hi, horizontal[b][row * kWidth + col].item<double>());
+        }
+      if (hi >= lo) widest = std::max(widest, hi - lo), ++columns;
+    }
+  return {widest, columns};
+}
+
+TEST(StaticClutter, PolesStandUprightAtOneDistanceWhileBushesAreDeep) {
+  // One structure a frame at most, so that two rarely share a column: a pole's rays lie at one
+  // horizontal distance (3 cm noise), a bush's up to 0.8 m behind its front.
+  const Frames before = wall_frames(16);
+  Frames poles = wall_frames(16), bushes = wall_frames(16);
+  std::vector<std::int64_t> frames(16);
+  std::iota(frames.begin(), frames.end(), 0);
+  clutter(poles, frames, 0, 1, 1.0);
+  clutter(bushes, frames, 0, 1, 0.0);
+  const auto [pole_spread, pole_columns] = widest_column_spread(before, poles);
+  const auto [bush_spread, bush_columns] = widest_column_spread(before, bushes);
+  ASSERT_GT(pole_columns, 5);
+  ASSERT_GT(bush_columns, 5);
+  EXPECT_LT(pole_spread, 0.25);
+  EXPECT_GT(bush_spread, 0.3);
+}
+
 TEST(StaticClutter, EachFramesStructuresDependOnSeedEpochAndFrameAloneNotOnItsBatch) {
   Frames whole = wall_frames(4), first = wall_frames(2), second = wall_frames(2);
   clutter(whole, {10, 11, 12, 13}, 2);
@@ -92,7 +131,7 @@ TEST(StaticClutter, EachFramesStructuresDependOnSeedEpochAndFrameAloneNotOnItsBa
   EXPECT_TRUE(torch::equal(none.target, wall_frames(4).target));
   auto wrong = torch::zeros({4, 100, 3});
   EXPECT_ERROR_MENTIONS(add_static_clutter(wrong, wrong, none.input_valid, none.target_valid, torch::tensor({0, 1, 2, 3}), 0, kScale,
-                                           kHeight, kWidth, {1, 0}),
+                                           kHeight, kWidth, {1, 0, 0.5}),
                         "static clutter", "[B, 2048, 3]");
 }
 
@@ -147,10 +186,12 @@ TEST(Init, AFineTuneStartsFromTheCheckpointsWeightsAndRefusesAnotherNetwork) {
 
 TEST(Init, TheCommandRefusesInitWithResumeAndABadClutterRate) {
   test::TempDir dir;
-  for (const std::string bad : {"--static-clutter -1", "--static-clutter nan", "--init x.pt --resume"}) {
+  for (const std::string bad : {"--static-clutter -1", "--static-clutter nan", "--clutter-poles 1.5", "--init x.pt --resume"}) {
     const auto run = test::run_glidr("train --data " + (dir / "data").string() + " --out " + (dir / "run").string() + " " + bad, dir);
     EXPECT_NE(run.exit_code, 0) << bad;
-    EXPECT_TRUE(run.err.find("static_clutter") != std::string::npos || run.err.find("--init") != std::string::npos) << bad << ": " << run.err;
+    EXPECT_TRUE(run.err.find("static_clutter") != std::string::npos || run.err.find("clutter_poles") != std::string::npos ||
+                run.err.find("--init") != std::string::npos)
+        << bad << ": " << run.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "run")) << bad;
   }
 }
