@@ -12,7 +12,8 @@
 #
 # Environment: GLIDR (the binary), TOWN (`glidr simulate --preset town --seed 1`: its test
 # split), RUNS (the ship runs' folder: experiments/leafy_town/run.sh, experiments/topology/ship.sh;
-# their best.pt, and experiments/seed_ensemble's manifest town-seeds/ensemble.json). A model
+# their best.pt, experiments/seed_ensemble's manifest town-seeds/ensemble.json and
+# experiments/clutter_tune's fine-tunes tune-ARM-seedK). A model
 # without its checkpoint, or whose run is still training, is skipped. Writes
 # results/mask-MODEL-SET-k.json (augment --json's mask figures, per frame) and results/models.txt
 # (sha256 and binary of each model measured here); each file is written beside as .part and
@@ -24,7 +25,9 @@ GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
 TOWN="${TOWN:-/work/data/town-main}"
 RUNS="${RUNS:-/work/runs}"
 log="$RUNS/mask_phase.log"
-names=(shipped shipped-no-vote graph cnn town-seed1 town-seed2 town-seeds leafy-seed1 leafy-parked-seed2)
+names=(shipped shipped-no-vote graph cnn town-seed1 town-seed2 town-seeds leafy-seed1 leafy-parked-seed2
+  tune-plain-seed0 tune-clutter-seed0 tune-plain-seed1 tune-clutter-seed1 tune-plain-seed2 tune-clutter-seed2
+  tune-poles-seed0 tune-poles-seed1 tune-poles-seed2)
 declare -A models=([shipped]="$root/models/glidr-sparse-town/model.pt"
   [shipped-no-vote]="$root/models/glidr-sparse-town/model.pt" [graph]="$root/models/graph-sparse-town/model.pt"
   [cnn]="$root/models/cnn-sparse-town/model.pt"
@@ -32,6 +35,9 @@ declare -A models=([shipped]="$root/models/glidr-sparse-town/model.pt"
   [town-seeds]="$RUNS/town-seeds/ensemble.json"
   [leafy-seed1]="$RUNS/ship-authors-code-3200x8-town-leafy-seed1/best.pt"
   [leafy-parked-seed2]="$RUNS/ship-authors-code-3200x8-town-leafy-parked-seed2/best.pt")
+for seed in 0 1 2; do  # experiments/clutter_tune: each seed one more epoch, without and with static clutter
+  for arm in plain clutter poles; do models[tune-$arm-seed$seed]="$RUNS/tune-$arm-seed$seed/best.pt"; done
+done
 declare -A flags=([shipped-no-vote]="--mask-objects none")
 kitti="$root/../shared/data/kitti-00-sample/sequences/00"
 column=2.8125  # deg: 360 / 128

@@ -28,6 +28,10 @@ MODELS = {"shipped": "shipped default (`models/glidr-sparse-town`: authors-code,
           "leafy-seed1": "the shipped recipe on `town-leafy`, train seed 1 (experiments/leafy_town)",
           "leafy-parked-seed2": "the shipped recipe on `town-leafy-parked`, train seed 2 (experiments/leafy_town)",
           "town-seeds": "the ensemble of the shipped recipe's three seeds (experiments/seed_ensemble)"}
+for _seed, _start in enumerate(["the shipped model", "town-seed1", "town-seed2"]):
+    MODELS[f"tune-plain-seed{_seed}"] = f"{_start} trained one more epoch (experiments/clutter_tune, the control)"
+    MODELS[f"tune-clutter-seed{_seed}"] = f"{_start} trained one more epoch with static clutter (experiments/clutter_tune)"
+    MODELS[f"tune-poles-seed{_seed}"] = f"{_start} trained one more epoch with static poles alone (experiments/clutter_tune)"
 SEEDS = ["shipped", "town-seed1", "town-seed2"]  # one recipe, train seeds 0, 1 and 2
 SETS = {"kitti": "real KITTI 00, the three labelled frames",
         "town": "`town` (seed 1), test sequence 09, every third frame (100 raw 64-beam frames)"}
