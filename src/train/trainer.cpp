@@ -223,7 +223,10 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     std::istringstream(meta.rng_state) >> rng;
     for (const auto& r : meta.config.value("history", json::array())) result.history.push_back(EpochRecord::from_json(r));
   } else {
-    if (!config.init.empty()) (void)model::load_checkpoint(config.init, net, nullptr);  // its weights, a fresh optimiser
+    if (!config.init.empty()) {  // its weights, a fresh optimiser; the config names it by its absolute path
+      (void)model::load_checkpoint(config.init, net, nullptr);
+      config.init = std::filesystem::absolute(config.init);
+    }
     if (config.lambda_auto > 0) {
       // Every rank on the whole first batch, alone: the same weights everywhere, as one process's.
       const Batch first = make_batch(train_set, torch::arange(std::min<std::int64_t>(config.batch, train_set.frames())), config.net.scale);
@@ -244,6 +247,10 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
   const std::string rank_label = group->distributed() ? "rank " + std::to_string(group->rank()) + "/" + std::to_string(world) + " " : "";
 
   const std::int64_t batches = (train_set.frames() + config.batch - 1) / config.batch;
+  ClutterOptions clutter;  // --static-clutter (train/clutter.hpp)
+  clutter.per_frame = config.static_clutter;
+  clutter.seed = config.seed;
+  clutter.poles = config.clutter_poles;
   double allreduce_seconds = 0;
   std::int64_t steps = 0;
   for (int epoch = meta.epochs_done; epoch < config.epochs; ++epoch) {
@@ -268,8 +275,11 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     for (std::int64_t b = 0; b < batches; ++b) {
       const auto index = shuffled.slice(0, b * config.batch, std::min(train_set.frames(), (b + 1) * config.batch));
       Batch batch = rank_batch(train_set, index, config.net.scale, *group);
-      add_static_clutter(batch.input, batch.target.xyz, batch.target.input_valid, batch.target.static_valid, rank_frames(index, *group),
-                         epoch, config.net.scale, config.net.height, config.net.width, {config.static_clutter, config.seed, config.clutter_poles});
+      if (clutter.per_frame > 0) {
+        add_static_clutter(batch.input, batch.target.xyz, batch.target.input_valid, batch.target.static_valid, rank_frames(index, *group),
+                           epoch, config.net.scale, config.net.height, config.net.width, clutter);
+        batch.target.h0.clear();  // `matched`: the targets' diagrams changed with them, so the loss computes them afresh
+      }
       double discriminator = 0;
       if (critic) {  // MOVES: a discriminator step, then the generator's
         const auto d = model::moves_discriminator_loss(moves, batch.input, batch.target);

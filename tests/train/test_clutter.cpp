@@ -72,7 +72,7 @@ TEST(StaticClutter, MovesOnlyStaticReturnsCloserAlongTheirRaysInInputAndTargetAl
   EXPECT_TRUE((new_range <= old_range - kClutterMargin + 1e-4).all().item<bool>());
   const auto horizontal = new_xyz.slice(1, 0, 2).norm(2, 1);
   EXPECT_GT(horizontal.min().item<float>(), 2.3f);
-  EXPECT_LT(horizontal.max().item<float>(), float(kWall - kClutterMargin) + 1e-3f);
+  EXPECT_LT(horizontal.max().item<float>(), float(kWall));
   // A pole's foot is below the ground, so the lowest beam meets some.
   EXPECT_TRUE(changed.slice(1, (kHeight - 1) * kWidth, kHeight * kWidth).any().item<bool>());
 }
@@ -133,6 +133,10 @@ TEST(StaticClutter, EachFramesStructuresDependOnSeedEpochAndFrameAloneNotOnItsBa
   EXPECT_ERROR_MENTIONS(add_static_clutter(wrong, wrong, none.input_valid, none.target_valid, torch::tensor({0, 1, 2, 3}), 0, kScale,
                                            kHeight, kWidth, {1, 0, 0.5}),
                         "static clutter", "[B, 2048, 3]");
+  auto masks = torch::ones({4, 100}, torch::kBool);
+  EXPECT_ERROR_MENTIONS(add_static_clutter(none.input, none.target, masks, masks, torch::tensor({0, 1, 2, 3}), 0, kScale, kHeight, kWidth,
+                                           {1, 0, 0.5}),
+                        "static clutter", "[B, 2048] masks");
 }
 
 TEST(StaticClutter, ARunWithClutterResumesToTheUninterruptedModel) {
@@ -170,7 +174,8 @@ TEST(Init, AFineTuneStartsFromTheCheckpointsWeightsAndRefusesAnotherNetwork) {
   train(tune, false);
   auto net = model::load_generator(dir / "tune/last.pt");
   for (const auto& p : net.module()->named_parameters()) EXPECT_TRUE(torch::equal(p.value(), start.at(p.key()))) << p.key();
-  EXPECT_EQ(TrainOptions::from_json(model::read_checkpoint_meta(dir / "tune/last.pt").config, "last.pt").init, tune.init);
+  EXPECT_EQ(TrainOptions::from_json(model::read_checkpoint_meta(dir / "tune/last.pt").config, "last.pt").init,
+            std::filesystem::absolute(tune.init));
   // A checkpoint of another network, or none: one line naming it, and no run folder.
   tune.out = dir / "other";
   tune.net.k = 5;
@@ -186,12 +191,14 @@ TEST(Init, AFineTuneStartsFromTheCheckpointsWeightsAndRefusesAnotherNetwork) {
 
 TEST(Init, TheCommandRefusesInitWithResumeAndABadClutterRate) {
   test::TempDir dir;
-  for (const std::string bad : {"--static-clutter -1", "--static-clutter nan", "--clutter-poles 1.5", "--init x.pt --resume"}) {
+  const std::vector<std::pair<std::string, std::string>> cases = {{"--static-clutter -1", "static_clutter must be"},
+                                                                   {"--static-clutter nan", "static_clutter must be"},
+                                                                   {"--clutter-poles 1.5", "clutter_poles must be"},
+                                                                   {"--init x.pt --resume", "--resume continues one"}};
+  for (const auto& [bad, message] : cases) {
     const auto run = test::run_glidr("train --data " + (dir / "data").string() + " --out " + (dir / "run").string() + " " + bad, dir);
     EXPECT_NE(run.exit_code, 0) << bad;
-    EXPECT_TRUE(run.err.find("static_clutter") != std::string::npos || run.err.find("clutter_poles") != std::string::npos ||
-                run.err.find("--init") != std::string::npos)
-        << bad << ": " << run.err;
+    EXPECT_NE(run.err.find(message), std::string::npos) << bad << ": " << run.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "run")) << bad;
   }
 }

@@ -150,9 +150,11 @@ void expect_same_weights(const std::filesystem::path& a, const std::filesystem::
 }
 
 TEST_F(Distributed, TwoRanksOfBatch4TrainTheModelOfOneProcessOfBatch8AndResumeExactly) {
-  const auto one = run("one", 2);
+  // With static clutter, whose structures each rank must draw for its own frames (train/clutter.hpp).
+  const std::string clutter = " --static-clutter 4";
+  const auto one = run("one", 2, clutter);
   ASSERT_EQ(one.exit_code, 0) << one.err;
-  const auto two = run("two", 2, "--nproc 2 --json");
+  const auto two = run("two", 2, "--nproc 2 --json" + clutter);
   ASSERT_EQ(two.exit_code, 0) << two.err;
   EXPECT_NE(two.err.find("rank 1/2 train epoch 2/2"), std::string::npos) << "progress lines name the rank";
   const auto result = nlohmann::json::parse(two.out);  // one line, rank 0's
@@ -177,8 +179,8 @@ TEST_F(Distributed, TwoRanksOfBatch4TrainTheModelOfOneProcessOfBatch8AndResumeEx
   EXPECT_EQ(nlohmann::json::parse(config).at("world_size"), 2);
 
   // Stopped after one epoch, then the group resumed: the uninterrupted group's model, bit for bit.
-  ASSERT_EQ(run("resumed", 1, "--nproc 2").exit_code, 0);
-  const auto resumed = run("resumed", 2, "--nproc 2 --resume");
+  ASSERT_EQ(run("resumed", 1, "--nproc 2" + clutter).exit_code, 0);
+  const auto resumed = run("resumed", 2, "--nproc 2 --resume");  // the saved config keeps the clutter
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   expect_same_weights(dir_ / "resumed/last.pt", dir_ / "two/last.pt", 0);
 }
