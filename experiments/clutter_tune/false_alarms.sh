@@ -2,7 +2,7 @@
 # The false alarms by class of experiments/clutter_tune's models on the three labelled real
 # frames, at each of mask_phase's eight sampling phases: which static classes the static clutter
 # stops the mask from calling dynamic (mask_support/false_alarms.py). The models: the shipped
-# recipe's three seeds and their fine-tunes, plain and with clutter (run.sh).
+# recipe's three seeds and their fine-tunes: plain, with clutter and with poles alone (run.sh).
 #
 #   experiments/clutter_tune/false_alarms.sh && python3 experiments/clutter_tune/tables.py > experiments/clutter_tune/TABLES.md
 #

@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Tables of experiments/clutter_tune (run.sh): the shipped recipe's three train seeds, each
-trained one more epoch with static clutter and without it (`plain`, the control), masked at eight
-sampling phases by experiments/mask_phase. Per seed and over the seeds (mean +- std), the
+trained one more epoch plain (the control), with static clutter and with poles alone, masked at
+eight sampling phases by experiments/mask_phase. Per seed and over the seeds (mean +- std): the
 validation L1 (simulated, clean frames) and the mask's IoU on the three real frames and on the
-simulated test sequence; the clutter's effect is clutter - plain, seed by seed and as the seeds'
-mean, with a paired bootstrap over frames (a frame brings its eight phases and its three seeds).
-Standard library only.
+simulated test sequence; each arm against plain and against the seeds' own models as the seeds'
+mean, with a paired bootstrap over frames (a frame brings its eight phases and its three seeds);
+Table 1 (eval.sh) and the real frames' false alarms by class (false_alarms.sh). Standard library
+only.
 
     python3 experiments/clutter_tune/tables.py > experiments/clutter_tune/TABLES.md
 """
@@ -105,7 +106,7 @@ def table1(seeds):
             if more["identity"]["per_scan"] != identity["per_scan"]:
                 raise SystemExit(f"tables.py: {poles}: its identity row is not {path.name}'s")
             tunes.update(more)
-        arms = [a for a in ARMS if all(f"{a}-seed{s}" in tunes for s in seeds)]  # poles: masks only
+        arms = [a for a in ARMS if all(f"{a}-seed{s}" in tunes for s in seeds)]  # those evaluated
         rows = {}
         for s in seeds:
             own = json.loads((SHIP / OWN[s] / f"{file}.json").read_text())["sparse"]["methods"]
