@@ -2,7 +2,8 @@
 # The false alarms by class of experiments/clutter_tune's models on the three labelled real
 # frames, at each of mask_phase's eight sampling phases: which static classes the static clutter
 # stops the mask from calling dynamic (mask_support/false_alarms.py). The models: the shipped
-# recipe's three seeds and their fine-tunes: plain, with clutter and with poles alone (run.sh).
+# recipe's three seeds and their fine-tunes: plain, with clutter, with poles alone and at the
+# floor's learning rate (run.sh).
 #
 #   experiments/clutter_tune/false_alarms.sh && python3 experiments/clutter_tune/tables.py > experiments/clutter_tune/TABLES.md
 #
@@ -19,7 +20,7 @@ declare -A models=([shipped]="$root/models/glidr-sparse-town/model.pt" [town-see
   [town-seed2]="$RUNS/ship-authors-code-3200x8-seed2/best.pt")
 names=(shipped town-seed1 town-seed2)
 for seed in 0 1 2; do
-  for arm in plain clutter poles; do
+  for arm in plain clutter poles floor; do
     models[tune-$arm-seed$seed]="$RUNS/tune-$arm-seed$seed/best.pt"
     names+=("tune-$arm-seed$seed")
   done

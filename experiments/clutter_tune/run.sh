@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Static clutter as a fine-tune (issue 16, part 4): each of the shipped recipe's three train seeds
 # (models/glidr-sparse-town is seed 0; RUNS/ship-authors-code-3200x8-seed1/2, topology/ship.sh)
-# trained one more epoch on the same town's 3,200 training frames at lr 1e-4, with
+# trained one more epoch on the same town's 3,200 training frames at lr 1e-4: with
 # `--static-clutter 8` (synthetic static poles and porous bushes in input and target alike,
 # train/clutter.hpp), with `--static-clutter 8 --clutter-poles 1` (`poles`: poles alone, added
 # after the first two arms were measured, to see which kind costs the real frames' recall) and
-# without clutter (`plain`, the control: the same extra epoch, the same data order). Then each
-# fine-tune is masked at the eight sampling phases by experiments/mask_phase.
+# without clutter (`plain`, the control: the same extra epoch, the same data order), and `floor`:
+# plain at lr 1e-5, the schedule's floor (added last, to see whether plain's gain on the real
+# frames comes from the raised learning rate or from the extra epoch). Then each fine-tune is
+# masked at the eight sampling phases by experiments/mask_phase.
 # Safe to rerun: a killed fine-tune resumes, a finished one is skipped.
 #
 #   experiments/clutter_tune/run.sh && python3 experiments/mask_phase/tables.py > experiments/mask_phase/TABLES.md
@@ -22,17 +24,18 @@ DATA="${DATA:-/work/data/town}"
 RUNS="${RUNS:-/work/runs}"
 declare -A start=([0]="$root/models/glidr-sparse-town/model.pt" [1]="$RUNS/ship-authors-code-3200x8-seed1/best.pt"
   [2]="$RUNS/ship-authors-code-3200x8-seed2/best.pt")
-declare -A arms=([plain]="" [clutter]="--static-clutter 8" [poles]="--static-clutter 8 --clutter-poles 1")
+declare -A arms=([plain]="--lr 1e-4" [clutter]="--lr 1e-4 --static-clutter 8" [poles]="--lr 1e-4 --static-clutter 8 --clutter-poles 1"
+  [floor]="--lr 1e-5")
 
 for seed in 0 1 2; do
-  for arm in plain clutter poles; do
+  for arm in plain clutter poles floor; do
     name="$arm-seed$seed" run="$RUNS/tune-$arm-seed$seed" keep="$here/results/$arm-seed$seed"
     [ -f "$keep/losses.csv" ] && continue
     [ -f "${start[$seed]}" ] || { echo "clutter_tune: $name: no checkpoint at ${start[$seed]} (skipped)" >&2; continue; }
     if [ -f "$run/last.pt" ]; then how=(--resume); else how=(--init "${start[$seed]}"); fi
     echo "clutter_tune: $name" >&2
     # shellcheck disable=SC2086
-    "$GLIDR" train --data "$DATA" --epochs 1 --lr 1e-4 --max-train 3200 --max-val 150 --batch 8 --beams 16 --residual --threads 2 \
+    "$GLIDR" train --data "$DATA" --epochs 1 --max-train 3200 --max-val 150 --batch 8 --beams 16 --residual --threads 2 \
       --topo authors-code --seed "$seed" ${arms[$arm]} --out "$run" "${how[@]}" 2>>"$RUNS/clutter_tune.log" >/dev/null
     mkdir -p "$keep"
     cp "$run/config.json" "$run/losses.csv" "$keep/"

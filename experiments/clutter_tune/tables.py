@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Tables of experiments/clutter_tune (run.sh): the shipped recipe's three train seeds, each
-trained one more epoch plain (the control), with static clutter and with poles alone, masked at
-eight sampling phases by experiments/mask_phase. Per seed and over the seeds (mean +- std): the
+trained one more epoch plain (the control), with static clutter, with poles alone, and plain at
+the schedule's floor learning rate (floor), masked at eight sampling phases by
+experiments/mask_phase. Per seed and over the seeds (mean +- std): the
 validation L1 (simulated, clean frames) and the mask's IoU on the three real frames and on the
 simulated test sequence; each arm against plain and against the seeds' own models as the seeds'
 mean, with a paired bootstrap over frames (a frame brings its eight phases and its three seeds);
@@ -30,7 +31,7 @@ pooled = load_tables("mask_support").pooled
 RESAMPLES = 10000
 SEEDS = [0, 1, 2]
 START = {0: "shipped", 1: "town-seed1", 2: "town-seed2"}  # mask_phase's names of the seeds' own models
-ARMS = ["plain", "clutter", "poles"]  # poles: optional (added later)
+ARMS = ["plain", "clutter", "poles", "floor"]  # poles and floor: optional (added later)
 OWN_LABEL = "the seed's model"
 
 
@@ -144,9 +145,10 @@ def main():
     print("Built by `python3 experiments/clutter_tune/tables.py` from `experiments/clutter_tune/results/` and")
     print("`experiments/mask_phase/results/` (`experiments/clutter_tune/run.sh`). Each of the shipped recipe's")
     print("train seeds trained one more epoch on `town`'s 3,200 training frames at lr 1e-4: `plain` (the")
-    print("control: the same epoch and data order), `clutter` (`--static-clutter 8`: poles and porous bushes)")
-    print("and `poles` (`--static-clutter 8 --clutter-poles 1`: poles alone, added after the first two were")
-    print("measured). Val L1: the run's 150 clean validation frames after the epoch. Masks: `glidr augment`'s")
+    print("control: the same epoch and data order), `clutter` (`--static-clutter 8`: poles and porous bushes),")
+    print("`poles` (`--static-clutter 8 --clutter-poles 1`: poles alone, added after the first two were")
+    print("measured) and `floor` (plain at lr 1e-5, the schedule's floor, added last). Val L1: the run's 150")
+    print("clean validation frames after the epoch. Masks: `glidr augment`'s")
     print("default, IoU of the dynamic class with all eight sampling phases' views pooled (phase 0 beside it).\n")
     print("## Each seed\n")
     print("| seed | model | val L1 | real P / R / IoU, all views | real IoU, phase 0 | simulated IoU, all views |")
