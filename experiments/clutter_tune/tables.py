@@ -92,6 +92,12 @@ def false_alarms(name):
     return {c: v / len(files) for c, v in sums.items()}
 
 
+def comparisons(arms):
+    """(other, base) of each difference the tables show: every arm after plain against plain and
+    against the seeds' own models, then plain against them."""
+    return [(a, b) for a in arms[1:] for b in ("plain", OWN_LABEL)] + [("plain", OWN_LABEL)]
+
+
 def table1(seeds):
     """Table 1 per seed and over the seeds, with clutter - plain paired over the scans."""
     metrics, sig = topology.METRICS, topology.sig
@@ -132,7 +138,7 @@ def table1(seeds):
                   f" | {statistics.fmean(iou):.3f} +- {statistics.stdev(iou) if len(iou) > 1 else 0:.3f} |")
         def seeds_mean(label, k):
             return [statistics.fmean(one) for one in zip(*([scan[k] for scan in rows[(label, s)]["per_scan"]] for s in seeds))]
-        for other, base in [(a, b) for a in arms[1:] for b in ("plain", OWN_LABEL)] + [("plain", OWN_LABEL)]:
+        for other, base in comparisons(arms):
             cells = [topology.mean_difference(seeds_mean(other, k), seeds_mean(base, k), cell_rng("clutter_tune", set_name, other, base, k))
                      for k in metrics]
             print(f"| seeds' mean | {other} - {base} (paired) | " + " | ".join(cells) + " | |")
@@ -177,8 +183,7 @@ def main():
     print("brings its eight phases and every seed); val L1 as the seeds' mean difference.\n")
     print("| models | val L1 | real IoU, all views [95 %] | simulated IoU, all views [95 %] |")
     print("|---|---|---|---|")
-    pairs = [(b, a) for a in arms[1:] for b in ("plain", OWN_LABEL)] + [(OWN_LABEL, "plain")]
-    for base, other in pairs:
+    for other, base in comparisons(arms):
         l1 = f"{statistics.mean(val_l1(other, s) - val_l1(base, s) for s in seeds):+.2f}"
         cells = [difference(groups[base], groups[other], set_name, (base, other)) for set_name in ("kitti", "town")]
         print(f"| {other} - {base} | {l1} | " + " | ".join(f"{x:+.3f} [{lo:+.3f}, {hi:+.3f}]" for x, lo, hi in cells) + " |")

@@ -202,7 +202,8 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
   PairTensors train_set = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
   PairTensors val_set = load_pairs(split_dir(config.data, "val"), config.net.height, config.net.width, config.max_val_frames);
   if (config.loss.topology == model::Topology::Matched) {  // the targets' diagrams, once per pair
-    compute_target_h0(train_set, config.net.scale);
+    // Not the training frames' when clutter changes their targets: the loss computes those per batch.
+    if (config.static_clutter <= 0) compute_target_h0(train_set, config.net.scale);
     compute_target_h0(val_set, config.net.scale);
   }
 
@@ -278,7 +279,6 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
       if (clutter.per_frame > 0) {
         add_static_clutter(batch.input, batch.target.xyz, batch.target.input_valid, batch.target.static_valid, rank_frames(index, *group),
                            epoch, config.net.scale, config.net.height, config.net.width, clutter);
-        batch.target.h0.clear();  // `matched`: the targets' diagrams changed with them, so the loss computes them afresh
       }
       double discriminator = 0;
       if (critic) {  // MOVES: a discriminator step, then the generator's
