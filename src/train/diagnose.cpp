@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -81,7 +82,7 @@ Diagnosis diagnose(const DiagnoseOptions& options) {
   const LossSums saved = evaluate(net, val_set, config);
   d.val_l1 = saved.means().l1;
   const PairTensors train_set = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
-  d.calibration_frames = train_set.frames();
+  d.calibration_frames = std::min(options.calibration_frames, train_set.frames());  // calibrate() takes no more
   calibrate(net, train_set, options.calibration_frames, config);
   const LossSums calibrated = evaluate(net, val_set, config);
   d.val_l1_calibrated = calibrated.means().l1;

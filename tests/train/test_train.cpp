@@ -8,6 +8,7 @@
 #include "model/checkpoint.hpp"
 #include "sim/simulate.hpp"
 #include "test_util.hpp"
+#include "train/diagnose.hpp"
 #include "train/pair_tensors.hpp"
 #include "train/trainer.hpp"
 #include "train/train_fixtures.hpp"
@@ -146,6 +147,27 @@ TEST(Train, LambdaAutoMakesEachTermsGradientTheGivenFractionOfL1s) {
       EXPECT_NEAR(lambda * norm(term), 0.3 * l1, 1e-3 * l1);
     }
   }
+}
+
+TEST(Train, DiagnoseReportsTheTrainingFramesItRecalibratedOver) {
+  test::TempDir dir;
+  TrainOptions config = tiny_config(dir);
+  config.epochs = 1;
+  train(config, false);
+  DiagnoseOptions options;
+  options.checkpoint = dir / "run/last.pt";
+  options.val_frames = 2;
+  options.rank_frames = 2;
+  options.threads = 2;
+  options.calibration_frames = 2;
+  const auto two = diagnose(options);
+  EXPECT_EQ(two.calibration_frames, 2);
+  options.calibration_frames = 1000000;  // more than the set holds: all of them
+  const auto all = diagnose(options);
+  EXPECT_GT(all.calibration_frames, 2);
+  EXPECT_LT(all.calibration_frames, 1000000);
+  EXPECT_EQ(all.val_l1, two.val_l1);                 // the saved statistics: the same model
+  EXPECT_NE(all.val_l1_calibrated, two.val_l1_calibrated);  // other frames, other statistics
 }
 
 TEST(Train, TheBestCheckpointIsChosenOnValidationL1Alone) {
