@@ -29,4 +29,12 @@ void BM_Preprocess16x128(benchmark::State& state) {
 }
 BENCHMARK(BM_Preprocess16x128)->Unit(benchmark::kMillisecond);
 
+/// The same by elevation (`hdl64`): the rows from the point order cost the difference.
+void BM_Preprocess16x128ByElevation(benchmark::State& state) {
+  const auto path = glidr::bench::kitti_sample_scan();
+  const auto options = glidr::data::ImageOptions::sparse("hdl64");
+  for (auto _ : state) benchmark::DoNotOptimize(glidr::data::project_image(glidr::data::read_bin(path), nullptr, options).image.returns());
+}
+BENCHMARK(BM_Preprocess16x128ByElevation)->Unit(benchmark::kMillisecond);
+
 }  // namespace

@@ -24,6 +24,7 @@ void register_augment(CLI::App& app) {
   auto run = std::make_shared<augment::RunOptions>();
   auto options = std::make_shared<augment::AugmentOptions>();
   auto image = std::make_shared<ImageFlags>();
+  image->sensor = options->image.sensor.name;  // the library's default: hdl64-rings
   cmd->add_option("--model", flags->model,
                   "Checkpoint, or an ensemble manifest (.json: {\"ensemble\": [checkpoints]}; default: $GLIDR_MODEL, else the "
                   "shipped models/glidr-sparse-town/model.pt)");

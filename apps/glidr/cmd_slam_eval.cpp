@@ -41,6 +41,11 @@ void register_slam_eval(CLI::App& app) {
   cmd->add_option("--judge-from", kitti->judge_from, "With --kitti: score from this frame on (KITTI 00's first poses are off)")
       ->capture_default_str()
       ->excludes(data);
+  cmd->add_option("--sensor", kitti->sensor,
+                  "With --kitti: the raw scans' profile, hdl64-rings (rows from the point order) or hdl64 (by elevation)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"hdl64-rings", "hdl64"}))
+      ->excludes(data);
   cmd->add_option("--deskew", flags->deskew, "With --kitti: deskew settings, comma separated (off, on)")
       ->capture_default_str()
       ->excludes(data);

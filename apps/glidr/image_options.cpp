@@ -33,7 +33,7 @@ data::ImageOptions ImageFlags::resolve() const {
 }
 
 void add_image_flags(CLI::App* cmd, const std::shared_ptr<ImageFlags>& flags) {
-  cmd->add_option("--sensor", flags->sensor, "Sensor profile: hdl64 (KITTI), vlp16, or sim-hdl64 (our simulator's scans)")->capture_default_str();
+  cmd->add_option("--sensor", flags->sensor, "Sensor profile: hdl64 (KITTI), hdl64-rings (KITTI, rows from the point order), vlp16, or sim-hdl64 (our simulator's scans)")->capture_default_str();
   cmd->add_option("--height", flags->height, "Image rows before striding (default: the sensor's beams)");
   cmd->add_option("--width", flags->width, "Image columns before striding (default 1024)");
   cmd->add_option("--fov-up", flags->fov_up, "Top of the vertical field of view, degrees (default: the sensor's)");

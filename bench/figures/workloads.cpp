@@ -40,7 +40,7 @@ std::filesystem::path kitti_sample_scan() { return kitti_sample_sequence() / "ve
 
 Workload preprocess_workload() {
   const auto path = kitti_sample_scan();
-  const auto options = data::ImageOptions::sparse();
+  const auto options = data::ImageOptions::sparse("hdl64-rings");  // `glidr augment`'s default for raw KITTI scans
   auto sink = std::make_shared<int>(0);
   return {[=] { *sink += data::project_image(data::read_bin(path), nullptr, options).image.returns(); }, {}};
 }

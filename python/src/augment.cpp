@@ -100,10 +100,10 @@ void bind_augment(py::module_& m) {
 
   py::class_<augment::Augmenter>(m, "Augmenter", "GLiDR at inference: a raw scan in, the augmented static scan and the mask out.")
       .def(py::init(&make_augmenter), py::arg("model") = py::none(), py::arg("threads") = 0, py::arg("tau") = 1.0f,
-           py::arg("sensor") = "hdl64", py::arg("mask_support") = "input", py::arg("mask_objects") = "vote",
+           py::arg("sensor") = "hdl64-rings", py::arg("mask_support") = "input", py::arg("mask_objects") = "vote",
            "model: a checkpoint or an ensemble manifest (.json; default: $GLIDR_MODEL, else the shipped "
            "models/glidr-sparse-town/model.pt); threads: 0 for all "
-           "cores; tau: the mask threshold (metres along the ray); sensor: hdl64, vlp16 or sim-hdl64; mask_support: input (a "
+           "cores; tau: the mask threshold (metres along the ray); sensor: hdl64-rings (KITTI's raw scans, rows from the point order: points in their recorded order), hdl64 (rows by elevation), vlp16 or sim-hdl64; mask_support: input (a "
            "point is dynamic only where the network's input is dynamic too) or none; mask_objects: vote (each object of the non-ground "
            "points takes its majority's label, dynamic as a whole only if shaped like a road vehicle) or none.")
       .def_property_readonly("height", &augment::Augmenter::height)

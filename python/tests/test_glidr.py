@@ -142,6 +142,19 @@ def test_augment_result_shapes_and_batches(augmenter):
     assert augmenter._raw_scan_ms(points) > 0
 
 
+def test_the_raw_scans_rows_come_from_their_point_order(augmenter):
+    points = glidr.read_bin(SCAN)
+    by_laser = augmenter.augment(points)
+    by_elevation = glidr.Augmenter(threads=2, sensor="hdl64").augment(points)
+    # The sparse input by laser has fewer holes than by elevation (KITTI's lasers wander in elevation).
+    assert np.count_nonzero(by_laser.input_image.any(axis=0)) > np.count_nonzero(by_elevation.input_image.any(axis=0))
+    # A scan out of its recorded order has no lasers to find: refused, unless projected by elevation.
+    shuffled = points[np.random.default_rng(0).permutation(len(points))]
+    with pytest.raises(ValueError, match="not a raw scan stored laser by laser"):
+        augmenter.augment(shuffled)
+    assert len(glidr.Augmenter(threads=2, sensor="hdl64").augment(shuffled).mask) == len(points)
+
+
 def test_augmenter_takes_a_named_model_and_refuses_bad_ones(tmp_path):
     root = Path(__file__).resolve().parents[2]
     glidr.Augmenter(model=root / "models" / "graph-sparse-town" / "model.pt")

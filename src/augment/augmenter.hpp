@@ -17,9 +17,11 @@
 namespace glidr::augment {
 
 struct AugmentOptions {
-  /// How a raw scan becomes the network's input. Strides left at 1 are derived from the model:
-  /// full size / model size (the paper's 8 and 4 for a 16 x 128 model on 64 x 1024).
-  data::ImageOptions image;
+  /// How a raw scan becomes the network's input: by default KITTI's raw scans with their rows from
+  /// the points' order (hdl64-rings, data/projection.hpp), as the simulator's beams are its rows.
+  /// Strides left at 1 are derived from the model: full size / model size (the paper's 8 and 4 for
+  /// a 16 x 128 model on 64 x 1024).
+  data::ImageOptions image{data::sensor_profile("hdl64-rings")};
   mask::MaskOptions mask;
   int threads = 0;  // 0: all cores
 };

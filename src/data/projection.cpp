@@ -9,12 +9,13 @@ namespace glidr::data {
 
 SensorProfile sensor_profile(const std::string& name) {
   if (name == "hdl64") return {"hdl64", 64, 3.0, -25.0, 1024};
+  if (name == "hdl64-rings") return {"hdl64-rings", 64, 3.0, -25.0, 1024, true};
   if (name == "vlp16") return {"vlp16", 16, 15.0, -15.0, 1024};
   if (name == "sim-hdl64") {
     const double half_spacing = 0.5 * (2.0 + 24.9) / 63.0;
     return {"sim-hdl64", 64, 2.0 + half_spacing, -24.9 - half_spacing, 1024};
   }
-  throw Error("unknown sensor '" + name + "' (known: hdl64, vlp16, sim-hdl64)");
+  throw Error("unknown sensor '" + name + "' (known: hdl64, hdl64-rings, vlp16, sim-hdl64)");
 }
 
 RangeImage::RangeImage(int h, int w)
@@ -62,6 +63,38 @@ inline float fast_atan2(float y, float x) {
 
 }  // namespace
 
+std::vector<std::int32_t> scan_order_rows(const Scan& scan, int beams) {
+  constexpr float kTurn = 360.f, kHalfTurn = 180.f, kDegrees = float(180.0 / 3.14159265358979323846);
+  const std::size_t n = scan.size();
+  // Pass 1 (vectorisable): each point's azimuth in degrees, NaN where it has none.
+  std::vector<float> azimuth(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float x = scan[i].x, y = scan[i].y, z = scan[i].z;
+    const bool has = std::fabs(x) + std::fabs(y) + std::fabs(z) <= std::numeric_limits<float>::max() && (x != 0.f || y != 0.f);
+    azimuth[i] = has ? fast_atan2(y, x) * kDegrees : std::numeric_limits<float>::quiet_NaN();
+  }
+  // Pass 2: the lasers, in order.
+  std::vector<std::int32_t> rows(n, -1);
+  std::int32_t row = 0;
+  float first = std::numeric_limits<float>::quiet_NaN(), previous = 0.f, swept = 0.f;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::isnan(azimuth[i])) continue;
+    if (std::isnan(first)) first = azimuth[i];
+    float along = azimuth[i] - first;  // (-360, 360) -> [0, 360): how far into the turn
+    along += along < 0.f ? kTurn : 0.f;
+    const bool fell_back = previous - along > kHalfTurn;
+    if (fell_back && swept > kHalfTurn) ++row;
+    swept = fell_back ? along : std::max(swept, along);
+    previous = along;
+    rows[i] = row;
+  }
+  if (!std::isnan(first) && row + 1 != beams) {
+    throw Error("the scan's point order gives " + std::to_string(row + 1) + " lasers, not " + std::to_string(beams) +
+                ": not a raw scan stored laser by laser (use an elevation profile such as hdl64)");
+  }
+  return rows;
+}
+
 void check_image_size(int height, int width) {
   if (height > kMaxImageSide || width > kMaxImageSide || std::int64_t(height) * width > kMaxImagePixels) {
     throw Error("a " + std::to_string(height) + " x " + std::to_string(width) + " image is more than " + std::to_string(kMaxImageSide) +
@@ -97,6 +130,14 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
   const float v_scale = float(1.0 / fov) * float(height);
   const float v_offset = float(1.0 + fov_down / fov) * float(height);
   const std::size_t n = scan.size();
+  // Rows from the point order: laser b's centre in the elevation formula's units, v = b + 1/2.
+  std::vector<float> laser_v;
+  if (sensor.rows_from_scan_order) {
+    const auto lasers = scan_order_rows(scan, sensor.beams);
+    laser_v.resize(n);
+    for (std::size_t i = 0; i < n; ++i) laser_v[i] = (float(lasers[i]) + 0.5f) * float(height) / float(sensor.beams);
+  }
+  const float* by_order = laser_v.empty() ? nullptr : laser_v.data();
   std::vector<std::int32_t> pixel_of(n);  // >= 0: the pixel; kNonFinite, kZeroRange, kOutsideFov
   std::vector<float> range_of(n);
   constexpr std::int32_t kNonFinite = -1, kZeroRange = -2, kOutsideFov = -3;
@@ -111,7 +152,7 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
     const float x = finite ? px : 1.f, y = finite ? py : 0.f, z = finite ? pz : 0.f;
     const float horizontal = std::sqrt(x * x + y * y);
     const float r = std::sqrt(horizontal * horizontal + z * z);
-    const float v = v_offset - fast_atan2(z, horizontal) * v_scale;
+    const float v = by_order ? by_order[i] : v_offset - fast_atan2(z, horizontal) * v_scale;
     const float u = 0.5f * float(width) - fast_atan2(y, x) * u_scale;
     const bool inside = (v >= 0.f) & (v < float(height));
     int col = int(u), row = int(v);

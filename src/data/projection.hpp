@@ -21,14 +21,34 @@ struct SensorProfile {
   double fov_up_deg = 3.0;     // elevation of the top edge of row 0
   double fov_down_deg = -25.0; // elevation of the bottom edge of row H-1
   int columns = 1024;          // image width W
+  /// Rows from the points' stored order, not their elevation (scan unfolding: Triess et al.,
+  /// "Scan-based Semantic Segmentation of LiDAR Point Clouds: An Experimental Study", IV 2020),
+  /// for raw scans that store their lasers one after another, top first, each sweeping one turn
+  /// (KITTI's .bin): row b is laser b (scan_order_rows). On real HDL-64E scans a laser's
+  /// elevation seen from the sensor's origin wanders by about a degree with range, so the
+  /// elevation projection splits its ring over two or three rows and leaves others empty (a fifth
+  /// of the 16 x 128 image of a KITTI scan; our simulator's beams have no such spread).
+  bool rows_from_scan_order = false;
 };
 
 /// "hdl64": KITTI's Velodyne HDL-64E, 64 beams, +3 to -25 deg, 1024 columns.
 /// "vlp16": Velodyne VLP-16, 16 beams, +15 to -15 deg, 1024 columns.
+/// "hdl64-rings": KITTI's HDL-64E with rows_from_scan_order (the fields of view are then unused).
 /// "sim-hdl64": our simulator's HDL-64E (beams from +2 to -24.9 deg, sim/lidar.hpp), with the
 /// image edges half a beam spacing beyond the outer beams, so that beam b lands in row b.
 /// Throws Error for any other name.
 SensorProfile sensor_profile(const std::string& name);
+
+/// The laser of each point of a scan stored laser by laser, sweeping counter-clockwise (increasing
+/// atan2(y, x), as KITTI's): with the azimuth measured from the first point's, a laser ends where
+/// the azimuth falls back by more than half a turn once the laser has swept more than half a turn.
+/// A laser's points before the scan's first point's azimuth count with the laser before it: where
+/// the first laser's first returns after the cut are missing (KITTI 00: the scan's first point
+/// lies 0-9 deg from the forward direction), a few degrees of each laser, one row too high.
+/// -1 for a point without an azimuth (non-finite, or on the z axis), and for every point of a scan
+/// with none. Throws Error unless exactly `beams` lasers are found (a scan that is not in its
+/// sensor's order).
+std::vector<std::int32_t> scan_order_rows(const Scan& scan, int beams);
 
 /// A range image: channels stored row-major [H * W], pixel p = row * W + col.
 struct RangeImage {

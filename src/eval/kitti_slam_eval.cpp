@@ -50,7 +50,7 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
   // Made now, so that a picture folder that cannot be made fails before the run, not after it.
   std::optional<OutputFolder> png_folder;
   if (!options.png_dir.empty()) png_folder.emplace(options.png_dir);
-  SlamModels models(options.models, options.threads, "hdl64");
+  SlamModels models(options.models, options.threads, options.sensor);
   const auto& sparse = models.sparse();
   const auto bases = base_methods(options);
   const std::size_t settings = options.deskew.size();

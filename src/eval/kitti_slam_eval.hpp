@@ -24,6 +24,8 @@ struct KittiSlamOptions {
   std::vector<augment::SlamPoints> slam_points = {augment::SlamPoints::Output, augment::SlamPoints::Masked,
                                                   augment::SlamPoints::Hybrid};
   std::vector<bool> deskew = {false, true};  // the settings each method runs with
+  /// The raw scans' profile (data/projection.hpp): by laser, as `glidr augment`'s default.
+  std::string sensor = "hdl64-rings";
   std::size_t judge_from = 20;               // the first frame scored
   std::size_t max_frames = 0;                // 0: all
   odometry::OdometryOptions odometry;        // its deskew is set per method

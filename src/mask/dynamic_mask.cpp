@@ -21,6 +21,7 @@ PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& 
   const double fov_down = image.sensor.fov_down_deg * kPi / 180.0;
   const double fov = (image.sensor.fov_up_deg - image.sensor.fov_down_deg) * kPi / 180.0;
   const double rows = double(full_height / image.beam_stride);
+  const auto lasers = image.sensor.rows_from_scan_order ? data::scan_order_rows(scan, image.sensor.beams) : std::vector<std::int32_t>{};
   PixelCoordinates c;
   c.u.assign(scan.size(), std::numeric_limits<float>::quiet_NaN());
   c.v = c.u;
@@ -28,8 +29,10 @@ PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& 
     const auto& p = scan[i];
     const double range = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
     if (!std::isfinite(range) || range <= 0) continue;
-    // The projection of data/projection.hpp, divided by the strides.
-    const double v = (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height / image.beam_stride;
+    // The projection of data/projection.hpp (by elevation, or laser b at b + 1/2), divided by the strides.
+    const double full_v = lasers.empty() ? (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height
+                                         : (lasers[i] + 0.5) * full_height / image.sensor.beams;
+    const double v = full_v / image.beam_stride;
     if (v < 0 || v >= rows) continue;
     c.u[i] = float(0.5 * (1.0 - std::atan2(double(p.y), double(p.x)) / kPi) * full_width / image.col_stride);
     c.v[i] = float(v);

@@ -1,6 +1,8 @@
 // Spherical projection against a double-precision reference of REFERENCE.md's formula.
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
@@ -144,6 +146,114 @@ TEST(Projection, XyzArraysRoundTripThroughRangeImages) {
   EXPECT_EQ(back.returns(), image.returns());
   EXPECT_EQ(to_xyz_chw(back), xyz);
   for (int pixel = 0; pixel < image.pixels(); pixel += 97) EXPECT_NEAR(back.range[std::size_t(pixel)], image.range[std::size_t(pixel)], 1e-4);
+}
+
+/// A scan stored laser by laser as KITTI's: `beams` lasers from the top, each sweeping one turn
+/// counter-clockwise from `start_deg` (the first laser) or just after it (the others' first points up
+/// to 0.1 deg after), its elevation wandering by +-0.6 deg with the point (as a real HDL-64E's seen from the
+/// sensor's origin), a fifth of the returns missing (never the scan's first). `laser` gets each point's laser.
+Scan laser_by_laser(int beams, double start_deg, std::vector<std::int32_t>& laser, std::uint32_t seed = 3) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0, 1);
+  Scan scan;
+  laser.clear();
+  for (int b = 0; b < beams; ++b) {
+    const double elevation = 2.0 - 26.0 * b / (beams - 1);  // degrees
+    const double begin = start_deg + (b == 0 ? 0.0 : 0.1 * unit(rng));
+    for (int k = 0; k < 2000; ++k) {
+      if (unit(rng) < 0.2 && (b > 0 || k > 0)) continue;  // the scan's first point is the first laser's first
+      const double azimuth = (begin + 360.0 * k / 2000) * kPi / 180, pitch = (elevation + 1.2 * (unit(rng) - 0.5)) * kPi / 180;
+      const double r = 3 + 60 * unit(rng);
+      scan.push_back({float(r * std::cos(pitch) * std::cos(azimuth)), float(r * std::cos(pitch) * std::sin(azimuth)),
+                      float(r * std::sin(pitch)), 0.f});
+      laser.push_back(b);
+    }
+  }
+  return scan;
+}
+
+TEST(ScanOrderRows, EachLaserOfAScanStoredLaserByLaserIsOneRow) {
+  std::vector<std::int32_t> laser;
+  for (const double start : {9.0, -179.95, 179.95}) {  // the cut anywhere, also where atan2 wraps
+    const auto scan = laser_by_laser(64, start, laser);
+    EXPECT_EQ(scan_order_rows(scan, 64), laser) << start;
+  }
+  const auto scan = laser_by_laser(64, 9.0, laser);
+  const auto rings = project(scan, nullptr, sensor_profile("hdl64-rings")).image;
+  const auto elevation = project(scan, nullptr, sensor_profile("hdl64")).image;
+  for (int pixel = 0; pixel < rings.pixels(); ++pixel) {
+    if (rings.has_return(pixel)) {
+      ASSERT_EQ(laser[std::size_t(rings.point_index[std::size_t(pixel)])], pixel / 1024) << pixel;
+    }
+  }
+  // The elevation projection splits the wandering lasers over rows and leaves holes; by laser every
+  // row holds its own (the missing returns aside: about 80 % of its pixels).
+  auto empty_rows = [](const RangeImage& image, double below) {
+    int rows = 0;
+    for (int row = 0; row < image.height; ++row) {
+      int filled = 0;
+      for (int col = 0; col < image.width; ++col) filled += image.has_return(row * image.width + col);
+      rows += filled < below * image.width;
+    }
+    return rows;
+  };
+  EXPECT_EQ(empty_rows(rings, 0.7), 0);
+  EXPECT_GT(empty_rows(elevation, 0.7), 0);
+  EXPECT_GT(rings.returns(), elevation.returns());
+  // Half the height: two lasers a row, the upper one's row first.
+  const auto half = project(scan, nullptr, sensor_profile("hdl64-rings"), 32, 1024).image;
+  for (int pixel = 0; pixel < half.pixels(); pixel += 7) {
+    if (half.has_return(pixel)) {
+      ASSERT_EQ(laser[std::size_t(half.point_index[std::size_t(pixel)])] / 2, pixel / 1024) << pixel;
+    }
+  }
+}
+
+TEST(ScanOrderRows, AScanNotStoredLaserByLaserIsRefused) {
+  std::vector<std::int32_t> laser;
+  auto scan = laser_by_laser(64, 9.0, laser);
+  EXPECT_ERROR_MENTIONS(scan_order_rows(scan, 32), "gives 64 lasers, not 32");
+  std::shuffle(scan.begin(), scan.end(), std::mt19937(5));
+  EXPECT_ERROR_MENTIONS(project(scan, nullptr, sensor_profile("hdl64-rings")), "not a raw scan stored laser by laser");
+  EXPECT_TRUE(scan_order_rows({}, 64).empty());
+  EXPECT_EQ(scan_order_rows({{0, 0, 5, 0}}, 64), std::vector<std::int32_t>{-1});  // no azimuth: in no row, not refused
+  EXPECT_ERROR_MENTIONS(scan_order_rows({{5, 0, 0, 0}}, 64), "gives 1 lasers, not 64");
+  // Points without an azimuth are in no row and do not end a laser.
+  scan = laser_by_laser(64, 9.0, laser);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  scan.insert(scan.begin() + 5000, {{nan, 0, 0, 0}, {0, 0, 3, 0}});
+  const auto rows = scan_order_rows(scan, 64);
+  EXPECT_EQ(rows[5000], -1);
+  EXPECT_EQ(rows[5001], -1);
+  EXPECT_EQ(rows[5002], laser[5000]);
+}
+
+TEST(ScanOrderRows, RealKittiScansGive64LasersTopToBottomAndFewerHoles) {
+  for (const char* frame : {"000000.bin", "000001.bin", "000002.bin"}) {
+    const auto scan = read_bin(test::kitti_sample() / "velodyne" / frame);
+    const auto rows = scan_order_rows(scan, 64);
+    // The oracle: each laser's median elevation, which the order alone does not know, falls from
+    // the first laser to the last.
+    std::vector<std::vector<double>> elevation(64);
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      const auto& p = scan[i];
+      elevation[std::size_t(rows[i])].push_back(std::atan2(double(p.z), std::hypot(double(p.x), double(p.y))));
+    }
+    double above = std::numeric_limits<double>::infinity();
+    for (auto& e : elevation) {
+      ASSERT_GT(e.size(), 500u) << frame;
+      std::nth_element(e.begin(), e.begin() + std::ptrdiff_t(e.size() / 2), e.end());
+      const double median = e[e.size() / 2];
+      EXPECT_LT(median, above) << frame;
+      above = median;
+    }
+    // The paper's sparse image (16 x 128): by laser, under half the elevation projection's holes.
+    auto options = ImageOptions::sparse("hdl64");
+    const auto by_elevation = project_image(scan, nullptr, options).image;
+    options.sensor = sensor_profile("hdl64-rings");
+    const auto by_laser = project_image(scan, nullptr, options).image;
+    EXPECT_LT(2 * (by_laser.pixels() - by_laser.returns()), by_elevation.pixels() - by_elevation.returns()) << frame;
+  }
 }
 
 }  // namespace

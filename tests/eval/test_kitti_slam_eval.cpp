@@ -44,8 +44,8 @@ TEST(KittiSlamEval, DenseAndRawRowsAreTheOdometryRunnersScoredFromTheJudgedFrame
   };
   check("dense", {}, false);
   check("dense+deskew", {}, true);
-  check("raw", data::ImageOptions::sparse("hdl64"), false);
-  check("raw+deskew", data::ImageOptions::sparse("hdl64"), true);
+  check("raw", data::ImageOptions::sparse(options.sensor), false);  // hdl64-rings, the default
+  check("raw+deskew", data::ImageOptions::sparse(options.sensor), true);
   // Real scans register well where the official poses hold (about 0.86 m a frame there).
   EXPECT_LT(methods.at("dense").trajectory.ate.rmse_m, 0.10);
   EXPECT_LT(methods.at("dense").trajectory.rpe.trans_rmse_m, 0.05);

@@ -180,6 +180,24 @@ TEST(DynamicMask, RejectsCoordinatesThatDoNotMatchTheScan) {
   EXPECT_THROW(dynamic_mask(scan, none, image.view(16, 128)), Error);
 }
 
+TEST(DynamicMask, ScanOrderRowsPlaceEachRawPointOnItsLasersRow) {
+  const auto scan = data::read_bin(test::kitti_sample() / "velodyne" / "000000.bin");
+  auto options = data::ImageOptions::sparse("hdl64-rings");
+  const auto lasers = data::scan_order_rows(scan, 64);
+  const auto where = sparse_coordinates(scan, options);
+  const auto image = data::project_image(scan, nullptr, options).image;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    ASSERT_FLOAT_EQ(where.v[i], float((lasers[i] + 0.5) / 4)) << i;  // laser b at b + 1/2, over the beam stride
+  }
+  // A sampled laser's own pixel winners sit on their pixel's row and column.
+  for (int pixel = 0; pixel < image.pixels(); ++pixel) {
+    if (!image.has_return(pixel)) continue;
+    const auto i = std::size_t(image.point_index[std::size_t(pixel)]);
+    ASSERT_EQ(int(std::lround(where.v[i])), pixel / image.width) << i;
+    ASSERT_EQ(int(std::floor(where.u[i])), pixel % image.width) << i;
+  }
+}
+
 TEST(MaskQuality, HandCounted) {
   MaskQuality q;
   // truth: car car road road; predicted: dyn static dyn static.
