@@ -69,7 +69,7 @@ for seed in "${seeds[@]}"; do
     # section of docs/RESULTS.md): augment --json's mask figures and the false alarms by class.
     if [ "$BEAMS" = 64 ] && [ ! -f "$keep/kitti.json" ] && [ -f "$run/best.pt" ]; then
       rm -rf "$run-kitti"
-      nice -n 10 "$GLIDR" augment --model "$run/best.pt" --in "$kitti" --threads "$THREADS" --out "$run-kitti" --json 2>>"$run.log" |
+      nice -n 10 "$GLIDR" augment --model "$run/best.pt" --in "$kitti" --sensor hdl64 --threads "$THREADS" --out "$run-kitti" --json 2>>"$run.log" |
         python3 -c 'import json, sys; print(json.dumps({"mask": json.load(sys.stdin)["mask"]}))' >"$keep/kitti.json.part"
       python3 "$root/experiments/mask_support/false_alarms.py" "$kitti" "$run-kitti" >"$keep/kitti-classes.json"
       mv "$keep/kitti.json.part" "$keep/kitti.json"

@@ -20,7 +20,7 @@ declare -A models=([shipped]="$root/models/glidr-sparse-town/model.pt" [town-see
   [town-seed2]="$RUNS/ship-authors-code-3200x8-seed2/best.pt")
 names=(shipped town-seed1 town-seed2)
 for seed in 0 1 2; do
-  for arm in plain clutter poles floor; do
+  for arm in plain clutter poles floor hot; do
     models[tune-$arm-seed$seed]="$RUNS/tune-$arm-seed$seed/best.pt"
     names+=("tune-$arm-seed$seed")
   done
@@ -38,7 +38,7 @@ for name in "${names[@]}"; do
     file="$here/results/classes-$name-$k.json"
     [ -f "$file" ] && continue
     echo "false_alarms: $name phase $k/8" >&2
-    "$GLIDR" augment --model "$model" --in "$scratch/kitti-$k" --threads 2 --out "$scratch/out" >/dev/null 2>&1
+    "$GLIDR" augment --model "$model" --in "$scratch/kitti-$k" --sensor hdl64 --threads 2 --out "$scratch/out" >/dev/null 2>&1
     python3 "$root/experiments/mask_support/false_alarms.py" "$scratch/kitti-$k" "$scratch/out" >"$file.part"
     mv "$file.part" "$file"
     rm -rf "$scratch/out"

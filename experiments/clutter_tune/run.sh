@@ -6,8 +6,9 @@
 # train/clutter.hpp), with `--static-clutter 8 --clutter-poles 1` (`poles`: poles alone, added
 # after the first two arms were measured, to see which kind costs the real frames' recall) and
 # without clutter (`plain`, the control: the same extra epoch, the same data order), and `floor`:
-# plain at lr 1e-5, the schedule's floor (added last, to see whether plain's gain on the real
-# frames comes from the raised learning rate or from the extra epoch). Then each fine-tune is
+# plain at lr 1e-5, the schedule's floor (to see whether plain's gain on the real frames comes
+# from the raised learning rate or from the extra epoch), and `hot`: plain at lr 3e-4 (added
+# last, to see whether the real frames' gain goes on rising with the rate). Then each fine-tune is
 # masked at the eight sampling phases by experiments/mask_phase.
 # Safe to rerun: a killed fine-tune resumes, a finished one is skipped.
 #
@@ -25,10 +26,10 @@ RUNS="${RUNS:-/work/runs}"
 declare -A start=([0]="$root/models/glidr-sparse-town/model.pt" [1]="$RUNS/ship-authors-code-3200x8-seed1/best.pt"
   [2]="$RUNS/ship-authors-code-3200x8-seed2/best.pt")
 declare -A arms=([plain]="--lr 1e-4" [clutter]="--lr 1e-4 --static-clutter 8" [poles]="--lr 1e-4 --static-clutter 8 --clutter-poles 1"
-  [floor]="--lr 1e-5")
+  [floor]="--lr 1e-5" [hot]="--lr 3e-4")
 
 for seed in 0 1 2; do
-  for arm in plain clutter poles floor; do
+  for arm in plain clutter poles floor hot; do
     name="$arm-seed$seed" run="$RUNS/tune-$arm-seed$seed" keep="$here/results/$arm-seed$seed"
     [ -f "$keep/losses.csv" ] && continue
     [ -f "${start[$seed]}" ] || { echo "clutter_tune: $name: no checkpoint at ${start[$seed]} (skipped)" >&2; continue; }

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Tables of experiments/clutter_tune (run.sh): the shipped recipe's three train seeds, each
-trained one more epoch plain (the control), with static clutter, with poles alone, and plain at
-the schedule's floor learning rate (floor), masked at eight sampling phases by
+trained one more epoch plain (the control), with static clutter, with poles alone, plain at the
+schedule's floor learning rate (floor) and plain at three times its rate (hot), masked at eight sampling phases by
 experiments/mask_phase. Per seed and over the seeds (mean +- std): the
 validation L1 (simulated, clean frames) and the mask's IoU on the three real frames and on the
 simulated test sequence; each arm against plain and against the seeds' own models as the seeds'
@@ -31,7 +31,7 @@ pooled = load_tables("mask_support").pooled
 RESAMPLES = 10000
 SEEDS = [0, 1, 2]
 START = {0: "shipped", 1: "town-seed1", 2: "town-seed2"}  # mask_phase's names of the seeds' own models
-ARMS = ["plain", "clutter", "poles", "floor"]  # poles and floor: optional (added later)
+ARMS = ["plain", "clutter", "poles", "floor", "hot"]  # poles, floor and hot: optional (added later)
 OWN_LABEL = "the seed's model"
 
 
@@ -153,7 +153,8 @@ def main():
     print("train seeds trained one more epoch on `town`'s 3,200 training frames at lr 1e-4: `plain` (the")
     print("control: the same epoch and data order), `clutter` (`--static-clutter 8`: poles and porous bushes),")
     print("`poles` (`--static-clutter 8 --clutter-poles 1`: poles alone, added after the first two were")
-    print("measured) and `floor` (plain at lr 1e-5, the schedule's floor, added last). Val L1: the run's 150")
+    print("measured), `floor` (plain at lr 1e-5, the schedule's floor) and `hot` (plain at lr 3e-4, added last).")
+    print("Val L1: the run's 150")
     print("clean validation frames after the epoch. Masks: `glidr augment`'s")
     print("default, IoU of the dynamic class with all eight sampling phases' views pooled (phase 0 beside it).\n")
     print("## Each seed\n")

@@ -78,7 +78,7 @@ for name in "${names[@]}"; do
   for set in kitti "${sets[@]}"; do
     file="$results/mask-$name-$set.json"
     [ -f "$file" ] && continue
-    if [ "$set" = kitti ]; then input=(--in "$kitti"); else input=(--in "${towns[$set]}/sequences/09" --sensor sim-hdl64); fi
+    if [ "$set" = kitti ]; then input=(--in "$kitti" --sensor hdl64); else input=(--in "${towns[$set]}/sequences/09" --sensor sim-hdl64); fi
     echo "leafy_town: mask $name $set" >&2
     "$GLIDR" augment --model "$model" "${input[@]}" --threads 2 --out "$scratch/out" --json 2>/dev/null |
       python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$scratch/mask.json"

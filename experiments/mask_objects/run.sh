@@ -15,7 +15,7 @@ kitti="$root/../shared/data/kitti-00-sample/sequences/00"
 mkdir -p "$here/results"
 for objects in none vote; do
   for set in kitti town; do
-    if [ "$set" = kitti ]; then input=(--in "$kitti"); else input=(--in "$DATA/sequences/09" --sensor sim-hdl64); fi
+    if [ "$set" = kitti ]; then input=(--in "$kitti" --sensor hdl64); else input=(--in "$DATA/sequences/09" --sensor sim-hdl64); fi
     echo "mask_objects: $objects $set" >&2
     "$GLIDR" augment "${input[@]}" --mask-objects "$objects" --threads 1 --out "$scratch/out" --json 2>/dev/null |
       python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$scratch/result.json"

@@ -27,7 +27,8 @@ RUNS="${RUNS:-/work/runs}"
 log="$RUNS/mask_phase.log"
 names=(shipped shipped-no-vote graph cnn town-seed1 town-seed2 town-seeds leafy-seed1 leafy-parked-seed2
   tune-plain-seed0 tune-clutter-seed0 tune-plain-seed1 tune-clutter-seed1 tune-plain-seed2 tune-clutter-seed2
-  tune-poles-seed0 tune-poles-seed1 tune-poles-seed2 tune-floor-seed0 tune-floor-seed1 tune-floor-seed2)
+  tune-poles-seed0 tune-poles-seed1 tune-poles-seed2 tune-floor-seed0 tune-floor-seed1 tune-floor-seed2
+  tune-hot-seed0 tune-hot-seed1 tune-hot-seed2)
 declare -A models=([shipped]="$root/models/glidr-sparse-town/model.pt"
   [shipped-no-vote]="$root/models/glidr-sparse-town/model.pt" [graph]="$root/models/graph-sparse-town/model.pt"
   [cnn]="$root/models/cnn-sparse-town/model.pt"
@@ -36,7 +37,7 @@ declare -A models=([shipped]="$root/models/glidr-sparse-town/model.pt"
   [leafy-seed1]="$RUNS/ship-authors-code-3200x8-town-leafy-seed1/best.pt"
   [leafy-parked-seed2]="$RUNS/ship-authors-code-3200x8-town-leafy-parked-seed2/best.pt")
 for seed in 0 1 2; do  # experiments/clutter_tune: each seed one more epoch, without and with static clutter
-  for arm in plain clutter poles floor; do models[tune-$arm-seed$seed]="$RUNS/tune-$arm-seed$seed/best.pt"; done
+  for arm in plain clutter poles floor hot; do models[tune-$arm-seed$seed]="$RUNS/tune-$arm-seed$seed/best.pt"; done
 done
 declare -A flags=([shipped-no-vote]="--mask-objects none")
 kitti="$root/../shared/data/kitti-00-sample/sequences/00"
@@ -63,7 +64,7 @@ for name in "${names[@]}"; do
         python3 "$here/rotate.py" "${rotate[@]}"
       fi
       extra=(${flags[$name]:-} --threads 1)
-      [ "$set" = town ] && extra+=(--sensor sim-hdl64)
+      if [ "$set" = town ]; then extra+=(--sensor sim-hdl64); else extra+=(--sensor hdl64); fi  # real: by elevation, as measured
       echo "mask_phase: $name $set phase $k/8" >&2
       "$GLIDR" augment --model "$model" --in "$input" "${extra[@]}" --out "$scratch/out" --json 2>>"$log" |
         python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$file.part"

@@ -33,6 +33,7 @@ for _seed, _start in enumerate(["the shipped model", "town-seed1", "town-seed2"]
     MODELS[f"tune-clutter-seed{_seed}"] = f"{_start} trained one more epoch with static clutter (experiments/clutter_tune)"
     MODELS[f"tune-poles-seed{_seed}"] = f"{_start} trained one more epoch with static poles alone (experiments/clutter_tune)"
     MODELS[f"tune-floor-seed{_seed}"] = f"{_start} trained one more epoch at lr 1e-5 (experiments/clutter_tune)"
+    MODELS[f"tune-hot-seed{_seed}"] = f"{_start} trained one more epoch at lr 3e-4 (experiments/clutter_tune)"
 SEEDS = ["shipped", "town-seed1", "town-seed2"]  # one recipe, train seeds 0, 1 and 2
 SETS = {"kitti": "real KITTI 00, the three labelled frames",
         "town": "`town` (seed 1), test sequence 09, every third frame (100 raw 64-beam frames)"}

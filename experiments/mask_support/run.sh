@@ -22,7 +22,7 @@ for model in graph-sparse-town glidr-paper-sparse-town cnn-sparse-town; do
   for support in none input; do
     for set in kitti town; do
       if [ "$set" = kitti ]; then
-        input=(--in "$kitti")
+        input=(--in "$kitti" --sensor hdl64)  # rows by elevation, as measured (augment's default is now hdl64-rings)
       else
         input=(--in "$DATA/sequences/09" --sensor sim-hdl64)
       fi

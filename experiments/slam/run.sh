@@ -13,7 +13,8 @@
 # Environment: GLIDR (the binary), DATA (the town data set), MODELS (NAME=CKPT,...; default the
 # shipped models), SEQUENCES (default 10,11), FRAMES (frames per simulated sequence, default 300),
 # OUT (the results folder, default experiments/slam/results), GROUND (slam-eval --ground: remove,
-# the default, or keep).
+# the default, or keep), KITTI_SENSOR (the real scans' profile: hdl64, rows by elevation, as every
+# result here was measured before `glidr augment` took hdl64-rings as its default; or hdl64-rings).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -22,6 +23,7 @@ DATA="${DATA:-/work/data/town}"
 MODELS="${MODELS:-glidr=$root/models/glidr-sparse-town/model.pt,graph=$root/models/graph-sparse-town/model.pt}"
 SEQUENCES="${SEQUENCES:-10,11}"
 FRAMES="${FRAMES:-300}"
+KITTI_SENSOR="${KITTI_SENSOR:-hdl64}"
 out="${OUT:-$here/results}"
 mkdir -p "$out/png"
 
@@ -33,7 +35,7 @@ done
 
 "$GLIDR" slam-eval --data "$DATA" --sequences "$SEQUENCES" --max-frames "$FRAMES" --model "$MODELS" --ground "${GROUND:-remove}" \
   --png "$out/png" --json "$out/sim.json" >"$out/sim.md"
-"$GLIDR" slam-eval --kitti "$root/../shared/data/kitti-00-frames-0-49/sequences/00" --model "$MODELS" \
+"$GLIDR" slam-eval --kitti "$root/../shared/data/kitti-00-frames-0-49/sequences/00" --sensor "$KITTI_SENSOR" --model "$MODELS" \
   --png "$out/png" --json "$out/kitti.json" >"$out/kitti.md"
 
 scratch="$(mktemp -d)"
@@ -42,7 +44,7 @@ trap 'rm -rf "$scratch"' EXIT
   echo "| model | precision | recall | IoU |"
   echo "|---|---|---|---|"
   for spec in "${specs[@]}"; do
-    "$GLIDR" augment --model "${spec#*=}" --in "$root/../shared/data/kitti-00-sample/sequences/00" \
+    "$GLIDR" augment --model "${spec#*=}" --in "$root/../shared/data/kitti-00-sample/sequences/00" --sensor "$KITTI_SENSOR" \
       --out "$scratch/${spec%%=*}" --json 2>/dev/null |
       python3 -c "import json, sys; m = json.load(sys.stdin)['mask']; print('| ${spec%%=*} | %.3f | %.3f | %.3f |' % (m['precision'], m['recall'], m['iou']))"
   done

@@ -108,7 +108,7 @@ for spec in "$model=$run/best.pt" "${references[@]}"; do
   kitti_model="${spec%%=*}"
   [ -f "$keep/kitti-$kitti_model.json" ] && continue
   rm -rf "$RUNS/ship-kitti-$name"
-  "$GLIDR" augment --model "${spec#*=}" --in "$kitti" --threads 2 --out "$RUNS/ship-kitti-$name" --json 2>>"$log" |
+  "$GLIDR" augment --model "${spec#*=}" --in "$kitti" --sensor hdl64 --threads 2 --out "$RUNS/ship-kitti-$name" --json 2>>"$log" |
     python3 -c 'import json, sys; j = json.load(sys.stdin); print(json.dumps({"mask": j["mask"]}))' >"$keep/kitti-$kitti_model.json.part"
   python3 "$root/experiments/mask_support/false_alarms.py" "$kitti" "$RUNS/ship-kitti-$name" >"$keep/kitti-$kitti_model-classes.json"
   mv "$keep/kitti-$kitti_model.json.part" "$keep/kitti-$kitti_model.json"
