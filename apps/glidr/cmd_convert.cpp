@@ -59,7 +59,7 @@ void register_convert(CLI::App& app) {
     } else if (ext == ".ply") {
       data::write_ply(out_path, points);
     } else {
-      const auto ri = data::project_image(points, nullptr, options).image;
+      const auto ri = naming(*in, [&] { return data::project_image(points, nullptr, options); }).image;
       data::write_npy(out_path, {3, std::size_t(ri.height), std::size_t(ri.width)}, data::to_xyz_chw(ri));
     }
     std::cout << "wrote " << *out << " (" << points.size() << " points from " << *in;

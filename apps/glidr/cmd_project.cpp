@@ -34,7 +34,7 @@ void register_project(CLI::App& app) {
     const Scan scan = data::read_bin(flags->in);
     std::vector<std::uint32_t> labels;
     if (!flags->labels.empty()) labels = data::read_labels(flags->labels, (long long)scan.size());
-    const auto projection = data::project_image(scan, flags->labels.empty() ? nullptr : &labels, options);
+    const auto projection = naming(flags->in, [&] { return data::project_image(scan, flags->labels.empty() ? nullptr : &labels, options); });
     if (projection.stats.pixels_filled == 0) {
       fail(flags->in, scan.empty() ? "empty scan (no points)"
                                    : "no point of the scan falls in the image (" + std::to_string(projection.stats.nonfinite) +

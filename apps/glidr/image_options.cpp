@@ -12,6 +12,9 @@ data::ImageOptions ImageFlags::resolve() const {
     throw CLI::ValidationError("--sensor", e.what());
   }
   if (fov_up != 0 || fov_down != 0) {
+    if (options.sensor.rows_from_scan_order) {
+      throw CLI::ValidationError("--fov-up/--fov-down", "'" + sensor + "' takes its rows from the points' order, not a field of view");
+    }
     if (!(fov_up > fov_down) || fov_up > 90 || fov_down < -90) {
       throw CLI::ValidationError("--fov-up/--fov-down", "need -90 <= fov-down < fov-up <= 90 degrees");
     }

@@ -74,7 +74,7 @@ AugmentResult augment_one(augment::Augmenter& self, const FloatArray& points, co
   augment::Augmented a;
   {
     py::gil_scoped_release release;
-    a = self.raw_scan(scan);
+    a = naming(what, [&] { return self.raw_scan(scan); });
   }
   if (a.input.returns() == 0) throw Error(what + ": no point of the scan falls in the network's image");
   return to_result(a);

@@ -85,15 +85,7 @@ void run_scans(Augmenter& augmenter, const RunOptions& options, RunTotals& total
     const auto start = std::chrono::steady_clock::now();
     const auto scan = data::read_bin(scans[i]);
     if (scan.empty()) fail(scans[i], "empty scan (no points)");
-    const auto a = [&] {  // a projection's refusal (a scan not in its sensor's order) names the file
-      try {
-        return augmenter.raw_scan(scan);
-      } catch (const IoError&) {
-        throw;
-      } catch (const Error& e) {
-        fail(scans[i], e.what());
-      }
-    }();
+    const auto a = naming(scans[i], [&] { return augmenter.raw_scan(scan); });  // a projection's refusal names the file
     // (No output point is a result: the network may say the static scene has no return anywhere.)
     if (a.input.returns() == 0) fail(scans[i], "no point of the scan falls in the network's image");
     write_frame(options.out, scans[i].stem().string(), scan, a, options);

@@ -25,4 +25,17 @@ class IoError : public Error {
 /// Throws IoError("<path>: <problem>").
 [[noreturn]] void fail_io(const std::filesystem::path& path, const std::string& problem);
 
+/// work(), with a content Error it throws (a projection's refusal of a scan, found deep in a
+/// library) thrown again as "<path>: <its message>"; an IoError names its file already.
+template <class Work>
+decltype(auto) naming(const std::filesystem::path& path, Work&& work) {
+  try {
+    return work();
+  } catch (const IoError&) {
+    throw;
+  } catch (const Error& e) {
+    fail(path, e.what());
+  }
+}
+
 }  // namespace glidr

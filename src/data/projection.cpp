@@ -4,6 +4,8 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "data/fast_atan2.hpp"
+#include "data/scan_order.hpp"
 
 namespace glidr::data {
 
@@ -35,65 +37,6 @@ int RangeImage::returns() const {
   return count;
 }
 
-namespace {
-
-/// atan2 in float without branches, so the projection loop vectorises: reduce to t in [0, 1],
-/// atan(t) = t P(t^2) with P of degree 8 fitted by least squares on Chebyshev nodes
-/// (max error 6e-9 rad in exact arithmetic, below float rounding), then undo the reduction.
-inline float fast_atan2(float y, float x) {
-  constexpr float kPiF = 3.14159265358979f;
-  const float ax = std::fabs(x), ay = std::fabs(y);
-  const float hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
-  const float t = lo / (hi > std::numeric_limits<float>::min() ? hi : std::numeric_limits<float>::min());
-  const float t2 = t * t;
-  float p = 0.0024697512443172098f;
-  p = p * t2 - 0.014465116948308326f;
-  p = p * t2 + 0.039910840797170145f;
-  p = p * t2 - 0.07249002396514995f;
-  p = p * t2 + 0.1050787796939421f;
-  p = p * t2 - 0.14164501169425708f;
-  p = p * t2 + 0.19986564127040335f;
-  p = p * t2 - 0.3333265972872635f;
-  p = p * t2 + 0.9999999059146689f;
-  float a = t * p;
-  a = ay > ax ? 0.5f * kPiF - a : a;
-  a = x < 0.f ? kPiF - a : a;
-  return y < 0.f ? -a : a;
-}
-
-}  // namespace
-
-std::vector<std::int32_t> scan_order_rows(const Scan& scan, int beams) {
-  constexpr float kTurn = 360.f, kHalfTurn = 180.f, kDegrees = float(180.0 / 3.14159265358979323846);
-  const std::size_t n = scan.size();
-  // Pass 1 (vectorisable): each point's azimuth in degrees, NaN where it has none.
-  std::vector<float> azimuth(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const float x = scan[i].x, y = scan[i].y, z = scan[i].z;
-    const bool has = std::fabs(x) + std::fabs(y) + std::fabs(z) <= std::numeric_limits<float>::max() && (x != 0.f || y != 0.f);
-    azimuth[i] = has ? fast_atan2(y, x) * kDegrees : std::numeric_limits<float>::quiet_NaN();
-  }
-  // Pass 2: the lasers, in order.
-  std::vector<std::int32_t> rows(n, -1);
-  std::int32_t row = 0;
-  float first = std::numeric_limits<float>::quiet_NaN(), previous = 0.f, swept = 0.f;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (std::isnan(azimuth[i])) continue;
-    if (std::isnan(first)) first = azimuth[i];
-    float along = azimuth[i] - first;  // (-360, 360) -> [0, 360): how far into the turn
-    along += along < 0.f ? kTurn : 0.f;
-    const bool fell_back = previous - along > kHalfTurn;
-    if (fell_back && swept > kHalfTurn) ++row;
-    swept = fell_back ? along : std::max(swept, along);
-    previous = along;
-    rows[i] = row;
-  }
-  if (!std::isnan(first) && row + 1 != beams) {
-    throw Error("the scan's point order gives " + std::to_string(row + 1) + " lasers, not " + std::to_string(beams) +
-                ": not a raw scan stored laser by laser (use an elevation profile such as hdl64)");
-  }
-  return rows;
-}
 
 void check_image_size(int height, int width) {
   if (height > kMaxImageSide || width > kMaxImageSide || std::int64_t(height) * width > kMaxImagePixels) {

@@ -24,10 +24,10 @@ struct SensorProfile {
   /// Rows from the points' stored order, not their elevation (scan unfolding: Triess et al.,
   /// "Scan-based Semantic Segmentation of LiDAR Point Clouds: An Experimental Study", IV 2020),
   /// for raw scans that store their lasers one after another, top first, each sweeping one turn
-  /// (KITTI's .bin): row b is laser b (scan_order_rows). On real HDL-64E scans a laser's
-  /// elevation seen from the sensor's origin wanders by about a degree with range, so the
-  /// elevation projection splits its ring over two or three rows and leaves others empty (a fifth
-  /// of the 16 x 128 image of a KITTI scan; our simulator's beams have no such spread).
+  /// (KITTI's .bin): row b is laser b (data/scan_order.hpp). On real HDL-64E scans a laser's
+  /// points spread over about a degree of elevation, and the elevation projection leaves a fifth
+  /// of the 16 x 128 image empty, against a twelfth by laser (experiments/scan_order); our
+  /// simulator's beams keep their elevations.
   bool rows_from_scan_order = false;
 };
 
@@ -38,17 +38,6 @@ struct SensorProfile {
 /// image edges half a beam spacing beyond the outer beams, so that beam b lands in row b.
 /// Throws Error for any other name.
 SensorProfile sensor_profile(const std::string& name);
-
-/// The laser of each point of a scan stored laser by laser, sweeping counter-clockwise (increasing
-/// atan2(y, x), as KITTI's): with the azimuth measured from the first point's, a laser ends where
-/// the azimuth falls back by more than half a turn once the laser has swept more than half a turn.
-/// A laser's points before the scan's first point's azimuth count with the laser before it: where
-/// the first laser's first returns after the cut are missing (KITTI 00: the scan's first point
-/// lies 0-9 deg from the forward direction), a few degrees of each laser, one row too high.
-/// -1 for a point without an azimuth (non-finite, or on the z axis), and for every point of a scan
-/// with none. Throws Error unless exactly `beams` lasers are found (a scan that is not in its
-/// sensor's order).
-std::vector<std::int32_t> scan_order_rows(const Scan& scan, int beams);
 
 /// A range image: channels stored row-major [H * W], pixel p = row * W + col.
 struct RangeImage {

@@ -73,9 +73,10 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
   for (std::size_t i = 0; i < frames; ++i) {
     const auto scan = data::read_bin(sequence.scans[i]);
     run(0, scan, i);
-    run(1, data::sparse_scan(scan, sparse), i);
+    run(1, naming(sequence.scans[i], [&] { return data::sparse_scan(scan, sparse); }), i);
     std::size_t base = 2;
-    for (const auto& points : models.slam_inputs(scan, options.slam_points)) run(base++, points, i);
+    for (const auto& points : naming(sequence.scans[i], [&] { return models.slam_inputs(scan, options.slam_points); }))
+      run(base++, points, i);
     progress.update(i + 1);
   }
   progress.finish();

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "data/scan_order.hpp"
 
 namespace glidr::mask {
 
@@ -29,9 +30,11 @@ PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& 
     const auto& p = scan[i];
     const double range = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
     if (!std::isfinite(range) || range <= 0) continue;
-    // The projection of data/projection.hpp (by elevation, or laser b at b + 1/2), divided by the strides.
+    // The projection of data/projection.hpp, divided by the strides: by elevation, or by laser at
+    // its row's index (laser b in row floor((b + 1/2) H / beams)), so that the nearest row of a
+    // sampled laser is its own at any stride.
     const double full_v = lasers.empty() ? (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height
-                                         : (lasers[i] + 0.5) * full_height / image.sensor.beams;
+                                         : std::floor((lasers[i] + 0.5) * full_height / image.sensor.beams);
     const double v = full_v / image.beam_stride;
     if (v < 0 || v >= rows) continue;
     c.u[i] = float(0.5 * (1.0 - std::atan2(double(p.y), double(p.x)) / kPi) * full_width / image.col_stride);

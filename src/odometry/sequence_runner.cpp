@@ -42,7 +42,7 @@ SequenceRun run_sequence(const SequenceRunOptions& options) {
   OdometryPipeline pipeline(options.odometry);
   Progress progress("odometry", sequence.frames());
   for (std::size_t i = 0; i < sequence.frames(); ++i) {
-    const Scan scan = data::sparse_scan(data::read_bin(sequence.scans[i]), options.image);
+    const Scan scan = naming(sequence.scans[i], [&] { return data::sparse_scan(data::read_bin(sequence.scans[i]), options.image); });
     if (scan.empty()) fail(sequence.scans[i], "no finite point falls in the image: a frame odometry cannot register");
     const auto start = std::chrono::steady_clock::now();
     pipeline.register_frame(scan);

@@ -46,6 +46,8 @@ struct BadInputs {
     test::write_bytes(root / "empty.bin", "");
     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
     data::write_bin(root / "nonfinite.bin", Scan(500, {nan, inf, nan, 0}));
+    Scan reversed(real.rbegin(), real.rend());  // a real scan out of its recorded order: no lasers to find
+    data::write_bin(root / "reversed.bin", reversed);
     data::write_labels(root / "few.label", std::vector<std::uint32_t>(10, 40));
     test::write_bytes(root / "truncated.label", std::string(4 * 10 + 2, '\0'));
     const std::vector<float> image(3 * 16 * 128, 1.f);
@@ -198,6 +200,8 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"truncated scan", "augment --model MODEL --in IN/truncated.bin --out OUT/a", 1, "truncated.bin"},
       {"empty scan", "augment --model MODEL --in IN/empty.bin --out OUT/a", 1, "empty.bin"},
       {"only NaN/Inf points", "augment --model MODEL --in IN/nonfinite.bin --out OUT/a", 1, "nonfinite.bin"},
+      {"a scan not stored laser by laser", "augment --model MODEL --in IN/reversed.bin --out OUT/a", 1, "reversed.bin: the scan's point order"},
+      {"a field of view for rows by laser", "augment --model MODEL --in SCAN --out OUT/a --fov-up 5 --fov-down -20", 2, "--fov-up"},
       {"wrong image shape", "augment --model MODEL --in IN/shape.npy --out OUT/a", 1, "shape.npy"},
       {"wrong npy dtype", "augment --model MODEL --in IN/int32.npy --out OUT/a", 1, "int32.npy"},
       {"mismatched label count", "augment --model MODEL --in IN/seq-labels --out OUT/a", 1, "labels"},

@@ -6,6 +6,7 @@
 
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
+#include "data/scan_order.hpp"
 #include "test_util.hpp"
 
 namespace glidr::data {
@@ -209,6 +210,74 @@ TEST(ScanOrderRows, EachLaserOfAScanStoredLaserByLaserIsOneRow) {
   }
 }
 
+TEST(ScanOrderRows, LasersThatBeginBeforeTheScansFirstPointOrStepBackAcrossTheCutKeepTheirRows) {
+  // The first laser's returns begin 8 deg past the cut (as KITTI 00's often do), and each other
+  // laser's second point lies 0.3 deg before the cut (the azimuth's jitter).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0, 1);
+  Scan scan;
+  std::vector<std::int32_t> laser;
+  auto add = [&](int b, double azimuth_deg, double elevation_deg) {
+    const double azimuth = azimuth_deg * kPi / 180, pitch = elevation_deg * kPi / 180, r = 3 + 60 * unit(rng);
+    scan.push_back({float(r * std::cos(pitch) * std::cos(azimuth)), float(r * std::cos(pitch) * std::sin(azimuth)),
+                    float(r * std::sin(pitch)), 0.f});
+    laser.push_back(b);
+  };
+  const double cut = 4.0;
+  for (int b = 0; b < 64; ++b) {
+    const double elevation = 2.0 - 26.0 * b / 63;
+    for (int k = 0; k < 2000; ++k) {
+      const double step = 360.0 * k / 2000;
+      if (b == 0 && step < 8.0) continue;
+      add(b, cut + step, elevation + 0.3 * (unit(rng) - 0.5));
+      if (b > 0 && k == 0) add(b, cut - 0.3, elevation + 0.3 * (unit(rng) - 0.5));
+    }
+  }
+  const auto rows = scan_order_rows(scan, 64);
+  std::size_t wrong = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) wrong += rows[i] != laser[i];
+  // Without the moved cut, 8 deg of each of 63 lasers (about 2,800 points) fall a row too high;
+  // the cut is found to a step (0.25 deg: about 2 points a laser).
+  EXPECT_LE(wrong, 63u * 3) << wrong;
+}
+
+TEST(ScanOrderRows, RealPointsJustBeforeTheFirstPointsAzimuthKeepTheirLaser) {
+  // KITTI 00 frame 20's first point lies 9 deg past the forward direction: the points of each
+  // laser between the two are the laser's own, not the one above's.
+  const auto scan = read_bin(test::kitti_frames() / "velodyne" / "000020.bin");
+  const auto rows = scan_order_rows(scan, 64);
+  auto azimuth = [&](std::size_t i) { return std::atan2(double(scan[i].y), double(scan[i].x)) * 180 / kPi; };
+  auto elevation = [&](std::size_t i) { return std::atan2(double(scan[i].z), std::hypot(double(scan[i].x), double(scan[i].y))); };
+  std::vector<std::vector<double>> of(64);
+  for (std::size_t i = 0; i < scan.size(); ++i) of[std::size_t(rows[i])].push_back(elevation(i));
+  std::vector<double> median(64);
+  for (std::size_t b = 0; b < 64; ++b) {
+    std::nth_element(of[b].begin(), of[b].begin() + std::ptrdiff_t(of[b].size() / 2), of[b].end());
+    median[b] = of[b][of[b].size() / 2];
+  }
+  const double first = azimuth(0);
+  ASSERT_GT(first, 5.0);
+  // The share of points nearest their own laser's median (of it and its neighbours'), in degrees
+  // [from, to) before the first point's azimuth. The lasers' elevations wander, so it is well
+  // under 1 anywhere; a laser's sector that fell to the laser above would be near 0.
+  auto own_share = [&](double from, double to) {
+    std::size_t in_sector = 0, own = 0;
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      double before = first - azimuth(i);
+      before -= 360 * std::floor(before / 360);
+      if (!(before >= from && before < to) || rows[i] == 0 || rows[i] == 63) continue;
+      const auto b = std::size_t(rows[i]);
+      const double e = elevation(i), mine = std::fabs(e - median[b]);
+      ++in_sector;
+      own += mine <= std::fabs(e - median[b - 1]) && mine <= std::fabs(e - median[b + 1]);
+    }
+    EXPECT_GT(in_sector, 500u);
+    return double(own) / double(std::max<std::size_t>(in_sector, 1));
+  };
+  const double sector = own_share(0.5, 8.5), elsewhere = own_share(90, 270);
+  EXPECT_GT(sector, elsewhere - 0.1) << sector << " against " << elsewhere;
+}
+
 TEST(ScanOrderRows, AScanNotStoredLaserByLaserIsRefused) {
   std::vector<std::int32_t> laser;
   auto scan = laser_by_laser(64, 9.0, laser);
@@ -217,7 +286,7 @@ TEST(ScanOrderRows, AScanNotStoredLaserByLaserIsRefused) {
   EXPECT_ERROR_MENTIONS(project(scan, nullptr, sensor_profile("hdl64-rings")), "not a raw scan stored laser by laser");
   EXPECT_TRUE(scan_order_rows({}, 64).empty());
   EXPECT_EQ(scan_order_rows({{0, 0, 5, 0}}, 64), std::vector<std::int32_t>{-1});  // no azimuth: in no row, not refused
-  EXPECT_ERROR_MENTIONS(scan_order_rows({{5, 0, 0, 0}}, 64), "gives 1 lasers, not 64");
+  EXPECT_ERROR_MENTIONS(scan_order_rows({{5, 0, 0, 0}}, 64), "gives 1 laser, not 64");
   // Points without an azimuth are in no row and do not end a laser.
   scan = laser_by_laser(64, 9.0, laser);
   const float nan = std::numeric_limits<float>::quiet_NaN();

@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/projection.hpp"
+#include "data/scan_order.hpp"
 #include "data/semantic_kitti.hpp"
 #include "mask/dynamic_mask.hpp"
 #include "mask/ground.hpp"
@@ -182,19 +183,24 @@ TEST(DynamicMask, RejectsCoordinatesThatDoNotMatchTheScan) {
 
 TEST(DynamicMask, ScanOrderRowsPlaceEachRawPointOnItsLasersRow) {
   const auto scan = data::read_bin(test::kitti_sample() / "velodyne" / "000000.bin");
-  auto options = data::ImageOptions::sparse("hdl64-rings");
   const auto lasers = data::scan_order_rows(scan, 64);
-  const auto where = sparse_coordinates(scan, options);
-  const auto image = data::project_image(scan, nullptr, options).image;
-  for (std::size_t i = 0; i < scan.size(); ++i) {
-    ASSERT_FLOAT_EQ(where.v[i], float((lasers[i] + 0.5) / 4)) << i;  // laser b at b + 1/2, over the beam stride
-  }
-  // A sampled laser's own pixel winners sit on their pixel's row and column.
-  for (int pixel = 0; pixel < image.pixels(); ++pixel) {
-    if (!image.has_return(pixel)) continue;
-    const auto i = std::size_t(image.point_index[std::size_t(pixel)]);
-    ASSERT_EQ(int(std::lround(where.v[i])), pixel / image.width) << i;
-    ASSERT_EQ(int(std::floor(where.u[i])), pixel % image.width) << i;
+  // The paper's sparse image, a dense one (stride 1: a 64-row model) and half the rows.
+  for (const auto& [height, beam_stride] : {std::pair{64, 4}, {64, 1}, {32, 1}, {32, 2}}) {
+    auto options = data::ImageOptions::sparse("hdl64-rings");
+    options.height = height;
+    options.beam_stride = beam_stride;
+    const auto where = sparse_coordinates(scan, options);
+    const auto image = data::project_image(scan, nullptr, options).image;
+    for (std::size_t i = 0; i < scan.size(); i += 7) {  // laser b's row, floor((b + 1/2) H / 64), over the stride
+      ASSERT_FLOAT_EQ(where.v[i], float(std::floor((lasers[i] + 0.5) * height / 64) / beam_stride)) << height << " " << i;
+    }
+    // Each pixel's winner has that pixel as its nearest row and its column.
+    for (int pixel = 0; pixel < image.pixels(); ++pixel) {
+      if (!image.has_return(pixel)) continue;
+      const auto i = std::size_t(image.point_index[std::size_t(pixel)]);
+      ASSERT_EQ(int(std::lround(where.v[i])), pixel / image.width) << height << " " << beam_stride << " " << i;
+      ASSERT_EQ(int(std::floor(where.u[i])), pixel % image.width) << height << " " << beam_stride << " " << i;
+    }
   }
 }
 
