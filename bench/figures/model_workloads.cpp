@@ -24,10 +24,11 @@
 namespace glidr::bench {
 namespace {
 
-/// The real KITTI scan as the network's input, its 64 x 1024 image strided to the network's
-/// height x width (16 x 128 sparse, 64 x 128 dense): [1, N, 3] normalised and valid.
+/// The real KITTI scan as the network's input, its 64 x 1024 image (rows by laser, `glidr
+/// augment`'s default) strided to the network's height x width (16 x 128 sparse, 64 x 128
+/// dense): [1, N, 3] normalised and valid.
 std::pair<torch::Tensor, torch::Tensor> sample_input(const model::NetOptions& options) {
-  auto image = data::ImageOptions::sparse();
+  auto image = data::ImageOptions::sparse("hdl64-rings");
   image.beam_stride = image.sensor.beams / options.height;
   image.col_stride = image.sensor.columns / options.width;
   const auto nodes = data::to_node_image(data::project_image(data::read_bin(kitti_sample_scan()), nullptr, image).image);

@@ -25,8 +25,8 @@ struct SensorProfile {
   /// "Scan-based Semantic Segmentation of LiDAR Point Clouds: An Experimental Study", IV 2020),
   /// for raw scans that store their lasers one after another, top first, each sweeping one turn
   /// (KITTI's .bin): row b is laser b (data/scan_order.hpp). On real HDL-64E scans a laser's
-  /// points spread over about a degree of elevation, and the elevation projection leaves a fifth
-  /// of the 16 x 128 image empty, against a twelfth by laser (experiments/scan_order); our
+  /// points spread over about a degree of elevation, and the elevation projection leaves 19-23 %
+  /// of the 16 x 128 image empty, against 9-11 % by laser (experiments/scan_order); our
   /// simulator's beams keep their elevations.
   bool rows_from_scan_order = false;
 };
