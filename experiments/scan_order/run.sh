@@ -9,8 +9,10 @@
 #
 #   experiments/scan_order/run.sh && python3 experiments/scan_order/tables.py > experiments/scan_order/TABLES.md
 #
-# Environment: GLIDR (the binary), RUNS (the ship runs and fine-tunes, as experiments/mask_phase).
-# Writes results/mask-MODEL-k.json (augment --json's mask figures, per frame), results/slam-SENSOR.md
+# Environment: GLIDR (the binary), RUNS (the ship runs and fine-tunes, as experiments/mask_phase),
+# TOWN (`glidr simulate --preset town --seed 1`: its test sequence 09 for holes.py).
+# Writes results/mask-MODEL-k.json (augment --json's mask figures, per frame), results/holes.json
+# (holes.py: the sparse images' empty pixels by row, and the lasers' elevation spread), results/slam-SENSOR.md
 # and .json (slam-eval's own tables) and results/models.txt; each file is written beside as .part and
 # renamed, and a finished one is not redone. augment's messages go to RUNS/scan_order.log.
 set -euo pipefail
@@ -18,6 +20,7 @@ here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
 RUNS="${RUNS:-/work/runs}"
+TOWN="${TOWN:-/work/data/town-main}"
 log="$RUNS/scan_order.log"
 names=(shipped town-seed1 town-seed2 graph cnn leafy-seed1 tune-plain-seed0 tune-plain-seed1 tune-plain-seed2
   tune-poles-seed0 tune-poles-seed1 tune-poles-seed2)
@@ -57,6 +60,11 @@ for name in "${names[@]}"; do
     echo "$name $(sha256sum "$model" | cut -d' ' -f1) $(basename "$GLIDR")"; } >"$results/models.txt.part"
   mv "$results/models.txt.part" "$results/models.txt"
 done
+
+if [ ! -f "$results/holes.json" ]; then
+  python3 "$here/holes.py" "$GLIDR" "$root/../shared/data/kitti-00-frames-0-49/sequences/00" "$TOWN/sequences/09" >"$results/holes.json.part"
+  mv "$results/holes.json.part" "$results/holes.json"
+fi
 
 for sensor in hdl64 hdl64-rings; do
   [ -f "$results/slam-$sensor.md" ] && continue

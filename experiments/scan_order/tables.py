@@ -85,6 +85,24 @@ def main():
     for m in models:
         sha, binary = shas[m].split()
         print(f"- `{m}`: {MODELS[m]}, {sha[:16]}..., {binary}")
+    holes = HERE / "results" / "holes.json"
+    if holes.exists():
+        h = json.loads(holes.read_text())
+        print("\n## The input's holes\n")
+        print("`holes.py`: the share of empty pixels of the sparse 16 x 128 image, all rows and the seven lowest")
+        print("(rows 9-15: min - max), and by laser the elevation spread of each laser's pixels on the full 64-row")
+        print("image (5th to 95th percentile; min / median / max over the 64 lasers).\n")
+        print("| frame | by elevation: all / lowest rows | by laser: all / lowest rows | laser spread (deg) |")
+        print("|---|---|---|---|")
+        def cells(rows):
+            low = rows[9:]
+            return f"{statistics.mean(rows):.3f} / {min(low):.2f} - {max(low):.2f}"
+        for frame, v in h["real"].items():
+            spread = sorted(x for x in v["laser_spread_deg"] if x is not None)
+            print(f"| real {frame} | {cells(v['hdl64'])} | {cells(v['hdl64-rings'])} | "
+                  f"{spread[0]:.2f} / {statistics.median(spread):.2f} / {spread[-1]:.2f} |")
+        for frame, v in h["simulated"].items():
+            print(f"| simulated 09/{frame} (`sim-hdl64`) | {cells(v['sim-hdl64'])} | | |")
     print("\n## Each model\n")
     print("Precision, recall and IoU of the dynamic class: phase 0, the IoU's mean +- std over the eight")
     print("phases, and all 8 x 3 views pooled; the difference of the pooled IoU (laser - elevation) with a")
