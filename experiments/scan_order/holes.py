@@ -7,6 +7,7 @@ pixels (the 5th to the 95th percentile, degrees). Uses `glidr project`; standard
 
     holes.py GLIDR KITTI_SEQUENCE TOWN_SEQUENCE > results/holes.json
 """
+import ast
 import json
 import math
 import struct
@@ -20,7 +21,7 @@ def load_npy(path):
     """A float32 [3, H, W] .npy as (H, W, x, y, z lists)."""
     data = path.read_bytes()
     header_len = struct.unpack("<H", data[8:10])[0]
-    header = eval(data[10:10 + header_len].decode())  # numpy's own dict literal
+    header = ast.literal_eval(data[10:10 + header_len].decode())  # numpy's own dict literal
     _, height, width = header["shape"]
     n = 3 * height * width
     values = struct.unpack(f"<{n}f", data[10 + header_len:10 + header_len + 4 * n])

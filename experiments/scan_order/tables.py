@@ -7,6 +7,7 @@ and odometry on the 50 real frames by elevation and by laser. Standard library o
 
     python3 experiments/scan_order/tables.py > experiments/scan_order/TABLES.md
 """
+import functools
 import json
 import statistics
 import sys
@@ -33,8 +34,9 @@ RECIPES = {"the shipped recipe": ["shipped", "town-seed1", "town-seed2"],
 SENSORS = {"elevation": "hdl64", "laser": "hdl64-rings"}
 
 
+@functools.lru_cache(maxsize=None)
 def views(name, rows):
-    """[phase][frame] = (tp, fp, fn)."""
+    """[phase][frame] = (tp, fp, fn), read once (the bootstrap asks for them in every resample)."""
     folder, stem = (PHASE, f"mask-{name}-kitti") if rows == "elevation" else (HERE / "results", f"mask-{name}")
     return [json.loads((folder / f"{stem}-{k}.json").read_text())["mask"]["per_frame"] for k in PHASES]
 
