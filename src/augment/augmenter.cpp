@@ -127,7 +127,7 @@ Augmented Augmenter::finish(const data::RangeImage& sparse, const Scan& points, 
 
 Augmented Augmenter::raw_scan(const Scan& scan) {
   const auto projection = data::project_image(scan, nullptr, options_.image);
-  auto a = finish(projection.image, scan, mask::sparse_coordinates(scan, options_.image));
+  auto a = finish(projection.image, scan, mask::sparse_coordinates(scan, options_.image, &projection.lasers));
   a.stats = projection.stats;
   return a;
 }

@@ -61,7 +61,7 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
   const double fov_down = sensor.fov_down_deg * kPi / 180.0;
   const double fov = (sensor.fov_up_deg - sensor.fov_down_deg) * kPi / 180.0;
 
-  Projection result{RangeImage(height, width), {}};
+  Projection result{RangeImage(height, width), {}, {}};
   RangeImage& image = result.image;
   ProjectionStats& stats = result.stats;
   stats.points = scan.size();
@@ -76,9 +76,9 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
   // Rows from the point order: laser b's centre in the elevation formula's units, v = b + 1/2.
   std::vector<float> laser_v;
   if (sensor.rows_from_scan_order) {
-    const auto lasers = scan_order_rows(scan, sensor.beams);
+    result.lasers = scan_order_rows(scan, sensor.beams);
     laser_v.resize(n);
-    for (std::size_t i = 0; i < n; ++i) laser_v[i] = (float(lasers[i]) + 0.5f) * float(height) / float(sensor.beams);
+    for (std::size_t i = 0; i < n; ++i) laser_v[i] = (float(result.lasers[i]) + 0.5f) * float(height) / float(sensor.beams);
   }
   const float* by_order = laser_v.empty() ? nullptr : laser_v.data();
   std::vector<std::int32_t> pixel_of(n);  // >= 0: the pixel; kNonFinite, kZeroRange, kOutsideFov

@@ -68,6 +68,9 @@ struct ProjectionStats {
 struct Projection {
   RangeImage image;
   ProjectionStats stats;
+  /// Each input point's laser (scan_order_rows) when the sensor's rows come from the point order;
+  /// empty otherwise. Found once here, for whoever places the raw points in the image again.
+  std::vector<std::int32_t> lasers;
 };
 
 /// Projects `scan` onto an H x W image of `sensor`'s field of view (H = sensor.beams and

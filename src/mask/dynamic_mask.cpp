@@ -15,14 +15,19 @@ bool input_support_from_name(const std::string& name) {
   throw Error("mask support: '" + name + "' is not one of input, none");
 }
 
-PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image) {
+PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image, const std::vector<std::int32_t>* lasers) {
   const int full_height = image.height > 0 ? image.height : image.sensor.beams;
   const int full_width = image.width > 0 ? image.width : image.sensor.columns;
   constexpr double kPi = 3.14159265358979323846;
   const double fov_down = image.sensor.fov_down_deg * kPi / 180.0;
   const double fov = (image.sensor.fov_up_deg - image.sensor.fov_down_deg) * kPi / 180.0;
   const double rows = double(full_height / image.beam_stride);
-  const auto lasers = image.sensor.rows_from_scan_order ? data::scan_order_rows(scan, image.sensor.beams) : std::vector<std::int32_t>{};
+  std::vector<std::int32_t> found;
+  if (image.sensor.rows_from_scan_order && !lasers) found = data::scan_order_rows(scan, image.sensor.beams);
+  const std::vector<std::int32_t>& laser = lasers ? *lasers : found;
+  if (image.sensor.rows_from_scan_order && laser.size() != scan.size()) {
+    throw Error("mask: " + std::to_string(laser.size()) + " lasers for " + std::to_string(scan.size()) + " points");
+  }
   PixelCoordinates c;
   c.u.assign(scan.size(), std::numeric_limits<float>::quiet_NaN());
   c.v = c.u;
@@ -33,8 +38,8 @@ PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& 
     // The projection of data/projection.hpp, divided by the strides: by elevation, or by laser at
     // its row's index (laser b in row floor((b + 1/2) H / beams)), so that the nearest row of a
     // sampled laser is its own at any stride.
-    const double full_v = lasers.empty() ? (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height
-                                         : std::floor((lasers[i] + 0.5) * full_height / image.sensor.beams);
+    const double full_v = !image.sensor.rows_from_scan_order ? (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height
+                                                             : std::floor((laser[i] + 0.5) * full_height / image.sensor.beams);
     const double v = full_v / image.beam_stride;
     if (v < 0 || v >= rows) continue;
     c.u[i] = float(0.5 * (1.0 - std::atan2(double(p.y), double(p.x)) / kPi) * full_width / image.col_stride);

@@ -70,8 +70,11 @@ struct PixelCoordinates {
 };
 
 /// The coordinates of a raw scan's points in the sparsified image of `image` (sensor, size,
-/// strides): output pixel (r, c) is full-image pixel (r * beam_stride, c * col_stride).
-PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image);
+/// strides): output pixel (r, c) is full-image pixel (r * beam_stride, c * col_stride). With rows
+/// from the point order, `lasers` is the scan's projection's (data::Projection::lasers), or null
+/// to find them again.
+PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image,
+                                    const std::vector<std::int32_t>* lasers = nullptr);
 
 /// The mask of `scan`'s points, located in the output image by `coordinates`.
 DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, const StaticScan& output,

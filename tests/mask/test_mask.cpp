@@ -190,7 +190,16 @@ TEST(DynamicMask, ScanOrderRowsPlaceEachRawPointOnItsLasersRow) {
     options.height = height;
     options.beam_stride = beam_stride;
     const auto where = sparse_coordinates(scan, options);
-    const auto image = data::project_image(scan, nullptr, options).image;
+    const auto projection = data::project_image(scan, nullptr, options);
+    const auto& image = projection.image;
+    ASSERT_EQ(projection.lasers, lasers);  // the projection's own, found once
+    const auto given = sparse_coordinates(scan, options, &projection.lasers);
+    for (std::size_t i = 0; i < scan.size(); ++i) {  // the same coordinates from them (NaN where none)
+      ASSERT_TRUE(given.v[i] == where.v[i] || (std::isnan(given.v[i]) && std::isnan(where.v[i]))) << i;
+      ASSERT_TRUE(given.u[i] == where.u[i] || (std::isnan(given.u[i]) && std::isnan(where.u[i]))) << i;
+    }
+    const std::vector<std::int32_t> few(10, 0);
+    EXPECT_THROW(sparse_coordinates(scan, options, &few), Error);
     for (std::size_t i = 0; i < scan.size(); i += 7) {  // laser b's row, floor((b + 1/2) H / 64), over the stride
       ASSERT_FLOAT_EQ(where.v[i], float(std::floor((lasers[i] + 0.5) * height / 64) / beam_stride)) << height << " " << i;
     }
