@@ -13,9 +13,14 @@ function(glidr_test name)
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+find_library(GLIDR_LZF_LIB lzf REQUIRED)  # liblzf: the PCD tests' independent LZF compressor
+find_path(GLIDR_LZF_INCLUDE lzf.h PATH_SUFFIXES liblzf REQUIRED)
 glidr_test(data
   SOURCES data/test_kitti.cpp data/test_npy.cpp data/test_projection.cpp data/test_files.cpp data/test_allocator.cpp data/test_progress.cpp
-  DEPS glidr_data)
+          data/test_pcd.cpp
+  DEPS glidr_data ${GLIDR_LZF_LIB})
+target_include_directories(test_data SYSTEM PRIVATE ${GLIDR_LZF_INCLUDE})
+glidr_test(ros_io SOURCES ros_io/test_ros_io.cpp DEPS glidr_ros_io)
 glidr_test(sim SOURCES sim/test_sim.cpp DEPS glidr_sim)
 glidr_test(pairs SOURCES pairs/test_pairs.cpp DEPS glidr_pairs glidr_sim)
 glidr_test(topo SOURCES topo/test_topo.cpp topo/test_levelset.cpp DEPS glidr_topo glidr_data)
@@ -39,7 +44,7 @@ glidr_test(odometry
 glidr_test(metrics SOURCES metrics/test_metrics.cpp DEPS glidr_metrics glidr_data)
 glidr_test(mask SOURCES mask/test_mask.cpp mask/test_object_vote.cpp DEPS glidr_mask)
 if(GLIDR_WITH_TORCH)
-  glidr_test(augment SOURCES augment/test_augment.cpp DEPS glidr_augment glidr_model)
+  glidr_test(augment SOURCES augment/test_augment.cpp augment/test_augment_bag.cpp DEPS glidr_augment glidr_model)
   target_precompile_headers(test_augment PRIVATE <torch/torch.h>)
   glidr_test(eval SOURCES eval/test_eval.cpp eval/test_kitti_slam_eval.cpp DEPS glidr_eval glidr_pairs glidr_sim)
 endif()

@@ -17,7 +17,7 @@ namespace glidr::cli {
 void register_augment(CLI::App& app) {
   auto* cmd = app.add_subcommand("augment", "Augmented static scan and static/dynamic mask from a sparse dynamic scan");
   struct Flags {
-    std::string model, in, out, slam_points = "masked", mask_support = "input", mask_objects = "vote";
+    std::string model, in, out, topic, slam_points = "masked", mask_support = "input", mask_objects = "vote";
     bool json = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -28,8 +28,13 @@ void register_augment(CLI::App& app) {
   cmd->add_option("--model", flags->model,
                   "Checkpoint, or an ensemble manifest (.json: {\"ensemble\": [checkpoints]}; default: $GLIDR_MODEL, else the "
                   "shipped models/glidr-sparse-town/model.pt)");
-  cmd->add_option("--in", flags->in, "A scan (.bin), range images (.npy, [N,]3,H,W xyz) or a sequence folder")->required();
-  cmd->add_option("--out", flags->out, "Output folder (velodyne/, labels/, and ply/ npy/ png/ on request)")->required();
+  cmd->add_option("--in", flags->in, "A scan (.bin or .pcd), range images (.npy, [N,]3,H,W xyz), a sequence folder, or a ROS bag of PointCloud2")
+      ->required();
+  cmd->add_option("--out", flags->out,
+                  "Output folder (velodyne/, labels/, and ply/ npy/ png/ on request), or a .bag: /glidr/static (the SLAM input) and "
+                  "/glidr/mask (the input points with a uint32 label: 9 static, 251 dynamic), a message each per scan")
+      ->required();
+  cmd->add_option("--topic", flags->topic, "A bag's PointCloud2 topic (default: its only one)");
   cmd->add_flag("--png", run->png, "Bird's-eye pictures: input, augmented scan, mask (dynamic blue, static red)");
   cmd->add_flag("--ply", run->ply, "Also write the augmented scans as PLY");
   cmd->add_flag("--npy", run->npy, "Also write the augmented range images as .npy [3, h, w]");
@@ -69,6 +74,8 @@ void register_augment(CLI::App& app) {
     augment::RunOptions r = *run;
     r.in = flags->in;
     r.out = flags->out;
+    r.topic = flags->topic;
+    if (!r.topic.empty() && r.in.extension() != ".bag") throw CLI::ValidationError("--topic", "is for a bag input");
     try {
       r.slam_points = augment::parse_slam_points(flags->slam_points);
     } catch (const Error& e) {

@@ -43,7 +43,7 @@ void print(const nlohmann::json& report, const odometry::SequenceRun& run, const
 void register_odometry(CLI::App& app) {
   auto* cmd = app.add_subcommand("odometry", "LiDAR odometry (KISS-ICP-class) over a sequence, with ATE/RPE/KITTI errors");
   struct Flags {
-    std::string in, source = "velodyne", out, gt, png;
+    std::string in, source = "velodyne", out, gt, png, topic;
     bool json = false;
     double voxel_size = 0.0;
   };
@@ -51,7 +51,8 @@ void register_odometry(CLI::App& app) {
   auto options = std::make_shared<odometry::SequenceRunOptions>();
   auto image = std::make_shared<ImageFlags>();
   auto& o = options->odometry;
-  cmd->add_option("--in", flags->in, "Sequence folder (holding velodyne/)")->required();
+  cmd->add_option("--in", flags->in, "Sequence folder (holding velodyne/ of .bin or .pcd), or a ROS bag of PointCloud2")->required();
+  cmd->add_option("--topic", flags->topic, "A bag's PointCloud2 topic (default: its only one)");
   cmd->add_option("--source", flags->source, "Scans: velodyne, static (the simulator's static twin) or a folder relative to --in")
       ->capture_default_str();
   cmd->add_option("--out", flags->out, "Write the estimated poses (KITTI poses.txt, T_world_lidar)");
@@ -74,6 +75,8 @@ void register_odometry(CLI::App& app) {
     run_options.sequence = flags->in;
     run_options.scans = scan_subdir(flags->source);
     run_options.ground_truth = flags->gt;
+    run_options.topic = flags->topic;
+    if (!flags->topic.empty() && run_options.sequence.extension() != ".bag") throw CLI::ValidationError("--topic", "is for a bag input");
     run_options.image = image->resolve();
     auto& odometry = run_options.odometry;
     odometry.voxel_size = flags->voxel_size == 0.0 ? odometry.max_range / 100.0 : flags->voxel_size;  // a bad one fails validate()
@@ -87,7 +90,8 @@ void register_odometry(CLI::App& app) {
     if (!flags->out.empty()) data::write_poses(flags->out, run.poses);
     if (!flags->png.empty()) {
       const auto& truth = run.truth.poses;
-      const std::string title = "Odometry, sequence " + run.source.parent_path().filename().string() +
+      const std::string name = run.source.extension() == ".bag" ? run.source.filename().string() : run.source.parent_path().filename().string();
+      const std::string title = "Odometry, sequence " + name +
                                 (truth.empty() ? "" : " (aligned to the ground truth)");
       data::write_png(flags->png, odometry::trajectory_picture(run.score ? run.score->aligned : run.poses, truth.empty() ? nullptr : &truth, title));
     }

@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
+#include "data/pcd.hpp"
 #include "data/png.hpp"
 #include "image_options.hpp"
 
@@ -21,7 +22,7 @@ void register_project(CLI::App& app) {
   };
   auto flags = std::make_shared<Flags>();
   auto image = std::make_shared<ImageFlags>();
-  cmd->add_option("--in", flags->in, "Input scan (.bin)")->required();
+  cmd->add_option("--in", flags->in, "Input scan (.bin or .pcd)")->required();
   cmd->add_option("--labels", flags->labels, "Its SemanticKITTI .label file (writes LABELS.npy beside --out)");
   cmd->add_option("--out", flags->out, "Output range image (.npy, float32 (3, H, W))")->required();
   cmd->add_option("--png", flags->png, "Also draw the range image as a PNG");
@@ -31,7 +32,7 @@ void register_project(CLI::App& app) {
     const data::ImageOptions options = image->resolve();
     for (const auto& target : {flags->out, flags->png})  // before any is written: all or none
       if (!target.empty()) check_output_target(target);
-    const Scan scan = data::read_bin(flags->in);
+    const Scan scan = data::read_scan(flags->in);
     std::vector<std::uint32_t> labels;
     if (!flags->labels.empty()) labels = data::read_labels(flags->labels, (long long)scan.size());
     const auto projection = naming(flags->in, [&] { return data::project_image(scan, flags->labels.empty() ? nullptr : &labels, options); });

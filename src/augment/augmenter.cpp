@@ -6,6 +6,7 @@
 
 #include "augment/ensemble.hpp"
 #include "core/error.hpp"
+#include "data/scan_order.hpp"
 #include "model/checkpoint.hpp"
 #include "model/threads.hpp"
 
@@ -125,10 +126,21 @@ Augmented Augmenter::finish(const data::RangeImage& sparse, const Scan& points, 
   return a;
 }
 
-Augmented Augmenter::raw_scan(const Scan& scan) {
-  const auto projection = data::project_image(scan, nullptr, options_.image);
-  auto a = finish(projection.image, scan, mask::sparse_coordinates(scan, options_.image, &projection.lasers));
+Augmented Augmenter::raw_scan(const Scan& scan, RowFallback fallback) {
+  data::ImageOptions image = options_.image;
+  data::Projection projection;
+  std::string by_elevation;
+  try {
+    projection = data::project_image(scan, nullptr, image);
+  } catch (const data::ScanOrderError& e) {
+    if (fallback == RowFallback::Refuse) throw;
+    by_elevation = e.what();
+    image = image.by_elevation();
+    projection = data::project_image(scan, nullptr, image);
+  }
+  auto a = finish(projection.image, scan, mask::sparse_coordinates(scan, image, &projection.lasers));
   a.stats = projection.stats;
+  a.by_elevation = std::move(by_elevation);
   return a;
 }
 

@@ -7,6 +7,7 @@
 // pixels, in which the dynamic objects have been replaced by the static scene behind them.
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/node_image.hpp"
@@ -43,7 +44,16 @@ struct Augmented {
   Scan points;                      // the augmented static scan (the input's intensity)
   mask::DynamicMask mask;           // one label per input point
   data::ProjectionStats stats;      // of the raw scan's projection
+  /// Why a raw scan's rows are by elevation although the sensor's come from the point order (the
+  /// refusal of its order: a partial scan); empty otherwise.
+  std::string by_elevation;
   double infer_ms = 0;
+};
+
+/// What raw_scan does with a scan whose point order does not give its lasers.
+enum class RowFallback {
+  Refuse,       // throw the data::ScanOrderError (a lone scan: the user asked for it by laser)
+  ByElevation,  // project it by elevation and say why in Augmented::by_elevation (a frame of a run)
 };
 
 class Augmenter {
@@ -56,7 +66,7 @@ class Augmenter {
   Augmenter& operator=(const Augmenter&) = delete;
 
   /// A raw scan: projected and sparsified per the options; the mask covers every input point.
-  Augmented raw_scan(const Scan& scan);
+  Augmented raw_scan(const Scan& scan, RowFallback fallback = RowFallback::Refuse);
   /// A range image at any size that divides into the model's: sparsified by the quotient; the
   /// mask covers the sparse image's points, in pixel order.
   Augmented range_image(const data::RangeImage& image);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -11,36 +12,147 @@
 #include "data/npy.hpp"
 #include "data/pair_dataset.hpp"
 #include "data/ply.hpp"
+#include "data/pcd.hpp"
 #include "data/png.hpp"
 #include "data/sequence.hpp"
 #include "mask/mask_picture.hpp"
+#include "ros_io/bag.hpp"
 
 namespace glidr::augment {
 namespace {
 
 namespace fs = std::filesystem;
+using ros_io::StampedScan;
 
 double since_ms(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-/// One frame's outputs under `out`: velodyne/STEM.bin, labels/STEM.label and, on request, ply/,
-/// npy/ and png/.
-void write_frame(const fs::path& out, const std::string& stem, const Scan& input, const Augmented& a, const RunOptions& options) {
-  std::vector<std::string> dirs = {"velodyne", "labels"};
-  if (options.ply) dirs.push_back("ply");
-  if (options.npy) dirs.push_back("npy");
-  if (options.png) dirs.push_back("png");
-  for (const auto& dir : dirs) fs::create_directories(out / dir);
-  const Scan points = slam_points(a, options.slam_points);
-  data::write_bin(out / "velodyne" / (stem + ".bin"), points);
-  data::write_labels(out / "labels" / (stem + ".label"), a.mask.labels);
-  if (options.ply) data::write_ply(out / "ply" / (stem + ".ply"), points);
-  if (options.npy) {
-    data::write_npy(out / "npy" / (stem + ".npy"), {3, std::size_t(a.output.height), std::size_t(a.output.width)}, to_chw(a.output));
+/// One frame of a run over raw scans: from a sequence folder, a lone scan or a bag.
+struct Frame {
+  std::filesystem::path source;  // what a message names: the scan's file, or the bag
+  std::string name;              // the frame in messages: the file, or "BAG message I"
+  std::string stem;              // its outputs' file name: the scan's stem, or the message index
+  StampedScan scan;
+  std::filesystem::path labels;  // its .label file, or empty
+};
+
+/// The frames of `options.in` in order, read one at a time.
+class Frames {
+ public:
+  explicit Frames(const RunOptions& options) : options_(options) {
+    std::error_code ec;
+    if (ros_io::is_bag(options.in)) {
+      bag_.emplace(options.in, options.topic);
+      count_ = bag_->size();
+    } else if (fs::is_directory(options.in, ec)) {
+      const auto seq = data::open_sequence(options.in);
+      scans_ = seq.scans;
+      labels_ = seq.labels;
+      extras_ = {seq.poses, seq.calib, seq.times};
+      if (!seq.times.empty()) times_ = data::read_times(seq.times);
+      if (!times_.empty() && times_.size() != scans_.size()) {
+        fail(seq.times, std::to_string(times_.size()) + " times for " + std::to_string(scans_.size()) + " scans");
+      }
+      count_ = scans_.size();
+    } else {
+      scans_ = {options.in};
+      const auto sibling = options.in.parent_path().parent_path() / "labels" / (options.in.stem().string() + ".label");
+      if (fs::is_regular_file(sibling, ec)) labels_ = {sibling};
+      count_ = 1;
+    }
+    if (options.max_frames > 0) count_ = std::min(count_, options.max_frames);
   }
-  if (options.png) data::write_png(out / "png" / (stem + ".png"), mask::augmentation_picture(input, a.points, a.mask.labels));
-}
+
+  std::size_t size() const { return count_; }
+  /// A lone scan is refused when its lasers cannot be found; a frame of a run is projected by
+  /// elevation instead, with a warning.
+  bool lone_scan() const { return !bag_ && scans_.size() == 1 && scans_.front() == options_.in; }
+  /// The sequence's poses, calib and times, to copy beside the outputs (a folder's only).
+  const std::vector<fs::path>& extras() const { return extras_; }
+
+  bool next(Frame& frame) {
+    if (index_ >= count_) return false;
+    char stem[32];
+    std::snprintf(stem, sizeof stem, "%06zu", index_);
+    if (bag_) {
+      if (!bag_->next(frame.scan)) fail(options_.in, "ends before its message " + std::to_string(index_));
+      frame.source = options_.in;
+      frame.name = options_.in.string() + " message " + std::to_string(index_);
+      frame.stem = stem;
+      frame.labels.clear();
+    } else {
+      frame.source = scans_[index_];
+      frame.name = scans_[index_].string();
+      frame.stem = scans_[index_].stem().string();
+      frame.scan.points = data::read_scan(scans_[index_]);
+      frame.scan.stamp = times_.empty() ? 0.1 * double(index_) : times_[index_];  // KITTI's 10 Hz where no times.txt
+      frame.scan.frame_id = ros_io::kDefaultFrame;
+      frame.labels = labels_.empty() ? fs::path() : labels_[index_];
+    }
+    ++index_;
+    return true;
+  }
+
+ private:
+  const RunOptions& options_;
+  std::optional<ros_io::BagReader> bag_;
+  std::vector<fs::path> scans_, labels_, extras_;
+  std::vector<double> times_;
+  std::size_t count_ = 0, index_ = 0;
+};
+
+/// Where a run's frames go: an output folder (velodyne/*.bin, labels/*.label and, on request,
+/// ply/, npy/ and png/) or a bag (/glidr/static and /glidr/mask, a message each per frame).
+class Outputs {
+ public:
+  Outputs(const RunOptions& options, const Frames& frames) : options_(options) {
+    if (ros_io::is_bag(options.out)) {
+      bag_.emplace(options.out);
+      return;
+    }
+    for (const auto& extra : frames.extras()) {
+      if (!extra.empty()) write_text_atomically(options.out / extra.filename(), read_file(extra));
+    }
+  }
+
+  void write(const Frame& frame, const Augmented& a) {
+    const Scan points = slam_points(a, options_.slam_points);
+    if (bag_) {
+      bag_->write(kStaticTopic, {frame.scan.stamp, frame.scan.frame_id, points});
+      bag_->write(kMaskTopic, frame.scan, &a.mask.labels);
+      return;
+    }
+    const fs::path& out = options_.out;
+    std::vector<std::string> dirs = {"velodyne", "labels"};
+    if (options_.ply) dirs.push_back("ply");
+    if (options_.npy) dirs.push_back("npy");
+    if (options_.png) dirs.push_back("png");
+    for (const auto& dir : dirs) fs::create_directories(out / dir);
+    data::write_bin(out / "velodyne" / (frame.stem + ".bin"), points);
+    data::write_labels(out / "labels" / (frame.stem + ".label"), a.mask.labels);
+    if (options_.ply) data::write_ply(out / "ply" / (frame.stem + ".ply"), points);
+    if (options_.npy) {
+      data::write_npy(out / "npy" / (frame.stem + ".npy"), {3, std::size_t(a.output.height), std::size_t(a.output.width)}, to_chw(a.output));
+    }
+    if (options_.png) data::write_png(out / "png" / (frame.stem + ".png"), mask::augmentation_picture(frame.scan.points, a.points, a.mask.labels));
+    if (ros_io::is_bag(options_.in)) stamps_.push_back(frame.scan.stamp);
+  }
+
+  /// A bag is put in place; a folder made from a bag gets the messages' stamps as times.txt.
+  void finish() {
+    if (bag_) {
+      bag_->commit();
+    } else if (!stamps_.empty()) {
+      data::write_times(options_.out / "times.txt", stamps_);
+    }
+  }
+
+ private:
+  const RunOptions& options_;
+  std::optional<ros_io::BagWriter> bag_;
+  std::vector<double> stamps_;
+};
 
 void count(RunTotals& totals, const Scan& input, const Augmented& a, double frame_ms, const std::vector<std::uint32_t>* labels) {
   ++totals.frames;
@@ -51,6 +163,7 @@ void count(RunTotals& totals, const Scan& input, const Augmented& a, double fram
   totals.unlabelled += a.mask.unlabelled;
   totals.infer_ms += a.infer_ms;
   totals.frame_ms += frame_ms;
+  if (!a.by_elevation.empty()) ++totals.frames_by_elevation;
   if (labels) {
     mask::MaskQuality frame;
     frame.add(a.mask.labels, *labels);
@@ -60,41 +173,30 @@ void count(RunTotals& totals, const Scan& input, const Augmented& a, double fram
   }
 }
 
-/// Raw scans: a sequence folder or one .bin (labels from the sibling labels/ folder if present).
+/// Raw scans: a sequence folder, one .bin or .pcd (labels from the sibling labels/ folder if
+/// present), or a bag.
 void run_scans(Augmenter& augmenter, const RunOptions& options, RunTotals& totals) {
-  std::vector<fs::path> scans, labels;
-  std::error_code ec;
-  if (fs::is_directory(options.in, ec)) {
-    const auto seq = data::open_sequence(options.in);
-    scans = seq.scans;
-    labels = seq.labels;
-    for (const auto& extra : {seq.poses, seq.calib, seq.times}) {
-      if (!extra.empty()) write_text_atomically(options.out / extra.filename(), read_file(extra));
-    }
-  } else {
-    scans = {options.in};
-    const auto sibling = options.in.parent_path().parent_path() / "labels" / (options.in.stem().string() + ".label");
-    if (fs::is_regular_file(sibling, ec)) labels = {sibling};
-  }
-  if (options.max_frames > 0 && scans.size() > options.max_frames) {
-    scans.resize(options.max_frames);
-    if (!labels.empty()) labels.resize(options.max_frames);
-  }
-  Progress progress("augment", scans.size());
-  for (std::size_t i = 0; i < scans.size(); ++i) {
+  Frames frames(options);
+  Outputs outputs(options, frames);
+  const RowFallback fallback = frames.lone_scan() ? RowFallback::Refuse : RowFallback::ByElevation;
+  Progress progress("augment", frames.size());
+  Frame frame;
+  for (std::size_t i = 0; frames.next(frame); ++i) {
     const auto start = std::chrono::steady_clock::now();
-    const auto scan = data::read_bin(scans[i]);
-    if (scan.empty()) fail(scans[i], "empty scan (no points)");
-    const auto a = naming(scans[i], [&] { return augmenter.raw_scan(scan); });  // a projection's refusal names the file
+    const Scan& scan = frame.scan.points;
+    if (scan.empty()) fail(frame.name, "empty scan (no points)");
+    const auto a = naming(frame.name, [&] { return augmenter.raw_scan(scan, fallback); });  // a projection's refusal names the frame
+    if (!a.by_elevation.empty()) std::fprintf(stderr, "augment: warning: %s: projected by elevation (%s)\n", frame.name.c_str(), a.by_elevation.c_str());
     // (No output point is a result: the network may say the static scene has no return anywhere.)
-    if (a.input.returns() == 0) fail(scans[i], "no point of the scan falls in the network's image");
-    write_frame(options.out, scans[i].stem().string(), scan, a, options);
+    if (a.input.returns() == 0) fail(frame.name, "no point of the scan falls in the network's image");
+    outputs.write(frame, a);
     std::vector<std::uint32_t> truth;
-    if (!labels.empty()) truth = data::read_labels(labels[i], (long long)scan.size());
-    count(totals, scan, a, since_ms(start), labels.empty() ? nullptr : &truth);
+    if (!frame.labels.empty()) truth = data::read_labels(frame.labels, (long long)scan.size());
+    count(totals, scan, a, since_ms(start), frame.labels.empty() ? nullptr : &truth);
     progress.update(i + 1);
   }
   progress.finish();
+  outputs.finish();
 }
 
 /// Range images: a [3, H, W] or [N, 3, H, W] xyz .npy (the authors' KITTI layout).
@@ -140,13 +242,18 @@ void run_images(Augmenter& augmenter, const RunOptions& options, RunTotals& tota
 RunTotals run(Augmenter& augmenter, const RunOptions& options) {
   std::error_code ec;
   if (!fs::exists(options.in, ec)) fail_io(options.in, "no such file or folder");
-  OutputFolder out(options.out);
+  const bool to_bag = ros_io::is_bag(options.out);
+  if (to_bag && (options.png || options.ply || options.npy)) fail(options.out, "a bag holds no png/, ply/ or npy/ (write to a folder for them)");
+  if (to_bag && options.in.extension() == ".npy") fail(options.out, "range images (.npy) augment into a folder, not a bag");
+  if (to_bag) check_output_target(options.out);
+  std::optional<OutputFolder> out;
+  if (!to_bag) out.emplace(options.out);
   RunTotals totals;
   if (options.in.extension() == ".npy")
     run_images(augmenter, options, totals);
   else
     run_scans(augmenter, options, totals);
-  out.keep();
+  if (out) out->keep();
   return totals;
 }
 
@@ -158,6 +265,7 @@ nlohmann::json to_json(const RunTotals& t, const RunOptions& options, float tau)
                       {"dynamic_points", t.dynamic},
                       {"ground_points", t.ground},
                       {"unlabelled_points", t.unlabelled},
+                      {"frames_by_elevation", t.frames_by_elevation},
                       {"tau_m", tau},
                       {"infer_ms", t.infer_ms / frames},
                       {"frame_ms", t.frame_ms / frames},

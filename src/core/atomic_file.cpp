@@ -15,13 +15,17 @@ namespace glidr {
 
 namespace {
 std::atomic<unsigned> g_counter{0};
+
+/// ".NAME.tmp-PID-COUNTER" beside `target`, whose folder must exist.
+std::filesystem::path temporary_beside(const std::filesystem::path& target) {
+  const auto parent = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+  if (!std::filesystem::is_directory(parent)) fail_io(target, "output directory does not exist");
+  return parent / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_counter++));
 }
+}  // namespace
 
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
-  const auto parent = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
-  if (!std::filesystem::is_directory(parent)) fail_io(target_, "output directory does not exist");
-  temporary_ = parent / ("." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()) +
-                         "-" + std::to_string(g_counter++));
+  temporary_ = temporary_beside(target_);
   file_ = std::fopen(temporary_.c_str(), "wb");
   if (!file_) fail_io(target_, std::string("cannot write: ") + std::strerror(errno));
 }
@@ -57,6 +61,25 @@ void AtomicFile::commit() {
     std::filesystem::remove(temporary_, ignored);
     fail(target_, std::string("cannot replace: ") + std::strerror(rename_errno));
   }
+}
+
+AtomicPath::AtomicPath(std::filesystem::path target) : target_(std::move(target)), temporary_(temporary_beside(target_)) {}
+
+AtomicPath::~AtomicPath() {
+  if (committed_) return;
+  std::error_code ignored;
+  std::filesystem::remove(temporary_, ignored);
+}
+
+void AtomicPath::commit() {
+  if (committed_) fail(target_, "committed twice");
+  if (std::rename(temporary_.c_str(), target_.c_str()) != 0) {
+    const int rename_errno = errno;
+    std::error_code ignored;
+    std::filesystem::remove(temporary_, ignored);
+    fail(target_, std::string("cannot replace: ") + std::strerror(rename_errno));
+  }
+  committed_ = true;
 }
 
 namespace {

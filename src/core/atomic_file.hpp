@@ -30,6 +30,25 @@ class AtomicFile {
   std::FILE* file_ = nullptr;
 };
 
+/// The same promise for a writer that opens its file itself (a ROS bag): it writes to
+/// temporary(), a path beside the target named as AtomicFile names its temporaries, which
+/// commit() renames onto the target and the destructor otherwise removes.
+class AtomicPath {
+ public:
+  explicit AtomicPath(std::filesystem::path target);
+  ~AtomicPath();
+  AtomicPath(const AtomicPath&) = delete;
+  AtomicPath& operator=(const AtomicPath&) = delete;
+  const std::filesystem::path& temporary() const { return temporary_; }
+  /// Renames the temporary onto the target; throws Error naming the target when it cannot.
+  void commit();
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path temporary_;
+  bool committed_ = false;
+};
+
 /// An output folder made for one run: created (with its missing parents) on construction, and
 /// unless keep() is called, removed again on destruction as far as it holds no file, so that a
 /// run that fails leaves the file system as it found it (whole files already written stay).

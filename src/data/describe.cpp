@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
+#include "data/pcd.hpp"
 #include "data/ply.hpp"
 #include "data/semantic_kitti.hpp"
 #include "data/sequence.hpp"
@@ -91,8 +92,8 @@ json sequence_info(const std::filesystem::path& dir) {
 json describe(const std::filesystem::path& p, const std::filesystem::path& labels) {
   std::error_code ec;
   if (std::filesystem::is_directory(p, ec)) return sequence_info(p);
-  if (p.extension() == ".bin") {
-    const auto scan = read_bin(p);
+  if (is_scan_extension(p.extension())) {
+    const auto scan = read_scan(p);
     json info = scan_info(scan);
     if (!labels.empty()) info.update(label_info(read_labels(labels, (long long)scan.size())));
     info["kind"] = "scan";
@@ -106,7 +107,7 @@ json describe(const std::filesystem::path& p, const std::filesystem::path& label
     return info;
   }
   if (!std::filesystem::exists(p, ec)) fail_io(p, "no such file");
-  fail(p, "unknown file type (expected .bin, .label, .npy, .ply or a sequence folder)");
+  fail(p, "unknown file type (expected .bin, .pcd, .label, .npy, .ply or a sequence folder)");
 }
 
 }  // namespace glidr::data

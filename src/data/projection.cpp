@@ -242,6 +242,14 @@ ImageOptions ImageOptions::sparse(const std::string& sensor) {
   return o;
 }
 
+ImageOptions ImageOptions::by_elevation() const {
+  ImageOptions o = *this;
+  if (o.sensor.rows_from_scan_order) o.sensor = sensor_profile("hdl64");
+  o.sensor.beams = sensor.beams;
+  o.sensor.columns = sensor.columns;
+  return o;
+}
+
 NodeImage to_node_image(const RangeImage& image) {
   NodeImage nodes(image.height, image.width);
   for (int p = 0; p < image.pixels(); ++p) {

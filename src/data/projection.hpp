@@ -100,6 +100,9 @@ struct ImageOptions {
 
   /// The paper's sparse input (16 x 128) of `sensor`'s full image.
   static ImageOptions sparse(const std::string& sensor = "hdl64");
+  /// The same image with its rows by elevation over the sensor's field of view: for a frame of a
+  /// run whose lasers its point order does not give (a partial scan: ScanOrderError).
+  ImageOptions by_elevation() const;
 };
 
 /// project() then sparsify(): the preprocessing of one scan (benchmarked as preprocess_ms).

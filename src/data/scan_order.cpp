@@ -97,7 +97,7 @@ std::vector<std::int32_t> scan_order_rows(const Scan& scan, int beams) {
   std::vector<float> turn(n);
   const std::int32_t lasers = find_lasers(azimuth, *first, rows, &turn);
   if (lasers != beams) {
-    throw Error("the scan's point order gives " + std::to_string(lasers) + " laser" + (lasers == 1 ? "" : "s") + ", not " +
+    throw ScanOrderError("the scan's point order gives " + std::to_string(lasers) + " laser" + (lasers == 1 ? "" : "s") + ", not " +
                 std::to_string(beams) + ": not a raw scan stored laser by laser, counter-clockwise, as KITTI's (project it by elevation)");
   }
   if (const float offset = cut_offset(scan, turn, rows, beams); offset > 0.f) {

@@ -6,9 +6,17 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/error.hpp"
 #include "core/points.hpp"
 
 namespace glidr::data {
+
+/// The refusal of a scan whose point order does not give its lasers (a partial scan, or one not
+/// stored laser by laser): a run over many frames may project such a frame by elevation instead.
+class ScanOrderError : public Error {
+ public:
+  using Error::Error;
+};
 
 /// The laser of each point. With the azimuth measured from the cut, a laser ends where the
 /// azimuth falls back by more than half a turn once the laser has swept more than a quarter turn;
@@ -18,7 +26,7 @@ namespace glidr::data {
 /// then moved back over the azimuths where the lasers' last points lie nearer the next laser's
 /// median elevation than their own (in 0.25 deg steps, at most 45 deg), and the lasers found
 /// again. -1 for a point without an azimuth (non-finite, or on the z axis); every point of a scan
-/// without one is -1. Throws Error unless exactly `beams` lasers are found.
+/// without one is -1. Throws ScanOrderError unless exactly `beams` lasers are found.
 std::vector<std::int32_t> scan_order_rows(const Scan& scan, int beams);
 
 }  // namespace glidr::data

@@ -31,7 +31,8 @@ SequenceFiles open_sequence(const std::filesystem::path& dir, const std::filesys
   SequenceFiles seq;
   seq.dir = dir;
   seq.scans = files_with_extension(scan_dir, ".bin");
-  if (seq.scans.empty()) fail(scan_dir, "holds no .bin scans");
+  if (seq.scans.empty()) seq.scans = files_with_extension(scan_dir, ".pcd");
+  if (seq.scans.empty()) fail(scan_dir, "holds no .bin or .pcd scans");
 
   const auto label_dir = scan_dir.parent_path() / "labels";
   if (std::filesystem::is_directory(label_dir, ec)) {

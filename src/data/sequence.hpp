@@ -1,6 +1,6 @@
 #pragma once
 // The KITTI / SemanticKITTI sequence layout:
-//   sequences/XX/velodyne/NNNNNN.bin   scans
+//   sequences/XX/velodyne/NNNNNN.bin   scans (or NNNNNN.pcd, where the folder holds no .bin)
 //   sequences/XX/labels/NNNNNN.label   labels (optional; one per scan, same stems)
 //   sequences/XX/poses.txt, calib.txt, times.txt (optional)
 // and our simulator's static twins in sequences/XX/static/{velodyne,labels}/.

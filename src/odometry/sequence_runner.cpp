@@ -2,16 +2,31 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "data/kitti.hpp"
+#include "data/pcd.hpp"
+#include "data/scan_order.hpp"
+#include "ros_io/bag.hpp"
 
 namespace glidr::odometry {
 namespace {
 
 /// A JSON number, or null for a metric without data.
 nlohmann::json number_or_null(double v, bool valid) { return valid ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+/// A scan as options' image sees it; a frame whose lasers its point order does not give (a
+/// partial scan) is projected by elevation, with a warning naming it, so that the run goes on.
+Scan sparse_frame(const Scan& scan, const data::ImageOptions& image, const std::string& name) {
+  try {
+    return data::sparse_scan(scan, image);
+  } catch (const data::ScanOrderError& e) {
+    std::fprintf(stderr, "odometry: warning: %s: projected by elevation (%s)\n", name.c_str(), e.what());
+    return data::sparse_scan(scan, image.by_elevation());
+  }
+}
 
 }  // namespace
 
@@ -31,25 +46,42 @@ GroundTruth load_ground_truth(const data::SequenceFiles& sequence, const std::fi
 }
 
 SequenceRun run_sequence(const SequenceRunOptions& options) {
-  data::SequenceFiles sequence = data::open_sequence(options.sequence, options.scans);
   SequenceRun run;
-  run.truth = load_ground_truth(sequence, options.ground_truth);
-  if (options.max_frames > 0 && options.max_frames < sequence.frames()) {
-    sequence.scans.resize(options.max_frames);
-    if (!run.truth.poses.empty()) run.truth.poses.resize(options.max_frames);
-  }
-  run.source = sequence.scans.front().parent_path();
   OdometryPipeline pipeline(options.odometry);
-  Progress progress("odometry", sequence.frames());
-  for (std::size_t i = 0; i < sequence.frames(); ++i) {
-    const Scan scan = naming(sequence.scans[i], [&] { return data::sparse_scan(data::read_bin(sequence.scans[i]), options.image); });
-    if (scan.empty()) fail(sequence.scans[i], "no finite point falls in the image: a frame odometry cannot register");
+  auto register_frame = [&](const Scan& raw, const std::string& name) {
+    const Scan scan = naming(name, [&] { return sparse_frame(raw, options.image, name); });
+    if (scan.empty()) fail(name, "no finite point falls in the image: a frame odometry cannot register");
     const auto start = std::chrono::steady_clock::now();
     pipeline.register_frame(scan);
     run.odometry_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    progress.update(i + 1);
+  };
+  if (ros_io::is_bag(options.sequence)) {  // a bag has no ground truth
+    if (!options.ground_truth.empty()) fail(options.sequence, "a bag has no scan count to check --gt against: run odometry on its sequence folder");
+    ros_io::BagReader bag(options.sequence, options.topic);
+    run.source = options.sequence;
+    const std::size_t frames = options.max_frames > 0 ? std::min(options.max_frames, bag.size()) : bag.size();
+    Progress progress("odometry", frames);
+    ros_io::StampedScan scan;
+    for (std::size_t i = 0; i < frames && bag.next(scan); ++i) {
+      register_frame(scan.points, options.sequence.string() + " message " + std::to_string(i));
+      progress.update(i + 1);
+    }
+    progress.finish();
+  } else {
+    data::SequenceFiles sequence = data::open_sequence(options.sequence, options.scans);
+    run.truth = load_ground_truth(sequence, options.ground_truth);
+    if (options.max_frames > 0 && options.max_frames < sequence.frames()) {
+      sequence.scans.resize(options.max_frames);
+      if (!run.truth.poses.empty()) run.truth.poses.resize(options.max_frames);
+    }
+    run.source = sequence.scans.front().parent_path();
+    Progress progress("odometry", sequence.frames());
+    for (std::size_t i = 0; i < sequence.frames(); ++i) {
+      register_frame(naming(sequence.scans[i], [&] { return data::read_scan(sequence.scans[i]); }), sequence.scans[i].string());
+      progress.update(i + 1);
+    }
+    progress.finish();
   }
-  progress.finish();
   run.poses = pipeline.poses();
   if (!run.truth.poses.empty()) run.score = score_trajectory(run.poses, run.truth.poses);
   return run;

@@ -1,5 +1,5 @@
 #pragma once
-// Odometry over a whole sequence folder (what `glidr odometry` and the Python module run): the
+// Odometry over a whole sequence folder or a bag of PointCloud2 (what `glidr odometry` and the Python module run): the
 // scans read in order, optionally sparsified through the projection, registered one by one, and
 // scored against the ground truth when there is one (KISS-ICP's pipeline.py over its KITTI
 // loader). The ground truth loader owns KITTI's quirk: its poses are the left camera's.
@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 
 #include "data/projection.hpp"
 #include "data/sequence.hpp"
@@ -26,7 +27,8 @@ struct GroundTruth {
 GroundTruth load_ground_truth(const data::SequenceFiles& sequence, const std::filesystem::path& gt = {});
 
 struct SequenceRunOptions {
-  std::filesystem::path sequence;                  // the folder holding the scans' folder
+  std::filesystem::path sequence;                  // the folder holding the scans' folder, or a .bag
+  std::string topic;                               // a bag's PointCloud2 topic; empty: its only one
   std::filesystem::path scans = "velodyne";        // relative to it: velodyne, static/velodyne, ...
   std::filesystem::path ground_truth;              // empty: the sequence's poses.txt, if any
   data::ImageOptions image;                        // strides > 1: register the sparse scans
@@ -35,7 +37,7 @@ struct SequenceRunOptions {
 };
 
 struct SequenceRun {
-  std::filesystem::path source;    // the scans' folder
+  std::filesystem::path source;    // the scans' folder, or the bag
   Trajectory poses;                // T_world_lidar, one per registered frame
   double odometry_seconds = 0;     // registration only (reading and sparsifying not counted)
   GroundTruth truth;               // cut to the registered frames

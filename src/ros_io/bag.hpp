@@ -1,0 +1,71 @@
+#pragma once
+// ROS 1 bags of sensor_msgs/PointCloud2: one scan a message, read in the bag's time order and
+// written atomically (a failed run leaves no half-written bag). No ROS header here, so that the
+// runners over bags need none.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/points.hpp"
+
+namespace glidr::ros_io {
+
+/// One scan of a bag, or for a bag.
+struct StampedScan {
+  double stamp = 0;        // seconds (the message header's stamp)
+  std::string frame_id;    // the sensor's frame
+  Scan points;
+};
+
+/// The PointCloud2 messages of one topic of a bag.
+class BagReader {
+ public:
+  /// Opens `path` and picks `topic`, or with an empty `topic` the bag's only PointCloud2 topic.
+  /// Fails with one line naming the bag: a missing or unreadable file, not a bag or a truncated
+  /// one, no PointCloud2 topic, several and no `topic` (naming them), a `topic` that is not there
+  /// (naming those that are) or not of PointCloud2.
+  explicit BagReader(const std::filesystem::path& path, const std::string& topic = "");
+  ~BagReader();
+  BagReader(const BagReader&) = delete;
+  BagReader& operator=(const BagReader&) = delete;
+
+  std::size_t size() const;           // messages on the topic
+  const std::string& topic() const;
+  /// The next message's scan (false after the last). A message whose cloud cannot be read fails
+  /// naming the bag, the message's index and the problem.
+  bool next(StampedScan& scan);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// A bag being written: messages on any number of topics, the bag at `path` only on commit().
+class BagWriter {
+ public:
+  explicit BagWriter(const std::filesystem::path& path);
+  ~BagWriter();
+  BagWriter(const BagWriter&) = delete;
+  BagWriter& operator=(const BagWriter&) = delete;
+
+  /// A PointCloud2 of float32 x, y, z, intensity; with `labels` (one per point), and a uint32
+  /// `label` field.
+  void write(const std::string& topic, const StampedScan& scan, const std::vector<std::uint32_t>* labels = nullptr);
+  /// Closes the bag and puts it in place; throws Error naming the bag when it cannot.
+  void commit();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// True for a path the bag readers take (".bag").
+bool is_bag(const std::filesystem::path& path);
+
+/// The default topic of bags this project writes from scans: "/velodyne_points", frame "velodyne".
+inline const char* kDefaultTopic = "/velodyne_points";
+inline const char* kDefaultFrame = "velodyne";
+
+}  // namespace glidr::ros_io
