@@ -49,6 +49,9 @@ if(GLIDR_WITH_TORCH)
   add_subdirectory(src/eval)
 endif()
 add_subdirectory(src/odometry)
+if(GLIDR_WITH_TORCH)
+  add_subdirectory(src/ros_node)
+endif()
 
 add_subdirectory(bench/figures)  # the benchmarks' workloads: `glidr bench` runs them too
 add_subdirectory(apps/glidr)

@@ -44,6 +44,9 @@ glidr_test(odometry
 glidr_test(metrics SOURCES metrics/test_metrics.cpp DEPS glidr_metrics glidr_data)
 glidr_test(mask SOURCES mask/test_mask.cpp mask/test_object_vote.cpp DEPS glidr_mask)
 if(GLIDR_WITH_TORCH)
+  # The live node against a real roscore, rosbag play and rosbag record (loopback only).
+  glidr_test(ros_node SOURCES ros_node/test_node.cpp DEPS glidr_ros_io glidr_data)
+  add_dependencies(test_ros_node glidr)
   glidr_test(augment SOURCES augment/test_augment.cpp augment/test_augment_bag.cpp DEPS glidr_augment glidr_model)
   target_precompile_headers(test_augment PRIVATE <torch/torch.h>)
   glidr_test(eval SOURCES eval/test_eval.cpp eval/test_kitti_slam_eval.cpp DEPS glidr_eval glidr_pairs glidr_sim)

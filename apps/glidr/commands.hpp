@@ -16,6 +16,7 @@ void register_diagnose(CLI::App& app); // GLIDR_HAS_TORCH builds only
 void register_augment(CLI::App& app);  // GLIDR_HAS_TORCH builds only
 void register_eval(CLI::App& app);       // GLIDR_HAS_TORCH builds only
 void register_slam_eval(CLI::App& app);  // GLIDR_HAS_TORCH builds only
+void register_ros(CLI::App& app);        // GLIDR_HAS_TORCH builds only
 void register_odometry(CLI::App& app);
 
 }  // namespace glidr::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   glidr::cli::register_augment(app);
   glidr::cli::register_eval(app);
   glidr::cli::register_slam_eval(app);
+  glidr::cli::register_ros(app);
 #endif
   glidr::cli::register_odometry(app);
   glidr::cli::register_bench(app);

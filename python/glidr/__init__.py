@@ -25,6 +25,7 @@ from ._glidr import (  # noqa: F401
     persistence_h0,
     project,
     read_bin,
+    read_pcd,
     read_label,
     read_npy,
     read_poses,
@@ -32,11 +33,12 @@ from ._glidr import (  # noqa: F401
     rpe,
     sparsify,
     write_npy,
+    write_pcd,
     write_ply,
 )
 
 __all__ = [
     "AugmentResult", "Augmenter", "Odometry", "RangeImage", "ate", "chamfer", "emd", "ground_truth", "jsd", "kitti_errors", "mmd",
-    "persistence_h0", "project", "read_bin", "read_label", "read_npy", "read_poses", "rmse", "rpe", "sparsify",
-    "write_npy", "write_ply",
+    "persistence_h0", "project", "read_bin", "read_label", "read_pcd", "read_npy", "read_poses", "rmse", "rpe", "sparsify",
+    "write_npy", "write_pcd", "write_ply",
 ]

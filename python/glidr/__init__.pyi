@@ -18,6 +18,12 @@ def read_npy(path: _Path) -> np.ndarray:
     """A .npy array (float32, float64, uint8, int32 or uint32), in C order."""
 def write_npy(path: _Path, array: np.ndarray) -> None:
     """Writes an array as .npy, atomically."""
+def read_pcd(path: _Path) -> npt.NDArray[np.float32]:
+    """A PCD file (ascii, binary or binary_compressed) as float32 (N, 4): x, y, z and intensity (0 where it has none)."""
+
+def write_pcd(path: _Path, points: _Points) -> None:
+    """Writes points (N, 3) or (N, 4) as binary PCD (atomically)."""
+
 def write_ply(path: _Path, points: _Points, labels: Optional[npt.ArrayLike] = None) -> None:
     """Writes points (N, 3) or (N, 4) as binary PLY, with uint32 labels (N,) when given."""
 

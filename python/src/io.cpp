@@ -5,6 +5,7 @@
 #include "arrays.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
+#include "data/pcd.hpp"
 #include "data/ply.hpp"
 #include "data/projection.hpp"
 
@@ -61,6 +62,11 @@ data::RangeImage image_from(const py::object& image) {
 void bind_io(py::module_& m) {
   m.def("read_bin", [](const std::filesystem::path& path) { return from_scan(data::read_bin(path)); }, py::arg("path"),
         "A KITTI .bin scan as float32 (N, 4): x, y, z in metres (LiDAR frame), reflectance.");
+  m.def("read_pcd", [](const std::filesystem::path& path) { return from_scan(data::read_pcd(path)); }, py::arg("path"),
+        "A PCD file (ascii, binary or binary_compressed) as float32 (N, 4): x, y, z and intensity (0 where it has none).");
+  m.def(
+      "write_pcd", [](const std::filesystem::path& path, const FloatArray& points) { data::write_pcd(path, to_scan(points, "write_pcd points")); },
+      py::arg("path"), py::arg("points"), "Writes (N, 4) or (N, 3) float32 points as binary PCD (atomically).");
   m.def("read_label",
         [](const std::filesystem::path& path) {
           const auto labels = data::read_labels(path);

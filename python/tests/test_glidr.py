@@ -38,6 +38,23 @@ def test_read_bin_label_poses():
     assert poses.shape == (50, 4, 4) and np.allclose(poses[0], np.eye(4))
 
 
+def test_pcd_real_files_and_round_trip(tmp_path):
+    real = SHARED / "data" / "pcd-kitti-raw" / "000000000.pcd"
+    points = glidr.read_pcd(real)
+    body = real.read_bytes()
+    start = body.index(b"DATA binary\n") + len(b"DATA binary\n")
+    assert points.shape == (119978, 4)  # the header's count; the file has bytes after the last point
+    assert np.array_equal(points, np.frombuffer(body[start:start + 119978 * 16], dtype=np.float32).reshape(-1, 4))
+    glidr.write_pcd(tmp_path / "a.pcd", points[:100, :3])
+    back = glidr.read_pcd(tmp_path / "a.pcd")
+    assert np.array_equal(back[:, :3], points[:100, :3]) and not back[:, 3].any()
+    (tmp_path / "bad.pcd").write_bytes(b"VERSION 0.7\nFIELDS x y z\n")
+    with pytest.raises(ValueError, match="bad.pcd: not a PCD file"):
+        glidr.read_pcd(tmp_path / "bad.pcd")
+    with pytest.raises(OSError, match="missing.pcd"):
+        glidr.read_pcd(tmp_path / "missing.pcd")
+
+
 def test_npy_round_trip_in_every_dtype(tmp_path):
     for dtype in (np.float32, np.float64, np.uint8, np.int32, np.uint32):
         a = (np.arange(24).reshape(2, 3, 4) % 7).astype(dtype)
