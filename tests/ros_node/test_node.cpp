@@ -106,6 +106,7 @@ bool eventually(Done done, std::chrono::milliseconds timeout) {
 /// ROS_MASTER_URI and friends on a loopback port for every child (servers listen on 127.0.0.1).
 class RosEnvironment {
  public:
+  RosEnvironment(const RosEnvironment&) = delete;
   explicit RosEnvironment(const TempDir& dir) : dir_(dir), port_(free_loopback_port()) {
     std::filesystem::create_directories(dir / "ros_home");
     env_ = "env ROS_MASTER_URI=http://127.0.0.1:" + std::to_string(port_) + " ROS_IP=127.0.0.1 ROS_HOME=" + (dir / "ros_home").string() + " ";
@@ -116,11 +117,14 @@ class RosEnvironment {
     EXPECT_TRUE(eventually([&] { return std::system((env_ + "rosparam get /run_id >/dev/null 2>&1").c_str()) == 0; }, 20s)) << "roscore did not start";
     return core;
   }
-  /// Kills the master as a crash would (SIGKILL), then ends the roscore that started it.
+  /// Kills the master and rosout as a crash would (SIGKILL: their command lines name their logs
+  /// under this test's ROS_HOME; roslaunch starts them in process groups of their own), then ends
+  /// the roscore that started them.
   void kill_master(std::unique_ptr<Child>& core) const {
-    std::system(("pkill -KILL -f 'rosmaster --core -p " + std::to_string(port_) + "'").c_str());
+    std::system(("pkill -KILL -f '" + (dir_ / "ros_home" / "log").string() + "'").c_str());
     core.reset();
   }
+  ~RosEnvironment() { std::system(("pkill -KILL -f '" + (dir_ / "ros_home" / "log").string() + "'").c_str()); }
   int play(const std::filesystem::path& bag) const {
     return std::system((env_ + "rosbag play -q -d 2 -r 0.5 " + bag.string() + " >/dev/null 2>&1").c_str());
   }
