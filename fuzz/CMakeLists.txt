@@ -7,10 +7,10 @@ function(glidr_fuzz_target name source)
   glidr_target_defaults(fuzz_${name})
 endfunction()
 
-foreach(parser bin label npy poses calib times ply)
+foreach(parser bin label npy poses calib times ply pcd bag cloud)
   glidr_fuzz_target(${parser} fuzz_parser.cpp)
   target_compile_definitions(fuzz_${parser} PRIVATE GLIDR_FUZZ_PARSER="${parser}")
-  target_link_libraries(fuzz_${parser} PRIVATE glidr_data)
+  target_link_libraries(fuzz_${parser} PRIVATE glidr_data glidr_ros_io)
 endforeach()
 
 if(GLIDR_WITH_TORCH)

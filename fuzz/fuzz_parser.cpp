@@ -12,7 +12,11 @@
 #include "core/error.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
+#include "data/pcd.hpp"
 #include "data/ply.hpp"
+#include "core/atomic_file.hpp"
+#include "ros_io/bag_check.hpp"
+#include "ros_io/point_cloud.hpp"
 
 namespace {
 
@@ -31,6 +35,15 @@ void parse(const std::filesystem::path& path) {
   if (parser == "calib") read_calib(path);
   if (parser == "times") read_times(path);
   if (parser == "ply") read_ply(path);
+  if (parser == "pcd") read_pcd(path);
+  // A bag's record structure, as BagReader checks it before rosbag reads the file (rosbag itself
+  // is run on bad bags by the unit tests: it loads its encryption plugins for every bag it opens,
+  // too slow a run for a fuzzer), and a PointCloud2 message's bytes as BagReader parses them.
+  if (parser == "bag") glidr::ros_io::check_bag_file(path);
+  if (parser == "cloud") {
+    const std::string bytes = glidr::read_file(path);
+    glidr::ros_io::from_cloud(glidr::ros_io::parse_cloud(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  }
 }
 
 }  // namespace

@@ -24,7 +24,7 @@ run() {  # BUILD_DIR TARGET RSS_MB
   echo "== fuzz_$2 ${*:4}"
   (cd "$1" && LSAN_OPTIONS="suppressions=$PWD/../fuzz/lsan.supp" ./fuzz/fuzz_$2 -max_len=65536 -rss_limit_mb="$3" "${@:4}" "../$work" "../$seeds" 2>&1 | tail -3)
 }
-parsers="bin label npy poses calib times ply"
+parsers="bin label npy poses calib times ply pcd bag cloud"
 configure build-fuzz OFF
 cmake --build build-fuzz -j "$(nproc)" --target $(for p in $parsers; do echo "fuzz_$p"; done)
 for p in $parsers; do run build-fuzz "$p" 2048; done

@@ -21,6 +21,7 @@ packages=(
   libroscpp-dev librosbag-storage-dev libsensor-msgs-dev      # ROS 1: PointCloud2 messages and bags
   libnav-msgs-dev libtf2-ros-dev libclass-loader-dev pluginlib-dev  # the live node's odometry and TF
   ros-core python3-rosbag                                     # roscore and rosbag play for the node's tests
+  libbz2-dev                                                  # bag_check: bz2 chunks (lz4 through roslz4)
   liblzf-dev                                                  # PCD tests: an independent LZF compressor
 )
 

@@ -31,7 +31,7 @@ if(GLIDR_WITH_TORCH)
   target_precompile_headers(test_train PRIVATE <torch/torch.h>)
   add_dependencies(test_train glidr)
 endif()
-glidr_test(cli SOURCES cli/test_cli.cpp cli/test_bad_input.cpp cli/test_golden.cpp cli/test_odometry_cli.cpp DEPS glidr_data)
+glidr_test(cli SOURCES cli/test_cli.cpp cli/test_bad_input.cpp cli/test_golden.cpp cli/test_odometry_cli.cpp DEPS glidr_data glidr_ros_io)
 add_dependencies(test_cli glidr)
 if(GLIDR_WITH_TORCH)
   target_compile_definitions(test_cli PRIVATE GLIDR_HAS_TORCH)  # glidr has train, augment, eval, slam-eval

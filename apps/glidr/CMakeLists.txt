@@ -9,3 +9,11 @@ if(GLIDR_WITH_TORCH)
   target_compile_definitions(glidr PRIVATE GLIDR_HAS_TORCH)
 endif()
 glidr_target_defaults(glidr)
+
+# The ROS package roslaunch finds the node by: build/ros/glidr/{package.xml, launch/, glidr}.
+if(GLIDR_WITH_TORCH)
+  set(glidr_ros_package ${PROJECT_BINARY_DIR}/ros/glidr)
+  configure_file(${PROJECT_SOURCE_DIR}/ros/package.xml ${glidr_ros_package}/package.xml COPYONLY)
+  configure_file(${PROJECT_SOURCE_DIR}/ros/launch/glidr.launch ${glidr_ros_package}/launch/glidr.launch COPYONLY)
+  add_custom_command(TARGET glidr POST_BUILD COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:glidr> ${glidr_ros_package}/glidr)
+endif()

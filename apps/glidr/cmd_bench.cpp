@@ -24,6 +24,8 @@ void register_bench(CLI::App& app) {
 #ifdef GLIDR_HAS_TORCH
     figures.update(bench::model_figures(std::max(3, *repeats / 5)));
     figures.update(bench::ddp_figures(std::filesystem::read_symlink("/proc/self/exe")));
+    std::cerr << "bench: ros_latency_ms ...\n";
+    figures.update(bench::ros_figures(std::filesystem::read_symlink("/proc/self/exe")));
 #endif
     if (*as_json) {
       std::cout << figures.dump() << "\n";

@@ -76,7 +76,9 @@ void register_odometry(CLI::App& app) {
     run_options.scans = scan_subdir(flags->source);
     run_options.ground_truth = flags->gt;
     run_options.topic = flags->topic;
-    if (!flags->topic.empty() && run_options.sequence.extension() != ".bag") throw CLI::ValidationError("--topic", "is for a bag input");
+    const bool bag = run_options.sequence.extension() == ".bag";
+    if (!flags->topic.empty() && !bag) throw CLI::ValidationError("--topic", "is for a bag input");
+    if (bag && flags->source != "velodyne") throw CLI::ValidationError("--source", "is for a sequence folder, not a bag");
     run_options.image = image->resolve();
     auto& odometry = run_options.odometry;
     odometry.voxel_size = flags->voxel_size == 0.0 ? odometry.max_range / 100.0 : flags->voxel_size;  // a bad one fails validate()

@@ -41,9 +41,11 @@ void register_ros(CLI::App& app) {
       std::cout << j.dump() << "\n";
       return;
     }
+    std::size_t skipped = 0;
+    for (const auto& [kind, n] : report.skipped) skipped += n;
     std::fprintf(stderr, "glidr ros: %zu scans received, %zu processed, %zu dropped, %zu skipped; latency %.1f ms median, %.1f ms p95\n",
-                 report.received, report.processed, report.dropped, report.received - report.processed - report.dropped,
-                 j["latency_ms"]["median"].get<double>(), j["latency_ms"]["p95"].get<double>());
+                 report.received, report.processed, report.dropped, skipped, j["latency_ms"]["median"].get<double>(),
+                 j["latency_ms"]["p95"].get<double>());
   });
 }
 

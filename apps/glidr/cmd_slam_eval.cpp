@@ -35,8 +35,11 @@ void register_slam_eval(CLI::App& app) {
   auto options = std::make_shared<eval::SlamEvalOptions>();
   auto kitti = std::make_shared<eval::KittiSlamOptions>();
   auto* data = cmd->add_option("--data", flags->data, "A simulator output (sequences/XX with labels, static twins and poses)");
-  auto* real = cmd->add_option("--kitti", flags->kitti, "Or a real KITTI sequence folder (velodyne/, poses.txt, calib.txt)");
+  auto* real = cmd->add_option("--kitti", flags->kitti,
+                               "Or a real sequence folder (velodyne/, poses.txt, calib.txt) or a ROS bag of PointCloud2; without poses the "
+                               "reference is the dense scans' own odometry");
   data->excludes(real);
+  cmd->add_option("--topic", kitti->topic, "With --kitti and a bag: its PointCloud2 topic (default: its only one)")->excludes(data);
   cmd->add_option("--sequences", flags->sequences, "With --data: sequence ids, comma separated (e.g. 10,11)")->excludes(real);
   cmd->add_option("--judge-from", kitti->judge_from, "With --kitti: score from this frame on (KITTI 00's first poses are off)")
       ->capture_default_str()
@@ -94,6 +97,7 @@ void register_slam_eval(CLI::App& app) {
     if (!flags->kitti.empty()) {
       eval::KittiSlamOptions o = *kitti;
       o.sequence = flags->kitti;
+      if (!o.topic.empty() && o.sequence.extension() != ".bag") throw CLI::ValidationError("--topic", "is for a bag");
       o.models = specs;
       o.slam_points = inputs;
       o.max_frames = options->max_frames;

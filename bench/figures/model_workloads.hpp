@@ -55,6 +55,11 @@ nlohmann::json python_overhead_ms(const std::filesystem::path& checkpoint, int r
 /// ddp_scans_per_s_1x1 and _2x1; nulls when a run failed). bench/figures/ddp_scaling.cpp.
 nlohmann::json ddp_figures(const std::filesystem::path& glidr);
 
+/// ros_latency_ms (median) and ros_latency_p95_ms: `glidr ros` (this binary) on 30 real scans played
+/// at 10 Hz through a roscore on a loopback port, from receipt to publication, with ros_dropped and
+/// ros_received (nulls when the run failed). bench/figures/ros_latency.cpp.
+nlohmann::json ros_figures(const std::filesystem::path& glidr);
+
 /// infer_ms, infer_floor_ratio, infer_all_valid_ms, ..., blas_core, augment_ms, emd_ms, emd_dense_ms, h0_ms,
 /// py_augment_overhead_ms, train_scans_per_s, train_scans_per_s_matched, train_dslr_scans_per_s; the dense 64 x 128
 /// setting's infer_dense_ms (and its floor ratio, valid nodes) and train_dense_scans_per_s (batch 4,

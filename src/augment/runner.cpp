@@ -51,6 +51,7 @@ class Frames {
       labels_ = seq.labels;
       extras_ = {seq.poses, seq.calib, seq.times};
       if (!seq.times.empty()) times_ = data::read_times(seq.times);
+      times_path_ = seq.times;
       if (!times_.empty() && times_.size() != scans_.size()) {
         fail(seq.times, std::to_string(times_.size()) + " times for " + std::to_string(scans_.size()) + " scans");
       }
@@ -86,7 +87,8 @@ class Frames {
       frame.name = scans_[index_].string();
       frame.stem = scans_[index_].stem().string();
       frame.scan.points = data::read_scan(scans_[index_]);
-      frame.scan.stamp = times_.empty() ? 0.1 * double(index_) : times_[index_];  // KITTI's 10 Hz where no times.txt
+      // KITTI's 10 Hz where there is no times.txt
+      frame.scan.stamp_ns = times_.empty() ? std::int64_t(index_) * 100000000 : naming(times_path_, [&] { return ros_io::stamp_ns(times_[index_]); });
       frame.scan.frame_id = ros_io::kDefaultFrame;
       frame.labels = labels_.empty() ? fs::path() : labels_[index_];
     }
@@ -99,6 +101,7 @@ class Frames {
   std::optional<ros_io::BagReader> bag_;
   std::vector<fs::path> scans_, labels_, extras_;
   std::vector<double> times_;
+  fs::path times_path_;
   std::size_t count_ = 0, index_ = 0;
 };
 
@@ -119,7 +122,7 @@ class Outputs {
   void write(const Frame& frame, const Augmented& a) {
     const Scan points = slam_points(a, options_.slam_points);
     if (bag_) {
-      bag_->write(kStaticTopic, {frame.scan.stamp, frame.scan.frame_id, points});
+      bag_->write(kStaticTopic, {frame.scan.stamp_ns, frame.scan.frame_id, points});
       bag_->write(kMaskTopic, frame.scan, &a.mask.labels);
       return;
     }
@@ -136,7 +139,7 @@ class Outputs {
       data::write_npy(out / "npy" / (frame.stem + ".npy"), {3, std::size_t(a.output.height), std::size_t(a.output.width)}, to_chw(a.output));
     }
     if (options_.png) data::write_png(out / "png" / (frame.stem + ".png"), mask::augmentation_picture(frame.scan.points, a.points, a.mask.labels));
-    if (ros_io::is_bag(options_.in)) stamps_.push_back(frame.scan.stamp);
+    if (ros_io::is_bag(options_.in)) stamps_.push_back(frame.scan.stamp_ns);
   }
 
   /// A bag is put in place; a folder made from a bag gets the messages' stamps as times.txt.
@@ -144,14 +147,14 @@ class Outputs {
     if (bag_) {
       bag_->commit();
     } else if (!stamps_.empty()) {
-      data::write_times(options_.out / "times.txt", stamps_);
+      ros_io::write_stamps(options_.out / "times.txt", stamps_);
     }
   }
 
  private:
   const RunOptions& options_;
   std::optional<ros_io::BagWriter> bag_;
-  std::vector<double> stamps_;
+  std::vector<std::int64_t> stamps_;
 };
 
 void count(RunTotals& totals, const Scan& input, const Augmented& a, double frame_ms, const std::vector<std::uint32_t>* labels) {
@@ -196,6 +199,11 @@ void run_scans(Augmenter& augmenter, const RunOptions& options, RunTotals& total
     progress.update(i + 1);
   }
   progress.finish();
+  if (totals.frames_by_elevation > 0) {
+    std::fprintf(stderr, "augment: warning: %zu of %zu frames projected by elevation, their lasers not found in their point order%s\n",
+                 totals.frames_by_elevation, totals.frames,
+                 2 * totals.frames_by_elevation > totals.frames ? " (most: are they KITTI HDL-64E scans stored laser by laser? else try --sensor hdl64)" : "");
+  }
   outputs.finish();
 }
 

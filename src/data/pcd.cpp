@@ -17,6 +17,10 @@ namespace {
 // As read_bin: a cloud that claims more points than any LiDAR scan holds is refused before
 // anything is allocated for it.
 constexpr std::size_t kMaxPoints = std::size_t(1) << 26;
+constexpr std::size_t kMaxPointBytes = 1 << 16;  // a point of fields and padding: PCL's are under 100
+// LZF's densest code, a 3-byte back-reference, gives 264 bytes: a compressed body can unpack to
+// at most 88 times its size.
+constexpr std::uint64_t kMaxLzfRatio = 88;
 
 struct Field {
   std::string name;
@@ -104,6 +108,7 @@ Header parse_header(const std::filesystem::path& path, const std::string& file) 
     if (f.count == 0 || f.count > 1024) fail(path, "PCD field " + f.name + " has COUNT " + std::to_string(f.count));
     f.offset = h.point_bytes;
     h.point_bytes += f.size * f.count;
+    if (h.point_bytes > kMaxPointBytes) fail(path, "PCD point of over " + std::to_string(kMaxPointBytes) + " bytes");
   }
   if (!has_width) fail(path, "PCD header has no WIDTH");
   if (!has_height) h.height = 1;
@@ -194,7 +199,7 @@ Scan from_ascii(const std::filesystem::path& path, const std::string& file, cons
   const std::size_t x_at = first[std::size_t(&x - h.fields.data())];
   const long intensity_at = intensity ? long(first[std::size_t(intensity - h.fields.data())]) : -1;
   Scan points;
-  points.reserve(h.points);
+  points.reserve(std::min(h.points, (file.size() - h.body) / 6));  // a point is at least "0 0 0\n"
   std::size_t at = h.body;
   std::vector<double> row(values);
   while (points.size() < h.points) {
@@ -233,16 +238,16 @@ Scan read_pcd(const std::filesystem::path& path) {
   if (fi && fi->count != 1) fail(path, "PCD intensity must be one value a point");
   if (h.data == "ascii") return from_ascii(path, file, h, *fx, fi);
 
-  const std::size_t n = h.points;
+  const std::size_t n = h.points;  // at most kMaxPoints of at most kMaxPointBytes: no overflow
   const std::size_t bytes = n * h.point_bytes;
   const std::uint8_t* body = reinterpret_cast<const std::uint8_t*>(file.data()) + h.body;
   const std::size_t available = file.size() - h.body;
-  Scan points(n);
   if (h.data == "binary") {
     if (bytes > available) {
       fail(path, "PCD body is truncated: " + std::to_string(available) + " bytes for " + std::to_string(n) + " points of " +
                      std::to_string(h.point_bytes) + " bytes");
     }
+    Scan points(n);
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint8_t* p = body + i * h.point_bytes;
       points[i] = {float(value_at(*fx, p + fx->offset)), float(value_at(*fy, p + fy->offset)), float(value_at(*fz, p + fz->offset)),
@@ -260,9 +265,11 @@ Scan read_pcd(const std::filesystem::path& path) {
                    std::to_string(n) + " points");
   }
   if (compressed > available - 8) fail(path, "PCD compressed body is truncated: " + std::to_string(available - 8) + " of " + std::to_string(compressed) + " bytes");
+  if (bytes > compressed * kMaxLzfRatio) fail(path, "PCD compressed body is corrupt (" + std::to_string(compressed) + " bytes cannot unpack to " + std::to_string(bytes) + ")");
   std::vector<std::uint8_t> raw(bytes);
   if (!lzf_decompress(body + 8, compressed, raw)) fail(path, "PCD compressed body is corrupt (bad LZF data)");
   auto column = [&](const Field& f, std::size_t i) { return value_at(f, raw.data() + f.offset * n + i * f.size); };
+  Scan points(n);
   for (std::size_t i = 0; i < n; ++i) {
     points[i] = {float(column(*fx, i)), float(column(*fy, i)), float(column(*fz, i)), fi ? float(column(*fi, i)) : 0.f};
   }

@@ -1,5 +1,6 @@
 #include "eval/kitti_slam_eval.hpp"
 
+#include <cstdio>
 #include <optional>
 #include <utility>
 
@@ -7,10 +8,13 @@
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "data/kitti.hpp"
+#include "data/pcd.hpp"
+#include "data/scan_order.hpp"
 #include "data/sequence.hpp"
 #include "odometry/preprocessing.hpp"
 #include "odometry/rigidity.hpp"
 #include "odometry/sequence_runner.hpp"
+#include "ros_io/bag.hpp"
 
 namespace glidr::eval {
 namespace {
@@ -20,6 +24,17 @@ std::vector<std::string> base_methods(const KittiSlamOptions& options) {
   std::vector<std::string> names = {"dense", "raw"};
   for (auto& name : model_input_names(options.models, options.slam_points)) names.push_back(std::move(name));
   return names;
+}
+
+/// The scan as the sparse methods see it; a frame whose lasers its order does not give (a partial
+/// scan) is projected by elevation, with a warning naming it.
+Scan sparse_or_by_elevation(const Scan& scan, const data::ImageOptions& sparse, const std::string& name) {
+  try {
+    return data::sparse_scan(scan, sparse);
+  } catch (const data::ScanOrderError& e) {
+    std::fprintf(stderr, "slam-eval: warning: %s: projected by elevation (%s)\n", name.c_str(), e.what());
+    return data::sparse_scan(scan, sparse.by_elevation());
+  }
 }
 
 odometry::Trajectory from(const odometry::Trajectory& poses, std::size_t first) {
@@ -37,16 +52,27 @@ std::vector<std::string> kitti_slam_methods(const KittiSlamOptions& options) {
 
 SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
   if (options.deskew.empty()) throw Error("kitti slam-eval: no deskew setting to run");
-  auto sequence = data::open_sequence(options.sequence);
-  if (sequence.poses.empty()) fail_io(options.sequence / "poses.txt", "no such file (ground truth needed)");
-  auto truth = odometry::load_ground_truth(sequence).poses;
-  std::size_t frames = sequence.frames();
+  const bool bag = ros_io::is_bag(options.sequence);
+  std::optional<data::SequenceFiles> sequence;
+  std::optional<ros_io::BagReader> reader;
+  odometry::Trajectory truth;  // T_world_lidar; with no poses, the dense odometry's, as it goes
+  std::size_t frames = 0;
+  if (bag) {
+    reader.emplace(options.sequence, options.topic);
+    frames = reader->size();
+  } else {
+    sequence = data::open_sequence(options.sequence);
+    if (!sequence->poses.empty()) truth = odometry::load_ground_truth(*sequence).poses;
+    frames = sequence->frames();
+  }
+  const bool dense_reference = truth.empty();
   if (options.max_frames > 0) frames = std::min(frames, options.max_frames);
   if (frames < options.judge_from + 2) {
     fail(options.sequence, std::to_string(frames) + " frames, but odometry is judged from frame " +
                                std::to_string(options.judge_from) + " on and needs two frames there");
   }
-  truth.resize(frames);
+  if (dense_reference) std::fprintf(stderr, "slam-eval: %s has no poses: the reference is the dense scans' own odometry\n", options.sequence.c_str());
+  if (!dense_reference) truth.resize(frames);
   // Made now, so that a picture folder that cannot be made fails before the run, not after it.
   std::optional<OutputFolder> png_folder;
   if (!options.png_dir.empty()) png_folder.emplace(options.png_dir);
@@ -66,16 +92,25 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
   auto run = [&](std::size_t base, const Scan& scan, std::size_t frame) {
     const auto points = odometry::to_points(scan);
     for (std::size_t s = 0; s < settings; ++s) pipelines[base * settings + s].register_frame(points);
+    if (base == 0 && dense_reference) truth.push_back(pipelines[0].poses().back());  // dense comes first
     if (frame >= options.judge_from) rigidity[base].add(points, truth[frame]);
   };
-  const std::string id = options.sequence.filename().string();
+  const std::string id = bag ? options.sequence.stem().string() : options.sequence.filename().string();
   Progress progress("slam-eval " + id, frames);
+  ros_io::StampedScan message;
   for (std::size_t i = 0; i < frames; ++i) {
-    const auto scan = data::read_bin(sequence.scans[i]);
+    const std::string name = bag ? options.sequence.string() + " message " + std::to_string(i) : sequence->scans[i].string();
+    Scan scan;
+    if (bag) {
+      reader->next(message);
+      scan = std::move(message.points);
+    } else {
+      scan = data::read_scan(sequence->scans[i]);
+    }
     run(0, scan, i);
-    run(1, naming(sequence.scans[i], [&] { return data::sparse_scan(scan, sparse); }), i);
+    run(1, naming(name, [&] { return sparse_or_by_elevation(scan, sparse, name); }), i);
     std::size_t base = 2;
-    for (const auto& points : naming(sequence.scans[i], [&] { return models.slam_inputs(scan, options.slam_points); }))
+    for (const auto& points : naming(name, [&] { return models.slam_inputs(scan, options.slam_points); }))
       run(base++, points, i);
     progress.update(i + 1);
   }
@@ -89,7 +124,7 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
   }
   if (!options.png_dir.empty()) {
     const std::string title = "KITTI sequence " + id + ", frames " + std::to_string(options.judge_from) + "-" + std::to_string(frames - 1) +
-                              ", aligned to the ground truth";
+                              (dense_reference ? ", aligned to the dense scans' odometry" : ", aligned to the ground truth");
     write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), title, result[id], names, judged);
   }
   if (png_folder) png_folder->keep();

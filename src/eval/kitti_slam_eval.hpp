@@ -10,6 +10,12 @@
 // 00's first ~15 frames the official poses disagree with the scans (several independent ICPs
 // measure 0.68-0.80 m a frame against their 0.86; shared/data/kitti-00-frames-0-49/SOURCE.md).
 // The ground stays in, as in `glidr odometry`: real roads are rough enough to register.
+//
+// Where there are no poses (a sequence without poses.txt, or a bag of PointCloud2), the reference
+// is the dense scans' own odometry (`dense`, with the first deskew setting): every method is
+// scored against it, its distance travelled and the RMS position gap beside ATE and RPE. A frame
+// whose lasers its point order does not give (a partial scan) is projected by elevation with a
+// warning naming it.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -19,7 +25,8 @@
 namespace glidr::eval {
 
 struct KittiSlamOptions {
-  std::filesystem::path sequence;  // velodyne/, poses.txt, calib.txt
+  std::filesystem::path sequence;  // velodyne/ (poses.txt and calib.txt where there are poses), or a .bag
+  std::string topic;               // a bag's PointCloud2 topic; empty: its only one
   std::vector<ModelSpec> models;
   std::vector<augment::SlamPoints> slam_points = {augment::SlamPoints::Output, augment::SlamPoints::Masked,
                                                   augment::SlamPoints::Hybrid};
@@ -37,7 +44,7 @@ struct KittiSlamOptions {
 std::vector<std::string> kitti_slam_methods(const KittiSlamOptions& options);
 
 /// {the sequence folder's name: {method: score}}; scores over frames judge_from.. (rigidity too).
-/// Progress on stderr; one-line errors for a missing folder, poses or checkpoint, and for a
+/// Progress on stderr; one-line errors for a missing folder, bag or checkpoint, and for a
 /// sequence too short to judge.
 SlamResult kitti_slam_evaluate(const KittiSlamOptions& options);
 

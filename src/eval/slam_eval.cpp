@@ -75,7 +75,7 @@ SlamModels::SlamModels(const std::vector<ModelSpec>& specs, int threads, const s
 std::vector<Scan> SlamModels::slam_inputs(const Scan& scan, const std::vector<augment::SlamPoints>& inputs) {
   std::vector<Scan> out;
   for (const auto& model : models_) {
-    const auto augmented = model->raw_scan(scan);
+    const auto augmented = model->raw_scan(scan, augment::RowFallback::ByElevation);  // a partial scan by elevation
     for (auto input : inputs) out.push_back(augment::slam_points(augmented, input));
   }
   return out;
@@ -161,6 +161,9 @@ nlohmann::json to_json(const SlamResult& result) {
       const auto& s = score.trajectory;
       const bool segments = s.kitti.segments > 0;
       j[id][name] = {{"frames", s.frames},
+                     {"distance_m", s.distance_m},
+                     {"reference_distance_m", s.reference_distance_m},
+                     {"gap_rms_m", s.gap_rms_m},
                      {"ate_m", s.ate.rmse_m},
                      {"rpe_trans_m", s.rpe.trans_rmse_m},
                      {"rpe_rot_deg", s.rpe.rot_rmse_deg},
@@ -202,6 +205,12 @@ std::string to_markdown(const SlamResult& result, const std::vector<std::string>
   }
   if (!empty.empty()) empty = "\nFrames with no point to register, each placed at its constant-velocity guess: " + empty + ".\n";
   return table("ATE (m)", [](const SlamScore& s) { return format(s.trajectory.ate.rmse_m); }) + "\n" +
+         table("Distance travelled (m) against the reference's, and the RMS position gap to it (m), unaligned",
+               [](const SlamScore& s) {
+                 const auto& t = s.trajectory;
+                 return format(t.distance_m) + " of " + format(t.reference_distance_m) + ", gap " + format(t.gap_rms_m);
+               }) +
+         "\n" +
          table("RPE translation (m) / rotation (deg), delta 1 frame",
                [](const SlamScore& s) { return format(s.trajectory.rpe.trans_rmse_m) + " / " + format(s.trajectory.rpe.rot_rmse_deg); }) +
          "\n" + table("KITTI drift, translation (%) / rotation (deg / 100 m)", kitti) + "\n" +

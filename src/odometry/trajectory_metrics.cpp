@@ -139,9 +139,27 @@ Trajectory camera_to_lidar_poses(const Trajectory& T_world_cam0, const Eigen::Ma
   return lidar;
 }
 
+double path_length_m(const Trajectory& poses) {
+  double length = 0;
+  for (std::size_t i = 1; i < poses.size(); ++i) length += (poses[i].block<3, 1>(0, 3) - poses[i - 1].block<3, 1>(0, 3)).norm();
+  return length;
+}
+
+double position_gap_rms_m(const Trajectory& estimate, const Trajectory& reference) {
+  if (estimate.size() != reference.size()) throw Error("trajectories of " + std::to_string(estimate.size()) + " and " + std::to_string(reference.size()) + " poses");
+  if (estimate.empty()) return 0;
+  const Eigen::Matrix4d E0 = estimate.front().inverse(), R0 = reference.front().inverse();
+  double sum = 0;
+  for (std::size_t i = 0; i < estimate.size(); ++i) sum += ((E0 * estimate[i]).block<3, 1>(0, 3) - (R0 * reference[i]).block<3, 1>(0, 3)).squaredNorm();
+  return std::sqrt(sum / double(estimate.size()));
+}
+
 TrajectoryScore score_trajectory(const Trajectory& estimate, const Trajectory& ground_truth) {
   TrajectoryScore s;
   s.frames = estimate.size();
+  s.distance_m = path_length_m(estimate);
+  s.reference_distance_m = path_length_m(ground_truth);
+  s.gap_rms_m = position_gap_rms_m(estimate, ground_truth);
   s.ate = absolute_trajectory_error(estimate, ground_truth);
   s.rpe = relative_pose_error(estimate, ground_truth);
   s.kitti = kitti_segment_errors(estimate, ground_truth);

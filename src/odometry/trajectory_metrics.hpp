@@ -46,8 +46,18 @@ KittiSegmentErrors kitti_segment_errors(const Trajectory& estimate, const Trajec
                                         std::size_t step_frames = 10);
 
 /// All three against one ground truth, and the estimate aligned onto it (for pictures).
+/// How far a trajectory went: the sum of its frame-to-frame translations, metres.
+double path_length_m(const Trajectory& poses);
+
+/// The RMS over frames of the distance between the two trajectories' positions, each taken
+/// relative to its own first pose (T_0^-1 T_i) and not aligned: how far behind (or astray) an
+/// estimate falls, which alignment would hide when it barely moves.
+double position_gap_rms_m(const Trajectory& estimate, const Trajectory& reference);
+
 struct TrajectoryScore {
   std::size_t frames = 0;
+  double distance_m = 0, reference_distance_m = 0;  // path_length_m of each
+  double gap_rms_m = 0;                             // position_gap_rms_m
   AbsoluteTrajectoryError ate;
   RelativePoseError rpe;         // delta 1 frame
   KittiSegmentErrors kitti;

@@ -3,11 +3,14 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include <cmath>
+#include <cstdio>
 #include <map>
 #include <optional>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "ros_io/bag_check.hpp"
 #include "ros_io/point_cloud.hpp"
 
 namespace glidr::ros_io {
@@ -25,6 +28,22 @@ std::string joined(const std::vector<std::string>& names) {
 
 bool is_bag(const std::filesystem::path& path) { return path.extension() == ".bag"; }
 
+std::int64_t stamp_ns(double seconds) {
+  if (!(seconds >= 0 && seconds < 4294967296.0)) throw Error("time " + std::to_string(seconds) + " s is no bag stamp (0 to 2^32 s)");
+  const double whole = std::floor(seconds);  // apart: seconds * 1e9 would round away ns a double holds
+  return std::int64_t(whole) * 1000000000 + std::llround((seconds - whole) * 1e9);
+}
+
+void write_stamps(const std::filesystem::path& path, const std::vector<std::int64_t>& stamps_ns) {
+  std::string text;
+  char line[40];
+  for (const auto ns : stamps_ns) {
+    std::snprintf(line, sizeof line, "%lld.%09lld\n", static_cast<long long>(ns / 1000000000), static_cast<long long>(ns % 1000000000));
+    text += line;
+  }
+  write_text_atomically(path, text);
+}
+
 struct BagReader::State {
   std::filesystem::path path;
   std::string topic;
@@ -40,6 +59,7 @@ BagReader::BagReader(const std::filesystem::path& path, const std::string& topic
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) fail_io(path, "no such file");
   if (!std::filesystem::is_regular_file(path, ec)) fail_io(path, "not a regular file");
+  check_bag_file(path);
   try {
     s.bag.open(path.string(), rosbag::bagmode::Read);
     std::map<std::string, std::string> types;  // topic -> message type
@@ -63,9 +83,12 @@ BagReader::BagReader(const std::filesystem::path& path, const std::string& topic
     s.view.emplace(s.bag, rosbag::TopicQuery(s.topic));
     s.size = s.view->size();
     s.at = s.view->begin();
-  } catch (const ::ros::Exception& e) {  // rosbag's BagException and its kinds, a bad message header
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {  // rosbag's BagException and its kinds; ros::Time's range errors
     fail(path, std::string("not a readable ROS bag (") + e.what() + ")");
   }
+  if (s.size == 0) fail(path, "topic " + s.topic + " holds no message");
 }
 
 BagReader::~BagReader() = default;
@@ -78,13 +101,18 @@ bool BagReader::next(StampedScan& scan) {
   const std::string where = "message " + std::to_string(s.index) + " on " + s.topic;
   try {
     if (s.at == s.view->end()) return false;
-    const auto cloud = s.at->instantiate<sensor_msgs::PointCloud2>();
-    if (!cloud) fail(s.path, where + " is not a " + kCloudType);
-    scan.stamp = cloud->header.stamp.toSec();
-    scan.frame_id = cloud->header.frame_id;
+    if (s.at->getDataType() != kCloudType) fail(s.path, where + " is not a " + kCloudType);
+    // The message's bytes, parsed by parse_cloud rather than ROS's deserialiser (which allocates
+    // whatever a length in them claims).
+    std::vector<std::uint8_t> bytes(s.at->size());
+    ::ros::serialization::OStream stream(bytes.data(), std::uint32_t(bytes.size()));
+    s.at->write(stream);
     scan.points = naming(s.path, [&] {
       try {
-        return from_cloud(*cloud);
+        const auto cloud = parse_cloud(bytes.data(), bytes.size());
+        scan.stamp_ns = std::int64_t(cloud.header.stamp.toNSec());
+        scan.frame_id = cloud.header.frame_id;
+        return from_cloud(cloud);
       } catch (const Error& e) {
         throw Error(where + ": " + e.what());
       }
@@ -92,7 +120,9 @@ bool BagReader::next(StampedScan& scan) {
     ++s.at;
     ++s.index;
     return true;
-  } catch (const ::ros::Exception& e) {
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
     fail(s.path, where + " cannot be read (" + e.what() + ")");
   }
 }
@@ -120,7 +150,7 @@ BagWriter::~BagWriter() {
 }
 
 void BagWriter::write(const std::string& topic, const StampedScan& scan, const std::vector<std::uint32_t>* labels) {
-  const auto cloud = to_cloud(scan.points, scan.stamp, scan.frame_id, labels);
+  const auto cloud = to_cloud(scan.points, scan.stamp_ns, scan.frame_id, labels);
   try {
     // A stamp of 0 (a scan without one) is not a valid bag time: such messages are recorded at 1 ns.
     state_->bag.write(topic, cloud.header.stamp.isZero() ? ::ros::Time(0, 1) : cloud.header.stamp, cloud);

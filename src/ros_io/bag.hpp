@@ -14,7 +14,7 @@ namespace glidr::ros_io {
 
 /// One scan of a bag, or for a bag.
 struct StampedScan {
-  double stamp = 0;        // seconds (the message header's stamp)
+  std::int64_t stamp_ns = 0;  // the message header's stamp, ns since the epoch (exact)
   std::string frame_id;    // the sensor's frame
   Scan points;
 };
@@ -24,8 +24,8 @@ class BagReader {
  public:
   /// Opens `path` and picks `topic`, or with an empty `topic` the bag's only PointCloud2 topic.
   /// Fails with one line naming the bag: a missing or unreadable file, not a bag or a truncated
-  /// one, no PointCloud2 topic, several and no `topic` (naming them), a `topic` that is not there
-  /// (naming those that are) or not of PointCloud2.
+  /// one (bag_check.hpp), no PointCloud2 topic, several and no `topic` (naming them), a `topic`
+  /// that is not there (naming those that are), not of PointCloud2 or without a message.
   explicit BagReader(const std::filesystem::path& path, const std::string& topic = "");
   ~BagReader();
   BagReader(const BagReader&) = delete;
@@ -60,6 +60,14 @@ class BagWriter {
   struct State;
   std::unique_ptr<State> state_;
 };
+
+/// Seconds (a times.txt line) as a bag stamp, to the nearest ns of the double (an epoch time's
+/// double holds it to about 0.1 us); throws Error outside the stamps a bag can hold (0 to 2^32 s).
+std::int64_t stamp_ns(double seconds);
+
+/// A times.txt of bag stamps, one a line in seconds with all 9 decimals (a double's 17 digits
+/// would not keep the ns of an epoch stamp), atomically.
+void write_stamps(const std::filesystem::path& path, const std::vector<std::int64_t>& stamps_ns);
 
 /// True for a path the bag readers take (".bag").
 bool is_bag(const std::filesystem::path& path);

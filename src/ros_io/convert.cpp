@@ -1,5 +1,7 @@
 #include "ros_io/convert.hpp"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <vector>
 
@@ -22,13 +24,12 @@ std::size_t sequence_to_bag(const std::filesystem::path& sequence, const std::fi
       fail(files.times, std::to_string(times.size()) + " times for " + std::to_string(files.frames()) + " scans");
     }
   }
-  for (double t : times)
-    if (!(t >= 0 && t < 4e9)) fail(files.times, "a time outside 0 to 4e9 s is no bag time");
+  std::vector<std::int64_t> stamps;  // KITTI's 10 Hz where there are no times
+  for (std::size_t i = 0; i < files.frames(); ++i) stamps.push_back(times.empty() ? std::int64_t(i) * 100000000 : naming(files.times, [&] { return stamp_ns(times[i]); }));
   BagWriter writer(bag);
   Progress progress("convert", files.frames());
   for (std::size_t i = 0; i < files.frames(); ++i) {
-    StampedScan scan{times.empty() ? 0.1 * double(i) : times[i], options.frame_id.empty() ? kDefaultFrame : options.frame_id,
-                     data::read_scan(files.scans[i])};
+    StampedScan scan{stamps[i], options.frame_id.empty() ? kDefaultFrame : options.frame_id, data::read_scan(files.scans[i])};
     writer.write(options.topic.empty() ? kDefaultTopic : options.topic, scan);
     progress.update(i + 1);
   }
@@ -39,23 +40,35 @@ std::size_t sequence_to_bag(const std::filesystem::path& sequence, const std::fi
 
 std::size_t bag_to_sequence(const std::filesystem::path& bag, const std::filesystem::path& sequence, const BagOptions& options) {
   BagReader reader(bag, options.topic);
-  if (reader.size() == 0) fail(bag, "topic " + reader.topic() + " holds no message");
-  OutputFolder out(sequence);
-  std::filesystem::create_directories(sequence / "velodyne");
-  std::vector<double> times;
+  std::error_code ec;
+  if (std::filesystem::exists(sequence, ec) && !std::filesystem::is_empty(sequence, ec)) fail_io(sequence, "exists and is not empty");
+  // Written beside, and renamed into place whole: a bag that fails half way leaves no shorter sequence.
+  const auto parent = sequence.has_parent_path() ? sequence.parent_path() : std::filesystem::path(".");
+  const auto temporary = parent / ("." + sequence.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  struct Remove {
+    std::filesystem::path path;
+    ~Remove() {
+      std::error_code ignored;
+      if (!path.empty()) std::filesystem::remove_all(path, ignored);
+    }
+  } cleanup{temporary};
+  if (!std::filesystem::create_directories(temporary / "velodyne", ec) || ec) fail_io(sequence, "cannot create: " + ec.message());
+  std::vector<std::int64_t> stamps;
   Progress progress("convert", reader.size());
   StampedScan scan;
   while (reader.next(scan)) {
     char name[32];
-    std::snprintf(name, sizeof name, "%06zu.bin", times.size());
-    data::write_bin(sequence / "velodyne" / name, scan.points);
-    times.push_back(scan.stamp);
-    progress.update(times.size());
+    std::snprintf(name, sizeof name, "%06zu.bin", stamps.size());
+    data::write_bin(temporary / "velodyne" / name, scan.points);
+    stamps.push_back(scan.stamp_ns);
+    progress.update(stamps.size());
   }
   progress.finish();
-  data::write_times(sequence / "times.txt", times);
-  out.keep();
-  return times.size();
+  write_stamps(temporary / "times.txt", stamps);
+  std::filesystem::rename(temporary, sequence, ec);
+  if (ec) fail_io(sequence, "cannot put in place: " + ec.message());
+  cleanup.path.clear();
+  return stamps.size();
 }
 
 }  // namespace glidr::ros_io

@@ -57,7 +57,64 @@ const Field* find_field(const sensor_msgs::PointCloud2& cloud, const std::string
   return nullptr;
 }
 
+/// Little-endian reads from a message's bytes, each checked against what is left.
+class Bytes {
+ public:
+  Bytes(const std::uint8_t* p, std::size_t n) : p_(p), n_(n) {}
+  template <class T>
+  T next() {
+    T v;
+    std::memcpy(&v, take(sizeof v), sizeof v);
+    return v;
+  }
+  std::string text() {
+    const auto len = next<std::uint32_t>();
+    const auto* p = take(len);
+    return std::string(reinterpret_cast<const char*>(p), len);
+  }
+  const std::uint8_t* take(std::size_t len) {
+    if (len > n_ - at_) throw Error("PointCloud2 message is cut short: " + std::to_string(len) + " bytes wanted at byte " + std::to_string(at_) + " of " + std::to_string(n_));
+    const auto* p = p_ + at_;
+    at_ += len;
+    return p;
+  }
+  std::size_t left() const { return n_ - at_; }
+
+ private:
+  const std::uint8_t* p_;
+  std::size_t n_, at_ = 0;
+};
+
 }  // namespace
+
+sensor_msgs::PointCloud2 parse_cloud(const std::uint8_t* bytes, std::size_t size) {
+  Bytes in(bytes, size);
+  sensor_msgs::PointCloud2 c;
+  c.header.seq = in.next<std::uint32_t>();
+  c.header.stamp.sec = in.next<std::uint32_t>();
+  c.header.stamp.nsec = in.next<std::uint32_t>();
+  c.header.frame_id = in.text();
+  c.height = in.next<std::uint32_t>();
+  c.width = in.next<std::uint32_t>();
+  const auto fields = in.next<std::uint32_t>();
+  if (fields > in.left() / 13) throw Error("PointCloud2 message claims " + std::to_string(fields) + " fields in " + std::to_string(in.left()) + " bytes");
+  c.fields.resize(fields);
+  for (auto& f : c.fields) {
+    f.name = in.text();
+    f.offset = in.next<std::uint32_t>();
+    f.datatype = in.next<std::uint8_t>();
+    f.count = in.next<std::uint32_t>();
+  }
+  c.is_bigendian = in.next<std::uint8_t>();
+  c.point_step = in.next<std::uint32_t>();
+  c.row_step = in.next<std::uint32_t>();
+  const auto data = in.next<std::uint32_t>();
+  const auto* p = in.take(data);
+  c.data.assign(p, p + data);
+  c.is_dense = in.next<std::uint8_t>();
+  if (in.left() != 0) throw Error("PointCloud2 message has " + std::to_string(in.left()) + " bytes after its end");
+  return c;
+}
 
 Scan from_cloud(const sensor_msgs::PointCloud2& cloud) {
   if (cloud.is_bigendian) throw Error("PointCloud2 is big-endian (only little-endian clouds are read)");
@@ -71,6 +128,9 @@ Scan from_cloud(const sensor_msgs::PointCloud2& cloud) {
   const Field* fi = find_field(cloud, "intensity");
   const std::size_t width = cloud.width, height = cloud.height;
   if (width == 0 || height == 0) return {};
+  if (width * height > kMaxCloudPoints) {
+    throw Error("PointCloud2 of " + std::to_string(width * height) + " points is more than the " + std::to_string(kMaxCloudPoints) + " this reader accepts");
+  }
   if (std::size_t(cloud.row_step) < width * cloud.point_step) {
     throw Error("PointCloud2 row_step " + std::to_string(cloud.row_step) + " is less than width x point_step (" + std::to_string(width) +
                 " x " + std::to_string(cloud.point_step) + ")");
@@ -90,12 +150,12 @@ Scan from_cloud(const sensor_msgs::PointCloud2& cloud) {
   return points;
 }
 
-sensor_msgs::PointCloud2 to_cloud(const Scan& points, double stamp, const std::string& frame_id, const std::vector<std::uint32_t>* labels) {
+sensor_msgs::PointCloud2 to_cloud(const Scan& points, std::int64_t stamp_ns, const std::string& frame_id, const std::vector<std::uint32_t>* labels) {
   if (labels && labels->size() != points.size()) {
     throw Error("PointCloud2: " + std::to_string(labels->size()) + " labels for " + std::to_string(points.size()) + " points");
   }
   sensor_msgs::PointCloud2 cloud;
-  cloud.header.stamp = ::ros::Time(stamp);
+  cloud.header.stamp.fromNSec(std::uint64_t(stamp_ns));
   cloud.header.frame_id = frame_id;
   cloud.height = 1;
   cloud.width = std::uint32_t(points.size());
@@ -120,7 +180,8 @@ sensor_msgs::PointCloud2 to_cloud(const Scan& points, double stamp, const std::s
   }
   cloud.is_bigendian = false;
   cloud.point_step = offset;
-  cloud.row_step = offset * cloud.width;
+  if (points.size() > kMaxCloudPoints) throw Error("PointCloud2: " + std::to_string(points.size()) + " points is more than a cloud holds here");
+  cloud.row_step = offset * cloud.width;  // at most 2^26 x 20 bytes: no overflow
   cloud.data.resize(std::size_t(cloud.row_step));
   bool dense = true;
   for (std::size_t i = 0; i < points.size(); ++i) {

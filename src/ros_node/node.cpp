@@ -38,6 +38,10 @@ class LatestScan {
     arrived_ = Clock::now();
     ready_.notify_one();
   }
+  bool waiting() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return bool(cloud_);
+  }
   /// Waits up to `timeout` for a scan.
   bool take(sensor_msgs::PointCloud2::ConstPtr& cloud, Clock::time_point& arrived, std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -126,6 +130,7 @@ nlohmann::json to_json(const NodeReport& r) {
   return {{"received", r.received},
           {"processed", r.processed},
           {"dropped", r.dropped},
+          {"pending", r.pending},
           {"by_elevation", r.by_elevation},
           {"skipped", r.skipped},
           {"latency_ms", {{"median", percentile(r.latency_ms, 0.5)}, {"p95", percentile(r.latency_ms, 0.95)}, {"max", percentile(r.latency_ms, 1.0)}}},
@@ -142,6 +147,8 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
   if (argc > 1) throw Error("unexpected argument '" + std::string(argv[1]) + "' (ROS arguments look like name:=value)");
   if (!ros::master::check()) throw Error("no ROS master at " + ros::master::getURI() + " (start roscore, or set ROS_MASTER_URI)");
 
+  // roscpp waits for a master for ever when it registers a topic: no longer than we would wait.
+  if (options.master_timeout_s > 0) ros::master::setRetryTimeout(ros::WallDuration(options.master_timeout_s));
   ros::NodeHandle nh, private_nh("~");
   std::string model = options.model.string(), slam_points = options.slam_points;
   bool with_odometry = options.odometry;
@@ -168,13 +175,24 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
   std::fprintf(stderr, "glidr ros: %s -> %s, %s%s (model %s)\n", nh.resolveName("input").c_str(), augment::kStaticTopic, augment::kMaskTopic,
                with_odometry ? ", /glidr/odometry" : "", model.empty() ? augment::default_model().c_str() : model.c_str());
 
+  // A master that went away and came back between two checks has another run id.
+  const auto run_id = [] {
+    std::string id;
+    return ros::param::get("/run_id", id) ? id : std::string();
+  };
+  std::string master_run = run_id();
   auto master_checked = Clock::now();
   bool master_gone = false;
   Clock::time_point master_lost;
   while (ros::ok() && (options.max_messages == 0 || report.processed < options.max_messages)) {
     if (Clock::now() - master_checked > std::chrono::seconds(1)) {  // the master's health, once a second
       master_checked = Clock::now();
-      const bool up = ros::master::check();
+      const std::string run = ros::master::check() ? run_id() : std::string();
+      const bool up = !run.empty();
+      if (up && !master_gone && run != master_run) {  // restarted between two checks
+        master_gone = true;
+        std::fprintf(stderr, "glidr ros: warning: the ROS master at %s was restarted\n", ros::master::getURI().c_str());
+      }
       if (!up && !master_gone) {
         master_gone = true;
         master_lost = Clock::now();
@@ -187,7 +205,9 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
                     std::to_string(int(options.master_timeout_s)) + " s");
       } else if (up && master_gone) {
         master_gone = false;
+        master_run = run;
         connections.open(nh, with_odometry, latest, report);
+        if (!connections.statics || !connections.input) throw Error("could not register with the ROS master at " + ros::master::getURI());
         ++report.reconnects;
         std::fprintf(stderr, "glidr ros: the ROS master is back; topics registered again\n");
       }
@@ -220,7 +240,7 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
     if (!a.by_elevation.empty() && report.by_elevation++ == 0) {
       std::fprintf(stderr, "glidr ros: warning: a scan projected by elevation (%s); later ones are counted\n", a.by_elevation.c_str());
     }
-    const double stamp = cloud->header.stamp.toSec();
+    const auto stamp = std::int64_t(cloud->header.stamp.toNSec());  // exact: the outputs carry the input's stamp
     const Scan points = augment::slam_points(a, which);
     connections.statics.publish(ros_io::to_cloud(points, stamp, cloud->header.frame_id));
     connections.mask.publish(ros_io::to_cloud(scan, stamp, cloud->header.frame_id, &a.mask.labels));
@@ -234,6 +254,7 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
     report.latency_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - arrived).count());
   }
   spinner.stop();
+  report.pending = latest.waiting() ? 1 : 0;
   connections.close();
   ros::shutdown();
   return report;

@@ -8,8 +8,9 @@
 // It keeps up by keeping only the newest scan: one that arrives while another waits replaces it
 // and counts as a drop. A message it cannot use (no x/y/z, a partial message, empty, no finite
 // point) is skipped and logged once per kind; a scan whose lasers are not found is projected by
-// elevation (logged once). When the master goes away it waits for it, and re-registers when it
-// is back, or exits with one line after `master_timeout_s`.
+// elevation (logged once). When the master goes away (it does not answer, or a new one with
+// another run id answers) it waits for it, and re-registers when it is back, or exits with one
+// line after `master_timeout_s`.
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -34,13 +35,14 @@ struct NodeOptions {
 /// What the node did, reported on shutdown.
 struct NodeReport {
   std::size_t received = 0, processed = 0, dropped = 0, by_elevation = 0;
+  std::size_t pending = 0;                     // waiting at shutdown (0 or 1): received = processed + dropped + skipped + pending
   std::map<std::string, std::size_t> skipped;  // by kind of problem
   std::vector<double> latency_ms;              // receipt to publication, each processed scan
   std::size_t reconnects = 0;
 };
 
-/// {received, processed, dropped, by_elevation, skipped: {kind: count}, latency_ms: {median, p95,
-/// max}, reconnects}.
+/// {received, processed, dropped, pending, by_elevation, skipped: {kind: count}, latency_ms:
+/// {median, p95, max}, reconnects}.
 nlohmann::json to_json(const NodeReport& report);
 
 /// Runs the node until ROS shuts it down (Ctrl-C, rosnode kill) or max_messages. `ros_args` are

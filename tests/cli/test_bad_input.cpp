@@ -7,11 +7,15 @@
 #include <sys/mount.h>
 
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
+#include "data/pcd.hpp"
+#include "ros_io/bag.hpp"
+#include "ros_io/convert.hpp"
 #include "test_util.hpp"
 
 namespace glidr {
@@ -94,6 +98,25 @@ struct BadInputs {
   std::filesystem::path root;
 };
 
+/// PCD files and bags gone wrong: a body cut short, a compressed body that is not LZF, text
+/// named .bag, a real bag cut in half, a bag with two PointCloud2 topics.
+void make_pcd_and_bag_inputs(const std::filesystem::path& root) {
+  const auto real = data::read_bin(scan0());
+  data::write_pcd(root / "real.pcd", real);
+  test::write_bytes(root / "truncated.pcd", slurp(root / "real.pcd").substr(0, 4000));
+  test::write_bytes(root / "corrupt.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nDATA binary_compressed\n" + std::string("\x05\0\0\0\x18\0\0\0", 8) +
+                                              std::string("\x40\xff\0\0\0", 5));
+  test::write_bytes(root / "text.bag", "not a bag at all\n");
+  std::filesystem::create_directories(root / "seq-truncated-pcd" / "velodyne");
+  std::filesystem::copy_file(root / "truncated.pcd", root / "seq-truncated-pcd" / "velodyne" / "000000.pcd");
+  ros_io::sequence_to_bag(test::kitti_sample(), root / "real.bag", {});
+  test::write_bytes(root / "cut.bag", slurp(root / "real.bag").substr(0, 300000));
+  ros_io::BagWriter two(root / "two.bag");
+  two.write("/a", {100000000, "v", Scan(real.begin(), real.begin() + 1000)});
+  two.write("/b", {100000000, "v", Scan(real.begin(), real.begin() + 1000)});
+  two.commit();
+}
+
 struct Case {
   std::string what;    // the class of bad input
   std::string args;    // the command line, with IN/ for the inputs and OUT/ for the output folder
@@ -110,9 +133,11 @@ std::string expand(std::string text, const BadInputs& in, const std::filesystem:
   return text;
 }
 
-void run_cases(const std::vector<Case>& cases) {
+/// Runs the cases on BadInputs and, when given, the inputs `extra` makes beside them.
+void run_cases(const std::vector<Case>& cases, const std::function<void(const std::filesystem::path&)>& extra = {}) {
   TempDir dir;
   const BadInputs in(dir);
+  if (extra) extra(in.root);
   const auto out = dir / "out";
   std::filesystem::create_directories(out / "kept");
   test::write_bytes(out / "kept" / "earlier-result.txt", "an earlier run's output\n");
@@ -155,6 +180,43 @@ TEST(BadInput, ScanAndLabelFiles) {
       {"unwritable picture beside a writable image", "project --in SCAN --out OUT/ri.npy --png /proc/glidr-no/ri.png", 1, "ri.png"},
       {"an image too large to hold", "project --in SCAN --out OUT/ri.npy --width 2000000000", 2, "--height/--width"},
   });
+}
+
+TEST(BadInput, PcdFilesAndBags) {
+  std::vector<Case> cases = {
+      {"truncated PCD", "info IN/truncated.pcd", 1, "truncated.pcd: PCD body is truncated"},
+      {"truncated PCD", "convert --in IN/truncated.pcd --out OUT/a.bin", 1, "truncated.pcd"},
+      {"corrupt compressed PCD", "convert --in IN/corrupt.pcd --out OUT/a.bin", 1, "corrupt.pcd"},
+      {"empty scan to PCD", "convert --in IN/empty.bin --out OUT/a.pcd", 1, "empty.bin"},
+      {"truncated PCD in a sequence", "odometry --in IN/seq-truncated-pcd --out OUT/poses.txt", 1, "000000.pcd: PCD body is truncated"},
+      {"--source for a bag", "odometry --in IN/real.bag --source static", 2, "--source"},
+      {"not a bag", "convert --in IN/text.bag --out OUT/seq", 1, "text.bag: not a readable ROS bag"},
+      {"truncated bag", "convert --in IN/cut.bag --out OUT/seq", 1, "cut.bag"},
+      {"truncated bag", "odometry --in IN/cut.bag", 1, "cut.bag"},
+      {"missing bag", "odometry --in IN/none.bag", 1, "none.bag"},
+      {"several PointCloud2 topics and no --topic", "odometry --in IN/two.bag", 1, "several sensor_msgs/PointCloud2 topics (/a, /b)"},
+      {"a topic not in the bag", "convert --in IN/two.bag --topic /c --out OUT/seq", 1, "no topic /c"},
+      {"--topic for a folder", "odometry --in KITTI --topic /points", 2, "--topic"},
+      {"--topic and --frame-id for scans", "convert --in SCAN --out OUT/a.ply --topic /points", 2, "--topic"},
+      {"--frame-id reading a bag", "convert --in IN/real.bag --out OUT/seq --frame-id v", 2, "--frame-id"},
+      {"a sequence to a file", "convert --in KITTI --out OUT/a.ply", 2, "converts to a .bag"},
+      {"a bag to a file", "convert --in IN/real.bag --out OUT/a.bin", 2, "converts to a sequence folder"},
+      {"unwritable bag", "convert --in KITTI --out /proc/glidr-no/a.bag", 1, "a.bag"},
+  };
+#ifdef GLIDR_HAS_TORCH
+  cases.insert(cases.end(), {
+      {"corrupt compressed PCD", "augment --model MODEL --in IN/corrupt.pcd --out OUT/a", 1, "corrupt.pcd: PCD compressed body is corrupt"},
+      {"--topic for a scan", "augment --model MODEL --in SCAN --out OUT/a --topic /points", 2, "--topic"},
+      {"a bag output with pictures", "augment --model MODEL --in IN/real.bag --out OUT/a.bag --png", 1, "a.bag: a bag holds no png/"},
+      {"range images to a bag", "augment --model MODEL --in IN/good.npy --out OUT/a.bag", 1, "not a bag"},
+      {"several PointCloud2 topics and no --topic", "augment --model MODEL --in IN/two.bag --out OUT/a.bag", 1, "two.bag"},
+      {"a topic not in the bag", "augment --model MODEL --in IN/two.bag --topic /c --out OUT/a", 1, "no topic /c"},
+      {"unwritable bag", "augment --model MODEL --in IN/real.bag --out /proc/glidr-no/a.bag", 1, "a.bag"},
+      {"unknown SLAM input", "ros --slam-points everything", 2, "--slam-points"},
+      {"negative master timeout", "ros --master-timeout -1", 2, "--master-timeout"},
+  });
+#endif
+  run_cases(cases, make_pcd_and_bag_inputs);
 }
 
 TEST(BadInput, ArraysAndSequences) {
@@ -286,7 +348,9 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"no sequence ids", "slam-eval --data IN/empty-dir", 2, "--sequences"},
       {"sequence ids for a real sequence", "slam-eval --kitti IN/empty-dir --sequences 00", 2, "--sequences"},
       {"unknown deskew setting", "slam-eval --kitti IN/empty-dir --deskew sometimes", 2, "--deskew"},
-      {"real sequence without poses", "slam-eval --kitti KITTI", 1, "poses.txt"},
+      {"a real sequence too short to judge", "slam-eval --kitti KITTI", 1, "judged from frame 20"},
+      {"a missing bag", "slam-eval --kitti IN/none.bag", 1, "none.bag: no such file"},
+      {"--topic for a folder", "slam-eval --kitti KITTI --topic /points", 2, "--topic"},
   });
 }
 

@@ -227,6 +227,18 @@ TEST(Pcd, BadFilesAreRefusedNamingTheFileAndTheProblem) {
   append<std::uint32_t>(bad_reference, std::uint32_t(m.field_major.size()));
   bad_reference += std::string{char(1 << 5), char(200), char(0)};  // 200 bytes back at the start
   refused("corrupt.pcd", compressed + bad_reference, "corrupt");
+  // 5 compressed bytes cannot hold 60 million points: refused before 720 MB are allocated for them.
+  std::string tiny;
+  append<std::uint32_t>(tiny, 5);
+  append<std::uint32_t>(tiny, 60000000u * 12);
+  refused("claims.pcd", header("x y z", "4 4 4", "F F F", 60000000, 1, "binary_compressed") + tiny + std::string(5, '\0'), "cannot unpack");
+  std::string many = "FIELDS";
+  for (int i = 0; i < 9000; ++i) many += " f" + std::to_string(i);
+  many += "\nSIZE";
+  for (int i = 0; i < 9000; ++i) many += " 8";
+  many += "\nTYPE";
+  for (int i = 0; i < 9000; ++i) many += " F";
+  refused("wide.pcd", many + "\nWIDTH 1\nDATA binary\n", "point of over 65536 bytes");
 }
 
 }  // namespace

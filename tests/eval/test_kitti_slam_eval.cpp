@@ -4,7 +4,9 @@
 
 #include "core/error.hpp"
 #include "eval/kitti_slam_eval.hpp"
+#include "data/sequence.hpp"
 #include "odometry/sequence_runner.hpp"
+#include "ros_io/convert.hpp"
 #include "test_util.hpp"
 
 namespace glidr::eval {
@@ -67,10 +69,50 @@ TEST(KittiSlamEval, MethodsAreEachModelInputUnderEachDeskewSetting) {
             (std::vector<std::string>{"dense+deskew", "raw+deskew", "m/masked+deskew", "m/hybrid+deskew"}));
 }
 
-TEST(KittiSlamEval, MissingPosesOrTooFewFramesToJudgeFailNamingTheSequence) {
+TEST(KittiSlamEval, WithoutPosesTheDenseOdometryIsTheReferenceAndABagScoresAsItsFolder) {
+  test::TempDir dir;
+  const auto source = data::open_sequence(test::kitti_frames());
+  std::filesystem::create_directories(dir / "seq" / "velodyne");  // the scans alone: no poses, no calib
+  for (std::size_t i = 0; i < kFrames; ++i) std::filesystem::copy_file(source.scans[i], dir / "seq" / "velodyne" / source.scans[i].filename());
+  ros_io::sequence_to_bag(dir / "seq", dir / "seq.bag", {});
   KittiSlamOptions options;
-  options.sequence = test::kitti_sample();  // scans and labels, no poses
-  EXPECT_ERROR_MENTIONS(kitti_slam_evaluate(options), "poses.txt");
+  options.judge_from = kJudgeFrom;
+  options.deskew = {false};
+  options.sequence = dir / "seq";
+  const auto folder = kitti_slam_evaluate(options).at("seq");
+  options.sequence = dir / "seq.bag";
+  const auto bag = kitti_slam_evaluate(options).at("seq");
+  // The oracle: glidr odometry's runner on the dense and the sparse scans, the sparse scored
+  // against the dense from the judged frame on.
+  odometry::SequenceRunOptions o;
+  o.sequence = dir / "seq";
+  const auto dense = odometry::run_sequence(o);
+  o.image = data::ImageOptions::sparse(options.sensor);
+  const auto sparse = odometry::run_sequence(o);
+  const auto cut = [](const odometry::Trajectory& t) { return odometry::Trajectory(t.begin() + kJudgeFrom, t.end()); };
+  const auto expected = odometry::score_trajectory(cut(sparse.poses), cut(dense.poses));
+  for (const auto* result : {&folder, &bag}) {
+    const auto& raw = result->at("raw").trajectory;
+    EXPECT_NEAR(raw.ate.rmse_m, expected.ate.rmse_m, 1e-9);
+    EXPECT_NEAR(raw.gap_rms_m, expected.gap_rms_m, 1e-9);
+    EXPECT_NEAR(raw.distance_m, odometry::path_length_m(cut(sparse.poses)), 1e-9);
+    EXPECT_NEAR(raw.reference_distance_m, odometry::path_length_m(cut(dense.poses)), 1e-9);
+    EXPECT_GT(raw.reference_distance_m, 5.0);  // frames 20-29 of KITTI 00: about 0.9 m a frame
+    const auto& reference = result->at("dense").trajectory;
+    EXPECT_LT(reference.ate.rmse_m, 1e-9);  // the reference against itself
+    EXPECT_EQ(reference.gap_rms_m, 0.0);
+    EXPECT_EQ(reference.distance_m, reference.reference_distance_m);
+  }
+}
+
+std::filesystem::path dir_less_bag() { return std::filesystem::temp_directory_path() / "glidr-no-such-folder" / "none.bag"; }
+
+TEST(KittiSlamEval, TooFewFramesToJudgeOrAMissingSequenceFailNamingIt) {
+  KittiSlamOptions options;
+  options.sequence = test::kitti_sample();  // three frames, no poses
+  EXPECT_ERROR_MENTIONS(kitti_slam_evaluate(options), "3 frames", "judged from frame 20");
+  options.sequence = dir_less_bag();
+  EXPECT_ERROR_MENTIONS(kitti_slam_evaluate(options), "none.bag", "no such file");
   options.sequence = test::kitti_frames();
   options.max_frames = kJudgeFrom + 1;
   EXPECT_ERROR_MENTIONS(kitti_slam_evaluate(options), "judged from frame 20");

@@ -25,6 +25,27 @@ TEST(TrajectoryMetrics, IdenticalTrajectoriesHaveNoError) {
   EXPECT_NEAR(kitti.r_err_deg_per_100m, 0.0, 1e-6);
 }
 
+TEST(TrajectoryMetrics, PathLengthAndPositionGapByHand) {
+  auto at = [](double x, double y) {
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T(0, 3) = x;
+    T(1, 3) = y;
+    return T;
+  };
+  // The reference goes 3 m then 4 m sideways; the estimate, started elsewhere, only 1 m forward.
+  const Trajectory reference = {at(0, 0), at(3, 0), at(3, 4)};
+  const Trajectory estimate = {at(10, 10), at(11, 10), at(11, 10)};
+  EXPECT_DOUBLE_EQ(path_length_m(reference), 7.0);
+  EXPECT_DOUBLE_EQ(path_length_m(estimate), 1.0);
+  // Gaps from the own first poses: 0, |(1,0) - (3,0)| = 2, |(1,0) - (3,4)| = sqrt(20).
+  EXPECT_NEAR(position_gap_rms_m(estimate, reference), std::sqrt((0.0 + 4.0 + 20.0) / 3.0), 1e-12);
+  EXPECT_EQ(position_gap_rms_m(reference, reference), 0.0);
+  const auto score = score_trajectory(estimate, reference);
+  EXPECT_DOUBLE_EQ(score.distance_m, 1.0);
+  EXPECT_DOUBLE_EQ(score.reference_distance_m, 7.0);
+  EXPECT_THROW(position_gap_rms_m(estimate, Trajectory(2, Eigen::Matrix4d::Identity())), Error);
+}
+
 TEST(TrajectoryMetrics, AteIgnoresARigidTransformOfTheEstimate) {
   const Trajectory truth = wavy_trajectory(100);
   Trajectory noisy = truth;

@@ -60,15 +60,15 @@ sensor_msgs::PointCloud2 padded_cloud(const Scan& four) {
 
 TEST(PointCloud, ToCloudThenBackIsExactWithLabels) {
   const std::vector<std::uint32_t> labels = {9, 251, 9};
-  const auto cloud = to_cloud(kCloud, 12.5, "velodyne", &labels);
+  const std::int64_t epoch_ns = 1317384506123456789;  // a KITTI raw stamp: ns a double of seconds would lose
+  const auto cloud = to_cloud(kCloud, epoch_ns, "velodyne", &labels);
   EXPECT_EQ(cloud.header.frame_id, "velodyne");
-  EXPECT_EQ(cloud.header.stamp.toSec(), 12.5);
+  EXPECT_EQ(cloud.header.stamp.toNSec(), std::uint64_t(epoch_ns));
   EXPECT_EQ(cloud.point_step, 20u);
   EXPECT_FALSE(cloud.is_dense);  // a NaN point
   const Scan back = from_cloud(cloud);
   ASSERT_EQ(back.size(), kCloud.size());
-  EXPECT_EQ(std::memcmp(back.data() + 0, kCloud.data() + 0, 16), 0);
-  EXPECT_EQ(back[1].z, -1.75f);
+  EXPECT_EQ(std::memcmp(back.data(), kCloud.data(), kCloud.size() * sizeof(PointXYZI)), 0);  // NaN's bits too
   EXPECT_TRUE(std::isnan(back[2].x));
   EXPECT_EQ(cloud_labels(cloud), labels);
   EXPECT_ERROR_MENTIONS(cloud_labels(to_cloud(kCloud, 0, "v")), "no uint32 label field");
@@ -130,7 +130,7 @@ std::filesystem::path real_sequence(const TempDir& dir, std::size_t frames) {
 TEST(Bag, RealSequenceToBagAndBackIsBitForBit) {
   TempDir dir;
   const auto seq = real_sequence(dir, 3);
-  data::write_times(seq / "times.txt", {0.0, 0.103, 0.207});
+  test::write_bytes(seq / "times.txt", "1317384506.123456\n1317384506.226\n1317384506.329\n");  // epoch stamps, as KITTI raw's
   EXPECT_EQ(sequence_to_bag(seq, dir / "scans.bag", {"/points", "lidar"}), 3u);
   BagReader reader(dir / "scans.bag");
   EXPECT_EQ(reader.topic(), "/points");
@@ -141,7 +141,10 @@ TEST(Bag, RealSequenceToBagAndBackIsBitForBit) {
   for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(read_file(back.scans[i]), read_file(original.scans[i])) << i;
   const auto times = data::read_times(back.times);
   ASSERT_EQ(times.size(), 3u);
-  EXPECT_NEAR(times[1], 0.103, 1e-9);
+  const std::string written = read_file(back.times);
+  EXPECT_EQ(written.substr(0, 17), "1317384506.123456") << written;  // to the us (a double of epoch seconds holds 0.1 us)
+  EXPECT_EQ(written.find('\n'), 20u) << written;                    // with all 9 decimals
+  EXPECT_NEAR(times[1], 1317384506.226, 1e-6);
   StampedScan scan;
   BagReader again(dir / "scans.bag", "/points");
   ASSERT_TRUE(again.next(scan));
@@ -157,7 +160,7 @@ TEST(Bag, WithoutTimesScansAreStampedAtTenHertz) {
   StampedScan scan;
   ASSERT_TRUE(reader.next(scan));
   ASSERT_TRUE(reader.next(scan));
-  EXPECT_NEAR(scan.stamp, 0.1, 1e-9);
+  EXPECT_EQ(scan.stamp_ns, 100000000);
   EXPECT_EQ(scan.frame_id, kDefaultFrame);
   EXPECT_FALSE(reader.next(scan));
 }
@@ -206,6 +209,111 @@ TEST(Bag, BadBagsAreOneLineErrorsNamingTheBag) {
   EXPECT_ERROR_MENTIONS(partial.next(scan), "partial.bag", "message 1 on /p", "partial message");
 }
 
+TEST(PointCloud, ParsedFromItsSerialisationWithEveryLengthChecked) {
+  const auto cloud = to_cloud(kCloud, 4250000000, "velodyne");
+  std::vector<std::uint8_t> bytes(::ros::serialization::serializationLength(cloud));
+  ::ros::serialization::OStream stream(bytes.data(), std::uint32_t(bytes.size()));
+  ::ros::serialization::serialize(stream, cloud);
+  const auto parsed = parse_cloud(bytes.data(), bytes.size());
+  EXPECT_EQ(parsed.header.frame_id, "velodyne");
+  EXPECT_EQ(parsed.header.stamp, cloud.header.stamp);
+  EXPECT_EQ(parsed.fields.size(), 4u);
+  EXPECT_EQ(parsed.fields[3].name, "intensity");
+  EXPECT_EQ(parsed.data, cloud.data);
+  EXPECT_EQ(parsed.point_step, 16u);
+  // The data's length, 4 bytes before its bytes and the is_dense flag, claims 4 GB: refused
+  // without allocating them.
+  auto huge = bytes;
+  const std::size_t length_at = huge.size() - 1 - cloud.data.size() - 4;
+  const std::uint32_t claim = 0xFFFFFFF0u;
+  std::memcpy(huge.data() + length_at, &claim, 4);
+  EXPECT_ERROR_MENTIONS(parse_cloud(huge.data(), huge.size()), "cut short", "4294967280 bytes wanted");
+  EXPECT_ERROR_MENTIONS(parse_cloud(bytes.data(), bytes.size() - 1), "cut short");
+  bytes.push_back(0);
+  EXPECT_ERROR_MENTIONS(parse_cloud(bytes.data(), bytes.size()), "1 bytes after its end");
+}
+
+/// `bag` with the 4 or 8 bytes of the first field `name` replaced by `value` (a field follows its
+/// 4-byte length, whose last byte is 0: "count" is then not "chunk_count").
+std::string with_field(std::string bag, const std::string& name, std::uint64_t value, std::size_t size) {
+  const std::size_t at = bag.find(std::string(1, '\0') + name + "=");
+  EXPECT_NE(at, std::string::npos) << name;
+  std::memcpy(bag.data() + at + name.size() + 2, &value, size);
+  return bag;
+}
+
+TEST(Bag, LengthsAndCountsBeyondTheFileAreRefusedBeforeRosbagReadsThem) {
+  TempDir dir;
+  sequence_to_bag(real_sequence(dir, 2), dir / "real.bag", {});
+  const std::string real = read_file(dir / "real.bag");
+  auto refused = [&](const std::string& name, const std::string& bytes, const std::string& problem) {
+    test::write_bytes(dir / name, bytes);
+    EXPECT_ERROR_MENTIONS(BagReader(dir / name), std::string(name), std::string("not a readable ROS bag"), problem);
+  };
+  refused("chunk-size.bag", with_field(real, "size", 0xFFFFFFF0u, 4), "claims 4294967280 bytes");
+  refused("index-pos.bag", with_field(real, "index_pos", real.size() - 7, 8), "index position is no record");
+  refused("unindexed.bag", with_field(real, "index_pos", 0, 8), "no index");
+  refused("conn-count.bag", with_field(real, "conn_count", 9, 4), "counts 9 connections");
+  refused("chunk-count.bag", with_field(real, "chunk_count", 100000, 4), "100000 chunks");
+  refused("index-count.bag", with_field(real, "count", 1u << 30, 4), "does not hold its count");
+  std::string header_len = real;
+  const std::uint32_t huge = 0x7FFFFFFF;
+  std::memcpy(header_len.data() + 13, &huge, 4);  // the bag header record's header length
+  refused("header-len.bag", header_len, "claims 2147483647 bytes");
+  refused("magic.bag", "#ROSBAG V1.2\n" + real.substr(13), "no '#ROSBAG V2.0' line");
+  // An index entry pointing into the middle of a message (rosbag would read from there): the top
+  // level's records walked here by their lengths to the first index record, whose first entry's
+  // offset (after its 8-byte time) is moved.
+  std::string entry = real;
+  for (std::size_t at = 13; at + 8 < entry.size();) {
+    std::uint32_t header_len = 0, data_len = 0;
+    std::memcpy(&header_len, entry.data() + at, 4);
+    std::memcpy(&data_len, entry.data() + at + 4 + header_len, 4);
+    const std::size_t data = at + 8 + header_len;
+    if (entry.substr(at + 4, header_len).find(std::string("op=\x04", 4)) != std::string::npos) {
+      std::uint32_t offset = 0;
+      std::memcpy(&offset, entry.data() + data + 8, 4);
+      offset += 3;
+      std::memcpy(entry.data() + data + 8, &offset, 4);
+      break;
+    }
+    at = data + data_len;
+  }
+  ASSERT_NE(entry, real) << "no index record found";
+  refused("entry.bag", entry, "points at no message of its chunk");
+  EXPECT_EQ(BagReader(dir / "real.bag").size(), 2u);  // the checks pass a real bag
+}
+
+TEST(Bag, CompressedChunksAreCheckedAndReadAlike) {
+  TempDir dir;
+  const auto seq = real_sequence(dir, 2);
+  const auto scans = data::open_sequence(seq);
+  for (const auto compression : {rosbag::compression::LZ4, rosbag::compression::BZ2}) {
+    const auto path = dir / (compression == rosbag::compression::LZ4 ? "lz4.bag" : "bz2.bag");
+    {
+      rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
+      bag.setCompression(compression);
+      for (std::size_t i = 0; i < 2; ++i) bag.write("/points", ::ros::Time(1 + i), to_cloud(data::read_bin(scans.scans[i]), std::int64_t(1 + i) * 1000000000, "v"));
+    }
+    BagReader reader(path);
+    StampedScan scan;
+    for (std::size_t i = 0; i < 2; ++i) {
+      ASSERT_TRUE(reader.next(scan)) << path;
+      EXPECT_EQ(read_file(scans.scans[i]), std::string(reinterpret_cast<const char*>(scan.points.data()), scan.points.size() * 16)) << path;
+    }
+    // A compressed chunk that claims more than it unpacks to.
+    std::string bytes = read_file(path);
+    const std::size_t at = bytes.find(std::string(1, '\0') + "size=");
+    ASSERT_NE(at, std::string::npos);
+    std::uint32_t size = 0;
+    std::memcpy(&size, bytes.data() + at + 6, 4);
+    size += 100;
+    std::memcpy(bytes.data() + at + 6, &size, 4);
+    test::write_bytes(dir / "wrong-size.bag", bytes);
+    EXPECT_ERROR_MENTIONS(BagReader(dir / "wrong-size.bag"), std::string("wrong-size.bag"), std::string("does not decompress to its size"));
+  }
+}
+
 TEST(Bag, AFailedConversionLeavesNoBagNorTemporary) {
   TempDir dir;
   const auto seq = real_sequence(dir, 2);
@@ -217,6 +325,18 @@ TEST(Bag, AFailedConversionLeavesNoBagNorTemporary) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out.bag"));
   EXPECT_ERROR_MENTIONS(bag_to_sequence(dir / "missing.bag", dir / "back", {}), "missing.bag", "no such file");
   EXPECT_FALSE(std::filesystem::exists(dir / "back"));
+  // A bag whose second message is cut short: no shorter sequence is left, no temporary either.
+  {
+    auto partial = to_cloud(kCloud, 2, "v");
+    partial.data.resize(20);
+    rosbag::Bag bag(dir.path().string() + "/partial.bag", rosbag::bagmode::Write);
+    bag.write("/p", ::ros::Time(1), to_cloud(kCloud, 1, "v"));
+    bag.write("/p", ::ros::Time(2), partial);
+  }
+  EXPECT_ERROR_MENTIONS(bag_to_sequence(dir / "partial.bag", dir / "back", {}), "partial.bag", "message 1");
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) EXPECT_EQ(entry.path().filename().string().find("back"), std::string::npos);
+  data::write_times(seq / "times.txt", {0.0, -1.0});
+  EXPECT_ERROR_MENTIONS(sequence_to_bag(seq, dir / "out.bag", {}), "times.txt", "no bag stamp");
 }
 
 }  // namespace

@@ -6,9 +6,6 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <signal.h>
-#include <sys/socket.h>
-#include <netinet/in.h>
-#include <arpa/inet.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -21,6 +18,7 @@
 #include "data/sequence.hpp"
 #include "ros_io/bag.hpp"
 #include "ros_io/convert.hpp"
+#include "ros_io/loopback.hpp"
 #include "ros_io/point_cloud.hpp"
 #include "test_util.hpp"
 
@@ -29,20 +27,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using test::TempDir;
-
-/// A free TCP port on 127.0.0.1 (the kernel's choice, released again for roscore to take).
-int free_loopback_port() {
-  const int s = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  ::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t size = sizeof a;
-  ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &size);
-  ::close(s);
-  return ntohs(a.sin_port);
-}
 
 std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -107,7 +91,7 @@ bool eventually(Done done, std::chrono::milliseconds timeout) {
 class RosEnvironment {
  public:
   RosEnvironment(const RosEnvironment&) = delete;
-  explicit RosEnvironment(const TempDir& dir) : dir_(dir), port_(free_loopback_port()) {
+  explicit RosEnvironment(const TempDir& dir) : dir_(dir), port_(ros_io::free_loopback_port()) {
     std::filesystem::create_directories(dir / "ros_home");
     env_ = "env ROS_MASTER_URI=http://127.0.0.1:" + std::to_string(port_) + " ROS_IP=127.0.0.1 ROS_HOME=" + (dir / "ros_home").string() + " ";
   }
@@ -208,14 +192,14 @@ TEST(RosNode, PublishesWhatAugmentWritesOutlivesTheBagAndTheMasterAndSkipsBadMes
   {
     // Bad messages first (a cloud without z, an empty one, NaN only, a partial message), then good ones.
     const Scan nan_only(100, {NAN, NAN, NAN, 0.f});
-    auto no_z = ros_io::to_cloud(Scan(10, {1.f, 2.f, 3.f, 0.f}), 1, "velodyne");
+    auto no_z = ros_io::to_cloud(Scan(10, {1.f, 2.f, 3.f, 0.f}), 1000000000, "velodyne");
     no_z.fields.erase(no_z.fields.begin() + 2);
-    auto partial = ros_io::to_cloud(Scan(10, {1.f, 2.f, 3.f, 0.f}), 3, "velodyne");
+    auto partial = ros_io::to_cloud(Scan(10, {1.f, 2.f, 3.f, 0.f}), 3000000000, "velodyne");
     partial.data.resize(50);
     rosbag::Bag bad((dir / "bad.bag").string(), rosbag::bagmode::Write);
     bad.write("/velodyne_points", ::ros::Time(1), no_z);
-    bad.write("/velodyne_points", ::ros::Time(1.5), ros_io::to_cloud({}, 1.5, "velodyne"));
-    bad.write("/velodyne_points", ::ros::Time(2), ros_io::to_cloud(nan_only, 2, "velodyne"));
+    bad.write("/velodyne_points", ::ros::Time(1.5), ros_io::to_cloud({}, 1500000000, "velodyne"));
+    bad.write("/velodyne_points", ::ros::Time(2), ros_io::to_cloud(nan_only, 2000000000, "velodyne"));
     bad.write("/velodyne_points", ::ros::Time(3), partial);
     bad.close();
   }
@@ -238,7 +222,8 @@ TEST(RosNode, PublishesWhatAugmentWritesOutlivesTheBagAndTheMasterAndSkipsBadMes
   EXPECT_EQ(report["skipped"]["unreadable clouds"], 2) << report.dump();  // no z; the partial message
   EXPECT_EQ(report["skipped"]["empty clouds"], 1) << report.dump();
   EXPECT_EQ(report["skipped"]["clouds without a finite point"], 1) << report.dump();
-  EXPECT_EQ(report["received"].get<int>(), report["processed"].get<int>() + report["dropped"].get<int>() + 4) << report.dump();
+  EXPECT_EQ(report["received"].get<int>(), report["processed"].get<int>() + report["dropped"].get<int>() + 4 + report["pending"].get<int>())
+      << report.dump();
   const std::string err = read_text(dir / "node.err");
   EXPECT_EQ(err.find("skipping empty clouds"), err.rfind("skipping empty clouds"));  // logged once a kind
 }
