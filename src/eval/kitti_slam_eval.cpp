@@ -123,9 +123,10 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
                             rigidity[m / settings].rigidity_m(), pipelines[m].empty_frames()};
   }
   if (!options.png_dir.empty()) {
-    const std::string title = "KITTI sequence " + id + ", frames " + std::to_string(options.judge_from) + "-" + std::to_string(frames - 1) +
+    const std::string title = (dense_reference ? "Sequence " : "KITTI sequence ") + id + ", frames " + std::to_string(options.judge_from) + "-" + std::to_string(frames - 1) +
                               (dense_reference ? ", aligned to the dense scans' odometry" : ", aligned to the ground truth");
-    write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), title, result[id], names, judged);
+    write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), title, result[id], names, judged,
+                           dense_reference ? "reference: dense odometry" : "ground truth");
   }
   if (png_folder) png_folder->keep();
   return result;

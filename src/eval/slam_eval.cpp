@@ -143,7 +143,7 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
 }
 
 void write_trajectories_png(const std::filesystem::path& png, const std::string& title, const std::map<std::string, SlamScore>& scores,
-                            const std::vector<std::string>& methods, const odometry::Trajectory& truth) {
+                            const std::vector<std::string>& methods, const odometry::Trajectory& truth, const std::string& reference) {
   std::vector<odometry::NamedTrajectory> pictures;
   for (std::size_t m = 0; m < methods.size(); ++m) {
     // More methods than colours: spread them over the colour map instead (no two alike).
@@ -151,7 +151,7 @@ void write_trajectories_png(const std::filesystem::path& png, const std::string&
     pictures.push_back({methods[m], scores.at(methods[m]).trajectory.aligned, colour});
   }
   if (png.has_parent_path()) std::filesystem::create_directories(png.parent_path());
-  data::write_png(png, odometry::trajectories_picture(pictures, &truth, title));
+  data::write_png(png, odometry::trajectories_picture(pictures, &truth, title, 800, reference));
 }
 
 nlohmann::json to_json(const SlamResult& result) {

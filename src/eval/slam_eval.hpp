@@ -74,10 +74,11 @@ std::vector<std::string> slam_methods(const SlamEvalOptions& options);
 /// Progress on stderr; one-line errors for a missing sequence, labels or poses, or a checkpoint.
 SlamResult slam_evaluate(const SlamEvalOptions& options);
 
-/// One bird's-eye picture of `methods`' aligned trajectories over the ground truth, under `title`
-/// (folders made).
+/// One bird's-eye picture of `methods`' aligned trajectories over the reference (`truth`, named
+/// `reference` in the legend), under `title` (folders made).
 void write_trajectories_png(const std::filesystem::path& png, const std::string& title, const std::map<std::string, SlamScore>& scores,
-                            const std::vector<std::string>& methods, const odometry::Trajectory& truth);
+                            const std::vector<std::string>& methods, const odometry::Trajectory& truth,
+                            const std::string& reference = "ground truth");
 
 nlohmann::json to_json(const SlamResult& result);
 /// The paper's two tables, ATE and RPE (translation / rotation), then KITTI drift and rigidity: a

@@ -89,7 +89,7 @@ data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* 
 }
 
 data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimates, const Trajectory* ground_truth,
-                                    const std::string& title, int size) {
+                                    const std::string& title, int size, const std::string& reference) {
   if (size < 64) throw Error("trajectories_picture: size must be at least 64 pixels");
   data::RgbImage image(size, size, {255, 255, 255});
   std::vector<const Trajectory*> all = {ground_truth};
@@ -104,7 +104,7 @@ data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimate
     data::draw_text(image, 10, 30 + 16 * int(k), estimates[k].name, estimates[k].colour, 2);
   }
   data::draw_text(image, 10, 10, title, {0, 0, 0}, 2);
-  if (ground_truth) data::draw_text(image, 10, 30 + 16 * int(estimates.size()), "ground truth", {150, 150, 150}, 2);
+  if (ground_truth) data::draw_text(image, 10, 30 + 16 * int(estimates.size()), reference, {150, 150, 150}, 2);
   if (!estimates.empty() && !estimates[0].poses.empty()) draw_start(image, f, estimates[0].poses[0]);
   return image;
 }

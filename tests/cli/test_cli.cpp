@@ -62,6 +62,33 @@ TEST(Cli, ConvertRoundTripsThroughPlyAndNpy) {
   EXPECT_GT(data::read_bin(dir / "b.bin").size(), 40000u);
 }
 
+TEST(Cli, RealPcdFilesConvertAugmentAndMakeABag) {
+  TempDir dir;
+  const auto pcd = std::filesystem::path(GLIDR_SHARED_DIR) / "data" / "pcd-kitti-raw";
+  ASSERT_EQ(glidr("convert --in " + (pcd / "000000000.pcd").string() + " --out " + (dir / "a.bin").string(), dir).exit_code, 0);
+  EXPECT_EQ(data::read_bin(dir / "a.bin").size(), 119978u);  // the header's count, not the file's trailing bytes
+  ASSERT_EQ(glidr("convert --in " + (dir / "a.bin").string() + " --out " + (dir / "a.pcd").string(), dir).exit_code, 0);
+  ASSERT_EQ(glidr("convert --in " + (dir / "a.pcd").string() + " --out " + (dir / "b.bin").string(), dir).exit_code, 0);
+  EXPECT_EQ(data::read_bin(dir / "b.bin").size(), 119978u);
+#ifdef GLIDR_HAS_TORCH
+  // The real PCL file as a user's scan: its points are stored laser by laser, as KITTI raw's.
+  const auto run = glidr("augment --in " + (pcd / "000000001.pcd").string() + " --out " + (dir / "out").string() + " --json", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j["frames_by_elevation"], 0);
+  EXPECT_EQ(data::read_labels(dir / "out" / "labels" / "000000001.label").size(), j["points_in"].get<std::size_t>());
+  EXPECT_GT(j["points_in"].get<std::size_t>(), 100000u);
+  EXPECT_GT(j["points_out"].get<std::size_t>(), 1000u);
+  // A folder of PCD files is a sequence, and becomes a bag.
+  std::filesystem::create_directories(dir / "seq" / "velodyne");
+  for (const char* name : {"000000000.pcd", "000000001.pcd"}) std::filesystem::copy_file(pcd / name, dir / "seq" / "velodyne" / name);
+  ASSERT_EQ(glidr("convert --in " + (dir / "seq").string() + " --out " + (dir / "pcd.bag").string(), dir).exit_code, 0);
+  const auto odometry = glidr("odometry --in " + (dir / "pcd.bag").string() + " --json", dir);
+  ASSERT_EQ(odometry.exit_code, 0) << odometry.err;
+  EXPECT_EQ(nlohmann::json::parse(odometry.out)["frames"], 2);
+#endif
+}
+
 TEST(Cli, BadInputsFailWithOneLineNamingTheFile) {
   TempDir dir;
   test::write_bytes(dir / "cut.bin", std::string(33, '\1'));
