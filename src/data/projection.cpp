@@ -242,6 +242,16 @@ ImageOptions ImageOptions::sparse(const std::string& sensor) {
   return o;
 }
 
+Scan sparse_scan_or_by_elevation(const Scan& scan, const ImageOptions& options, std::string& why) {
+  why.clear();
+  try {
+    return sparse_scan(scan, options);
+  } catch (const ScanOrderError& e) {
+    why = e.what();
+    return sparse_scan(scan, options.by_elevation());
+  }
+}
+
 ImageOptions ImageOptions::by_elevation() const {
   ImageOptions o = *this;
   if (o.sensor.rows_from_scan_order) o.sensor = sensor_profile("hdl64");

@@ -122,6 +122,11 @@ NodeImage to_node_image(const RangeImage& image);
 Scan sparse_scan(const Scan& scan, const ImageOptions& options, const std::vector<std::uint32_t>* labels = nullptr,
                  std::vector<std::uint32_t>* sparse_labels = nullptr);
 
+/// sparse_scan; where `options`' rows come from the point order and the scan's lasers are not
+/// found there (ScanOrderError: a partial scan), sparse_scan by elevation (by_elevation()), with
+/// the refusal in `why`; `why` is cleared otherwise.
+Scan sparse_scan_or_by_elevation(const Scan& scan, const ImageOptions& options, std::string& why);
+
 /// A range image from a [3, H, W] xyz array. A pixel whose x, y, z are all 0 has no return;
 /// otherwise point_index is the pixel index. Non-finite pixels are treated as no return.
 RangeImage from_xyz_chw(const float* xyz, int height, int width);

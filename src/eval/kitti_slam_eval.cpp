@@ -9,7 +9,6 @@
 #include "core/progress.hpp"
 #include "data/kitti.hpp"
 #include "data/pcd.hpp"
-#include "data/scan_order.hpp"
 #include "data/sequence.hpp"
 #include "odometry/preprocessing.hpp"
 #include "odometry/rigidity.hpp"
@@ -24,17 +23,6 @@ std::vector<std::string> base_methods(const KittiSlamOptions& options) {
   std::vector<std::string> names = {"dense", "raw"};
   for (auto& name : model_input_names(options.models, options.slam_points)) names.push_back(std::move(name));
   return names;
-}
-
-/// The scan as the sparse methods see it; a frame whose lasers its order does not give (a partial
-/// scan) is projected by elevation, with a warning naming it.
-Scan sparse_or_by_elevation(const Scan& scan, const data::ImageOptions& sparse, const std::string& name) {
-  try {
-    return data::sparse_scan(scan, sparse);
-  } catch (const data::ScanOrderError& e) {
-    std::fprintf(stderr, "slam-eval: warning: %s: projected by elevation (%s)\n", name.c_str(), e.what());
-    return data::sparse_scan(scan, sparse.by_elevation());
-  }
 }
 
 odometry::Trajectory from(const odometry::Trajectory& poses, std::size_t first) {
@@ -108,7 +96,9 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
       scan = data::read_scan(sequence->scans[i]);
     }
     run(0, scan, i);
-    run(1, naming(name, [&] { return sparse_or_by_elevation(scan, sparse, name); }), i);
+    std::string why;
+    run(1, naming(name, [&] { return data::sparse_scan_or_by_elevation(scan, sparse, why); }), i);
+    if (!why.empty()) std::fprintf(stderr, "slam-eval: warning: %s: projected by elevation (%s)\n", name.c_str(), why.c_str());
     std::size_t base = 2;
     for (const auto& points : naming(name, [&] { return models.slam_inputs(scan, options.slam_points); }))
       run(base++, points, i);

@@ -8,7 +8,6 @@
 #include "core/progress.hpp"
 #include "data/kitti.hpp"
 #include "data/pcd.hpp"
-#include "data/scan_order.hpp"
 #include "ros_io/bag.hpp"
 
 namespace glidr::odometry {
@@ -20,12 +19,10 @@ nlohmann::json number_or_null(double v, bool valid) { return valid ? nlohmann::j
 /// A scan as options' image sees it; a frame whose lasers its point order does not give (a
 /// partial scan) is projected by elevation, with a warning naming it, so that the run goes on.
 Scan sparse_frame(const Scan& scan, const data::ImageOptions& image, const std::string& name) {
-  try {
-    return data::sparse_scan(scan, image);
-  } catch (const data::ScanOrderError& e) {
-    std::fprintf(stderr, "odometry: warning: %s: projected by elevation (%s)\n", name.c_str(), e.what());
-    return data::sparse_scan(scan, image.by_elevation());
-  }
+  std::string why;
+  Scan sparse = data::sparse_scan_or_by_elevation(scan, image, why);
+  if (!why.empty()) std::fprintf(stderr, "odometry: warning: %s: projected by elevation (%s)\n", name.c_str(), why.c_str());
+  return sparse;
 }
 
 }  // namespace
