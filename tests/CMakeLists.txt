@@ -47,6 +47,7 @@ if(GLIDR_WITH_TORCH)
   # The live node against a real roscore, rosbag play and rosbag record (loopback only).
   glidr_test(ros_node SOURCES ros_node/test_node.cpp DEPS glidr_ros_io glidr_data)
   add_dependencies(test_ros_node glidr)
+  target_compile_definitions(test_ros_node PRIVATE GLIDR_ROS_PACKAGE_PATH="${PROJECT_BINARY_DIR}/ros")  # apps/glidr lays it out
   glidr_test(augment SOURCES augment/test_augment.cpp augment/test_augment_bag.cpp DEPS glidr_augment glidr_model)
   target_precompile_headers(test_augment PRIVATE <torch/torch.h>)
   glidr_test(eval SOURCES eval/test_eval.cpp eval/test_kitti_slam_eval.cpp DEPS glidr_eval glidr_pairs glidr_sim)

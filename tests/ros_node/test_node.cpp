@@ -228,6 +228,21 @@ TEST(RosNode, PublishesWhatAugmentWritesOutlivesTheBagAndTheMasterAndSkipsBadMes
   EXPECT_EQ(err.find("skipping empty clouds"), err.rfind("skipping empty clouds"));  // logged once a kind
 }
 
+TEST(RosNode, TheLaunchFileStartsTheNodeWithItsParameters) {
+  TempDir dir;
+  const RosEnvironment ros(dir);
+  auto core = ros.roscore("roscore");
+  Child launch(ros.prefix() + "ROS_PACKAGE_PATH=" + GLIDR_ROS_PACKAGE_PATH + " roslaunch glidr glidr.launch input:=/points slam_points:=hybrid",
+               dir / "launch.out", dir / "launch.err");
+  // output="screen": the node's stderr is roslaunch's.
+  ASSERT_TRUE(eventually([&] { return read_text(dir / "launch.err").find("/points -> /glidr/static") != std::string::npos; }, 60s))
+      << read_text(dir / "launch.out") << read_text(dir / "launch.err");
+  EXPECT_EQ(std::system((ros.prefix() + "rosparam get /glidr/slam_points | grep -qx hybrid").c_str()), 0);
+  launch.signal(SIGINT);
+  EXPECT_EQ(launch.wait(30s), 0);
+  EXPECT_NE(read_text(dir / "launch.err").find("scans received"), std::string::npos) << read_text(dir / "launch.err");  // its shutdown report
+}
+
 TEST(RosNode, NoMasterOrOneThatStaysAwayIsOneLineAndExitOne) {
   TempDir dir;
   const RosEnvironment ros(dir);
