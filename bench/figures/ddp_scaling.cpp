@@ -1,11 +1,13 @@
 // ddp_scaling_2x1 and ddp_allreduce_ms (issue 18): `glidr train` on a town-tiny data set as one
 // process of one thread and as two ranks of one thread each (--nproc 2), at the same global batch
 // of 8, each a fresh process of the given binary. Throughput is the trainer's own scans/s over the
-// epoch (neither start-up nor validation); the pair of runs is measured twice, alternating, and
-// each configuration's best kept.
+// epoch (neither start-up nor validation); five pairs of runs, back to back and their order
+// alternating, give the median of their ratios (and each pair's, ddp_scaling_2x1_pairs).
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 #include <iostream>
 
 #include "bench/figures/model_workloads.hpp"
@@ -44,25 +46,39 @@ nlohmann::json ddp_figures(const std::filesystem::path& glidr) {
   sim.frames = 24;
   std::cerr << "bench: ddp_scaling_2x1 (simulating its data) ...\n";
   sim::simulate(sim);
-  double one = 0, two = 0, allreduce = 0;
-  for (int round = 0; round < 2; ++round) {
-    const auto single = train_once(glidr, root / "data", root / "one", "");
-    const auto group = train_once(glidr, root / "data", root / "two", "--nproc 2");
+  // Interleaved pairs, their order alternating, the figure the median of the pairs' ratios: a
+  // machine whose speed drifts moves both runs of a pair alike (a best-of-each ratio drifted by a
+  // third across runs of the same code).
+  constexpr int kPairs = 5;
+  std::vector<double> ratios, ones, twos, allreduces;
+  for (int pair = 0; pair < kPairs; ++pair) {
+    nlohmann::json single, group;
+    for (int k = 0; k < 2; ++k) {
+      if ((k == 0) == (pair % 2 == 0))
+        single = train_once(glidr, root / "data", root / "one", "");
+      else
+        group = train_once(glidr, root / "data", root / "two", "--nproc 2");
+    }
     if (single.is_null() || group.is_null()) {
       std::cerr << "bench: ddp_scaling_2x1: a training run failed\n";
       std::filesystem::remove_all(root);
       return figures;
     }
-    one = std::max(one, single["last"]["scans_per_s"].get<double>());
-    const double rate = group["last"]["scans_per_s"].get<double>();
-    if (rate > two) allreduce = group["allreduce_ms"].get<double>();
-    two = std::max(two, rate);
+    ones.push_back(single["last"]["scans_per_s"].get<double>());
+    twos.push_back(group["last"]["scans_per_s"].get<double>());
+    allreduces.push_back(group["allreduce_ms"].get<double>());
+    ratios.push_back(twos.back() / ones.back());
   }
   std::filesystem::remove_all(root);
-  figures["ddp_scaling_2x1"] = two / one;
-  figures["ddp_allreduce_ms"] = allreduce;
-  figures["ddp_scans_per_s_1x1"] = one;
-  figures["ddp_scans_per_s_2x1"] = two;
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  figures["ddp_scaling_2x1"] = median(ratios);
+  figures["ddp_scaling_2x1_pairs"] = ratios;
+  figures["ddp_allreduce_ms"] = median(allreduces);
+  figures["ddp_scans_per_s_1x1"] = median(ones);
+  figures["ddp_scans_per_s_2x1"] = median(twos);
   return figures;
 }
 
