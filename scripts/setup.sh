@@ -23,6 +23,7 @@ packages=(
   ros-core python3-rosbag                                     # roscore and rosbag play for the node's tests
   libbz2-dev                                                  # bag_check: bz2 chunks (lz4 through roslz4)
   liblzf-dev                                                  # PCD tests: an independent LZF compressor
+  python3-pil                                                 # experiments/camera_mask: the mask in camera frames
 )
 
 missing=()
