@@ -43,8 +43,9 @@ void register_ros(CLI::App& app) {
     }
     std::size_t skipped = 0;
     for (const auto& [kind, n] : report.skipped) skipped += n;
-    std::fprintf(stderr, "glidr ros: %zu scans received, %zu processed, %zu dropped, %zu skipped; latency %.1f ms median, %.1f ms p95\n",
-                 report.received, report.processed, report.dropped, skipped, j["latency_ms"]["median"].get<double>(),
+    std::fprintf(stderr,
+                 "glidr ros: %zu scans received, %zu processed, %zu dropped, %zu skipped, %zu pending; latency %.1f ms median, %.1f ms p95\n",
+                 report.received, report.processed, report.dropped, skipped, report.pending, j["latency_ms"]["median"].get<double>(),
                  j["latency_ms"]["p95"].get<double>());
   });
 }

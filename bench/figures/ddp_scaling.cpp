@@ -70,15 +70,16 @@ nlohmann::json ddp_figures(const std::filesystem::path& glidr) {
     ratios.push_back(twos.back() / ones.back());
   }
   std::filesystem::remove_all(root);
-  const auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
-  figures["ddp_scaling_2x1"] = median(ratios);
+  // The median pair: its ratio is the figure, and its own rates and all-reduce stand beside it.
+  std::vector<std::size_t> order(ratios.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ratios[a] < ratios[b]; });
+  const std::size_t m = order[order.size() / 2];
+  figures["ddp_scaling_2x1"] = ratios[m];
   figures["ddp_scaling_2x1_pairs"] = ratios;
-  figures["ddp_allreduce_ms"] = median(allreduces);
-  figures["ddp_scans_per_s_1x1"] = median(ones);
-  figures["ddp_scans_per_s_2x1"] = median(twos);
+  figures["ddp_allreduce_ms"] = allreduces[m];
+  figures["ddp_scans_per_s_1x1"] = ones[m];
+  figures["ddp_scans_per_s_2x1"] = twos[m];
   return figures;
 }
 

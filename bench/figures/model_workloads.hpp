@@ -53,7 +53,7 @@ nlohmann::json python_overhead_ms(const std::filesystem::path& checkpoint, int r
 /// ddp_scaling_2x1: `glidr` (this binary) training as 2 ranks x 1 thread over 1 process x 1 thread
 /// at the same global batch, the median over five interleaved pairs of runs (each pair's ratio in
 /// ddp_scaling_2x1_pairs), and ddp_allreduce_ms, one step's gradient all-reduce (with
-/// ddp_scans_per_s_1x1 and _2x1, medians; nulls when a run failed). bench/figures/ddp_scaling.cpp.
+/// ddp_scans_per_s_1x1 and _2x1, those of the median pair; nulls when a run failed). bench/figures/ddp_scaling.cpp.
 nlohmann::json ddp_figures(const std::filesystem::path& glidr);
 
 /// ros_latency_ms (median) and ros_latency_p95_ms: `glidr ros` (this binary) on 30 real scans played

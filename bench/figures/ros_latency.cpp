@@ -18,11 +18,11 @@ namespace {
 
 // $1 glidr, $2 bag, $3 folder, $4 port. Every wait is bounded; the servers it starts are ended
 // (roslaunch starts the master and rosout in process groups of their own: killed by their logs).
-constexpr const char* kScript = R"(export ROS_MASTER_URI=http://127.0.0.1:$4 ROS_IP=127.0.0.1 ROS_HOME=$3/ros_home
+constexpr const char* kScript = R"(export ROS_MASTER_URI=http://127.0.0.1:$4 ROS_IP=127.0.0.1 ROS_HOME="$3"/ros_home
 roscore -p $4 >/dev/null 2>&1 & core=$!
 for i in $(seq 100); do rosparam get /run_id >/dev/null 2>&1 && break; sleep 0.2; done
-"$1" ros input:=/velodyne_points --threads 2 --json >$3/report.json 2>$3/node.err & node=$!
-for i in $(seq 300); do grep -q -- '-> /glidr/static' $3/node.err && break; sleep 0.2; done
+"$1" ros input:=/velodyne_points --threads 2 --json >"$3"/report.json 2>"$3"/node.err & node=$!
+for i in $(seq 300); do grep -q -- '-> /glidr/static' "$3"/node.err && break; sleep 0.2; done
 rosbag play -q -d 2 "$2" >/dev/null 2>&1
 sleep 1
 stop() { kill -INT $1; for i in $(seq 100); do kill -0 $1 2>/dev/null || break; sleep 0.2; done; kill -KILL $1 2>/dev/null; wait $1; }
@@ -47,15 +47,16 @@ nlohmann::json ros_figures(const std::filesystem::path& glidr) {
     const int port = ros_io::free_loopback_port();
     const std::string command = "bash '" + (root / "run.sh").string() + "' '" + glidr.string() + "' '" + (root / "scans.bag").string() + "' '" +
                                 root.string() + "' " + std::to_string(port) + " 2>/dev/null";
-    if (port > 0 && std::system(command.c_str()) == 0) {
-      const auto report = nlohmann::json::parse(std::ifstream(root / "report.json"));
+    nlohmann::json report;
+    if (port > 0 && std::system(command.c_str()) == 0) report = nlohmann::json::parse(std::ifstream(root / "report.json"));
+    if (!report.is_null() && report["received"].get<int>() > 0) {
       figures["ros_latency_ms"] = report["latency_ms"]["median"];
       figures["ros_latency_p95_ms"] = report["latency_ms"]["p95"];
       figures["ros_dropped"] = report["dropped"];
       figures["ros_received"] = report["received"];
       std::filesystem::remove_all(root);
     } else {
-      std::cerr << "bench: ros_latency_ms: the node's run failed (its logs are kept in " << root << ")\n";
+      std::cerr << "bench: ros_latency_ms: the node's run failed or received nothing (its logs are kept in " << root << ")\n";
     }
   } catch (const std::exception& e) {
     std::cerr << "bench: ros_latency_ms: " << e.what() << "\n";

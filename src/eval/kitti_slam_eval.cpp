@@ -90,7 +90,7 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
     const std::string name = bag ? options.sequence.string() + " message " + std::to_string(i) : sequence->scans[i].string();
     Scan scan;
     if (bag) {
-      reader->next(message);
+      if (!reader->next(message)) fail(options.sequence, "ends before its message " + std::to_string(i));
       scan = std::move(message.points);
     } else {
       scan = data::read_scan(sequence->scans[i]);

@@ -45,7 +45,6 @@ struct KittiSegmentErrors {
 KittiSegmentErrors kitti_segment_errors(const Trajectory& estimate, const Trajectory& ground_truth,
                                         std::size_t step_frames = 10);
 
-/// All three against one ground truth, and the estimate aligned onto it (for pictures).
 /// How far a trajectory went: the sum of its frame-to-frame translations, metres.
 double path_length_m(const Trajectory& poses);
 
@@ -54,6 +53,8 @@ double path_length_m(const Trajectory& poses);
 /// estimate falls, which alignment would hide when it barely moves.
 double position_gap_rms_m(const Trajectory& estimate, const Trajectory& reference);
 
+/// All three against one ground truth, the distances and the gap, and the estimate aligned onto
+/// it (for pictures).
 struct TrajectoryScore {
   std::size_t frames = 0;
   double distance_m = 0, reference_distance_m = 0;  // path_length_m of each

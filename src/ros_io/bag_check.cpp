@@ -20,7 +20,9 @@ namespace {
 // The ops of bag v2.0 records.
 constexpr std::uint8_t kMessageData = 0x02, kBagHeader = 0x03, kIndexData = 0x04, kChunk = 0x05, kChunkInfo = 0x06, kConnection = 0x07;
 constexpr std::uint32_t kMaxHeader = 1u << 24;  // a connection's message definition is a few kB
-constexpr std::uint32_t kMaxChunk = 1u << 30;   // rosbag's chunks are 768 kB unless asked otherwise
+// rosbag's chunks are 768 kB unless asked otherwise, or one message larger than that (a scan of
+// 120,000 points: 2 to 4 MB); what a chunk claims is allocated before it is decompressed.
+constexpr std::uint32_t kMaxChunk = 1u << 28;
 
 struct Record {
   std::uint64_t at = 0;  // the record's offset in the file
@@ -121,7 +123,8 @@ T field(const BagFile& bag, const Record& r, const std::string& name) {
 }
 
 /// A chunk's records, uncompressed: message data and connections, each inside the chunk. Returns
-/// the offsets of its message records (the index's entries must point at them).
+/// the offsets of its message and connection records (the index's entries must point at one:
+/// rosbag reads on past a connection record to the message after it).
 std::set<std::uint32_t> check_chunk(BagFile& bag, const Record& chunk) {
   const auto size = field<std::uint32_t>(bag, chunk, "size");
   const auto compression = chunk.fields.find("compression");
@@ -152,6 +155,7 @@ std::set<std::uint32_t> check_chunk(BagFile& bag, const Record& chunk) {
       messages.insert(std::uint32_t(m.at));
     } else if (m.op == kConnection) {
       parse_fields(data.substr(m.data_at, m.data_len), m.data_at, bag.bad_fn());
+      messages.insert(std::uint32_t(m.at));
     } else {
       bag.bad("a record of op " + std::to_string(m.op) + " inside " + where);
     }

@@ -38,9 +38,12 @@ std::size_t sequence_to_bag(const std::filesystem::path& sequence, const std::fi
   return files.frames();
 }
 
-std::size_t bag_to_sequence(const std::filesystem::path& bag, const std::filesystem::path& sequence, const BagOptions& options) {
+std::size_t bag_to_sequence(const std::filesystem::path& bag, const std::filesystem::path& out, const BagOptions& options) {
   BagReader reader(bag, options.topic);
   std::error_code ec;
+  auto sequence = std::filesystem::absolute(out, ec).lexically_normal();  // "seq/" and "./seq" name seq
+  if (sequence.filename().empty()) sequence = sequence.parent_path();
+  if (ec || sequence == sequence.root_path()) fail_io(out, "is no folder to write a sequence into");
   if (std::filesystem::exists(sequence, ec) && !std::filesystem::is_empty(sequence, ec)) fail_io(sequence, "exists and is not empty");
   // Written beside, and renamed into place whole: a bag that fails half way leaves no shorter sequence.
   const auto parent = sequence.has_parent_path() ? sequence.parent_path() : std::filesystem::path(".");
@@ -52,7 +55,9 @@ std::size_t bag_to_sequence(const std::filesystem::path& bag, const std::filesys
       if (!path.empty()) std::filesystem::remove_all(path, ignored);
     }
   } cleanup{temporary};
-  if (!std::filesystem::create_directories(temporary / "velodyne", ec) || ec) fail_io(sequence, "cannot create: " + ec.message());
+  std::filesystem::remove_all(temporary, ec);  // a temporary a killed run of this pid left
+  std::filesystem::create_directories(temporary / "velodyne", ec);
+  if (ec || !std::filesystem::is_directory(temporary / "velodyne")) fail_io(sequence, "cannot create: " + ec.message());
   std::vector<std::int64_t> stamps;
   Progress progress("convert", reader.size());
   StampedScan scan;

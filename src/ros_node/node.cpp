@@ -172,8 +172,9 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
   connections.open(nh, with_odometry, latest, report);
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  std::fprintf(stderr, "glidr ros: %s -> %s, %s%s (model %s)\n", nh.resolveName("input").c_str(), augment::kStaticTopic, augment::kMaskTopic,
-               with_odometry ? ", /glidr/odometry" : "", model.empty() ? augment::default_model().c_str() : model.c_str());
+  std::fprintf(stderr, "glidr ros: %s -> %s (%s), %s%s (model %s)\n", nh.resolveName("input").c_str(), augment::kStaticTopic,
+               augment::slam_points_name(which).c_str(), augment::kMaskTopic, with_odometry ? ", /glidr/odometry" : "",
+               model.empty() ? augment::default_model().c_str() : model.c_str());
 
   // A master that went away and came back between two checks has another run id.
   const auto run_id = [] {
@@ -187,9 +188,10 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
   while (ros::ok() && (options.max_messages == 0 || report.processed < options.max_messages)) {
     if (Clock::now() - master_checked > std::chrono::seconds(1)) {  // the master's health, once a second
       master_checked = Clock::now();
-      const std::string run = ros::master::check() ? run_id() : std::string();
-      const bool up = !run.empty();
-      if (up && !master_gone && run != master_run) {  // restarted between two checks
+      const bool up = ros::master::check();
+      const std::string run = up ? run_id() : std::string();
+      if (up && !master_gone && !run.empty() && master_run.empty()) master_run = run;  // a master sets its run id after it starts
+      if (up && !master_gone && !run.empty() && run != master_run) {  // restarted between two checks
         master_gone = true;
         std::fprintf(stderr, "glidr ros: warning: the ROS master at %s was restarted\n", ros::master::getURI().c_str());
       }
@@ -205,9 +207,9 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
                     std::to_string(int(options.master_timeout_s)) + " s");
       } else if (up && master_gone) {
         master_gone = false;
-        master_run = run;
+        master_run = run;  // empty until the new master has set it
         connections.open(nh, with_odometry, latest, report);
-        if (!connections.statics || !connections.input) throw Error("could not register with the ROS master at " + ros::master::getURI());
+        if (!connections.input) throw Error("could not subscribe to input at the ROS master at " + ros::master::getURI());
         ++report.reconnects;
         std::fprintf(stderr, "glidr ros: the ROS master is back; topics registered again\n");
       }

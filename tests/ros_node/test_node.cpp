@@ -237,7 +237,7 @@ TEST(RosNode, TheLaunchFileStartsTheNodeWithItsParameters) {
   // output="screen": the node's stderr is roslaunch's.
   ASSERT_TRUE(eventually([&] { return read_text(dir / "launch.err").find("/points -> /glidr/static") != std::string::npos; }, 60s))
       << read_text(dir / "launch.out") << read_text(dir / "launch.err");
-  EXPECT_EQ(std::system((ros.prefix() + "rosparam get /glidr/slam_points | grep -qx hybrid").c_str()), 0);
+  EXPECT_NE(read_text(dir / "launch.err").find("-> /glidr/static (hybrid)"), std::string::npos) << read_text(dir / "launch.err");  // the node took it
   launch.signal(SIGINT);
   EXPECT_EQ(launch.wait(30s), 0);
   EXPECT_NE(read_text(dir / "launch.err").find("scans received"), std::string::npos) << read_text(dir / "launch.err");  // its shutdown report
