@@ -30,7 +30,6 @@ double since_ms(std::chrono::steady_clock::time_point start) {
 
 /// One frame of a run over raw scans: from a sequence folder, a lone scan or a bag.
 struct Frame {
-  std::filesystem::path source;  // what a message names: the scan's file, or the bag
   std::string name;              // the frame in messages: the file, or "BAG message I"
   std::string stem;              // its outputs' file name: the scan's stem, or the message index
   StampedScan scan;
@@ -78,12 +77,10 @@ class Frames {
     std::snprintf(stem, sizeof stem, "%06zu", index_);
     if (bag_) {
       if (!bag_->next(frame.scan)) fail(options_.in, "ends before its message " + std::to_string(index_));
-      frame.source = options_.in;
       frame.name = options_.in.string() + " message " + std::to_string(index_);
       frame.stem = stem;
       frame.labels.clear();
     } else {
-      frame.source = scans_[index_];
       frame.name = scans_[index_].string();
       frame.stem = scans_[index_].stem().string();
       frame.scan.points = data::read_scan(scans_[index_]);
