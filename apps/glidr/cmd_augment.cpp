@@ -45,8 +45,12 @@ void register_augment(CLI::App& app) {
                   "lies in front of the augmented static scan")
       ->capture_default_str();
   cmd->add_option("--mask-objects", flags->mask_objects,
-                  "vote: each object of the non-ground points (voxel-connected) takes its majority's label, made dynamic "
-                  "as a whole only if it is shaped like a road vehicle; none: each point's own test")
+                  "vote: each object of the non-ground points (voxel-connected) is dynamic as a whole if most of its "
+                  "points are and it is shaped like a road vehicle, else static; shape: every object shaped like a road "
+                  "vehicle is dynamic (no network; a baseline); none: each point's own test")
+      ->capture_default_str();
+  cmd->add_option("--mask-voxel", options->mask.objects.voxel,
+                  "Metres: the voxels that join an object's points (for 64 beams; sparser scans need more)")
       ->capture_default_str();
   cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-frames", run->max_frames, "Only the first N frames (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -66,7 +70,8 @@ void register_augment(CLI::App& app) {
       throw CLI::ValidationError("--mask-support", e.what());
     }
     try {
-      o.mask.objects.vote = mask::object_vote_from_name(flags->mask_objects);
+      o.mask.objects.voxel = mask::object_voxel(o.mask.objects.voxel, "--mask-voxel");
+      o.mask.objects.rule = mask::object_rule_from_name(flags->mask_objects);
     } catch (const Error& e) {
       throw CLI::ValidationError("--mask-objects", e.what());
     }

@@ -54,14 +54,15 @@ AugmentResult to_result(const augment::Augmented& a) {
 }
 
 std::unique_ptr<augment::Augmenter> make_augmenter(std::optional<std::filesystem::path> model, int threads, float tau, const std::string& sensor,
-                                                   const std::string& mask_support, const std::string& mask_objects) {
+                                                   const std::string& mask_support, const std::string& mask_objects, float mask_voxel) {
   if (threads < 0) throw Error("Augmenter: threads must not be negative");
   if (!(std::isfinite(tau) && tau > 0)) throw Error("Augmenter: tau must be a finite number > 0");
   augment::AugmentOptions options;
   options.threads = threads;
   options.mask.tau = tau;
   options.mask.input_support = mask::input_support_from_name(mask_support);
-  options.mask.objects.vote = mask::object_vote_from_name(mask_objects);
+  options.mask.objects.rule = mask::object_rule_from_name(mask_objects);
+  options.mask.objects.voxel = mask::object_voxel(mask_voxel, "Augmenter: mask_voxel");
   options.image.sensor = data::sensor_profile(sensor);
   const auto path = model ? *model : augment::default_model();
   py::gil_scoped_release release;
@@ -101,11 +102,14 @@ void bind_augment(py::module_& m) {
   py::class_<augment::Augmenter>(m, "Augmenter", "GLiDR at inference: a raw scan in, the augmented static scan and the mask out.")
       .def(py::init(&make_augmenter), py::arg("model") = py::none(), py::arg("threads") = 0, py::arg("tau") = 1.0f,
            py::arg("sensor") = "hdl64-rings", py::arg("mask_support") = "input", py::arg("mask_objects") = "vote",
+           py::arg("mask_voxel") = mask::ObjectVoteOptions{}.voxel,
            "model: a checkpoint or an ensemble manifest (.json; default: $GLIDR_MODEL, else the shipped "
            "models/glidr-sparse-town/model.pt); threads: 0 for all "
            "cores; tau: the mask threshold (metres along the ray); sensor: hdl64-rings (KITTI's raw scans, rows from the point order: points in their recorded order), hdl64 (rows by elevation), vlp16 or sim-hdl64; mask_support: input (a "
            "point is dynamic only where the network's input is dynamic too) or none; mask_objects: vote (each object of the non-ground "
-           "points takes its majority's label, dynamic as a whole only if shaped like a road vehicle) or none.")
+           "points is dynamic as a whole if most of its points are and it is shaped like a road vehicle, else static), shape (every "
+           "object shaped like a road vehicle is dynamic: no network, a baseline) or none; mask_voxel: metres, the voxels that join "
+           "an object's points (for 64 beams).")
       .def_property_readonly("height", &augment::Augmenter::height)
       .def_property_readonly("width", &augment::Augmenter::width)
       .def(

@@ -191,8 +191,11 @@ def test_augmenter_takes_a_named_model_and_refuses_bad_ones(tmp_path):
         glidr.Augmenter(sensor="hdl1000")
     with pytest.raises(ValueError, match="'labels' is not one of input, none"):
         glidr.Augmenter(mask_support="labels")
-    with pytest.raises(ValueError, match="'majority' is not one of vote, none"):
+    with pytest.raises(ValueError, match="'majority' is not one of vote, shape, none"):
         glidr.Augmenter(mask_objects="majority")
+    for voxel in (0, 50, float("nan")):
+        with pytest.raises(ValueError, match="mask_voxel: the object voxel must be between 0.05 and 5 metres"):
+            glidr.Augmenter(mask_voxel=voxel)
 
 
 def test_an_ensemble_manifest_is_a_model_and_a_bad_one_raises(tmp_path):

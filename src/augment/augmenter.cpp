@@ -114,10 +114,9 @@ Augmented Augmenter::finish(const data::RangeImage& sparse, const Scan& points, 
     at.u.push_back(float(p % std::size_t(a.input.width)));
     at.v.push_back(float(p / std::size_t(a.input.width)));
   }
-  // Without the object voting: the sparse image's nodes are metres apart, too far for its 0.4 m
-  // voxels, and the SLAM inputs were measured with each node's own test (docs/RESULTS.md).
+  // Without the object voting: the sparse image's nodes are metres apart, too far for its voxels, and the SLAM inputs were measured with each node's own test (docs/RESULTS.md).
   mask::MaskOptions node_options = options_.mask;
-  node_options.objects.vote = false;
+  node_options.objects.rule = mask::ObjectRule::None;
   const auto node_mask = mask::dynamic_mask(nodes, at, static_scan, node_options);
   a.input_intensity.assign(sparse.intensity.begin(), sparse.intensity.end());
   a.node_labels.assign(a.input.valid.size(), mask::kUnlabelled);

@@ -36,10 +36,10 @@ struct EvalOptions {
   std::vector<ModelSpec> models;
   metrics::MetricOptions metrics;
   /// On the sparse image's own nodes, without the object voting (made for raw scans, whose points
-  /// its 0.4 m voxels connect; the 16 x 128 nodes are metres apart), as in the paper.
+  /// its voxels connect; the 16 x 128 nodes are metres apart), as in the paper.
   mask::MaskOptions mask = [] {
     mask::MaskOptions m;
-    m.objects.vote = false;
+    m.objects.rule = mask::ObjectRule::None;
     return m;
   }();
   double changed_m = 0.1;

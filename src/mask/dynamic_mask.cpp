@@ -121,7 +121,11 @@ DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, 
       mask.labels[i] = kStaticLabel;
     }
   }
-  if (options.objects.vote) {
+  if (options.objects.rule == ObjectRule::Shape) {  // the network aside: the shape guard decides
+    for (std::size_t i = 0; i < scan.size(); ++i)
+      if (!ground[i] && mask.labels[i] == kStaticLabel) mask.labels[i] = kDynamicLabel;
+  }
+  if (options.objects.rule != ObjectRule::None) {
     vote_objects(scan, mask.labels, ground, options.objects);
     mask.dynamic = std::size_t(std::count(mask.labels.begin(), mask.labels.end(), kDynamicLabel));
   }

@@ -1,11 +1,13 @@
 #pragma once
 // Label-free ground removal by a grid height test: the x-y plane is cut into square cells, the
 // local ground height of a cell is the lowest point within `radius_cells` cells of it (so a cell
-// covered by a car roof still sees the road around the car), and a point is ground when it lies
+// covered by a car roof still sees the road around the car; optionally, a cell's lowest point far
+// under its neighbours' is set aside first as a reflection), and a point is ground when it lies
 // less than `max_height` above its cell's local ground height. Slopes up to about
 // max_height / (radius_cells * cell) are followed; curbs and the lowest parts of walls are
 // ground too, which is harmless for the mask (they are static).
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "data/kitti.hpp"
@@ -16,6 +18,10 @@ struct GroundOptions {
   float cell = 1.0f;         // metres
   int radius_cells = 2;      // the local ground height looks this many cells around
   float max_height = 0.3f;   // metres above the local ground height
+  /// metres: a cell's lowest point this far under the median lowest point of its occupied
+  /// neighbours (three or more) is taken for a reflection (a shiny tanker's returns mirrored under
+  /// the road), and the cell takes that median; infinite: every cell keeps its lowest point
+  float max_drop = std::numeric_limits<float>::infinity();
 };
 
 /// Each point's local ground height, z metres in the scan's frame; NaN for non-finite points and

@@ -27,10 +27,18 @@ std::int32_t find(std::vector<std::int32_t>& parent, std::int32_t a) {
 
 }  // namespace
 
-bool object_vote_from_name(const std::string& name) {
-  if (name == "vote") return true;
-  if (name == "none") return false;
-  throw Error("mask objects: '" + name + "' is not one of vote, none");
+ObjectRule object_rule_from_name(const std::string& name) {
+  if (name == "none") return ObjectRule::None;
+  if (name == "vote") return ObjectRule::Vote;
+  if (name == "shape") return ObjectRule::Shape;
+  throw Error("mask objects: '" + name + "' is not one of vote, shape, none");
+}
+
+float object_voxel(float metres, const std::string& what) {
+  if (!(std::isfinite(metres) && metres >= 0.05f && metres <= 5.f)) {
+    throw Error(what + ": the object voxel must be between 0.05 and 5 metres, not " + std::to_string(metres));
+  }
+  return metres;
 }
 
 std::vector<std::int32_t> object_ids(const Scan& scan, const std::vector<std::uint8_t>& member, float voxel, std::int32_t& objects) {
@@ -82,6 +90,7 @@ void vote_objects(const Scan& scan, std::vector<std::uint32_t>& labels, const st
     throw Error("mask objects: " + std::to_string(labels.size()) + " labels and " + std::to_string(abstain.size()) +
                 " abstentions for " + std::to_string(scan.size()) + " points");
   }
+  if (options.rule == ObjectRule::None) return;
   const auto ground_height = local_ground_heights(scan, options.ground);
   const auto ground = ground_points(scan, ground_height, options.ground);
   std::vector<std::uint8_t> member(scan.size());
@@ -95,6 +104,7 @@ void vote_objects(const Scan& scan, std::vector<std::uint32_t>& labels, const st
     float top = -std::numeric_limits<float>::infinity(), ground = std::numeric_limits<float>::infinity();
   };
   std::vector<Object> stats(static_cast<std::size_t>(objects));
+  std::vector<std::vector<float>> grounds(stats.size());  // metres: each object's points' local ground heights
   for (std::size_t i = 0; i < scan.size(); ++i) {
     if (ids[i] < 0) continue;
     auto& o = stats[std::size_t(ids[i])];
@@ -106,36 +116,45 @@ void vote_objects(const Scan& scan, std::vector<std::uint32_t>& labels, const st
     o.sum += xy;
     o.outer += xy * xy.transpose();
     o.top = std::max(o.top, scan[i].z);
-    if (std::isfinite(ground_height[i])) o.ground = std::min(o.ground, ground_height[i]);
+    if (std::isfinite(ground_height[i])) grounds[std::size_t(ids[i])].push_back(ground_height[i]);
   }
-  // The principal axes of each majority-dynamic object's footprint; its extents along them below.
+  // An object's ground is the median of its points' local ground heights, not their lowest: a
+  // shiny tanker's reflections put points metres under the road in a cell or two.
+  for (std::size_t o = 0; o < stats.size(); ++o) {
+    auto& g = grounds[o];
+    if (g.empty()) continue;
+    std::nth_element(g.begin(), g.begin() + std::ptrdiff_t(g.size() / 2), g.end());
+    stats[o].ground = g[g.size() / 2];
+  }
+  // A candidate: its votes' majority dynamic (any vote, by shape alone); the principal axes of each
+  // candidate's footprint, and its extents along them, below.
+  const auto candidate = [&](const Object& s) {
+    return options.rule == ObjectRule::Shape ? s.dynamic + s.static_ > 0 : s.dynamic > s.static_;
+  };
   std::vector<Eigen::Matrix2d> axes(stats.size());
   std::vector<Eigen::Vector2d> low(stats.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity())),
       high(stats.size(), Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity()));
   for (std::size_t o = 0; o < stats.size(); ++o) {
-    if (stats[o].dynamic <= stats[o].static_) continue;
+    if (!candidate(stats[o])) continue;
     const Eigen::Vector2d mean = stats[o].sum / double(stats[o].points);
     const Eigen::Matrix2d covariance = stats[o].outer / double(stats[o].points) - mean * mean.transpose();
     axes[o] = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance).eigenvectors();
   }
   for (std::size_t i = 0; i < scan.size(); ++i) {
-    if (ids[i] < 0 || stats[std::size_t(ids[i])].dynamic <= stats[std::size_t(ids[i])].static_) continue;
+    if (ids[i] < 0 || !candidate(stats[std::size_t(ids[i])])) continue;
     const std::size_t o = std::size_t(ids[i]);
     const Eigen::Vector2d along = axes[o].transpose() * Eigen::Vector2d(scan[i].x, scan[i].y);
     low[o] = low[o].cwiseMin(along);
     high[o] = high[o].cwiseMax(along);
   }
-  std::vector<std::uint32_t> verdict(stats.size(), kUnlabelled);  // kUnlabelled: each point keeps its label
+  std::vector<std::uint32_t> verdict(stats.size(), kUnlabelled);  // kUnlabelled: no votes, each point keeps its label
   for (std::size_t o = 0; o < stats.size(); ++o) {
     const auto& s = stats[o];
-    if (s.static_ > s.dynamic) {
-      verdict[o] = kStaticLabel;
-    } else if (s.dynamic > s.static_) {
-      const Eigen::Vector2d extent = high[o] - low[o];  // minor axis first (Eigen sorts eigenvalues up)
-      const bool vehicle = extent.x() <= options.max_width && extent.y() <= options.max_length &&
-                           s.top - s.ground <= options.max_height;
-      if (vehicle) verdict[o] = kDynamicLabel;
-    }
+    if (s.dynamic + s.static_ == 0) continue;
+    const Eigen::Vector2d extent = high[o] - low[o];  // minor axis first (Eigen sorts eigenvalues up)
+    const bool vehicle = candidate(s) && extent.x() <= options.max_width && extent.y() <= options.max_length &&
+                         s.top - s.ground <= options.max_height;
+    verdict[o] = vehicle ? kDynamicLabel : kStaticLabel;
   }
   for (std::size_t i = 0; i < scan.size(); ++i) {
     if (ids[i] < 0 || labels[i] == kUnlabelled) continue;

@@ -125,7 +125,9 @@ TEST(AugmentRun, ReportsEachLabelledFramesMaskCounts) {
 
 TEST(Augmenter, WhereTheReturnHeadSeesNoStaticReturnTheInputIsDynamic) {
   test::TempDir dir;
-  Augmenter augmenter(small_model(dir, true, -10.f), {});
+  AugmentOptions per_point;  // each point's own test: the object vote makes what is not vehicle-shaped static
+  per_point.mask.objects.rule = mask::ObjectRule::None;
+  Augmenter augmenter(small_model(dir, true, -10.f), per_point);
   const auto a = augmenter.raw_scan(real_scan());
   // No pixel keeps a static point, so every point off the ground lies in front of "nothing".
   EXPECT_TRUE(a.points.empty());

@@ -96,6 +96,38 @@ TEST(Ground, FollowsAGentleSlope) {
   EXPECT_EQ(std::count(ground.begin(), ground.end(), 1), std::ptrdiff_t(slope.size()));
 }
 
+TEST(Ground, AReflectionUnderTheRoadIsSetAsideOnlyWhenAsked) {
+  // A flat road 20 x 20 m, a few points mirrored 2.2 m under it in one cell, and a sunken lane
+  // (four cells wide, 1.5 m down) that is real ground and must stay so.
+  Scan scan;
+  for (int i = -40; i < 40; ++i)
+    for (int j = -40; j < 40; ++j) {
+      const float x = i * 0.25f + 0.1f, y = j * 0.25f + 0.1f;
+      scan.push_back({x, y, x >= 4.f && x < 8.f ? kGroundZ - 1.5f : kGroundZ, 0.f});
+    }
+  const std::size_t road = scan.size();
+  for (int k = 0; k < 3; ++k) scan.push_back({-5.5f + 0.1f * k, 2.5f, kGroundZ - 2.2f, 0.f});
+  GroundOptions despiked;
+  despiked.max_drop = 1.f;
+  despiked.radius_cells = 0;
+  GroundOptions plain = despiked;
+  plain.max_drop = INFINITY;
+  const auto kept = ground_points(scan, plain), set_aside = ground_points(scan, despiked);
+  const auto in_cell = [](const PointXYZI& p) { return p.x >= -6.f && p.x < -5.f && p.y >= 2.f && p.y < 3.f; };
+  std::size_t cell_road = 0, cell_kept = 0, cell_set_aside = 0, other_set_aside = 0;
+  for (std::size_t i = 0; i < road; ++i) {
+    if (in_cell(scan[i])) {
+      ++cell_road, cell_kept += kept[i], cell_set_aside += set_aside[i];
+    } else {
+      other_set_aside += set_aside[i];
+    }
+  }
+  EXPECT_EQ(cell_road, 16u);
+  EXPECT_EQ(cell_kept, 0u);  // 2.2 m over the reflection: not ground
+  EXPECT_EQ(cell_set_aside, cell_road);
+  EXPECT_EQ(other_set_aside, road - cell_road);  // the sunken lane too
+}
+
 TEST(Ground, PointsOutOfReachOrNotFiniteAreInNoCell) {
   Scan scan = {{1.f, 1.f, kGroundZ, 0.f}, {3e9f, 1.f, kGroundZ - 5.f, 0.f}, {1.f, NAN, kGroundZ, 0.f}, {1.2f, 1.f, INFINITY, 0.f}};
   const auto heights = local_ground_heights(scan);

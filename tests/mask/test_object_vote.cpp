@@ -80,7 +80,7 @@ void add_box(Scan& scan, float x0, float x1, float y0, float y1, float z0, float
       }
 }
 
-TEST(VoteObjects, AVehicleShapedMajorityTakesItsObjectAndOtherShapesKeepTheirPoints) {
+TEST(VoteObjects, AVehicleShapedMajorityTakesItsObjectAndEveryOtherObjectIsStatic) {
   constexpr float ground = -1.7f;
   Scan scan;
   std::vector<std::size_t> first;  // where each part begins
@@ -112,17 +112,58 @@ TEST(VoteObjects, AVehicleShapedMajorityTakesItsObjectAndOtherShapesKeepTheirPoi
   EXPECT_EQ(labels[first[1]], kUnlabelled);
   EXPECT_EQ(count(1, kDynamicLabel), size(1) - 1);
   EXPECT_EQ(count(2, kStaticLabel), size(2));
-  EXPECT_TRUE(std::equal(labels.begin() + std::ptrdiff_t(first[3]), labels.begin() + std::ptrdiff_t(first[4]),
-                         before.begin() + std::ptrdiff_t(first[3])));  // too wide for a vehicle
+  EXPECT_EQ(count(3, kStaticLabel), size(3));  // mostly dynamic, but too wide for a vehicle
   EXPECT_EQ(count(4, kStaticLabel), size(4));
   EXPECT_EQ(count(5, kDynamicLabel), size(5));
-  // Without the ground test the road joins every object into one, which is not vehicle-shaped,
-  // and whose majority is static.
+  // By shape alone every vehicle-shaped object is dynamic, whatever its votes; the rest static.
+  ObjectVoteOptions by_shape;
+  by_shape.rule = ObjectRule::Shape;
+  labels = before;
+  vote_objects(scan, labels, {}, by_shape);
+  EXPECT_EQ(count(0, kStaticLabel), size(0));
+  EXPECT_EQ(count(1, kDynamicLabel), size(1) - 1);
+  EXPECT_EQ(count(2, kDynamicLabel), size(2));
+  EXPECT_EQ(count(3, kStaticLabel), size(3));
+  EXPECT_EQ(count(4, kStaticLabel), size(4));
+  EXPECT_EQ(count(5, kDynamicLabel), size(5));
+  // No rule leaves every label as it was.
+  ObjectVoteOptions none;
+  none.rule = ObjectRule::None;
+  labels = before;
+  vote_objects(scan, labels, {}, none);
+  EXPECT_EQ(labels, before);
+  // Without the ground test the road joins every object into one (at 0.4 m voxels, which bridge
+  // the 0.4 m gap under the objects), which is not vehicle-shaped, and whose majority is static.
   ObjectVoteOptions no_ground;
   no_ground.ground.max_height = -1.f;
+  no_ground.voxel = 0.4f;
   labels = before;
   vote_objects(scan, labels, {}, no_ground);
   EXPECT_EQ(std::count(labels.begin(), labels.end(), kDynamicLabel), 0);
+}
+
+TEST(VoteObjects, ALorryOverAReflectionIsStillAVehicle) {
+  constexpr float ground = -1.7f;
+  Scan scan;
+  add_box(scan, -10.f, 10.f, -10.f, 10.f, ground, ground);                // the road
+  const std::size_t lorry = scan.size();
+  add_box(scan, 2.1f, 9.9f, 3.f, 5.5f, ground + 0.4f, ground + 3.8f);      // 7.8 x 2.5 x 3.8 m
+  const std::size_t end = scan.size();
+  // Mirrored 2.5 m under the road, in five of the eight 2 m cells under the lorry.
+  for (const auto& [cx, cy] : std::vector<std::pair<int, int>>{{1, 1}, {1, 2}, {2, 2}, {3, 1}, {4, 2}})
+    for (int k = 0; k < 3; ++k) scan.push_back({2.f * cx + 0.9f + 0.1f * k, 2.f * cy + 1.f, ground - 2.5f, 0.f});
+  std::vector<std::uint32_t> labels(scan.size(), kStaticLabel);
+  for (std::size_t i = lorry; i < end; ++i) labels[i] = i % 3 ? kDynamicLabel : kStaticLabel;
+  const auto before = labels;
+  vote_objects(scan, labels);
+  EXPECT_EQ(std::count(labels.begin() + std::ptrdiff_t(lorry), labels.begin() + std::ptrdiff_t(end), kDynamicLabel),
+            std::ptrdiff_t(end - lorry));
+  // Measured from the reflections (most of its points' cells) it is 6.3 m high: too tall.
+  ObjectVoteOptions lowest_point;
+  lowest_point.ground.max_drop = INFINITY;
+  labels = before;
+  vote_objects(scan, labels, {}, lowest_point);
+  EXPECT_EQ(std::count(labels.begin() + std::ptrdiff_t(lorry), labels.begin() + std::ptrdiff_t(end), kDynamicLabel), 0);
 }
 
 TEST(VoteObjects, RestoresACorruptedTrueMaskOnARealFrame) {
@@ -144,7 +185,7 @@ TEST(VoteObjects, RestoresACorruptedTrueMaskOnARealFrame) {
   vote_objects(scan, labels, ground);
   voted.add(labels, truth);
   EXPECT_LT(corrupted.iou(), 0.5);
-  // The parked cars whole again (one merged with a bush), the scattered alarms gone: 0.39 -> 0.74.
+  // The parked cars whole again, the scattered alarms gone: 0.39 -> 0.79.
   EXPECT_GT(voted.iou(), 0.7);
   EXPECT_GT(voted.precision(), corrupted.precision() + 0.2);
   EXPECT_GT(voted.recall(), corrupted.recall() + 0.2);
@@ -159,9 +200,12 @@ TEST(VoteObjects, RejectsBadInput) {
   std::int32_t objects = 0;
   EXPECT_THROW(object_ids(scan, std::vector<std::uint8_t>(2, 1), 0.4f, objects), Error);
   EXPECT_THROW(object_ids(scan, std::vector<std::uint8_t>(3, 1), 0.f, objects), Error);
-  EXPECT_THROW(object_vote_from_name("majority"), Error);
-  EXPECT_TRUE(object_vote_from_name("vote"));
-  EXPECT_FALSE(object_vote_from_name("none"));
+  EXPECT_THROW(object_rule_from_name("majority"), Error);
+  EXPECT_EQ(object_rule_from_name("vote"), ObjectRule::Vote);
+  EXPECT_EQ(object_rule_from_name("shape"), ObjectRule::Shape);
+  EXPECT_EQ(object_rule_from_name("none"), ObjectRule::None);
+  for (float bad : {0.f, 0.04f, 5.5f, -1.f, NAN, INFINITY}) EXPECT_THROW(object_voxel(bad, "voxel"), Error) << bad;
+  EXPECT_EQ(object_voxel(0.2f, "voxel"), 0.2f);
 }
 
 }  // namespace
