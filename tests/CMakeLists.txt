@@ -27,7 +27,7 @@ glidr_test(topo SOURCES topo/test_topo.cpp topo/test_levelset.cpp DEPS glidr_top
 if(GLIDR_WITH_TORCH)
   glidr_test(model SOURCES model/test_model.cpp model/test_feature_knn.cpp model/test_loss.cpp model/test_batchnorm.cpp model/test_dslr.cpp model/test_topoae.cpp model/test_moves.cpp DEPS glidr_model)
   target_precompile_headers(test_model PRIVATE <torch/torch.h>)
-  glidr_test(train SOURCES train/test_train.cpp train/test_clutter.cpp train/test_distributed.cpp train/test_dslr_train.cpp DEPS glidr_train glidr_sim)
+  glidr_test(train SOURCES train/test_train.cpp train/test_recipe.cpp train/test_clutter.cpp train/test_distributed.cpp train/test_dslr_train.cpp DEPS glidr_train glidr_sim)
   target_precompile_headers(test_train PRIVATE <torch/torch.h>)
   add_dependencies(test_train glidr)
 endif()

@@ -4,19 +4,22 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <map>
 
 #include "commands.hpp"
 #include "core/error.hpp"
 #include "train/distributed.hpp"
+#include "train/recipe.hpp"
 #include "train/trainer.hpp"
 
 namespace glidr::cli {
 
 void register_train(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train GLiDR (or a baseline) on paired dynamic/static range images");
+  // The flags' values; each given flag overrides the recipe's option (its config.json key below).
   auto config = std::make_shared<train::TrainOptions>();
   struct Flags {
-    std::string data, out, norm = "scan", topo = "paper";
+    std::string data, out, recipe = train::kDefaultRecipe, norm = "scan", topo = "paper";
     bool no_topo = false, no_return_head = false, resume = false, json = false;
     int nproc = 1;
     double dist_timeout = 30;
@@ -24,17 +27,21 @@ void register_train(CLI::App& app) {
   auto flags = std::make_shared<Flags>();
   cmd->add_option("--data", flags->data, "Pair data: a simulator output, or a folder with train/ and val/ pair sets")->required();
   cmd->add_option("--out", flags->out, "Run folder (checkpoints, losses.csv, losses.png)")->required();
-  cmd->add_option("--epochs", config->epochs, "Epochs")->capture_default_str();
-  cmd->add_option("--batch", config->batch, "Scans per batch")->capture_default_str();
+  cmd->add_option("--recipe", flags->recipe,
+                  "The options to start from: a shipped recipe (recipes/NAME.json: glidr-sparse-town, the shipped model's; paper, "
+                  "the paper's; one per shipped model) or a recipe file (.json); the flags given override it")
+      ->capture_default_str();
+  // Defaults shown below are TrainOptions' own; the recipe's options replace them where it sets one.
+  auto* epochs = cmd->add_option("--epochs", config->epochs, "Epochs");
+  cmd->add_option("--batch", config->batch, "Scans per batch");
   auto* lr = cmd->add_option("--lr", config->lr, "Adam learning rate")->capture_default_str();
   auto* weight_decay = cmd->add_option("--weight-decay", config->weight_decay, "Adam weight decay")->capture_default_str();
   auto* min_lr = cmd->add_option("--min-lr", config->min_lr, "Cosine annealing floor")->capture_default_str();
-  cmd->add_option("--height,--beams", config->net.height, "Input image rows (16 sparse, 64 dense)")->capture_default_str();
+  cmd->add_option("--height,--beams", config->net.height, "Input image rows (16 sparse, 64 dense; default: the recipe's)");
   cmd->add_option("--width", config->net.width, "Input image columns")->capture_default_str();
   cmd->add_option("--arch", config->net.arch,
                   "glidr, cnn (the ConvNets baseline), dslr (DSLR, trained in its three stages), moves (MOVES, a latent-pair GAN with "
-                  "a triplet loss) or topoae (a topological autoencoder)")
-      ->capture_default_str();
+                  "a triplet loss) or topoae (a topological autoencoder); default: the recipe's");
   auto* stage_epochs = cmd->add_option("--stage-epochs", config->stage_epochs,
                                        "--arch dslr: epochs of its stages 1,2,3 (autoencoder, joint discriminator, adversarial), "
                                        "summing to --epochs (default: a sixth for stage 2, the rest halved)")
@@ -42,8 +49,8 @@ void register_train(CLI::App& app) {
                            ->expected(3);
   cmd->add_option("--k", config->net.k, "Neighbours per node")->capture_default_str();
   cmd->add_option("--scale", config->net.scale, "Metres per normalised unit")->capture_default_str();
-  cmd->add_flag("--residual", config->net.residual, "Predict offsets from the input (not in the paper)");
-  auto* topo = cmd->add_option("--topo", flags->topo, "Topology loss: paper, authors-code, matched or none")->capture_default_str();
+  auto* residual = cmd->add_flag("--residual", config->net.residual, "Predict offsets from the input (not in the paper)");
+  auto* topo = cmd->add_option("--topo", flags->topo, "Topology loss: paper, authors-code, matched or none (default: the recipe's)");
   cmd->add_flag("--no-topo", flags->no_topo, "L1 only: the 'Graph' ablation (--topo none)");
   cmd->add_flag("--no-return-head", flags->no_return_head, "No return/no-return output per node (the paper's network)");
   cmd->add_option("--lambda-out", config->loss.lambda_out, "Weight of L_topo(output)")->capture_default_str();
@@ -66,7 +73,7 @@ void register_train(CLI::App& app) {
   auto* init = cmd->add_option("--init", config->init,
                                "Start from this checkpoint's weights with a fresh optimiser and schedule (a fine-tune; its network "
                                "options must match the run's)");
-  cmd->add_option("--loss-norm", flags->norm, "scan (per-scan sums) or element (means)")->capture_default_str();
+  auto* norm = cmd->add_option("--loss-norm", flags->norm, "scan (per-scan sums) or element (means)")->capture_default_str();
   cmd->add_option("--max-train", config->max_train_frames, "Use at most N training frames (0: all)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-val", config->max_val_frames, "Use at most N validation frames (0: all)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", config->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -80,58 +87,87 @@ void register_train(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--json", flags->json, "Print the result as JSON");
   cmd->callback([=] {
-    train::TrainOptions c = *config;
-    const bool autoencoder = model::decodes_a_code(c.net);  // their own losses
-    if (autoencoder) {
-      const std::string arch = "--arch " + c.net.arch;
-      if (topo->count() && flags->topo != "none") throw CLI::ValidationError("--topo", arch + " has no GLiDR topology terms");
-      if (c.net.residual) throw CLI::ValidationError("--residual", arch + " reconstructs a scan from its code, not offsets");
-      if (flags->nproc > 1) throw CLI::ValidationError("--nproc", arch + " trains in one process");
+    try {
+      (void)model::parse_loss_norm(flags->norm);
+    } catch (const Error& e) {
+      throw CLI::ValidationError("--loss-norm", e.what());
+    }
+    try {
+      (void)model::parse_topology(flags->topo);
+    } catch (const Error& e) {
+      throw CLI::ValidationError("--topo", e.what());
+    }
+    // The recipe, then each flag given, by its config.json key.
+    const auto given = config->to_json();
+    nlohmann::json overrides = nlohmann::json::object();
+    std::vector<std::pair<std::string, std::string>> given_keys;  // (flag, its key) for the errors
+    for (const auto* option : cmd->get_options()) {
+      static const std::map<std::string, std::string> keys = {
+          {"--epochs", "/epochs"}, {"--batch", "/batch"}, {"--lr", "/lr"}, {"--weight-decay", "/weight_decay"},
+          {"--min-lr", "/min_lr"}, {"--height", "/net/height"}, {"--width", "/net/width"}, {"--arch", "/net/arch"},
+          {"--stage-epochs", "/stage_epochs"}, {"--k", "/net/k"}, {"--scale", "/net/scale"}, {"--residual", "/net/residual"},
+          {"--lambda-out", "/loss/lambda_out"}, {"--lambda-128", "/loss/lambda_128"}, {"--lambda-512", "/loss/lambda_512"},
+          {"--lambda-return", "/loss/lambda_return"}, {"--lambda-latent", "/loss/lambda_latent"},
+          {"--lambda-auto", "/lambda_auto"}, {"--bn-calibration", "/bn_calibration"}, {"--static-clutter", "/static_clutter"},
+          {"--clutter-poles", "/clutter_poles"}, {"--init", "/init"}, {"--max-train", "/max_train_frames"},
+          {"--max-val", "/max_val_frames"}, {"--seed", "/seed"}};
+      const auto key = keys.find(option->get_name());
+      if (key == keys.end() || !option->count()) continue;
+      const nlohmann::json::json_pointer pointer(key->second);
+      overrides[pointer] = given.at(pointer);
+      given_keys.emplace_back(option->get_name(), key->second.substr(key->second.rfind('/') + 1));
+    }
+    if (topo->count()) overrides["loss"]["topology"] = flags->topo;
+    if (flags->no_topo) overrides["loss"]["topology"] = "none";
+    if (flags->no_return_head) overrides["net"]["return_head"] = false;
+    if (norm->count()) overrides["loss"]["norm"] = flags->norm;
+    train::Recipe recipe;
+    try {  // the recipe on its own: its errors are the recipe's
+      recipe = train::read_recipe(flags->recipe);
+      (void)train::recipe_options(recipe);
+    } catch (const Error& e) {
+      throw CLI::ValidationError("--recipe", e.what());
+    }
+    train::TrainOptions c;
+    try {  // with the flags: their errors name config.json's keys
+      // The autoencoder baselines reconstruct a scan from its code: no offsets, no GLiDR topology
+      // terms (a recipe's are dropped; the flags are refused).
+      const std::string arch = train::recipe_options(recipe, overrides).net.arch;
+      if (model::decodes_a_code(train::recipe_options(recipe, overrides).net)) {
+        if (topo->count() && flags->topo != "none") throw CLI::ValidationError("--topo", "--arch " + arch + " has no GLiDR topology terms");
+        if (residual->count()) throw CLI::ValidationError("--residual", "--arch " + arch + " reconstructs a scan from its code, not offsets");
+        if (flags->nproc > 1) throw CLI::ValidationError("--nproc", "--arch " + arch + " trains in one process");
+        overrides["net"]["residual"] = false;
+        overrides["loss"]["topology"] = "none";
+      }
+      c = train::recipe_options(recipe, overrides);
+    } catch (const Error& e) {
+      const std::string message = e.what();
+      for (const auto& [flag, key] : given_keys)
+        if (message.find(key + " must be") != std::string::npos) throw CLI::ValidationError(flag, message);
+      throw CLI::ValidationError(message);
     }
     if (c.net.arch == "dslr" || c.net.arch == "moves") {  // the released code's optimisers
       for (const auto* o : {lr, weight_decay, min_lr})
         if (o->count()) throw CLI::ValidationError(o->get_name(), "does not apply to --arch " + c.net.arch + " (it uses the released code's Adam settings)");
     }
     if (c.net.arch == "dslr") {  // its stages
-      if (!stage_epochs->count() && !flags->resume) c.stage_epochs = train::dslr_default_stages(c.epochs);
+      if (c.stage_epochs.empty() && !flags->resume) c.stage_epochs = train::dslr_default_stages(c.epochs);
     } else if (stage_epochs->count()) {
       throw CLI::ValidationError("--stage-epochs", "is for --arch dslr only");
     }
     if (init->count() && flags->resume) throw CLI::ValidationError("--init", "starts a run; --resume continues one");
+    if (flags->resume && !epochs->count()) c.epochs = 0;  // the saved run's
     c.data = flags->data;
     c.out = flags->out;
-    c.net.return_head = !flags->no_return_head;
-    try {
-      c.loss.norm = model::parse_loss_norm(flags->norm);
-    } catch (const Error& e) {
-      throw CLI::ValidationError("--loss-norm", e.what());
-    }
-    try {
-      // The autoencoder baselines have no GLiDR topology terms (an explicit --topo was refused above).
-      c.loss.topology = flags->no_topo || autoencoder ? model::Topology::None : model::parse_topology(flags->topo);
-    } catch (const Error& e) {
-      throw CLI::ValidationError("--topo", e.what());
-    }
-    for (const auto& [name, value] : {std::pair{"--lambda-out", c.loss.lambda_out}, {"--lambda-128", c.loss.lambda_128},
-                                      {"--lambda-512", c.loss.lambda_512}, {"--lambda-return", c.loss.lambda_return},
-                                      {"--lambda-latent", c.loss.lambda_latent},
-                                      {"--lambda-auto", c.lambda_auto}}) {
-      if (!std::isfinite(value) || value < 0) throw CLI::ValidationError(name, "must be a finite number >= 0");
-    }
+    c.threads = config->threads;
     const bool any_topology = (c.loss.topology != model::Topology::None &&
                                (c.loss.lambda_out > 0 || c.loss.lambda_128 > 0 || c.loss.lambda_512 > 0)) ||
                               (c.net.arch == "topoae" && c.loss.lambda_latent > 0);
     if (c.lambda_auto > 0 && !any_topology) throw CLI::ValidationError("--lambda-auto", "needs a topology term (--topo, a lambda > 0)");
-    if (c.bn_calibration < 0) throw CLI::ValidationError("--bn-calibration", "must be >= 0");
-    if (c.epochs < 1 || c.batch < 1) throw CLI::ValidationError("--epochs/--batch", "must be positive");
-    if (c.net.height < 1 || c.net.width < 1) throw CLI::ValidationError("--beams/--width", "must be positive");
+    if (c.epochs < 1 && !flags->resume) throw CLI::ValidationError("--epochs", "must be positive");
     if (flags->nproc < 1) throw CLI::ValidationError("--nproc", "must be positive");
     if (!(flags->dist_timeout > 0 && flags->dist_timeout <= 86400)) throw CLI::ValidationError("--dist-timeout", "must be in (0, 86400] s");
-    try {  // the bounds of config.json's reader, which the run's checkpoints must pass (named by its keys)
-      (void)train::TrainOptions::from_json(c.to_json(), "the training flags");
-    } catch (const Error& e) {
-      throw CLI::ValidationError(e.what());
-    }
     const auto timeout = std::chrono::milliseconds(std::llround(flags->dist_timeout * 1000));
     if (flags->nproc > 1) {  // this process launches the ranks and waits for them
       if (c.batch % flags->nproc != 0) throw CLI::ValidationError("--batch", "the global batch must divide by --nproc");

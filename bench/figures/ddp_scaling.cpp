@@ -1,6 +1,6 @@
 // ddp_scaling_2x1 and ddp_allreduce_ms (issue 18): `glidr train` on a town-tiny data set as one
 // process of one thread and as two ranks of one thread each (--nproc 2), at the same global batch
-// of 8, each a fresh process of the given binary. Throughput is the trainer's own scans/s over the
+// of 8 (the paper's recipe, as first measured), each a fresh process of the given binary. Throughput is the trainer's own scans/s over the
 // epoch (neither start-up nor validation); five pairs of runs, back to back and their order
 // alternating, give the median of their ratios (and each pair's, ddp_scaling_2x1_pairs).
 #include <unistd.h>
@@ -21,7 +21,7 @@ nlohmann::json train_once(const std::filesystem::path& glidr, const std::filesys
                           const std::string& extra) {
   std::filesystem::remove_all(out);
   const std::string command = "'" + glidr.string() + "' train --data '" + data.string() + "' --out '" + out.string() +
-                              "' --epochs 1 --batch 8 --max-train 32 --max-val 1 --threads 1 --seed 0 --json " + extra + " 2>/dev/null";
+                              "' --recipe paper --epochs 1 --batch 8 --max-train 32 --max-val 1 --threads 1 --seed 0 --json " + extra + " 2>/dev/null";
   std::string text;
   if (std::FILE* pipe = ::popen(command.c_str(), "r")) {
     char buffer[4096];

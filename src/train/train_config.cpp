@@ -71,6 +71,7 @@ std::string history_csv(const std::vector<EpochRecord>& history) {
 
 json TrainOptions::to_json() const {
   return {{"data", data.string()},
+          {"recipe", recipe},
           {"epochs", epochs},
           {"batch", batch},
           {"lr", lr},
@@ -111,6 +112,7 @@ TrainOptions TrainOptions::from_json(const json& j, const std::filesystem::path&
     using model::bounded_int;
     using model::bounded_number;
     c.data = j.at("data").get<std::string>();
+    c.recipe = j.contains("recipe") ? j.at("recipe").get<std::string>() : "";
     c.epochs = int(bounded_int(j, "epochs", 0, 1 << 20));
     c.batch = int(bounded_int(j, "batch", 1, 1 << 16));
     c.lr = bounded_number(j, "lr", 0, 1e3);

@@ -15,6 +15,8 @@ namespace glidr::train {
 
 struct TrainOptions {
   std::filesystem::path data, out;
+  /// The recipe the options came from (train/recipe.hpp: a shipped recipe's name or a file), or empty.
+  std::string recipe;
   int epochs = 20;
   int batch = 8;
   double lr = 1e-3, weight_decay = 1e-4, min_lr = 1e-5;

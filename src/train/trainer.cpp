@@ -180,7 +180,7 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     meta = model::read_checkpoint_meta(last_path);
     TrainOptions saved = TrainOptions::from_json(meta.config, last_path);
     saved.out = config.out;
-    saved.epochs = config.epochs;
+    if (config.epochs > 0) saved.epochs = config.epochs;  // 0: the saved run's
     saved.threads = config.threads;
     config = saved;
   } else if (std::filesystem::exists(last_path, ec)) {

@@ -23,7 +23,7 @@ struct TrainResult {
 };
 
 /// Trains per `config` into config.out. With `resume`, continues the run in config.out from its
-/// last.pt (the saved config wins, except epochs and threads). Without it, fails if config.out
+/// last.pt (the saved config wins, except threads and epochs when config.epochs > 0). Without it, fails if config.out
 /// already holds a run. Stops with a one-line error on a non-finite loss, keeping the last good
 /// checkpoint. Progress on stderr.
 ///

@@ -297,6 +297,8 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"missing checkpoint", "train --data IN/empty-dir --out OUT/kept --resume", 1, "last.pt"},
       {"empty data set", "train --data IN/empty-dir --out OUT/run", 1, "empty-dir"},
       {"unknown topology loss", "train --data IN/empty-dir --out OUT/run --topo sparkle", 2, "--topo"},
+      {"unknown recipe", "train --data IN/empty-dir --out OUT/run --recipe sparkle", 2, "--recipe: recipe 'sparkle' is not one of"},
+      {"missing recipe file", "train --data IN/empty-dir --out OUT/run --recipe IN/absent.json", 2, "absent.json: cannot read the recipe"},
       {"negative weight", "train --data IN/empty-dir --out OUT/run --lambda-out -1", 2, "--lambda-out"},
       {"non-finite weight", "train --data IN/empty-dir --out OUT/run --lambda-128 nan", 2, "--lambda-128"},
       {"non-finite weight", "train --data IN/empty-dir --out OUT/run --lambda-return inf", 2, "--lambda-return"},
