@@ -1,5 +1,5 @@
 #pragma once
-// Spherical range-image projection (the KITTI convention of REFERENCE.md):
+// Spherical range-image projection (the KITTI convention of the GLiDR and DSLR code):
 //   u = 0.5 * (1 - atan2(y, x) / pi) * W,   v = (1 - (pitch - fov_down) / fov) * H,
 //   pitch = asin(z / r), fov = fov_up - fov_down,
 // so row 0 is the top beam and column 0 looks backwards (-x), the image centre forwards (+x).

@@ -1,5 +1,5 @@
 #pragma once
-// Does augmentation help navigation on real scans? (issue 16, part 4.) On a real KITTI sequence
+// Does augmentation help navigation on real scans? On a real KITTI sequence
 // (velodyne/, the official poses.txt and calib.txt; no labels, no static twin) KISS-ICP-class
 // odometry (odometry/pipeline.hpp) on
 //   dense        the raw scans as recorded (the reference);

@@ -28,7 +28,7 @@ const data::Rgb kColours[] = {{30, 30, 30}, {220, 40, 40}, {240, 150, 20}, {20, 
 
 /// A scan without its ground (mask/ground.hpp), for every method alike. On the simulator's roads
 /// the ground rings lie at nearly the same ranges wherever the sensor is, so they pull
-/// point-to-point ICP towards zero motion. On the flat roads before issue 16 they pinned 16 x 128
+/// point-to-point ICP towards zero motion. On the flat roads of the first simulator they pinned 16 x 128
 /// odometry (8.5 m ATE over 40 frames of sequence 10 with them, 0.12 m without); on the
 /// undulating ones the dense scans register with them (town-tiny 00, 100 frames: ATE 0.034 m with,
 /// 0.044 without) but the sparse ones still drift (dynamic scans 24.7 m with, 0.24 without).

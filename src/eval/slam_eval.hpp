@@ -12,7 +12,7 @@
 // the rigidity of its frames (odometry/rigidity.hpp).
 // By default every method's scans lose their ground first (mask/ground.hpp): the simulator's
 // ground rings pull point-to-point ICP towards zero motion (see slam_eval.cpp). Since its roads
-// undulate (issue 16) the dense static scans register as well with their ground as without it,
+// undulate the dense static scans register as well with their ground as without it,
 // but the sparse 16 x 128 scans still lock onto it, which real sparse scans do not.
 #include <nlohmann/json.hpp>
 

@@ -1,5 +1,5 @@
 #pragma once
-// The metrics as the authors' released evaluation computes them (REFERENCE.md), so that our
+// The metrics as the authors' released evaluation computes them (prashkmr/GLiDR), so that our
 // numbers can be set beside the paper's Table 1. They act on whole range images, pixels without a
 // return included (as zeros), in the stored units (we pass metres).
 //

@@ -1,5 +1,5 @@
 #pragma once
-// KISS-ICP's adaptive correspondence threshold (REFERENCE.md, "KISS-ICP"; Vizzo et al., RA-L 2023,
+// KISS-ICP's adaptive correspondence threshold (Vizzo et al., RA-L 2023,
 // "adaptive threshold"): sigma = sqrt(model_sse / num_samples), the RMS of how far the constant-velocity
 // guess was from the registered pose, measured as the largest displacement that the deviation
 // T = guess^-1 * pose causes to a point at max_range:  |t| + 2 max_range sin(theta / 2).

@@ -1,5 +1,5 @@
 #pragma once
-// KISS-ICP-class LiDAR odometry (REFERENCE.md, "KISS-ICP"; Vizzo et al., RA-L 2023). Per frame:
+// KISS-ICP-class LiDAR odometry (Vizzo et al., RA-L 2023). Per frame:
 //   1. deskew (optional) with the last frame-to-frame motion;
 //   2. range filter, voxel downsample at 0.5 v (kept for the map) and 1.5 v (registration source);
 //   3. constant-velocity guess T_world_lidar = T_world_prev * T_prev_cur (last motion);

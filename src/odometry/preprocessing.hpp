@@ -1,5 +1,5 @@
 #pragma once
-// What KISS-ICP does to a frame before registering it (REFERENCE.md, "KISS-ICP"): optional
+// What KISS-ICP does to a frame before registering it (Vizzo et al., RA-L 2023): optional
 // constant-velocity deskew, a range filter, and voxel downsampling that keeps the first point
 // of every voxel (0.5 v for the map, then 1.5 v of that for the registration source).
 #include <vector>

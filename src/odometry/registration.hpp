@@ -1,5 +1,5 @@
 #pragma once
-// KISS-ICP's registration (REFERENCE.md, "KISS-ICP"; Vizzo et al., RA-L 2023): point-to-point
+// KISS-ICP's registration (Vizzo et al., RA-L 2023): point-to-point
 // ICP of a source frame against the voxel map, robust Gauss-Newton on SE(3).
 //
 // At each iteration, with the current estimate T_world_lidar, every source point s becomes

@@ -1,6 +1,6 @@
 #pragma once
 // Trajectory errors of an estimate P against ground truth Q, poses T_world_lidar frame by frame
-// (REFERENCE.md, "Trajectory metrics"):
+// (as evo computes them):
 //   ATE  (evo's APE, translation part): Umeyama SE(3) alignment (no scale) of the estimated
 //        positions onto the true ones, then the RMSE of the position errors, metres;
 //   RPE  E_i = (Q_i^-1 Q_{i+d})^-1 (P_i^-1 P_{i+d}): RMSE of |trans(E_i)| (m) and of

@@ -1,5 +1,5 @@
 #pragma once
-// The local map of KISS-ICP (REFERENCE.md, "KISS-ICP"): world points binned in cubic voxels of
+// The local map of KISS-ICP (Vizzo et al., RA-L 2023): world points binned in cubic voxels of
 // side v, at most N points a voxel, kept only within max_range of the sensor. Its one query is
 // the nearest map point among the 27 voxels around a point, the ICP correspondence.
 //

@@ -7,7 +7,7 @@
 // The ground is not a plane: roads are crowned (a camber that drains to the kerbs) and every
 // surface undulates (a sum of plane waves, metres long and centimetres high, rougher off the
 // road), so that the ground returns fall where the world puts them, not where the beams' rings
-// would on a flat plane (issue 16), and the ego vehicle pitches and rolls as it drives over it.
+// would on a flat plane, and the ego vehicle pitches and rolls as it drives over it.
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
@@ -34,7 +34,7 @@ struct TownOptions {
   float terrain_roughness = 0.15f;  // rms height of the undulation off the road, metres
   float ground_cell = 0.5f;         // grid spacing of the ground mesh, metres
   // Street vegetation. The defaults are the `town` preset's; `town-leafy` raises them towards
-  // the class shares of real KITTI streets (issue 16: vegetation is a fifth of a real frame's
+  // the class shares of real KITTI streets (vegetation is a fifth of a real frame's
   // points and parked vehicles a twentieth, against a twentieth and a seventh in `town`).
   float tree_spacing_min = 7.f, tree_spacing_max = 13.f;  // metres between street-tree slots
   float tree_probability = 0.75f;                          // a slot holds a tree
