@@ -53,9 +53,16 @@ if(GLIDR_WITH_TORCH)
   glidr_test(eval SOURCES eval/test_eval.cpp eval/test_kitti_slam_eval.cpp DEPS glidr_eval glidr_pairs glidr_sim)
 endif()
 
-# The layering, checked on the sources: the network and the metrics include no file parser (they
-# link glidr_core, not glidr_data), and nothing that ships includes a test oracle.
-add_test(NAME Layering.ModelAndMetricsIncludeNoFileFormat
-         COMMAND sh -c "! grep -rn '#include \"data/' ${PROJECT_SOURCE_DIR}/src/model ${PROJECT_SOURCE_DIR}/src/metrics ${PROJECT_SOURCE_DIR}/src/core")
-add_test(NAME Layering.ShippedCodeIncludesNoTestOracle
-         COMMAND sh -c "! grep -rn '#include \"\\(oracles\\|test_util\\)' ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/apps ${PROJECT_SOURCE_DIR}/bench/figures")
+# The layering, from the CMake module graph (tests/layering.py): includes follow the declared
+# dependencies, Torch stays in its four modules, nothing that ships includes a test oracle.
+get_property(glidr_module_graph GLOBAL PROPERTY GLIDR_MODULE_GRAPH)
+string(REPLACE ";" "\n" glidr_module_graph "${glidr_module_graph}")
+file(WRITE ${CMAKE_BINARY_DIR}/glidr_module_graph.txt "${glidr_module_graph}\n")
+set(glidr_unbuilt "")
+if(NOT GLIDR_WITH_TORCH)
+  set(glidr_unbuilt "model,train,augment,eval,ros_node")
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layering.IncludesFollowTheModuleGraph
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layering.py ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/glidr_module_graph.txt "${glidr_unbuilt}")

@@ -291,7 +291,8 @@ class ScopedEnv {
   std::optional<std::string> old_;
 };
 
-TEST(DefaultModel, IsTheShippedModelThatBeatsTheIdentityUnlessTheEnvironmentNamesOne) {
+// That it beats the identity: tests/eval, DefaultModel.BeatsTheIdentityOnATownItNeverSaw.
+TEST(DefaultModel, IsTheShippedModelUnlessTheEnvironmentNamesOne) {
   {
     ScopedEnv unset("GLIDR_MODEL", nullptr);
     const auto path = default_model();

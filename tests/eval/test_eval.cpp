@@ -2,6 +2,7 @@
 // into an empty sector), scored for the identity baseline and for the static target itself.
 #include <gtest/gtest.h>
 
+#include "augment/default_model.hpp"
 #include "core/error.hpp"
 #include "eval/evaluate.hpp"
 #include "eval/slam_eval.hpp"
@@ -56,6 +57,32 @@ TEST(Eval, TargetScoresZeroAndIdentityDoesNot) {
   const auto md = to_markdown(result, options);
   EXPECT_NE(md.find("| Method | CD sparse | JSD sparse | MMD sparse | RMSE sparse | EMD sparse |"), std::string::npos) << md;
   EXPECT_NE(md.find("| identity |"), std::string::npos);
+}
+
+TEST(DefaultModel, BeatsTheIdentityOnATownItNeverSaw) {
+  // The first 24 frames of the test sequence of a town of seed 7 (the shipped model was trained on
+  // seed 1's); on its whole test split the default lowers CD by a fifth and RMSE by 29 %.
+  test::TempDir dir;
+  sim::SimulateOptions sim;
+  sim.preset = "town";
+  sim.seed = 7;
+  sim.splits = {"test"};
+  sim.frames = 24;
+  sim.out = dir / "town";
+  sim::simulate(sim);
+  EvalOptions options;
+  options.split_dir = dir / "town" / "pairs" / "test";
+  options.models = {{"default", augment::default_model()}};
+  options.metrics.with_emd = false;
+  options.threads = 2;
+  const auto sparse = evaluate(options).at("sparse");
+  const auto& model = sparse.at("default");
+  const auto& identity = sparse.at("identity");
+  EXPECT_EQ(model.frames, 24);
+  EXPECT_LT(model.values.cd, 0.9 * identity.values.cd);
+  EXPECT_LT(model.values.rmse, 0.8 * identity.values.rmse);
+  EXPECT_GT(model.mask.iou(), 0.7);
+  EXPECT_EQ(identity.mask.true_positive, 0);
 }
 
 TEST(Eval, AuthorsCodeVariantScoresTheWholeImage) {

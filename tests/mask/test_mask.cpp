@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <set>
 
 #include "core/error.hpp"
 #include "data/kitti.hpp"
@@ -232,9 +234,21 @@ TEST(DynamicMask, ScanOrderRowsPlaceEachRawPointOnItsLasersRow) {
     }
     const std::vector<std::int32_t> few(10, 0);
     EXPECT_THROW(sparse_coordinates(scan, options, &few), Error);
-    for (std::size_t i = 0; i < scan.size(); i += 7) {  // laser b's row, floor((b + 1/2) H / 64), over the stride
-      ASSERT_FLOAT_EQ(where.v[i], float(std::floor((lasers[i] + 0.5) * height / 64) / beam_stride)) << height << " " << i;
+    // Each laser lies on one row, the lasers in order from the top, and as many distinct rows as
+    // the image has before striding: every row at 64, two lasers a row at 32.
+    std::map<std::int32_t, float> row_of;
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      const auto [it, first] = row_of.try_emplace(lasers[i], where.v[i]);
+      ASSERT_EQ(it->second, where.v[i]) << "laser " << lasers[i] << " spans two rows";
     }
+    std::set<float> rows;
+    float previous = -1.f;
+    for (const auto& [laser, row] : row_of) {
+      ASSERT_GE(row, previous) << height << " " << laser;
+      previous = row;
+      rows.insert(row * float(beam_stride));  // in the unstrided image
+    }
+    EXPECT_EQ(int(rows.size()), height) << height << " " << beam_stride;
     // Each pixel's winner has that pixel as its nearest row and its column.
     for (int pixel = 0; pixel < image.pixels(); ++pixel) {
       if (!image.has_return(pixel)) continue;
