@@ -17,6 +17,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev  # tests and benchmarks
   libgudhi-dev libboost-dev                 # GUDHI Rips persistence: test oracle and benchmark
   clang libclang-rt-14-dev                  # sanitizers (ASan/UBSan/TSan) and libFuzzer
+  clang-format                              # the C++ style (.clang-format), checked by a test
   python3 python3-dev pybind11-dev python3-numpy python3-pytest  # the Python module and its tests
   libroscpp-dev librosbag-storage-dev libsensor-msgs-dev      # ROS 1: PointCloud2 messages and bags
   libnav-msgs-dev libtf2-ros-dev libclass-loader-dev pluginlib-dev  # the live node's odometry and TF

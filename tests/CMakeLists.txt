@@ -66,3 +66,8 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Layering.IncludesFollowTheModuleGraph
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layering.py ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/glidr_module_graph.txt "${glidr_unbuilt}")
+
+# The C++ style: .clang-format holds over the sources (clang-format 14, Debian's).
+find_program(GLIDR_CLANG_FORMAT NAMES clang-format-14 clang-format REQUIRED)
+add_test(NAME Style.ClangFormatHolds
+         COMMAND sh -c "cd ${PROJECT_SOURCE_DIR} && find src apps python tests \\( -name '*.cpp' -o -name '*.hpp' \\) -print0 | xargs -0 ${GLIDR_CLANG_FORMAT} --dry-run -Werror")

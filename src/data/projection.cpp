@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "core/math.hpp"
 #include "data/fast_atan2.hpp"
 #include "data/scan_order.hpp"
 
@@ -57,7 +58,6 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
     throw Error("label count " + std::to_string(labels->size()) + " does not match the scan's " +
                 std::to_string(scan.size()) + " points");
   }
-  constexpr double kPi = 3.14159265358979323846;
   const double fov_down = sensor.fov_down_deg * kPi / 180.0;
   const double fov = (sensor.fov_up_deg - sensor.fov_down_deg) * kPi / 180.0;
 

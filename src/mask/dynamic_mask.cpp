@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "core/math.hpp"
 #include "data/scan_order.hpp"
 
 namespace glidr::mask {
@@ -18,7 +19,6 @@ bool input_support_from_name(const std::string& name) {
 PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image, const std::vector<std::int32_t>* lasers) {
   const int full_height = image.height > 0 ? image.height : image.sensor.beams;
   const int full_width = image.width > 0 ? image.width : image.sensor.columns;
-  constexpr double kPi = 3.14159265358979323846;
   const double fov_down = image.sensor.fov_down_deg * kPi / 180.0;
   const double fov = (image.sensor.fov_up_deg - image.sensor.fov_down_deg) * kPi / 180.0;
   const double rows = double(full_height / image.beam_stride);

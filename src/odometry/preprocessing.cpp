@@ -5,12 +5,12 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.hpp"
+#include "core/math.hpp"
 #include "odometry/se3.hpp"
 #include "odometry/voxel_hash_map.hpp"
 
 namespace glidr::odometry {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 Points3d to_points(const Scan& scan) {

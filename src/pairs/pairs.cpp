@@ -6,13 +6,13 @@
 #include <random>
 
 #include "core/error.hpp"
+#include "core/math.hpp"
 #include "data/semantic_kitti.hpp"
 
 namespace glidr::pairs {
 namespace {
 
 namespace sk = data::semantic;
-constexpr double kPi = 3.14159265358979323846;
 
 bool finite(const PointXYZI& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/atomic_file.hpp"
+#include "core/math.hpp"
 #include "data/chart.hpp"
 #include "core/error.hpp"
 #include "core/progress.hpp"
@@ -142,7 +143,6 @@ std::vector<int> dslr_default_stages(int epochs) {
 }
 
 double cosine_lr(double lr, double min_lr, int epoch, int epochs) {
-  constexpr double kPi = 3.14159265358979323846;
   return min_lr + 0.5 * (lr - min_lr) * (1 + std::cos(kPi * epoch / std::max(1, epochs)));
 }
 
