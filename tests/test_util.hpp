@@ -22,8 +22,8 @@ class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("glidr-test-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" + std::to_string(::getpid()));
+    path_ = std::filesystem::temp_directory_path() / ("glidr-test-" + std::string(info->test_suite_name()) + "-" +
+                                                      info->name() + "-" + std::to_string(::getpid()));
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }
@@ -49,9 +49,11 @@ inline void write_bytes(const std::filesystem::path& path, const std::string& by
 }
 
 /// Fraction of `b`'s points within `radius` of some point of `a` (grid hashing, exact distances).
-inline double fraction_within(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b, double radius) {
+inline double fraction_within(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
+                              double radius) {
   auto cell = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
-    return (std::int64_t(std::floor(p.x() / radius) + dx) * 73856093) ^ (std::int64_t(std::floor(p.y() / radius) + dy) * 19349663) ^
+    return (std::int64_t(std::floor(p.x() / radius) + dx) * 73856093) ^
+           (std::int64_t(std::floor(p.y() / radius) + dy) * 19349663) ^
            (std::int64_t(std::floor(p.z() / radius) + dz) * 83492791);
   };
   std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> grid;
@@ -96,16 +98,16 @@ inline GlidrRun run_glidr(const std::string& args, const TempDir& dir, const std
 }
 
 /// Expects `statement` to throw an exception whose message contains every one of `parts`.
-#define EXPECT_ERROR_MENTIONS(statement, ...)                                         \
-  do {                                                                                \
-    try {                                                                             \
-      statement;                                                                      \
-      ADD_FAILURE() << "expected an exception from " #statement;                      \
-    } catch (const std::exception& e) {                                               \
-      for (const std::string part : {__VA_ARGS__})                                    \
-        EXPECT_NE(std::string(e.what()).find(part), std::string::npos)                \
-            << "message '" << e.what() << "' lacks '" << part << "'";                 \
-    }                                                                                 \
+#define EXPECT_ERROR_MENTIONS(statement, ...)                          \
+  do {                                                                 \
+    try {                                                              \
+      statement;                                                       \
+      ADD_FAILURE() << "expected an exception from " #statement;       \
+    } catch (const std::exception& e) {                                \
+      for (const std::string part : {__VA_ARGS__})                     \
+        EXPECT_NE(std::string(e.what()).find(part), std::string::npos) \
+            << "message '" << e.what() << "' lacks '" << part << "'";  \
+    }                                                                  \
   } while (0)
 
 }  // namespace glidr::test

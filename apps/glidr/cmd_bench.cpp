@@ -18,7 +18,9 @@ void register_bench(CLI::App& app) {
   auto as_json = std::make_shared<bool>(false);
   auto repeats = std::make_shared<int>(50);
   cmd->add_flag("--json", *as_json, "Print one JSON object");
-  cmd->add_option("--repeats", *repeats, "Timed repetitions per figure (median reported)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--repeats", *repeats, "Timed repetitions per figure (median reported)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->callback([=] {
     nlohmann::json figures = bench::core_figures(*repeats);
 #ifdef GLIDR_HAS_TORCH

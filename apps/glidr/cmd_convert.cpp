@@ -10,9 +10,9 @@
 #include "data/npy.hpp"
 #include "data/pcd.hpp"
 #include "data/ply.hpp"
+#include "image_options.hpp"
 #include "ros_io/bag.hpp"
 #include "ros_io/convert.hpp"
-#include "image_options.hpp"
 
 namespace glidr::cli {
 namespace {
@@ -39,17 +39,26 @@ Scan load_points(const std::filesystem::path& path) {
 }  // namespace
 
 void register_convert(CLI::App& app) {
-  auto* cmd = app.add_subcommand("convert", "Convert between .bin/.pcd scans, (3, H, W) range-image .npy, .ply, and sequence folders and ROS bags");
+  auto* cmd = app.add_subcommand(
+      "convert",
+      "Convert between .bin/.pcd scans, (3, H, W) range-image .npy, .ply, and sequence folders and ROS bags");
   auto in = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto image = std::make_shared<ImageFlags>();
   auto bag = std::make_shared<ros_io::BagOptions>();
-  cmd->add_option("--in", *in, "Input: a scan (.bin, .pcd, .npy or .ply), a sequence folder (to a bag) or a .bag (to a sequence folder)")->required();
-  cmd->add_option("--out", *out, "Output (.bin, .pcd, .npy, .ply; a .bag from a sequence; a folder from a bag); .npy output projects with the flags below")
+  cmd->add_option(
+         "--in", *in,
+         "Input: a scan (.bin, .pcd, .npy or .ply), a sequence folder (to a bag) or a .bag (to a sequence folder)")
+      ->required();
+  cmd->add_option("--out", *out,
+                  "Output (.bin, .pcd, .npy, .ply; a .bag from a sequence; a folder from a bag); .npy output projects "
+                  "with the flags below")
       ->required();
   cmd->add_option("--topic", bag->topic,
-                  std::string("A bag's PointCloud2 topic: written (default ") + ros_io::kDefaultTopic + ") or read (default: its only one)");
-  cmd->add_option("--frame-id", bag->frame_id, std::string("The written bag's frame (default ") + ros_io::kDefaultFrame + ")");
+                  std::string("A bag's PointCloud2 topic: written (default ") + ros_io::kDefaultTopic +
+                      ") or read (default: its only one)");
+  cmd->add_option("--frame-id", bag->frame_id,
+                  std::string("The written bag's frame (default ") + ros_io::kDefaultFrame + ")");
   add_image_flags(cmd, image);
   cmd->callback([=] {
     const std::filesystem::path in_path(*in), out_path(*out);
@@ -57,26 +66,31 @@ void register_convert(CLI::App& app) {
     std::error_code ec;
     const bool from_sequence = std::filesystem::is_directory(in_path, ec);
     if (from_sequence || ros_io::is_bag(in_path)) {
-      if (from_sequence && !ros_io::is_bag(out_path)) throw CLI::ValidationError("--out", "a sequence folder converts to a .bag");
+      if (from_sequence && !ros_io::is_bag(out_path))
+        throw CLI::ValidationError("--out", "a sequence folder converts to a .bag");
       if (ros_io::is_bag(in_path) && (ros_io::is_bag(out_path) || !ext.empty())) {
         throw CLI::ValidationError("--out", "a bag converts to a sequence folder (a path without an extension)");
       }
-      if (ros_io::is_bag(in_path) && !bag->frame_id.empty()) throw CLI::ValidationError("--frame-id", "is for a bag written, not read");
+      if (ros_io::is_bag(in_path) && !bag->frame_id.empty())
+        throw CLI::ValidationError("--frame-id", "is for a bag written, not read");
       if (from_sequence) check_output_target(out_path);
-      const std::size_t n = from_sequence ? ros_io::sequence_to_bag(in_path, out_path, *bag) : ros_io::bag_to_sequence(in_path, out_path, *bag);
+      const std::size_t n = from_sequence ? ros_io::sequence_to_bag(in_path, out_path, *bag)
+                                          : ros_io::bag_to_sequence(in_path, out_path, *bag);
       std::cout << "wrote " << *out << " (" << n << " scans from " << *in << ")\n";
       return;
     }
     if (!bag->topic.empty() || !bag->frame_id.empty()) throw CLI::ValidationError("--topic/--frame-id", "are for bags");
     if (ext != ".bin" && ext != ".pcd" && ext != ".npy" && ext != ".ply") {
-      throw CLI::ValidationError("--out", "unknown output type '" + ext.string() + "' (expected .bin, .pcd, .npy or .ply)");
+      throw CLI::ValidationError("--out",
+                                 "unknown output type '" + ext.string() + "' (expected .bin, .pcd, .npy or .ply)");
     }
     const data::ImageOptions options = image->resolve();
     const Scan loaded = load_points(*in);
     if (loaded.empty()) fail(*in, "no points (an empty scan, or an image without a return)");
     Scan points;  // the finite ones: a NaN or Inf coordinate is no point
     for (const auto& p : loaded)
-      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.intensity)) points.push_back(p);
+      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.intensity))
+        points.push_back(p);
     if (points.empty()) fail(*in, "no finite point (all " + std::to_string(loaded.size()) + " are NaN or Inf)");
     if (ext == ".bin") {
       data::write_bin(out_path, points);

@@ -12,26 +12,36 @@
 namespace glidr::cli {
 
 void register_eval(CLI::App& app) {
-  auto* cmd = app.add_subcommand("eval", "Evaluate models and the identity baseline on a paired split (Table 1 metrics, mask quality)");
+  auto* cmd = app.add_subcommand(
+      "eval", "Evaluate models and the identity baseline on a paired split (Table 1 metrics, mask quality)");
   struct Flags {
     std::string data, split = "test", models, variant = "paper", json;
     bool no_emd = false;
   };
   auto flags = std::make_shared<Flags>();
   auto options = std::make_shared<eval::EvalOptions>();
-  cmd->add_option("--data", flags->data, "Pair data: a simulator output (pairs/SPLIT/), a folder with SPLIT/, or a pair set")->required();
+  cmd->add_option("--data", flags->data,
+                  "Pair data: a simulator output (pairs/SPLIT/), a folder with SPLIT/, or a pair set")
+      ->required();
   cmd->add_option("--split", flags->split, "Split to evaluate")->capture_default_str();
-  cmd->add_option("--models", flags->models,
-                  "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (a checkpoint or an ensemble manifest; identity is always added; "
-                  "default: default=the default model, see augment --help)");
+  cmd->add_option(
+      "--models", flags->models,
+      "NAME=CHECKPOINT[,NAME=CHECKPOINT...] (a checkpoint or an ensemble manifest; identity is always added; "
+      "default: default=the default model, see augment --help)");
   cmd->add_option("--variant", flags->variant, "Metric definitions: paper or authors-code")->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
-  cmd->add_option("--max-frames", options->max_frames, "Only the first N frames (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-frames", options->max_frames, "Only the first N frames (0: all)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--tau", options->mask.tau, "Mask threshold, metres along the ray")->capture_default_str();
-  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-emd", flags->no_emd, "Skip EMD (the slow metric)");
-  cmd->add_flag("--with-target", options->with_target, "Add the static target as a method: the best mask from a perfect output");
-  cmd->add_flag("--per-scan", options->per_scan, "The JSON also holds every scan's metrics and mask counts (for paired bootstraps)");
+  cmd->add_flag("--with-target", options->with_target,
+                "Add the static target as a method: the best mask from a perfect output");
+  cmd->add_flag("--per-scan", options->per_scan,
+                "The JSON also holds every scan's metrics and mask counts (for paired bootstraps)");
   cmd->callback([=] {
     eval::EvalOptions o = *options;
     if (!flags->json.empty()) check_output_target(flags->json);
@@ -42,7 +52,8 @@ void register_eval(CLI::App& app) {
       throw CLI::ValidationError(e.what());
     }
     if (o.models.empty()) o.models.push_back({"default", augment::default_model()});
-    if (!(std::isfinite(o.mask.tau) && o.mask.tau > 0)) throw CLI::ValidationError("--tau", "must be a finite number > 0");
+    if (!(std::isfinite(o.mask.tau) && o.mask.tau > 0))
+      throw CLI::ValidationError("--tau", "must be a finite number > 0");
     o.metrics.with_emd = !flags->no_emd;
     const std::filesystem::path data = flags->data;
     std::error_code ec;
@@ -55,8 +66,8 @@ void register_eval(CLI::App& app) {
     }
     const auto result = eval::evaluate(o);
     if (!flags->json.empty()) write_text_atomically(flags->json, eval::to_json(result, o).dump(2) + "\n");
-    std::cout << "Metrics (" << metrics::variant_name(o.metrics.variant) << " definitions, metres) on " << o.split_dir.string()
-              << "\n\n"
+    std::cout << "Metrics (" << metrics::variant_name(o.metrics.variant) << " definitions, metres) on "
+              << o.split_dir.string() << "\n\n"
               << eval::to_markdown(result, o);
   });
 }

@@ -27,7 +27,8 @@ void print_text(const nlohmann::json& info, const std::string& path) {
 }  // namespace
 
 void register_info(CLI::App& app) {
-  auto* cmd = app.add_subcommand("info", "Describe a .bin scan, .label file, .npy array, .ply cloud or sequence folder");
+  auto* cmd =
+      app.add_subcommand("info", "Describe a .bin scan, .label file, .npy array, .ply cloud or sequence folder");
   auto path = std::make_shared<std::string>();
   auto labels = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);

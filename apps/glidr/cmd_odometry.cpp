@@ -41,7 +41,8 @@ void print(const nlohmann::json& report, const odometry::SequenceRun& run, const
 }  // namespace
 
 void register_odometry(CLI::App& app) {
-  auto* cmd = app.add_subcommand("odometry", "LiDAR odometry (KISS-ICP-class) over a sequence, with ATE/RPE/KITTI errors");
+  auto* cmd =
+      app.add_subcommand("odometry", "LiDAR odometry (KISS-ICP-class) over a sequence, with ATE/RPE/KITTI errors");
   struct Flags {
     std::string in, source = "velodyne", out, gt, png, topic;
     bool json = false;
@@ -51,19 +52,26 @@ void register_odometry(CLI::App& app) {
   auto options = std::make_shared<odometry::SequenceRunOptions>();
   auto image = std::make_shared<ImageFlags>();
   auto& o = options->odometry;
-  cmd->add_option("--in", flags->in, "Sequence folder (holding velodyne/ of .bin or .pcd), or a ROS bag of PointCloud2")->required();
+  cmd->add_option("--in", flags->in, "Sequence folder (holding velodyne/ of .bin or .pcd), or a ROS bag of PointCloud2")
+      ->required();
   cmd->add_option("--topic", flags->topic, "A bag's PointCloud2 topic (default: its only one)");
-  cmd->add_option("--source", flags->source, "Scans: velodyne, static (the simulator's static twin) or a folder relative to --in")
+  cmd->add_option("--source", flags->source,
+                  "Scans: velodyne, static (the simulator's static twin) or a folder relative to --in")
       ->capture_default_str();
   cmd->add_option("--out", flags->out, "Write the estimated poses (KITTI poses.txt, T_world_lidar)");
-  cmd->add_option("--gt", flags->gt, "Ground-truth poses (default: the sequence's poses.txt; KITTI camera poses are converted with calib.txt's Tr)");
+  cmd->add_option(
+      "--gt", flags->gt,
+      "Ground-truth poses (default: the sequence's poses.txt; KITTI camera poses are converted with calib.txt's Tr)");
   cmd->add_option("--png", flags->png, "Draw the bird's-eye trajectory, estimate (aligned) over ground truth");
   cmd->add_flag("--json", flags->json, "Print the figures as one JSON object");
   cmd->add_flag("--deskew", o.deskew, "Constant-velocity motion compensation (times from the azimuth)");
-  cmd->add_option("--max-frames", options->max_frames, "Register only the first N frames (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-frames", options->max_frames, "Register only the first N frames (0: all)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-range", o.max_range, "Maximum range, metres")->capture_default_str();
   cmd->add_option("--min-range", o.min_range, "Minimum range, metres")->capture_default_str();
-  cmd->add_option("--voxel-size", flags->voxel_size, "Map voxel size, metres (0: max range / 100)")->capture_default_str();
+  cmd->add_option("--voxel-size", flags->voxel_size, "Map voxel size, metres (0: max range / 100)")
+      ->capture_default_str();
   cmd->add_option("--kernel-scale-factor", o.kernel_scale_factor,
                   "Geman-McClure kernel scale, times sigma (large: plain least squares within the 3 sigma gate)")
       ->capture_default_str();
@@ -78,10 +86,12 @@ void register_odometry(CLI::App& app) {
     run_options.topic = flags->topic;
     const bool bag = run_options.sequence.extension() == ".bag";
     if (!flags->topic.empty() && !bag) throw CLI::ValidationError("--topic", "is for a bag input");
-    if (bag && flags->source != "velodyne") throw CLI::ValidationError("--source", "is for a sequence folder, not a bag");
+    if (bag && flags->source != "velodyne")
+      throw CLI::ValidationError("--source", "is for a sequence folder, not a bag");
     run_options.image = image->resolve();
     auto& odometry = run_options.odometry;
-    odometry.voxel_size = flags->voxel_size == 0.0 ? odometry.max_range / 100.0 : flags->voxel_size;  // a bad one fails validate()
+    odometry.voxel_size =
+        flags->voxel_size == 0.0 ? odometry.max_range / 100.0 : flags->voxel_size;  // a bad one fails validate()
     try {
       odometry.validate();
     } catch (const Error& e) {
@@ -92,10 +102,11 @@ void register_odometry(CLI::App& app) {
     if (!flags->out.empty()) data::write_poses(flags->out, run.poses);
     if (!flags->png.empty()) {
       const auto& truth = run.truth.poses;
-      const std::string name = run.source.extension() == ".bag" ? run.source.filename().string() : run.source.parent_path().filename().string();
-      const std::string title = "Odometry, sequence " + name +
-                                (truth.empty() ? "" : " (aligned to the ground truth)");
-      data::write_png(flags->png, odometry::trajectory_picture(run.score ? run.score->aligned : run.poses, truth.empty() ? nullptr : &truth, title));
+      const std::string name = run.source.extension() == ".bag" ? run.source.filename().string()
+                                                                : run.source.parent_path().filename().string();
+      const std::string title = "Odometry, sequence " + name + (truth.empty() ? "" : " (aligned to the ground truth)");
+      data::write_png(flags->png, odometry::trajectory_picture(run.score ? run.score->aligned : run.poses,
+                                                               truth.empty() ? nullptr : &truth, title));
     }
     auto report = odometry::to_json(run);
     report["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -9,7 +9,8 @@
 namespace glidr::cli {
 
 void register_pairs(CLI::App& app) {
-  auto* cmd = app.add_subcommand("pairs", "Make dynamic/static training pairs from a labelled sequence (paper's KITTI method)");
+  auto* cmd =
+      app.add_subcommand("pairs", "Make dynamic/static training pairs from a labelled sequence (paper's KITTI method)");
   auto o = std::make_shared<pairs::GenerateOptions>();
   auto in = std::make_shared<std::string>(), out = std::make_shared<std::string>();
   cmd->add_option("--in", *in, "ROOT holding sequences/XX/{velodyne,labels}")->required();

@@ -35,11 +35,13 @@ void register_project(CLI::App& app) {
     const Scan scan = data::read_scan(flags->in);
     std::vector<std::uint32_t> labels;
     if (!flags->labels.empty()) labels = data::read_labels(flags->labels, (long long)scan.size());
-    const auto projection = naming(flags->in, [&] { return data::project_image(scan, flags->labels.empty() ? nullptr : &labels, options); });
+    const auto projection = naming(
+        flags->in, [&] { return data::project_image(scan, flags->labels.empty() ? nullptr : &labels, options); });
     if (projection.stats.pixels_filled == 0) {
-      fail(flags->in, scan.empty() ? "empty scan (no points)"
-                                   : "no point of the scan falls in the image (" + std::to_string(projection.stats.nonfinite) +
-                                         " of " + std::to_string(scan.size()) + " points are NaN or Inf)");
+      fail(flags->in, scan.empty()
+                          ? "empty scan (no points)"
+                          : "no point of the scan falls in the image (" + std::to_string(projection.stats.nonfinite) +
+                                " of " + std::to_string(scan.size()) + " points are NaN or Inf)");
     }
     const auto& ri = projection.image;
     const std::vector<std::size_t> shape = {3, std::size_t(ri.height), std::size_t(ri.width)};
@@ -51,10 +53,11 @@ void register_project(CLI::App& app) {
     }
     if (!flags->png.empty()) data::write_png(flags->png, data::range_image_picture(ri));
     const auto& s = projection.stats;
-    const nlohmann::json summary = {
-        {"out", flags->out},          {"shape", shape},         {"points", s.points},
-        {"nonfinite", s.nonfinite},   {"zero_range", s.zero_range}, {"outside_fov", s.outside_fov},
-        {"occluded", s.occluded},     {"pixels_filled_full", s.pixels_filled}, {"returns", ri.returns()}};
+    const nlohmann::json summary = {{"out", flags->out},          {"shape", shape},
+                                    {"points", s.points},         {"nonfinite", s.nonfinite},
+                                    {"zero_range", s.zero_range}, {"outside_fov", s.outside_fov},
+                                    {"occluded", s.occluded},     {"pixels_filled_full", s.pixels_filled},
+                                    {"returns", ri.returns()}};
     if (flags->json) {
       std::cout << summary.dump() << "\n";
     } else {

@@ -20,10 +20,14 @@ void register_simulate(CLI::App& app) {
     bool preview = false;
   };
   auto flags = std::make_shared<Flags>();
-  cmd->add_option("--preset", flags->preset, "town-tiny (seconds), town (training scale), town-leafy (town with real streets' share of vegetation and parked vehicles) or town-leafy-parked (town-leafy with town's parked vehicles)")->capture_default_str();
+  cmd->add_option("--preset", flags->preset,
+                  "town-tiny (seconds), town (training scale), town-leafy (town with real streets' share of vegetation "
+                  "and parked vehicles) or town-leafy-parked (town-leafy with town's parked vehicles)")
+      ->capture_default_str();
   cmd->add_option("--out", flags->out, "Output folder (layout: README, data formats)")->required();
   cmd->add_option("--seed", flags->seed, "Seed: the same seed gives the same bytes")->capture_default_str();
-  cmd->add_option("--sensor", flags->sensor, "hdl64, vlp16 or custom:BEAMS:UP_DEG:DOWN_DEG:COLUMNS")->capture_default_str();
+  cmd->add_option("--sensor", flags->sensor, "hdl64, vlp16 or custom:BEAMS:UP_DEG:DOWN_DEG:COLUMNS")
+      ->capture_default_str();
   cmd->add_option("--split", flags->splits, "Simulate only the preset's sequences of these splits (comma-separated)")
       ->delimiter(',')
       ->check(CLI::IsMember({"train", "val", "test", "slam"}));
@@ -61,7 +65,8 @@ void register_simulate(CLI::App& app) {
                           {"rays_per_s", summary.cast_seconds > 0 ? double(summary.rays) / summary.cast_seconds : 0.0},
                           {"cast_seconds", summary.cast_seconds},
                           {"seconds", summary.total_seconds}};
-    for (const auto& s : summary.sequences) out["sequences"].push_back({{"id", s.id}, {"split", s.split}, {"frames", s.frames}});
+    for (const auto& s : summary.sequences)
+      out["sequences"].push_back({{"id", s.id}, {"split", s.split}, {"frames", s.frames}});
     std::cout << out.dump() << "\n";
   });
 }

@@ -27,44 +27,59 @@ std::vector<std::string> split_list(const std::string& text) {
 }  // namespace
 
 void register_slam_eval(CLI::App& app) {
-  auto* cmd = app.add_subcommand("slam-eval", "Odometry on static, dynamic, segmented-out and augmented sequences (ATE/RPE tables)");
+  auto* cmd = app.add_subcommand("slam-eval",
+                                 "Odometry on static, dynamic, segmented-out and augmented sequences (ATE/RPE tables)");
   struct Flags {
-    std::string data, kitti, sequences, models, json, slam_points = "output,masked,hybrid", deskew = "off,on", ground = "remove";
+    std::string data, kitti, sequences, models, json, slam_points = "output,masked,hybrid", deskew = "off,on",
+                                                      ground = "remove";
   };
   auto flags = std::make_shared<Flags>();
   auto options = std::make_shared<eval::SlamEvalOptions>();
   auto kitti = std::make_shared<eval::KittiSlamOptions>();
-  auto* data = cmd->add_option("--data", flags->data, "A simulator output (sequences/XX with labels, static twins and poses)");
-  auto* real = cmd->add_option("--kitti", flags->kitti,
-                               "Or a real sequence folder (velodyne/, poses.txt, calib.txt) or a ROS bag of PointCloud2; without poses the "
-                               "reference is the dense scans' own odometry");
+  auto* data =
+      cmd->add_option("--data", flags->data, "A simulator output (sequences/XX with labels, static twins and poses)");
+  auto* real = cmd->add_option(
+      "--kitti", flags->kitti,
+      "Or a real sequence folder (velodyne/, poses.txt, calib.txt) or a ROS bag of PointCloud2; without poses the "
+      "reference is the dense scans' own odometry");
   data->excludes(real);
-  cmd->add_option("--topic", kitti->topic, "With --kitti and a bag: its PointCloud2 topic (default: its only one)")->excludes(data);
-  cmd->add_option("--sequences", flags->sequences, "With --data: sequence ids, comma separated (e.g. 10,11)")->excludes(real);
-  cmd->add_option("--judge-from", kitti->judge_from, "With --kitti: score from this frame on (KITTI 00's first poses are off)")
+  cmd->add_option("--topic", kitti->topic, "With --kitti and a bag: its PointCloud2 topic (default: its only one)")
+      ->excludes(data);
+  cmd->add_option("--sequences", flags->sequences, "With --data: sequence ids, comma separated (e.g. 10,11)")
+      ->excludes(real);
+  cmd->add_option("--judge-from", kitti->judge_from,
+                  "With --kitti: score from this frame on (KITTI 00's first poses are off)")
       ->capture_default_str()
       ->excludes(data);
-  cmd->add_option("--sensor", kitti->sensor,
-                  "With --kitti: the raw scans' profile, hdl64-rings (rows from the point order) or hdl64 (by elevation)")
+  cmd->add_option(
+         "--sensor", kitti->sensor,
+         "With --kitti: the raw scans' profile, hdl64-rings (rows from the point order) or hdl64 (by elevation)")
       ->capture_default_str()
       ->check(CLI::IsMember({"hdl64-rings", "hdl64"}))
       ->excludes(data);
   cmd->add_option("--deskew", flags->deskew, "With --kitti: deskew settings, comma separated (off, on)")
       ->capture_default_str()
       ->excludes(data);
-  cmd->add_option("--model", flags->models,
-                  "Augmentation models: CHECKPOINT or NAME=CHECKPOINT[,NAME=CHECKPOINT...] (a checkpoint or an ensemble manifest)");
-  cmd->add_option("--max-frames", options->max_frames, "Only the first N frames of each sequence (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option(
+      "--model", flags->models,
+      "Augmentation models: CHECKPOINT or NAME=CHECKPOINT[,NAME=CHECKPOINT...] (a checkpoint or an ensemble manifest)");
+  cmd->add_option("--max-frames", options->max_frames, "Only the first N frames of each sequence (0: all)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", options->threads, "Threads (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--png", options->png_dir, "Folder for one trajectory picture per sequence");
-  cmd->add_option("--kernel-scale-factor", options->odometry.kernel_scale_factor,
-                  "Odometry's Geman-McClure kernel scale, times sigma (large: plain least squares within the 3 sigma gate)")
+  cmd->add_option(
+         "--kernel-scale-factor", options->odometry.kernel_scale_factor,
+         "Odometry's Geman-McClure kernel scale, times sigma (large: plain least squares within the 3 sigma gate)")
       ->capture_default_str();
   cmd->add_option("--ground", flags->ground, "With --data: remove (every method's scans lose their ground) or keep")
       ->capture_default_str()
       ->check(CLI::IsMember({"remove", "keep"}))
       ->excludes(real);
-  cmd->add_option("--slam-points", flags->slam_points, "The SLAM inputs of each model, comma separated (output, masked, hybrid)")
+  cmd->add_option("--slam-points", flags->slam_points,
+                  "The SLAM inputs of each model, comma separated (output, masked, hybrid)")
       ->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->callback([=] {
@@ -84,8 +99,9 @@ void register_slam_eval(CLI::App& app) {
       throw CLI::ValidationError("--slam-points", e.what());
     }
     if (inputs.empty()) throw CLI::ValidationError("--slam-points", "needs at least one input");
-    const std::string models = flags->models.empty() || flags->models.find('=') != std::string::npos ? flags->models
-                                                                                                     : "glidr=" + flags->models;
+    const std::string models = flags->models.empty() || flags->models.find('=') != std::string::npos
+                                   ? flags->models
+                                   : "glidr=" + flags->models;
     std::vector<eval::ModelSpec> specs;
     try {
       specs = eval::parse_model_list(models);
@@ -105,7 +121,8 @@ void register_slam_eval(CLI::App& app) {
       o.png_dir = options->png_dir;
       o.deskew.clear();
       for (const auto& setting : split_list(flags->deskew)) {
-        if (setting != "off" && setting != "on") throw CLI::ValidationError("--deskew", "'" + setting + "' is neither off nor on");
+        if (setting != "off" && setting != "on")
+          throw CLI::ValidationError("--deskew", "'" + setting + "' is neither off nor on");
         o.deskew.push_back(setting == "on");
       }
       if (o.deskew.empty()) throw CLI::ValidationError("--deskew", "needs off, on or both");

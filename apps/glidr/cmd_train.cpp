@@ -25,62 +25,82 @@ void register_train(CLI::App& app) {
     double dist_timeout = 30;
   };
   auto flags = std::make_shared<Flags>();
-  cmd->add_option("--data", flags->data, "Pair data: a simulator output, or a folder with train/ and val/ pair sets")->required();
+  cmd->add_option("--data", flags->data, "Pair data: a simulator output, or a folder with train/ and val/ pair sets")
+      ->required();
   cmd->add_option("--out", flags->out, "Run folder (checkpoints, losses.csv, losses.png)")->required();
   cmd->add_option("--recipe", flags->recipe,
-                  "The options to start from: a shipped recipe (recipes/NAME.json: glidr-sparse-town, the shipped model's; paper, "
+                  "The options to start from: a shipped recipe (recipes/NAME.json: glidr-sparse-town, the shipped "
+                  "model's; paper, "
                   "the paper's; one per shipped model) or a recipe file (.json); the flags given override it")
       ->capture_default_str();
   // Defaults shown below are TrainOptions' own; the recipe's options replace them where it sets one.
   auto* epochs = cmd->add_option("--epochs", config->epochs, "Epochs");
   cmd->add_option("--batch", config->batch, "Scans per batch");
   auto* lr = cmd->add_option("--lr", config->lr, "Adam learning rate")->capture_default_str();
-  auto* weight_decay = cmd->add_option("--weight-decay", config->weight_decay, "Adam weight decay")->capture_default_str();
+  auto* weight_decay =
+      cmd->add_option("--weight-decay", config->weight_decay, "Adam weight decay")->capture_default_str();
   auto* min_lr = cmd->add_option("--min-lr", config->min_lr, "Cosine annealing floor")->capture_default_str();
-  cmd->add_option("--height,--beams", config->net.height, "Input image rows (16 sparse, 64 dense; default: the recipe's)");
+  cmd->add_option("--height,--beams", config->net.height,
+                  "Input image rows (16 sparse, 64 dense; default: the recipe's)");
   cmd->add_option("--width", config->net.width, "Input image columns")->capture_default_str();
   cmd->add_option("--arch", config->net.arch,
-                  "glidr, cnn (the ConvNets baseline), dslr (DSLR, trained in its three stages), moves (MOVES, a latent-pair GAN with "
+                  "glidr, cnn (the ConvNets baseline), dslr (DSLR, trained in its three stages), moves (MOVES, a "
+                  "latent-pair GAN with "
                   "a triplet loss) or topoae (a topological autoencoder); default: the recipe's");
-  auto* stage_epochs = cmd->add_option("--stage-epochs", config->stage_epochs,
-                                       "--arch dslr: epochs of its stages 1,2,3 (autoencoder, joint discriminator, adversarial), "
-                                       "summing to --epochs (default: a sixth for stage 2, the rest halved)")
-                           ->delimiter(',')
-                           ->expected(3);
+  auto* stage_epochs =
+      cmd->add_option("--stage-epochs", config->stage_epochs,
+                      "--arch dslr: epochs of its stages 1,2,3 (autoencoder, joint discriminator, adversarial), "
+                      "summing to --epochs (default: a sixth for stage 2, the rest halved)")
+          ->delimiter(',')
+          ->expected(3);
   cmd->add_option("--k", config->net.k, "Neighbours per node")->capture_default_str();
   cmd->add_option("--scale", config->net.scale, "Metres per normalised unit")->capture_default_str();
-  auto* residual = cmd->add_flag("--residual", config->net.residual, "Predict offsets from the input (not in the paper)");
-  auto* topo = cmd->add_option("--topo", flags->topo, "Topology loss: paper, authors-code, matched or none (default: the recipe's)");
+  auto* residual =
+      cmd->add_flag("--residual", config->net.residual, "Predict offsets from the input (not in the paper)");
+  auto* topo = cmd->add_option("--topo", flags->topo,
+                               "Topology loss: paper, authors-code, matched or none (default: the recipe's)");
   cmd->add_flag("--no-topo", flags->no_topo, "L1 only: the 'Graph' ablation (--topo none)");
   cmd->add_flag("--no-return-head", flags->no_return_head, "No return/no-return output per node (the paper's network)");
   cmd->add_option("--lambda-out", config->loss.lambda_out, "Weight of L_topo(output)")->capture_default_str();
   cmd->add_option("--lambda-128", config->loss.lambda_128, "Weight of L_topo(L_128)")->capture_default_str();
   cmd->add_option("--lambda-512", config->loss.lambda_512, "Weight of L_topo(L_512)")->capture_default_str();
-  cmd->add_option("--lambda-return", config->loss.lambda_return, "Weight of the return head's cross-entropy")->capture_default_str();
-  cmd->add_option("--lambda-latent", config->loss.lambda_latent, "--arch topoae: weight of the signature loss between inputs and codes")
+  cmd->add_option("--lambda-return", config->loss.lambda_return, "Weight of the return head's cross-entropy")
+      ->capture_default_str();
+  cmd->add_option("--lambda-latent", config->loss.lambda_latent,
+                  "--arch topoae: weight of the signature loss between inputs and codes")
       ->capture_default_str();
   cmd->add_option("--lambda-auto", config->lambda_auto,
-                  "Set each topology weight to F x |grad L1| / |grad term| at initialisation (the lambdas then only switch terms on or off)");
+                  "Set each topology weight to F x |grad L1| / |grad term| at initialisation (the lambdas then only "
+                  "switch terms on or off)");
   cmd->add_option("--bn-calibration", config->bn_calibration,
                   "Training frames over which BatchNorm's statistics are recomputed before each validation (0: none)")
       ->capture_default_str();
-  cmd->add_option("--static-clutter", config->static_clutter,
-                  "Synthetic static poles and porous bushes put in each training frame's input and target, F a frame on average "
-                  "(not in the paper; 0: none)")
+  cmd->add_option(
+         "--static-clutter", config->static_clutter,
+         "Synthetic static poles and porous bushes put in each training frame's input and target, F a frame on average "
+         "(not in the paper; 0: none)")
       ->capture_default_str();
-  cmd->add_option("--clutter-poles", config->clutter_poles, "--static-clutter: the share of poles among the structures (the rest bushes)")
+  cmd->add_option("--clutter-poles", config->clutter_poles,
+                  "--static-clutter: the share of poles among the structures (the rest bushes)")
       ->capture_default_str();
-  auto* init = cmd->add_option("--init", config->init,
-                               "Start from this checkpoint's weights with a fresh optimiser and schedule (a fine-tune; its network "
-                               "options must match the run's)");
-  auto* norm = cmd->add_option("--loss-norm", flags->norm, "scan (per-scan sums) or element (means)")->capture_default_str();
-  cmd->add_option("--max-train", config->max_train_frames, "Use at most N training frames (0: all)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--max-val", config->max_val_frames, "Use at most N validation frames (0: all)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--threads", config->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  auto* init = cmd->add_option(
+      "--init", config->init,
+      "Start from this checkpoint's weights with a fresh optimiser and schedule (a fine-tune; its network "
+      "options must match the run's)");
+  auto* norm =
+      cmd->add_option("--loss-norm", flags->norm, "scan (per-scan sums) or element (means)")->capture_default_str();
+  cmd->add_option("--max-train", config->max_train_frames, "Use at most N training frames (0: all)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-val", config->max_val_frames, "Use at most N validation frames (0: all)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", config->threads, "Threads (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", config->seed, "Seed")->capture_default_str();
   cmd->add_flag("--resume", flags->resume, "Continue the run in --out from its last checkpoint");
-  cmd->add_option("--nproc", flags->nproc,
-                  "Train as N local processes of one data-parallel group (--batch is the global batch; --threads is each one's)")
+  cmd->add_option(
+         "--nproc", flags->nproc,
+         "Train as N local processes of one data-parallel group (--batch is the global batch; --threads is each one's)")
       ->capture_default_str();
   cmd->add_option("--dist-timeout", flags->dist_timeout,
                   "Seconds a rank may be silent (rendezvous, collectives) before the others stop with an error")
@@ -102,15 +122,31 @@ void register_train(CLI::App& app) {
     nlohmann::json overrides = nlohmann::json::object();
     std::vector<std::pair<std::string, std::string>> given_keys;  // (flag, its key) for the errors
     for (const auto* option : cmd->get_options()) {
-      static const std::map<std::string, std::string> keys = {
-          {"--epochs", "/epochs"}, {"--batch", "/batch"}, {"--lr", "/lr"}, {"--weight-decay", "/weight_decay"},
-          {"--min-lr", "/min_lr"}, {"--height", "/net/height"}, {"--width", "/net/width"}, {"--arch", "/net/arch"},
-          {"--stage-epochs", "/stage_epochs"}, {"--k", "/net/k"}, {"--scale", "/net/scale"}, {"--residual", "/net/residual"},
-          {"--lambda-out", "/loss/lambda_out"}, {"--lambda-128", "/loss/lambda_128"}, {"--lambda-512", "/loss/lambda_512"},
-          {"--lambda-return", "/loss/lambda_return"}, {"--lambda-latent", "/loss/lambda_latent"},
-          {"--lambda-auto", "/lambda_auto"}, {"--bn-calibration", "/bn_calibration"}, {"--static-clutter", "/static_clutter"},
-          {"--clutter-poles", "/clutter_poles"}, {"--init", "/init"}, {"--max-train", "/max_train_frames"},
-          {"--max-val", "/max_val_frames"}, {"--seed", "/seed"}};
+      static const std::map<std::string, std::string> keys = {{"--epochs", "/epochs"},
+                                                              {"--batch", "/batch"},
+                                                              {"--lr", "/lr"},
+                                                              {"--weight-decay", "/weight_decay"},
+                                                              {"--min-lr", "/min_lr"},
+                                                              {"--height", "/net/height"},
+                                                              {"--width", "/net/width"},
+                                                              {"--arch", "/net/arch"},
+                                                              {"--stage-epochs", "/stage_epochs"},
+                                                              {"--k", "/net/k"},
+                                                              {"--scale", "/net/scale"},
+                                                              {"--residual", "/net/residual"},
+                                                              {"--lambda-out", "/loss/lambda_out"},
+                                                              {"--lambda-128", "/loss/lambda_128"},
+                                                              {"--lambda-512", "/loss/lambda_512"},
+                                                              {"--lambda-return", "/loss/lambda_return"},
+                                                              {"--lambda-latent", "/loss/lambda_latent"},
+                                                              {"--lambda-auto", "/lambda_auto"},
+                                                              {"--bn-calibration", "/bn_calibration"},
+                                                              {"--static-clutter", "/static_clutter"},
+                                                              {"--clutter-poles", "/clutter_poles"},
+                                                              {"--init", "/init"},
+                                                              {"--max-train", "/max_train_frames"},
+                                                              {"--max-val", "/max_val_frames"},
+                                                              {"--seed", "/seed"}};
       const auto key = keys.find(option->get_name());
       if (key == keys.end() || !option->count()) continue;
       const nlohmann::json::json_pointer pointer(key->second);
@@ -134,8 +170,11 @@ void register_train(CLI::App& app) {
       // terms (a recipe's are dropped; the flags are refused).
       const std::string arch = train::recipe_options(recipe, overrides).net.arch;
       if (model::decodes_a_code(train::recipe_options(recipe, overrides).net)) {
-        if (topo->count() && flags->topo != "none") throw CLI::ValidationError("--topo", "--arch " + arch + " has no GLiDR topology terms");
-        if (residual->count()) throw CLI::ValidationError("--residual", "--arch " + arch + " reconstructs a scan from its code, not offsets");
+        if (topo->count() && flags->topo != "none")
+          throw CLI::ValidationError("--topo", "--arch " + arch + " has no GLiDR topology terms");
+        if (residual->count())
+          throw CLI::ValidationError("--residual",
+                                     "--arch " + arch + " reconstructs a scan from its code, not offsets");
         if (flags->nproc > 1) throw CLI::ValidationError("--nproc", "--arch " + arch + " trains in one process");
         overrides["net"]["residual"] = false;
         overrides["loss"]["topology"] = "none";
@@ -149,7 +188,9 @@ void register_train(CLI::App& app) {
     }
     if (c.net.arch == "dslr" || c.net.arch == "moves") {  // the released code's optimisers
       for (const auto* o : {lr, weight_decay, min_lr})
-        if (o->count()) throw CLI::ValidationError(o->get_name(), "does not apply to --arch " + c.net.arch + " (it uses the released code's Adam settings)");
+        if (o->count())
+          throw CLI::ValidationError(
+              o->get_name(), "does not apply to --arch " + c.net.arch + " (it uses the released code's Adam settings)");
     }
     if (c.net.arch == "dslr") {  // its stages
       if (c.stage_epochs.empty() && !flags->resume) c.stage_epochs = train::dslr_default_stages(c.epochs);
@@ -164,18 +205,22 @@ void register_train(CLI::App& app) {
     const bool any_topology = (c.loss.topology != model::Topology::None &&
                                (c.loss.lambda_out > 0 || c.loss.lambda_128 > 0 || c.loss.lambda_512 > 0)) ||
                               (c.net.arch == "topoae" && c.loss.lambda_latent > 0);
-    if (c.lambda_auto > 0 && !any_topology) throw CLI::ValidationError("--lambda-auto", "needs a topology term (--topo, a lambda > 0)");
+    if (c.lambda_auto > 0 && !any_topology)
+      throw CLI::ValidationError("--lambda-auto", "needs a topology term (--topo, a lambda > 0)");
     if (c.epochs < 1 && !flags->resume) throw CLI::ValidationError("--epochs", "must be positive");
     if (flags->nproc < 1) throw CLI::ValidationError("--nproc", "must be positive");
-    if (!(flags->dist_timeout > 0 && flags->dist_timeout <= 86400)) throw CLI::ValidationError("--dist-timeout", "must be in (0, 86400] s");
+    if (!(flags->dist_timeout > 0 && flags->dist_timeout <= 86400))
+      throw CLI::ValidationError("--dist-timeout", "must be in (0, 86400] s");
     const auto timeout = std::chrono::milliseconds(std::llround(flags->dist_timeout * 1000));
     if (flags->nproc > 1) {  // this process launches the ranks and waits for them
       if (c.batch % flags->nproc != 0) throw CLI::ValidationError("--batch", "the global batch must divide by --nproc");
       std::vector<std::string> args;
       const auto own = train::own_arguments();
       for (std::size_t i = 0; i < own.size(); ++i) {
-        if (own[i] == "--nproc") ++i;  // and its value
-        else if (own[i].rfind("--nproc=", 0) != 0) args.push_back(own[i]);
+        if (own[i] == "--nproc")
+          ++i;  // and its value
+        else if (own[i].rfind("--nproc=", 0) != 0)
+          args.push_back(own[i]);
       }
       const auto failure = train::launch_local(flags->nproc, args, timeout + std::chrono::seconds(30));
       if (!failure.empty()) throw Error("train: " + failure);
@@ -183,15 +228,20 @@ void register_train(CLI::App& app) {
     }
     auto environment = train::distributed_from_environment();
     environment.timeout = timeout;
-    if (c.batch % environment.world_size != 0) throw CLI::ValidationError("--batch", "the global batch must divide by WORLD_SIZE");
+    if (c.batch % environment.world_size != 0)
+      throw CLI::ValidationError("--batch", "the global batch must divide by WORLD_SIZE");
     const auto group = train::connect(environment);
     const auto result = train::train(c, flags->resume, group);
     if (group->rank() != 0) return;  // rank 0 reports for the group
-    nlohmann::json out = {{"out", flags->out}, {"epochs", result.history.size()}, {"best_epoch", result.best_epoch},
+    nlohmann::json out = {{"out", flags->out},
+                          {"epochs", result.history.size()},
+                          {"best_epoch", result.best_epoch},
                           {"best_val_l1", result.best_val_l1}};
     if (!result.history.empty()) {
       const auto& last = result.history.back();
-      out["last"] = {{"train_total", last.train.total}, {"val_total", last.val.total}, {"val_l1", last.val.l1},
+      out["last"] = {{"train_total", last.train.total},
+                     {"val_total", last.val.total},
+                     {"val_l1", last.val.l1},
                      {"scans_per_s", last.scans_per_s}};
       out["world_size"] = group->world_size();
       out["allreduce_ms"] = result.allreduce_ms;
@@ -199,7 +249,8 @@ void register_train(CLI::App& app) {
     if (flags->json)
       std::cout << out.dump() << "\n";
     else
-      std::cout << "trained " << flags->out << ": best validation L1 " << result.best_val_l1 << " at epoch " << result.best_epoch << "\n";
+      std::cout << "trained " << flags->out << ": best validation L1 " << result.best_val_l1 << " at epoch "
+                << result.best_epoch << "\n";
   });
 }
 

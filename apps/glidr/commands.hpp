@@ -11,9 +11,9 @@ void register_convert(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_simulate(CLI::App& app);
 void register_pairs(CLI::App& app);
-void register_train(CLI::App& app);    // GLIDR_HAS_TORCH builds only
-void register_diagnose(CLI::App& app); // GLIDR_HAS_TORCH builds only
-void register_augment(CLI::App& app);  // GLIDR_HAS_TORCH builds only
+void register_train(CLI::App& app);      // GLIDR_HAS_TORCH builds only
+void register_diagnose(CLI::App& app);   // GLIDR_HAS_TORCH builds only
+void register_augment(CLI::App& app);    // GLIDR_HAS_TORCH builds only
 void register_eval(CLI::App& app);       // GLIDR_HAS_TORCH builds only
 void register_slam_eval(CLI::App& app);  // GLIDR_HAS_TORCH builds only
 void register_ros(CLI::App& app);        // GLIDR_HAS_TORCH builds only

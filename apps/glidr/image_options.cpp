@@ -13,7 +13,8 @@ data::ImageOptions ImageFlags::resolve() const {
   }
   if (fov_up != 0 || fov_down != 0) {
     if (options.sensor.rows_from_scan_order) {
-      throw CLI::ValidationError("--fov-up/--fov-down", "'" + sensor + "' takes its rows from the points' order, not a field of view");
+      throw CLI::ValidationError("--fov-up/--fov-down",
+                                 "'" + sensor + "' takes its rows from the points' order, not a field of view");
     }
     if (!(fov_up > fov_down) || fov_up > 90 || fov_down < -90) {
       throw CLI::ValidationError("--fov-up/--fov-down", "need -90 <= fov-down < fov-up <= 90 degrees");
@@ -36,11 +37,15 @@ data::ImageOptions ImageFlags::resolve() const {
 }
 
 void add_image_flags(CLI::App* cmd, const std::shared_ptr<ImageFlags>& flags) {
-  cmd->add_option("--sensor", flags->sensor, "Sensor profile: hdl64 (KITTI), hdl64-rings (KITTI, rows from the point order), vlp16, or sim-hdl64 (our simulator's scans)")->capture_default_str();
+  cmd->add_option("--sensor", flags->sensor,
+                  "Sensor profile: hdl64 (KITTI), hdl64-rings (KITTI, rows from the point order), vlp16, or sim-hdl64 "
+                  "(our simulator's scans)")
+      ->capture_default_str();
   cmd->add_option("--height", flags->height, "Image rows before striding (default: the sensor's beams)");
   cmd->add_option("--width", flags->width, "Image columns before striding (default 1024)");
   cmd->add_option("--fov-up", flags->fov_up, "Top of the vertical field of view, degrees (default: the sensor's)");
-  cmd->add_option("--fov-down", flags->fov_down, "Bottom of the vertical field of view, degrees (default: the sensor's)");
+  cmd->add_option("--fov-down", flags->fov_down,
+                  "Bottom of the vertical field of view, degrees (default: the sensor's)");
   cmd->add_option("--col-stride", flags->col_stride, "Keep every S-th column (paper: 8)")->capture_default_str();
   cmd->add_option("--beam-stride", flags->beam_stride, "Keep every S-th beam (paper: 4)")->capture_default_str();
 }

@@ -6,8 +6,8 @@ namespace glidr::python {
 
 Scan to_scan(const FloatArray& points, const std::string& what, bool finite) {
   if (points.ndim() != 2 || (points.shape(1) != 3 && points.shape(1) != 4)) {
-    throw Error(what + ": expected points of shape (N, 3) or (N, 4), got " + std::to_string(points.ndim()) + " dimensions" +
-                (points.ndim() == 2 ? " (N, " + std::to_string(points.shape(1)) + ")" : ""));
+    throw Error(what + ": expected points of shape (N, 3) or (N, 4), got " + std::to_string(points.ndim()) +
+                " dimensions" + (points.ndim() == 2 ? " (N, " + std::to_string(points.shape(1)) + ")" : ""));
   }
   if (points.shape(0) == 0) throw Error(what + ": no points (an empty array)");
   const auto n = std::size_t(points.shape(0)), columns = std::size_t(points.shape(1));
@@ -44,7 +44,8 @@ py::array_t<double> from_poses(const std::vector<Eigen::Matrix4d>& poses) {
 }
 
 std::vector<Eigen::Matrix4d> to_poses(const DoubleArray& poses, const std::string& what) {
-  if (poses.ndim() != 3 || poses.shape(1) != 4 || poses.shape(2) != 4) throw Error(what + ": expected poses of shape (F, 4, 4)");
+  if (poses.ndim() != 3 || poses.shape(1) != 4 || poses.shape(2) != 4)
+    throw Error(what + ": expected poses of shape (F, 4, 4)");
   std::vector<Eigen::Matrix4d> out(std::size_t(poses.shape(0)));
   const double* d = poses.data();
   for (auto& T : out)

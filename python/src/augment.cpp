@@ -1,9 +1,9 @@
 // GLiDR at inference: Augmenter (the shipped default model unless one is named).
 #include <pybind11/stl.h>
 
+#include <pybind11/stl/filesystem.h>
 #include <chrono>
 #include <cmath>
-#include <pybind11/stl/filesystem.h>
 
 #include "arrays.hpp"
 #include "augment/augmenter.hpp"
@@ -53,8 +53,9 @@ AugmentResult to_result(const augment::Augmented& a) {
   return r;
 }
 
-std::unique_ptr<augment::Augmenter> make_augmenter(std::optional<std::filesystem::path> model, int threads, float tau, const std::string& sensor,
-                                                   const std::string& mask_support, const std::string& mask_objects, float mask_voxel) {
+std::unique_ptr<augment::Augmenter> make_augmenter(std::optional<std::filesystem::path> model, int threads, float tau,
+                                                   const std::string& sensor, const std::string& mask_support,
+                                                   const std::string& mask_objects, float mask_voxel) {
   if (threads < 0) throw Error("Augmenter: threads must not be negative");
   if (!(std::isfinite(tau) && tau > 0)) throw Error("Augmenter: tau must be a finite number > 0");
   augment::AugmentOptions options;
@@ -86,41 +87,54 @@ AugmentResult augment_one(augment::Augmenter& self, const FloatArray& points, co
 void bind_augment(py::module_& m) {
   py::class_<AugmentResult>(m, "AugmentResult", "One augmented scan.")
       .def_readonly("points", &AugmentResult::points, "float32 (M, 3): the augmented static scan, metres.")
-      .def_readonly("intensity", &AugmentResult::intensity, "float32 (M,): the input's reflectance at each point's pixel.")
+      .def_readonly("intensity", &AugmentResult::intensity,
+                    "float32 (M,): the input's reflectance at each point's pixel.")
       .def_readonly("masked_points", &AugmentResult::masked_points,
                     "float32 (K, 4): the sparse input's points the mask calls static, with reflectance (the SLAM input "
                     "`glidr augment` writes by default).")
       .def_readonly("hybrid_points", &AugmentResult::hybrid_points,
                     "float32 (K, 4): the masked points and the network's where the input is dynamic.")
       .def_readonly("mask", &AugmentResult::mask, "uint8 (N,): 1 where the input point is dynamic.")
-      .def_readonly("labels", &AugmentResult::labels, "uint32 (N,): the mask in the .label encoding (9 static, 251 dynamic, 0 unlabelled).")
+      .def_readonly("labels", &AugmentResult::labels,
+                    "uint32 (N,): the mask in the .label encoding (9 static, 251 dynamic, 0 unlabelled).")
       .def_readonly("input_image", &AugmentResult::input_image, "float32 (3, h, w): the network's input image.")
-      .def_readonly("output_image", &AugmentResult::output_image, "float32 (3, h, w): the augmented static scan as an image (zeros: no point).")
-      .def_readonly("empty", &AugmentResult::empty, "uint8 (h, w): input returns the network says have no static return.")
+      .def_readonly("output_image", &AugmentResult::output_image,
+                    "float32 (3, h, w): the augmented static scan as an image (zeros: no point).")
+      .def_readonly("empty", &AugmentResult::empty,
+                    "uint8 (h, w): input returns the network says have no static return.")
       .def_readonly("infer_ms", &AugmentResult::infer_ms);
 
-  py::class_<augment::Augmenter>(m, "Augmenter", "GLiDR at inference: a raw scan in, the augmented static scan and the mask out.")
+  py::class_<augment::Augmenter>(m, "Augmenter",
+                                 "GLiDR at inference: a raw scan in, the augmented static scan and the mask out.")
       .def(py::init(&make_augmenter), py::arg("model") = py::none(), py::arg("threads") = 0, py::arg("tau") = 1.0f,
            py::arg("sensor") = "hdl64-rings", py::arg("mask_support") = "input", py::arg("mask_objects") = "vote",
            py::arg("mask_voxel") = mask::ObjectVoteOptions{}.voxel,
            "model: a checkpoint or an ensemble manifest (.json; default: $GLIDR_MODEL, else the shipped "
            "models/glidr-sparse-town/model.pt); threads: 0 for all "
-           "cores; tau: the mask threshold (metres along the ray); sensor: hdl64-rings (KITTI's raw scans, rows from the point order: points in their recorded order), hdl64 (rows by elevation), vlp16 or sim-hdl64; mask_support: input (a "
-           "point is dynamic only where the network's input is dynamic too) or none; mask_objects: vote (each object of the non-ground "
-           "points is dynamic as a whole if most of its points are and it is shaped like a road vehicle, else static), shape (every "
-           "object shaped like a road vehicle is dynamic: no network, a baseline) or none; mask_voxel: metres, the voxels that join "
+           "cores; tau: the mask threshold (metres along the ray); sensor: hdl64-rings (KITTI's raw scans, rows from "
+           "the point order: points in their recorded order), hdl64 (rows by elevation), vlp16 or sim-hdl64; "
+           "mask_support: input (a "
+           "point is dynamic only where the network's input is dynamic too) or none; mask_objects: vote (each object "
+           "of the non-ground "
+           "points is dynamic as a whole if most of its points are and it is shaped like a road vehicle, else static), "
+           "shape (every "
+           "object shaped like a road vehicle is dynamic: no network, a baseline) or none; mask_voxel: metres, the "
+           "voxels that join "
            "an object's points (for 64 beams).")
       .def_property_readonly("height", &augment::Augmenter::height)
       .def_property_readonly("width", &augment::Augmenter::width)
       .def(
           "augment",
-          [](augment::Augmenter& self, const FloatArray& points) { return augment_one(self, points, "augment points"); },
+          [](augment::Augmenter& self, const FloatArray& points) {
+            return augment_one(self, points, "augment points");
+          },
           py::arg("points"), "Augments one scan, points (N, 3) or (N, 4).")
       .def(
           "augment_batch",
           [](augment::Augmenter& self, const std::vector<FloatArray>& scans) {
             std::vector<AugmentResult> out;
-            for (std::size_t i = 0; i < scans.size(); ++i) out.push_back(augment_one(self, scans[i], "augment_batch scan " + std::to_string(i)));
+            for (std::size_t i = 0; i < scans.size(); ++i)
+              out.push_back(augment_one(self, scans[i], "augment_batch scan " + std::to_string(i)));
             return out;
           },
           py::arg("scans"), "Augments each scan of a list.")
@@ -133,7 +147,8 @@ void bind_augment(py::module_& m) {
             self.raw_scan(scan);
             return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
           },
-          py::arg("points"), "For glidr bench: milliseconds of the C++ call under augment(), without Python around it.");
+          py::arg("points"),
+          "For glidr bench: milliseconds of the C++ call under augment(), without Python around it.");
 }
 
 }  // namespace glidr::python

@@ -22,36 +22,48 @@ auto two_sets(const char* name, F f) {
 }  // namespace
 
 void bind_metrics(py::module_& m) {
-  m.def("chamfer", two_sets("chamfer", [](const Points3f& a, const Points3f& b) { return metrics::chamfer(a, b); }), py::arg("a"),
-        py::arg("b"), "Chamfer distance: squared nearest-neighbour distances summed both ways (exact).");
-  m.def("emd", two_sets("emd", [](const Points3f& a, const Points3f& b) {
-          if (a.size() != b.size()) throw Error("emd: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + " points (a bijection needs equal sizes)");
-          return metrics::emd(a, b).cost;
-        }),
-        py::arg("a"), py::arg("b"), "Earth mover's distance: the optimal bijection's summed distances, certified within 1e-4.");
+  m.def("chamfer", two_sets("chamfer", [](const Points3f& a, const Points3f& b) { return metrics::chamfer(a, b); }),
+        py::arg("a"), py::arg("b"), "Chamfer distance: squared nearest-neighbour distances summed both ways (exact).");
+  m.def("emd",
+        two_sets("emd",
+                 [](const Points3f& a, const Points3f& b) {
+                   if (a.size() != b.size())
+                     throw Error("emd: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) +
+                                 " points (a bijection needs equal sizes)");
+                   return metrics::emd(a, b).cost;
+                 }),
+        py::arg("a"), py::arg("b"),
+        "Earth mover's distance: the optimal bijection's summed distances, certified within 1e-4.");
   m.def(
       "jsd",
       [](const FloatArray& a, const FloatArray& b, double cell) {
         if (!(cell > 0)) throw Error("jsd: cell must be positive");
-        return two_sets("jsd", [cell](const Points3f& x, const Points3f& y) { return metrics::jsd_voxel(x, y, cell); })(a, b);
+        return two_sets("jsd", [cell](const Points3f& x, const Points3f& y) { return metrics::jsd_voxel(x, y, cell); })(
+            a, b);
       },
       py::arg("a"), py::arg("b"), py::arg("cell") = 1.0, "Jensen-Shannon divergence of the voxel occupancies (nats).");
   m.def(
       "mmd",
       [](const FloatArray& a, const FloatArray& b, double sigma) {
         if (!(sigma > 0)) throw Error("mmd: sigma must be positive");
-        return two_sets("mmd", [sigma](const Points3f& x, const Points3f& y) { return metrics::mmd_gaussian(x, y, sigma); })(a, b);
+        return two_sets(
+            "mmd", [sigma](const Points3f& x, const Points3f& y) { return metrics::mmd_gaussian(x, y, sigma); })(a, b);
       },
       py::arg("a"), py::arg("b"), py::arg("sigma") = 1.0, "Maximum mean discrepancy with a Gaussian kernel.");
-  m.def("rmse", two_sets("rmse", [](const Points3f& a, const Points3f& b) {
-          if (a.size() != b.size()) throw Error("rmse: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + " points (it pairs them by index)");
-          return metrics::rmse(a, b);
-        }),
+  m.def("rmse",
+        two_sets("rmse",
+                 [](const Points3f& a, const Points3f& b) {
+                   if (a.size() != b.size())
+                     throw Error("rmse: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) +
+                                 " points (it pairs them by index)");
+                   return metrics::rmse(a, b);
+                 }),
         py::arg("a"), py::arg("b"), "RMSE over corresponding points.");
   m.def(
       "persistence_h0",
       [](const FloatArray& points) {
-        if (points.ndim() != 2 || points.shape(0) == 0 || points.shape(1) == 0) throw Error("persistence_h0: expected points of shape (N, D)");
+        if (points.ndim() != 2 || points.shape(0) == 0 || points.shape(1) == 0)
+          throw Error("persistence_h0: expected points of shape (N, D)");
         for (py::ssize_t i = 0; i < points.size(); ++i)
           if (!std::isfinite(points.data()[i])) throw Error("persistence_h0: the points hold a non-finite value");
         topo::H0Result h0;
@@ -71,7 +83,8 @@ void bind_metrics(py::module_& m) {
         return py::make_tuple(pairs, edges);
       },
       py::arg("points"),
-      "Exact 0-dim Vietoris-Rips persistence of points (N, D): (pairs (N-1, 2) birth/death, ascending deaths; edges (N-1, 2): the "
+      "Exact 0-dim Vietoris-Rips persistence of points (N, D): (pairs (N-1, 2) birth/death, ascending deaths; edges "
+      "(N-1, 2): the "
       "minimum spanning tree edge that kills each class). No copy for float32 C-contiguous input.");
 }
 

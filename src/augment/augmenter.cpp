@@ -32,8 +32,8 @@ struct Augmenter::Model {
       const auto& last = nets.back().options();
       if (last.height != first.height || last.width != first.width) {
         fail(checkpoint, "member " + member.string() + " takes " + std::to_string(last.height) + " x " +
-                             std::to_string(last.width) + " images, the first " + std::to_string(first.height) +
-                             " x " + std::to_string(first.width));
+                             std::to_string(last.width) + " images, the first " + std::to_string(first.height) + " x " +
+                             std::to_string(first.width));
       }
     }
   }
@@ -53,7 +53,8 @@ Augmenter::Augmenter(const std::filesystem::path& checkpoint, AugmentOptions opt
     fail(checkpoint, "the model takes " + std::to_string(height()) + " x " + std::to_string(width()) + " images, but " +
                          std::to_string(full_height) + " x " + std::to_string(full_width) + " with strides " +
                          std::to_string(image.beam_stride) + " and " + std::to_string(image.col_stride) + " gives " +
-                         std::to_string(full_height / image.beam_stride) + " x " + std::to_string(full_width / image.col_stride));
+                         std::to_string(full_height / image.beam_stride) + " x " +
+                         std::to_string(full_width / image.col_stride));
   }
 }
 
@@ -69,7 +70,8 @@ Inference Augmenter::infer(const std::vector<float>& xyz, const std::vector<std:
   }
   torch::NoGradGuard no_grad;
   const auto points = torch::from_blob(const_cast<float*>(xyz.data()), {batch, n, 3}, torch::kFloat32);
-  const auto mask = torch::from_blob(const_cast<std::uint8_t*>(valid.data()), {batch, n}, torch::kUInt8).to(torch::kBool);
+  const auto mask =
+      torch::from_blob(const_cast<std::uint8_t*>(valid.data()), {batch, n}, torch::kUInt8).to(torch::kBool);
   std::vector<Inference> members;
   for (auto& net : model_->nets) {
     const float scale = net.options().scale;
@@ -114,7 +116,8 @@ Augmented Augmenter::finish(const data::RangeImage& sparse, const Scan& points, 
     at.u.push_back(float(p % std::size_t(a.input.width)));
     at.v.push_back(float(p / std::size_t(a.input.width)));
   }
-  // Without the object voting: the sparse image's nodes are metres apart, too far for its voxels, and the SLAM inputs were measured with each node's own test (docs/RESULTS.md).
+  // Without the object voting: the sparse image's nodes are metres apart, too far for its voxels, and the SLAM inputs
+  // were measured with each node's own test (docs/RESULTS.md).
   mask::MaskOptions node_options = options_.mask;
   node_options.objects.rule = mask::ObjectRule::None;
   const auto node_mask = mask::dynamic_mask(nodes, at, static_scan, node_options);
@@ -146,7 +149,8 @@ Augmented Augmenter::raw_scan(const Scan& scan, RowFallback fallback) {
 Augmented Augmenter::range_image(const data::RangeImage& image) {
   if (image.height % height() != 0 || image.width % width() != 0) {
     throw Error("augment: a " + std::to_string(image.height) + " x " + std::to_string(image.width) +
-                " image does not divide into the model's " + std::to_string(height()) + " x " + std::to_string(width()));
+                " image does not divide into the model's " + std::to_string(height()) + " x " +
+                std::to_string(width()));
   }
   const auto sparse = data::sparsify(image, image.height / height(), image.width / width());
   // The sparse image's own points, each at its pixel.

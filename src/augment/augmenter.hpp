@@ -29,21 +29,21 @@ struct AugmentOptions {
 
 /// The network's outputs for node images.
 struct Inference {
-  std::vector<float> xyz;           // [batch, N, 3] metres
+  std::vector<float> xyz;  // [batch, N, 3] metres
   /// [batch, N]: input returns where the model's return head says the static scene has none
   /// (always 0 for a model without one).
   std::vector<std::uint8_t> empty;
 };
 
 struct Augmented {
-  NodeImage input;                  // the network's input image (its sparse nodes), metres
-  NodeImage output;                 // the augmented static scan as nodes: valid where it holds a point
-  std::vector<std::uint8_t> empty;  // [nodes]: input returns the network says have no static return
-  std::vector<float> input_intensity;        // [nodes]: the input's reflectance
-  std::vector<std::uint32_t> node_labels;    // [nodes]: the mask of each input node at its own pixel
-  Scan points;                      // the augmented static scan (the input's intensity)
-  mask::DynamicMask mask;           // one label per input point
-  data::ProjectionStats stats;      // of the raw scan's projection
+  NodeImage input;                         // the network's input image (its sparse nodes), metres
+  NodeImage output;                        // the augmented static scan as nodes: valid where it holds a point
+  std::vector<std::uint8_t> empty;         // [nodes]: input returns the network says have no static return
+  std::vector<float> input_intensity;      // [nodes]: the input's reflectance
+  std::vector<std::uint32_t> node_labels;  // [nodes]: the mask of each input node at its own pixel
+  Scan points;                             // the augmented static scan (the input's intensity)
+  mask::DynamicMask mask;                  // one label per input point
+  data::ProjectionStats stats;             // of the raw scan's projection
   /// Why a raw scan's rows are by elevation although the sensor's come from the point order (the
   /// refusal of its order: a partial scan); empty otherwise.
   std::string by_elevation;

@@ -38,7 +38,8 @@ std::vector<std::filesystem::path> ensemble_members(const std::filesystem::path&
     const std::filesystem::path member = model.parent_path() / entry.get<std::string>();
     if (is_ensemble_manifest(member)) fail(model, "member " + member.string() + " is a manifest, not a checkpoint");
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(member, ec)) fail_io(model, "member " + member.string() + ": no such checkpoint");
+    if (!std::filesystem::is_regular_file(member, ec))
+      fail_io(model, "member " + member.string() + ": no such checkpoint");
     members.push_back(member);
   }
   return members;
@@ -49,7 +50,8 @@ Inference median_of_members(std::vector<Inference> members) {
   if (members.size() == 1) return std::move(members.front());
   const std::size_t nodes = members.front().empty.size();
   for (const auto& m : members) {
-    if (m.empty.size() != nodes || m.xyz.size() != 3 * nodes) throw Error("augment: ensemble members of different sizes");
+    if (m.empty.size() != nodes || m.xyz.size() != 3 * nodes)
+      throw Error("augment: ensemble members of different sizes");
   }
   const int count = int(members.size());
   Inference combined;

@@ -11,8 +11,8 @@
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
 #include "data/pair_dataset.hpp"
-#include "data/ply.hpp"
 #include "data/pcd.hpp"
+#include "data/ply.hpp"
 #include "data/png.hpp"
 #include "data/sequence.hpp"
 #include "mask/mask_picture.hpp"
@@ -30,8 +30,8 @@ double since_ms(std::chrono::steady_clock::time_point start) {
 
 /// One frame of a run over raw scans: from a sequence folder, a lone scan or a bag.
 struct Frame {
-  std::string name;              // the frame in messages: the file, or "BAG message I"
-  std::string stem;              // its outputs' file name: the scan's stem, or the message index
+  std::string name;  // the frame in messages: the file, or "BAG message I"
+  std::string stem;  // its outputs' file name: the scan's stem, or the message index
   StampedScan scan;
   std::filesystem::path labels;  // its .label file, or empty
 };
@@ -85,7 +85,8 @@ class Frames {
       frame.stem = scans_[index_].stem().string();
       frame.scan.points = data::read_scan(scans_[index_]);
       // KITTI's 10 Hz where there is no times.txt
-      frame.scan.stamp_ns = times_.empty() ? std::int64_t(index_) * 100000000 : naming(times_path_, [&] { return ros_io::stamp_ns(times_[index_]); });
+      frame.scan.stamp_ns = times_.empty() ? std::int64_t(index_) * 100000000
+                                           : naming(times_path_, [&] { return ros_io::stamp_ns(times_[index_]); });
       frame.scan.frame_id = ros_io::kDefaultFrame;
       frame.labels = labels_.empty() ? fs::path() : labels_[index_];
     }
@@ -133,9 +134,12 @@ class Outputs {
     data::write_labels(out / "labels" / (frame.stem + ".label"), a.mask.labels);
     if (options_.ply) data::write_ply(out / "ply" / (frame.stem + ".ply"), points);
     if (options_.npy) {
-      data::write_npy(out / "npy" / (frame.stem + ".npy"), {3, std::size_t(a.output.height), std::size_t(a.output.width)}, to_chw(a.output));
+      data::write_npy(out / "npy" / (frame.stem + ".npy"),
+                      {3, std::size_t(a.output.height), std::size_t(a.output.width)}, to_chw(a.output));
     }
-    if (options_.png) data::write_png(out / "png" / (frame.stem + ".png"), mask::augmentation_picture(frame.scan.points, a.points, a.mask.labels));
+    if (options_.png)
+      data::write_png(out / "png" / (frame.stem + ".png"),
+                      mask::augmentation_picture(frame.scan.points, a.points, a.mask.labels));
     if (ros_io::is_bag(options_.in)) stamps_.push_back(frame.scan.stamp_ns);
   }
 
@@ -154,7 +158,8 @@ class Outputs {
   std::vector<std::int64_t> stamps_;
 };
 
-void count(RunTotals& totals, const Scan& input, const Augmented& a, double frame_ms, const std::vector<std::uint32_t>* labels) {
+void count(RunTotals& totals, const Scan& input, const Augmented& a, double frame_ms,
+           const std::vector<std::uint32_t>* labels) {
   ++totals.frames;
   totals.points_in += input.size();
   totals.points_out += a.points.size();
@@ -185,8 +190,11 @@ void run_scans(Augmenter& augmenter, const RunOptions& options, RunTotals& total
     const auto start = std::chrono::steady_clock::now();
     const Scan& scan = frame.scan.points;
     if (scan.empty()) fail(frame.name, "empty scan (no points)");
-    const auto a = naming(frame.name, [&] { return augmenter.raw_scan(scan, fallback); });  // a projection's refusal names the frame
-    if (!a.by_elevation.empty()) std::fprintf(stderr, "augment: warning: %s: projected by elevation (%s)\n", frame.name.c_str(), a.by_elevation.c_str());
+    const auto a = naming(
+        frame.name, [&] { return augmenter.raw_scan(scan, fallback); });  // a projection's refusal names the frame
+    if (!a.by_elevation.empty())
+      std::fprintf(stderr, "augment: warning: %s: projected by elevation (%s)\n", frame.name.c_str(),
+                   a.by_elevation.c_str());
     // (No output point is a result: the network may say the static scene has no return anywhere.)
     if (a.input.returns() == 0) fail(frame.name, "no point of the scan falls in the network's image");
     outputs.write(frame, a);
@@ -197,9 +205,13 @@ void run_scans(Augmenter& augmenter, const RunOptions& options, RunTotals& total
   }
   progress.finish();
   if (totals.frames_by_elevation > 0) {
-    std::fprintf(stderr, "augment: warning: %zu of %zu frames projected by elevation, their lasers not found in their point order%s\n",
-                 totals.frames_by_elevation, totals.frames,
-                 2 * totals.frames_by_elevation > totals.frames ? " (most: are they KITTI HDL-64E scans stored laser by laser? else try --sensor hdl64)" : "");
+    std::fprintf(
+        stderr,
+        "augment: warning: %zu of %zu frames projected by elevation, their lasers not found in their point order%s\n",
+        totals.frames_by_elevation, totals.frames,
+        2 * totals.frames_by_elevation > totals.frames
+            ? " (most: are they KITTI HDL-64E scans stored laser by laser? else try --sensor hdl64)"
+            : "");
   }
   outputs.finish();
 }
@@ -231,7 +243,8 @@ void run_images(Augmenter& augmenter, const RunOptions& options, RunTotals& tota
       fs::create_directories(options.out / "png");
       char stem[32];
       std::snprintf(stem, sizeof stem, "%06zu", i);
-      data::write_png(options.out / "png" / (std::string(stem) + ".png"), mask::augmentation_picture(input, a.points, a.mask.labels));
+      data::write_png(options.out / "png" / (std::string(stem) + ".png"),
+                      mask::augmentation_picture(input, a.points, a.mask.labels));
     }
     count(totals, input, a, since_ms(start), nullptr);
     progress.update(i + 1);
@@ -248,8 +261,10 @@ RunTotals run(Augmenter& augmenter, const RunOptions& options) {
   std::error_code ec;
   if (!fs::exists(options.in, ec)) fail_io(options.in, "no such file or folder");
   const bool to_bag = ros_io::is_bag(options.out);
-  if (to_bag && (options.png || options.ply || options.npy)) fail(options.out, "a bag holds no png/, ply/ or npy/ (write to a folder for them)");
-  if (to_bag && options.in.extension() == ".npy") fail(options.out, "range images (.npy) augment into a folder, not a bag");
+  if (to_bag && (options.png || options.ply || options.npy))
+    fail(options.out, "a bag holds no png/, ply/ or npy/ (write to a folder for them)");
+  if (to_bag && options.in.extension() == ".npy")
+    fail(options.out, "range images (.npy) augment into a folder, not a bag");
   if (to_bag) check_output_target(options.out);
   std::optional<OutputFolder> out;
   if (!to_bag) out.emplace(options.out);

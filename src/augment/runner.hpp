@@ -7,10 +7,11 @@
 //
 // Raw scans may come as a .bin or .pcd, a sequence folder of either, or a bag; a frame of a run
 // whose lasers its point order does not give (a partial scan) is projected by elevation with a
-// warning, a lone scan refused. Output folder: velodyne/*.bin (the augmented static scans, or the SLAM input chosen), labels/
-// *.label (the mask of every input point), and on request ply/, npy/ ([3, h, w] augmented images) and png/ (bird's-eye views:
-// input, augmented, mask). Range-image input writes augmented.npy [N, 3, h, w] and mask.npy
-// [N, h, w] (the .label encoding per pixel of the network's image, 0 where the input had no return).
+// warning, a lone scan refused. Output folder: velodyne/*.bin (the augmented static scans, or the SLAM input chosen),
+// labels/
+// *.label (the mask of every input point), and on request ply/, npy/ ([3, h, w] augmented images) and png/ (bird's-eye
+// views: input, augmented, mask). Range-image input writes augmented.npy [N, 3, h, w] and mask.npy [N, h, w] (the
+// .label encoding per pixel of the network's image, 0 where the input had no return).
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -35,9 +36,9 @@ struct RunOptions {
   /// (kStaticTopic and kMaskTopic, one message each per input scan, its stamp and frame), put in
   /// place only when the run succeeds
   std::filesystem::path out;
-  std::string topic;          // a bag's PointCloud2 topic; empty: its only one
+  std::string topic;  // a bag's PointCloud2 topic; empty: its only one
   bool png = false, ply = false, npy = false;
-  std::size_t max_frames = 0;  // 0: all
+  std::size_t max_frames = 0;                   // 0: all
   SlamPoints slam_points = SlamPoints::Masked;  // what velodyne/ (and ply/) hold: the SLAM input
 };
 
@@ -45,8 +46,8 @@ struct RunOptions {
 struct RunTotals {
   std::size_t frames_by_elevation = 0;  // frames whose lasers were not found (partial scans)
   std::size_t frames = 0, points_in = 0, points_out = 0, dynamic = 0, ground = 0, unlabelled = 0, labelled_frames = 0;
-  double infer_ms = 0, frame_ms = 0;  // sums over the frames
-  mask::MaskQuality quality;          // of the labelled frames
+  double infer_ms = 0, frame_ms = 0;             // sums over the frames
+  mask::MaskQuality quality;                     // of the labelled frames
   std::vector<mask::MaskQuality> frame_quality;  // each labelled frame's own, in order
 };
 

@@ -13,9 +13,12 @@ SlamPoints parse_slam_points(const std::string& name) {
 
 std::string slam_points_name(SlamPoints which) {
   switch (which) {
-    case SlamPoints::Output: return "output";
-    case SlamPoints::Masked: return "masked";
-    case SlamPoints::Hybrid: return "hybrid";
+    case SlamPoints::Output:
+      return "output";
+    case SlamPoints::Masked:
+      return "masked";
+    case SlamPoints::Hybrid:
+      return "hybrid";
   }
   return "output";
 }

@@ -20,7 +20,8 @@ std::atomic<unsigned> g_counter{0};
 std::filesystem::path temporary_beside(const std::filesystem::path& target) {
   const auto parent = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
   if (!std::filesystem::is_directory(parent)) fail_io(target, "output directory does not exist");
-  return parent / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_counter++));
+  return parent /
+         ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_counter++));
 }
 }  // namespace
 
@@ -63,7 +64,8 @@ void AtomicFile::commit() {
   }
 }
 
-AtomicPath::AtomicPath(std::filesystem::path target) : target_(std::move(target)), temporary_(temporary_beside(target_)) {}
+AtomicPath::AtomicPath(std::filesystem::path target)
+    : target_(std::move(target)), temporary_(temporary_beside(target_)) {}
 
 AtomicPath::~AtomicPath() {
   if (committed_) return;
@@ -101,8 +103,10 @@ OutputFolder::OutputFolder(const std::filesystem::path& folder) {
     outermost = outermost.parent_path();
   const bool existed = std::filesystem::exists(folder, ec);
   std::filesystem::create_directories(folder, ec);
-  if (ec || !std::filesystem::is_directory(folder)) fail(folder, "cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
-  if (existed && ::access(folder.c_str(), W_OK) != 0) fail(folder, std::string("cannot write to the output folder: ") + std::strerror(errno));
+  if (ec || !std::filesystem::is_directory(folder))
+    fail(folder, "cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
+  if (existed && ::access(folder.c_str(), W_OK) != 0)
+    fail(folder, std::string("cannot write to the output folder: ") + std::strerror(errno));
   if (!existed) created_ = outermost;
 }
 
@@ -120,7 +124,9 @@ int remove_stale_temporaries(const std::filesystem::path& folder) {
     if (name.empty() || name[0] != '.' || tag == std::string::npos || !entry.is_regular_file(ec)) continue;
     const std::string rest = name.substr(tag + 5);
     const std::size_t dash = rest.find('-');
-    if (dash == 0 || dash > 9 || dash == std::string::npos || rest.find_first_not_of("0123456789-") != std::string::npos) continue;
+    if (dash == 0 || dash > 9 || dash == std::string::npos ||
+        rest.find_first_not_of("0123456789-") != std::string::npos)
+      continue;
     const long pid = std::stol(rest.substr(0, dash));
     if (pid == ::getpid() || ::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;
     removed += std::filesystem::remove(entry.path(), ec);

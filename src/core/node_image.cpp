@@ -15,7 +15,8 @@ std::int64_t NodeImage::returns() const { return std::count(valid.begin(), valid
 
 NodeImage nodes_from_chw(const float* chw, int height, int width, int beam_stride, int col_stride) {
   if (beam_stride < 1 || col_stride < 1) {
-    throw Error("node image: strides must be positive (got " + std::to_string(beam_stride) + " and " + std::to_string(col_stride) + ")");
+    throw Error("node image: strides must be positive (got " + std::to_string(beam_stride) + " and " +
+                std::to_string(col_stride) + ")");
   }
   NodeImage out((height + beam_stride - 1) / beam_stride, (width + col_stride - 1) / col_stride);
   const std::size_t plane = std::size_t(height) * std::size_t(width);

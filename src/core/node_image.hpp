@@ -10,8 +10,8 @@ namespace glidr {
 
 /// Non-owning: one node image inside a larger buffer (a batch, an output).
 struct NodeImageView {
-  const float* xyz = nullptr;             // [height * width, 3] metres
-  const std::uint8_t* valid = nullptr;    // [height * width]: 1 where the node holds a point
+  const float* xyz = nullptr;           // [height * width, 3] metres
+  const std::uint8_t* valid = nullptr;  // [height * width]: 1 where the node holds a point
   int height = 0, width = 0;
   std::int64_t nodes() const { return std::int64_t(height) * width; }
 };

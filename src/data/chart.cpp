@@ -85,7 +85,9 @@ RgbImage line_chart(const std::string& title, const std::string& x_label, const 
   const double pad = 0.05 * (hi - lo);
   lo -= pad;
   hi += pad;
-  auto to_x = [&](std::size_t i) { return left + int(double(right - left) * (count > 1 ? double(i) / double(count - 1) : 0.5)); };
+  auto to_x = [&](std::size_t i) {
+    return left + int(double(right - left) * (count > 1 ? double(i) / double(count - 1) : 0.5));
+  };
   auto to_y = [&](double v) { return bottom - int(double(bottom - top) * (transform(v) - lo) / (hi - lo)); };
   for (int g = 0; g <= 4; ++g) {
     const double t = lo + (hi - lo) * g / 4.0;
@@ -106,7 +108,8 @@ RgbImage line_chart(const std::string& title, const std::string& x_label, const 
         line(image, to_x(i - 1), to_y(s.values[i - 1]), to_x(i), to_y(s.values[i]), s.colour);
       }
     }
-    if (s.values.size() == 1 && usable(s.values[0])) line(image, to_x(0) - 3, to_y(s.values[0]), to_x(0) + 3, to_y(s.values[0]), s.colour);
+    if (s.values.size() == 1 && usable(s.values[0]))
+      line(image, to_x(0) - 3, to_y(s.values[0]), to_x(0) + 3, to_y(s.values[0]), s.colour);
     line(image, legend_x, legend_y + 5, legend_x + 20, legend_y + 5, s.colour);
     draw_text(image, legend_x + 26, legend_y, s.name, ink, 2);
     legend_x += 40 + 8 * int(s.name.size());

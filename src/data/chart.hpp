@@ -19,7 +19,7 @@ struct Series {
 
 /// A line chart of the series against their index, with a legend, the y range labelled, and a
 /// logarithmic y axis when `log_y` (non-positive values are then skipped).
-RgbImage line_chart(const std::string& title, const std::string& x_label, const std::vector<Series>& series,
-                    bool log_y, int width = 900, int height = 520);
+RgbImage line_chart(const std::string& title, const std::string& x_label, const std::vector<Series>& series, bool log_y,
+                    int width = 900, int height = 520);
 
 }  // namespace glidr::data

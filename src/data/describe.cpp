@@ -42,9 +42,8 @@ json scan_info(const Scan& scan) {
     range.add(std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z));
     intensity.add(p.intensity);
   }
-  return {{"kind", "scan"},        {"points", scan.size()}, {"nonfinite", nonfinite},
-          {"x", x.to_json()},      {"y", y.to_json()},      {"z", z.to_json()},
-          {"range", range.to_json()}, {"intensity", intensity.to_json()}};
+  return {{"kind", "scan"},   {"points", scan.size()}, {"nonfinite", nonfinite},   {"x", x.to_json()},
+          {"y", y.to_json()}, {"z", z.to_json()},      {"range", range.to_json()}, {"intensity", intensity.to_json()}};
 }
 
 json label_info(const std::vector<std::uint32_t>& labels) {
@@ -59,7 +58,10 @@ json label_info(const std::vector<std::uint32_t>& labels) {
     counts[std::to_string(id)] = count;
     names[std::to_string(id)] = std::string(class_name(id));
   }
-  return {{"kind", "labels"}, {"points", labels.size()}, {"labels", counts}, {"label_names", names},
+  return {{"kind", "labels"},
+          {"points", labels.size()},
+          {"labels", counts},
+          {"label_names", names},
           {"movable_points", movable}};
 }
 
@@ -72,15 +74,19 @@ json npy_info(const NpyArray& array) {
     else
       ++nonfinite;
   }
-  return {{"kind", "npy"}, {"shape", array.shape}, {"dtype", dtype_name(array.dtype)},
-          {"elements", array.size()}, {"nonfinite", nonfinite}, {"values", values.to_json()}};
+  return {{"kind", "npy"},
+          {"shape", array.shape},
+          {"dtype", dtype_name(array.dtype)},
+          {"elements", array.size()},
+          {"nonfinite", nonfinite},
+          {"values", values.to_json()}};
 }
 
 json sequence_info(const std::filesystem::path& dir) {
   const auto seq = open_sequence(dir);
   std::size_t points = 0;
   for (const auto& scan : seq.scans) points += std::filesystem::file_size(scan) / sizeof(PointXYZI);
-  json info = {{"kind", "sequence"}, {"frames", seq.frames()}, {"points", points},
+  json info = {{"kind", "sequence"},         {"frames", seq.frames()},      {"points", points},
                {"labels", seq.has_labels()}, {"calib", !seq.calib.empty()}, {"times", !seq.times.empty()}};
   info["poses"] = seq.poses.empty() ? json(nullptr) : json(read_poses(seq.poses).size());
   info["static_twin"] = is_sequence_dir(dir / "static") || std::filesystem::is_directory(dir / "static" / "velodyne");

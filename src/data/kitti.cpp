@@ -79,8 +79,7 @@ std::vector<Line> text_lines(const std::filesystem::path& path) {
 }
 
 /// Parses every whitespace-separated number of `text`; fails on anything else or non-finite.
-std::vector<double> parse_numbers(const std::filesystem::path& path, const Line& line,
-                                  const std::string& text) {
+std::vector<double> parse_numbers(const std::filesystem::path& path, const Line& line, const std::string& text) {
   std::vector<double> values;
   const char* cursor = text.c_str();
   while (true) {
@@ -114,12 +113,12 @@ void append_3x4(std::ostringstream& out, const Eigen::Matrix<double, 3, 4>& m) {
     for (int c = 0; c < 4; ++c) out << (r + c > 0 ? " " : "") << m(r, c);
 }
 
-std::vector<double> numbers_exactly(const std::filesystem::path& path, const Line& line,
-                                    const std::string& text, std::size_t count) {
+std::vector<double> numbers_exactly(const std::filesystem::path& path, const Line& line, const std::string& text,
+                                    std::size_t count) {
   auto values = parse_numbers(path, line, text);
   if (values.size() != count) {
-    fail(path, "line " + std::to_string(line.number) + ": expected " + std::to_string(count) +
-                   " numbers, found " + std::to_string(values.size()));
+    fail(path, "line " + std::to_string(line.number) + ": expected " + std::to_string(count) + " numbers, found " +
+                   std::to_string(values.size()));
   }
   return values;
 }

@@ -26,8 +26,7 @@ inline std::uint32_t make_label(std::uint16_t semantic, std::uint16_t instance) 
 }
 
 /// Reads a .label file; `expected_points` >= 0 checks its count against the scan's.
-std::vector<std::uint32_t> read_labels(const std::filesystem::path& path,
-                                       long long expected_points = -1);
+std::vector<std::uint32_t> read_labels(const std::filesystem::path& path, long long expected_points = -1);
 void write_labels(const std::filesystem::path& path, const std::vector<std::uint32_t>& labels);
 
 /// KITTI poses.txt: one 3x4 row-major matrix per line (12 numbers), completed to 4x4.
@@ -39,7 +38,7 @@ void write_poses(const std::filesystem::path& path, const std::vector<Eigen::Mat
 /// calib.txt: lines "P0: 12 numbers" ... "P3:", and "Tr:" (T_cam0_velo, 3x4). Keys kept by name.
 struct Calibration {
   std::map<std::string, Eigen::Matrix<double, 3, 4>> projections;  // P0..P3
-  Eigen::Matrix4d T_cam0_velo = Eigen::Matrix4d::Identity();        // "Tr"
+  Eigen::Matrix4d T_cam0_velo = Eigen::Matrix4d::Identity();       // "Tr"
 };
 Calibration read_calib(const std::filesystem::path& path);
 void write_calib(const std::filesystem::path& path, const Calibration& calib);

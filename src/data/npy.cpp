@@ -24,9 +24,8 @@ struct DTypeInfo {
   std::size_t size;
 };
 constexpr DTypeInfo kDTypes[] = {
-    {DType::Float32, "<f4", "float32", 4}, {DType::Float64, "<f8", "float64", 8},
-    {DType::UInt8, "|u1", "uint8", 1},     {DType::Int32, "<i4", "int32", 4},
-    {DType::UInt32, "<u4", "uint32", 4},
+    {DType::Float32, "<f4", "float32", 4}, {DType::Float64, "<f8", "float64", 8}, {DType::UInt8, "|u1", "uint8", 1},
+    {DType::Int32, "<i4", "int32", 4},     {DType::UInt32, "<u4", "uint32", 4},
 };
 
 const DTypeInfo& info(DType dtype) {
@@ -146,17 +145,26 @@ std::vector<float> NpyArray::to_float32() const {
     case DType::Float32:
       if (!bytes.empty()) std::memcpy(out.data(), bytes.data(), bytes.size());  // an empty array has no buffer
       break;
-    case DType::Float64: convert_to_float<double>(bytes.data(), out.size(), out.data()); break;
-    case DType::UInt8: convert_to_float<std::uint8_t>(bytes.data(), out.size(), out.data()); break;
-    case DType::Int32: convert_to_float<std::int32_t>(bytes.data(), out.size(), out.data()); break;
-    case DType::UInt32: convert_to_float<std::uint32_t>(bytes.data(), out.size(), out.data()); break;
+    case DType::Float64:
+      convert_to_float<double>(bytes.data(), out.size(), out.data());
+      break;
+    case DType::UInt8:
+      convert_to_float<std::uint8_t>(bytes.data(), out.size(), out.data());
+      break;
+    case DType::Int32:
+      convert_to_float<std::int32_t>(bytes.data(), out.size(), out.data());
+      break;
+    case DType::UInt32:
+      convert_to_float<std::uint32_t>(bytes.data(), out.size(), out.data());
+      break;
   }
   return out;
 }
 
 NpyArray read_npy(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail_io(path, std::filesystem::exists(path, ec) ? "not a regular file" : "no such file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    fail_io(path, std::filesystem::exists(path, ec) ? "not a regular file" : "no such file");
   const std::size_t file_size = std::filesystem::file_size(path, ec);
   std::ifstream in(path, std::ios::binary);
   if (!in || ec) fail_io(path, "cannot open");
@@ -166,8 +174,8 @@ NpyArray read_npy(const std::filesystem::path& path) {
   const int major = static_cast<unsigned char>(prefix[6]);
   std::size_t header_len = 0, offset = 0;
   if (major == 1) {
-    header_len = std::size_t(static_cast<unsigned char>(prefix[8])) |
-                 std::size_t(static_cast<unsigned char>(prefix[9])) << 8;
+    header_len = std::size_t(static_cast<unsigned char>(prefix[8])) | std::size_t(static_cast<unsigned char>(prefix[9]))
+                                                                          << 8;
     offset = 10;
   } else if (major == 2 || major == 3) {
     in.read(prefix + 10, 2);
@@ -196,7 +204,8 @@ NpyArray read_npy(const std::filesystem::path& path) {
     }
   }
   if (!known) {
-    fail(path, "unsupported npy dtype '" + descr + "' (supported: float32, float64, uint8, int32, uint32, little endian)");
+    fail(path,
+         "unsupported npy dtype '" + descr + "' (supported: float32, float64, uint8, int32, uint32, little endian)");
   }
   const std::string order = dict_value(path, header, "fortran_order");
   if (order != "True" && order != "False") fail(path, "malformed npy fortran_order '" + order + "'");
@@ -208,14 +217,14 @@ NpyArray read_npy(const std::filesystem::path& path) {
   const std::size_t expected = count * elem;
   const std::size_t available = file_size - offset;
   if (available != expected) {
-    fail(path, "npy data is " + std::to_string(available) + " bytes, shape " + array.shape_string() +
-                   " of " + dtype_name(array.dtype) + " needs " + std::to_string(expected));
+    fail(path, "npy data is " + std::to_string(available) + " bytes, shape " + array.shape_string() + " of " +
+                   dtype_name(array.dtype) + " needs " + std::to_string(expected));
   }
   // Resource bound: an array larger than this machine's memory is refused before the allocation.
   const std::size_t memory = std::size_t(::sysconf(_SC_PHYS_PAGES)) * std::size_t(::sysconf(_SC_PAGE_SIZE));
   if (expected > memory) {
-    fail(path, "npy array of " + std::to_string(expected) + " bytes is more than this machine's " + std::to_string(memory) +
-                   " bytes of memory");
+    fail(path, "npy array of " + std::to_string(expected) + " bytes is more than this machine's " +
+                   std::to_string(memory) + " bytes of memory");
   }
   array.bytes.resize(expected);
   in.read(reinterpret_cast<char*>(array.bytes.data()), std::streamsize(expected));
@@ -228,14 +237,14 @@ NpyArray read_npy(const std::filesystem::path& path) {
   return array;
 }
 
-void write_npy(const std::filesystem::path& path, DType dtype, const std::vector<std::size_t>& shape,
-               const void* data, bool fortran_order) {
+void write_npy(const std::filesystem::path& path, DType dtype, const std::vector<std::size_t>& shape, const void* data,
+               bool fortran_order) {
   std::string shape_text = "(";
   for (std::size_t i = 0; i < shape.size(); ++i) shape_text += (i ? ", " : "") + std::to_string(shape[i]);
   if (shape.size() == 1) shape_text += ",";
   shape_text += ")";
-  std::string header = "{'descr': '" + dtype_descr(dtype) + "', 'fortran_order': " +
-                       (fortran_order ? "True" : "False") + ", 'shape': " + shape_text + ", }";
+  std::string header = "{'descr': '" + dtype_descr(dtype) +
+                       "', 'fortran_order': " + (fortran_order ? "True" : "False") + ", 'shape': " + shape_text + ", }";
   // Pad with spaces so that magic + length + header + '\n' is a multiple of 64 (the format's rule).
   const bool version2 = header.size() + 1 + 10 > 65535;
   const std::size_t prefix = version2 ? 12 : 10;

@@ -19,19 +19,35 @@ std::string dtype_name(DType dtype);
 /// The .npy descr string ("<f4", ...).
 std::string dtype_descr(DType dtype);
 
-template <class T> constexpr DType dtype_of();
-template <> constexpr DType dtype_of<float>() { return DType::Float32; }
-template <> constexpr DType dtype_of<double>() { return DType::Float64; }
-template <> constexpr DType dtype_of<std::uint8_t>() { return DType::UInt8; }
-template <> constexpr DType dtype_of<std::int32_t>() { return DType::Int32; }
-template <> constexpr DType dtype_of<std::uint32_t>() { return DType::UInt32; }
+template <class T>
+constexpr DType dtype_of();
+template <>
+constexpr DType dtype_of<float>() {
+  return DType::Float32;
+}
+template <>
+constexpr DType dtype_of<double>() {
+  return DType::Float64;
+}
+template <>
+constexpr DType dtype_of<std::uint8_t>() {
+  return DType::UInt8;
+}
+template <>
+constexpr DType dtype_of<std::int32_t>() {
+  return DType::Int32;
+}
+template <>
+constexpr DType dtype_of<std::uint32_t>() {
+  return DType::UInt32;
+}
 
 struct NpyArray {
   DType dtype = DType::Float32;
   std::vector<std::size_t> shape;
   std::vector<std::uint8_t> bytes;  // C order, little endian
 
-  std::size_t size() const;  // number of elements
+  std::size_t size() const;          // number of elements
   std::string shape_string() const;  // "(3, 64, 1024)"
   /// Every element converted to float (C order).
   std::vector<float> to_float32() const;
@@ -43,12 +59,12 @@ NpyArray read_npy(const std::filesystem::path& path);
 
 /// Writes C-order `data` of `shape` atomically. With `fortran_order` the file stores the same
 /// array in Fortran order (the bytes are transposed on the way out).
-void write_npy(const std::filesystem::path& path, DType dtype, const std::vector<std::size_t>& shape,
-               const void* data, bool fortran_order = false);
+void write_npy(const std::filesystem::path& path, DType dtype, const std::vector<std::size_t>& shape, const void* data,
+               bool fortran_order = false);
 
 template <class T>
-void write_npy(const std::filesystem::path& path, const std::vector<std::size_t>& shape,
-               const std::vector<T>& data, bool fortran_order = false) {
+void write_npy(const std::filesystem::path& path, const std::vector<std::size_t>& shape, const std::vector<T>& data,
+               bool fortran_order = false) {
   write_npy(path, dtype_of<T>(), shape, data.data(), fortran_order);
 }
 

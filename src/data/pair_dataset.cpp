@@ -22,7 +22,8 @@ std::map<long, std::filesystem::path> numbered_files(const std::filesystem::path
     const std::string name = entry.path().filename().string();
     if (!entry.is_regular_file() || !std::regex_match(name, match, pattern)) continue;
     const std::string digits = match[1];
-    if (digits.size() - std::min(digits.find_first_not_of('0'), digits.size()) > 9) fail(entry.path(), "a pair-file number of more than 9 digits");
+    if (digits.size() - std::min(digits.find_first_not_of('0'), digits.size()) > 9)
+      fail(entry.path(), "a pair-file number of more than 9 digits");
     const auto [at, fresh] = files.emplace(std::stol(digits), entry.path());
     if (!fresh) fail(entry.path(), "has the same number as " + at->second.filename().string());
   }
@@ -84,7 +85,8 @@ PairDataset open_pair_dataset(const std::filesystem::path& dir) {
 PairArrays load_pair_file(const PairFile& file, PairLayout layout) {
   XyzImages dynamic = read_xyz_images(file.dynamic, layout);
   XyzImages statics = read_xyz_images(file.static_, layout);
-  if (dynamic.shape != statics.shape) fail(file.static_, "shape differs from its dynamic twin " + file.dynamic.string());
+  if (dynamic.shape != statics.shape)
+    fail(file.static_, "shape differs from its dynamic twin " + file.dynamic.string());
   for (float v : dynamic.xyz)
     if (!std::isfinite(v)) fail(file.dynamic, "holds non-finite coordinates");
   for (float v : statics.xyz)

@@ -33,8 +33,8 @@ struct Field {
 struct Header {
   std::vector<Field> fields;
   std::size_t width = 0, height = 0, points = 0;
-  std::string data;         // ascii, binary or binary_compressed
-  std::size_t body = 0;     // offset of the body in the file
+  std::string data;      // ascii, binary or binary_compressed
+  std::size_t body = 0;  // offset of the body in the file
   std::size_t point_bytes = 0;
 };
 
@@ -93,7 +93,8 @@ Header parse_header(const std::filesystem::path& path, const std::string& file) 
                    " SIZE and " + std::to_string(types.size()) + " TYPE entries");
   }
   if (!counts.empty() && counts.size() != h.fields.size()) {
-    fail(path, "PCD header has " + std::to_string(h.fields.size()) + " FIELDS but " + std::to_string(counts.size()) + " COUNT entries");
+    fail(path, "PCD header has " + std::to_string(h.fields.size()) + " FIELDS but " + std::to_string(counts.size()) +
+                   " COUNT entries");
   }
   for (std::size_t i = 0; i < h.fields.size(); ++i) {
     Field& f = h.fields[i];
@@ -102,7 +103,8 @@ Header parse_header(const std::filesystem::path& path, const std::string& file) 
       fail(path, "PCD TYPE '" + types[i] + "' of field " + f.name + " is not F, I or U");
     }
     f.type = types[i][0];
-    const bool size_ok = f.type == 'F' ? (f.size == 4 || f.size == 8) : (f.size == 1 || f.size == 2 || f.size == 4 || f.size == 8);
+    const bool size_ok =
+        f.type == 'F' ? (f.size == 4 || f.size == 8) : (f.size == 1 || f.size == 2 || f.size == 4 || f.size == 8);
     if (!size_ok) fail(path, "PCD field " + f.name + " has TYPE " + types[i] + " with SIZE " + sizes[i]);
     if (!counts.empty()) f.count = parse_count(path, "COUNT", counts[i]);
     if (f.count == 0 || f.count > 1024) fail(path, "PCD field " + f.name + " has COUNT " + std::to_string(f.count));
@@ -189,7 +191,8 @@ bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std
   return o == out.size();
 }
 
-Scan from_ascii(const std::filesystem::path& path, const std::string& file, const Header& h, const Field& x, const Field* intensity) {
+Scan from_ascii(const std::filesystem::path& path, const std::string& file, const Header& h, const Field& x,
+                const Field* intensity) {
   std::vector<std::size_t> first(h.fields.size());  // index of each field's first value in a line
   std::size_t values = 0;
   for (std::size_t i = 0; i < h.fields.size(); ++i) {
@@ -203,7 +206,9 @@ Scan from_ascii(const std::filesystem::path& path, const std::string& file, cons
   std::size_t at = h.body;
   std::vector<double> row(values);
   while (points.size() < h.points) {
-    if (at >= file.size()) fail(path, "PCD body is truncated: " + std::to_string(points.size()) + " of " + std::to_string(h.points) + " points");
+    if (at >= file.size())
+      fail(path,
+           "PCD body is truncated: " + std::to_string(points.size()) + " of " + std::to_string(h.points) + " points");
     std::size_t end = file.find('\n', at);
     if (end == std::string::npos) end = file.size();
     const std::string line = file.substr(at, end - at);
@@ -213,10 +218,13 @@ Scan from_ascii(const std::filesystem::path& path, const std::string& file, cons
     for (std::size_t v = 0; v < values; ++v) {
       char* next = nullptr;
       row[v] = std::strtod(c, &next);
-      if (next == c) fail(path, "PCD point " + std::to_string(points.size()) + " has fewer than " + std::to_string(values) + " numbers");
+      if (next == c)
+        fail(path,
+             "PCD point " + std::to_string(points.size()) + " has fewer than " + std::to_string(values) + " numbers");
       c = next;
     }
-    points.push_back({float(row[x_at]), float(row[x_at + 1]), float(row[x_at + 2]), intensity_at < 0 ? 0.f : float(row[std::size_t(intensity_at)])});
+    points.push_back({float(row[x_at]), float(row[x_at + 1]), float(row[x_at + 2]),
+                      intensity_at < 0 ? 0.f : float(row[std::size_t(intensity_at)])});
   }
   return points;
 }
@@ -231,7 +239,8 @@ Scan read_pcd(const std::filesystem::path& path) {
   const Field* fz = find_field(h, "z");
   if (!fx || !fy || !fz) fail(path, "PCD has no x, y, z fields");
   for (const Field* f : {fx, fy, fz}) {
-    if (f->type != 'F' || f->count != 1 || f->size != fx->size) fail(path, "PCD x, y, z must be one float each, of one size");
+    if (f->type != 'F' || f->count != 1 || f->size != fx->size)
+      fail(path, "PCD x, y, z must be one float each, of one size");
   }
   if (fy != fx + 1 || fz != fx + 2) fail(path, "PCD x, y, z must be consecutive fields");
   const Field* fi = find_field(h, "intensity");
@@ -244,14 +253,14 @@ Scan read_pcd(const std::filesystem::path& path) {
   const std::size_t available = file.size() - h.body;
   if (h.data == "binary") {
     if (bytes > available) {
-      fail(path, "PCD body is truncated: " + std::to_string(available) + " bytes for " + std::to_string(n) + " points of " +
-                     std::to_string(h.point_bytes) + " bytes");
+      fail(path, "PCD body is truncated: " + std::to_string(available) + " bytes for " + std::to_string(n) +
+                     " points of " + std::to_string(h.point_bytes) + " bytes");
     }
     Scan points(n);
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint8_t* p = body + i * h.point_bytes;
-      points[i] = {float(value_at(*fx, p + fx->offset)), float(value_at(*fy, p + fy->offset)), float(value_at(*fz, p + fz->offset)),
-                   fi ? float(value_at(*fi, p + fi->offset)) : 0.f};
+      points[i] = {float(value_at(*fx, p + fx->offset)), float(value_at(*fy, p + fy->offset)),
+                   float(value_at(*fz, p + fz->offset)), fi ? float(value_at(*fi, p + fi->offset)) : 0.f};
     }
     return points;
   }
@@ -261,11 +270,15 @@ Scan read_pcd(const std::filesystem::path& path) {
   std::memcpy(&compressed, body, 4);
   std::memcpy(&uncompressed, body + 4, 4);
   if (uncompressed != bytes) {
-    fail(path, "PCD compressed body holds " + std::to_string(uncompressed) + " bytes, not the " + std::to_string(bytes) + " of " +
-                   std::to_string(n) + " points");
+    fail(path, "PCD compressed body holds " + std::to_string(uncompressed) + " bytes, not the " +
+                   std::to_string(bytes) + " of " + std::to_string(n) + " points");
   }
-  if (compressed > available - 8) fail(path, "PCD compressed body is truncated: " + std::to_string(available - 8) + " of " + std::to_string(compressed) + " bytes");
-  if (bytes > compressed * kMaxLzfRatio) fail(path, "PCD compressed body is corrupt (" + std::to_string(compressed) + " bytes cannot unpack to " + std::to_string(bytes) + ")");
+  if (compressed > available - 8)
+    fail(path, "PCD compressed body is truncated: " + std::to_string(available - 8) + " of " +
+                   std::to_string(compressed) + " bytes");
+  if (bytes > compressed * kMaxLzfRatio)
+    fail(path, "PCD compressed body is corrupt (" + std::to_string(compressed) + " bytes cannot unpack to " +
+                   std::to_string(bytes) + ")");
   std::vector<std::uint8_t> raw(bytes);
   if (!lzf_decompress(body + 8, compressed, raw)) fail(path, "PCD compressed body is corrupt (bad LZF data)");
   auto column = [&](const Field& f, std::size_t i) { return value_at(f, raw.data() + f.offset * n + i * f.size); };

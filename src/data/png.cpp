@@ -37,7 +37,8 @@ void write_png(const std::filesystem::path& path, const RgbImage& image) {
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int row = 0; row < image.height; ++row) {
-    auto* bytes = const_cast<png_bytep>(reinterpret_cast<const png_byte*>(&image.pixels[std::size_t(row) * image.width]));
+    auto* bytes =
+        const_cast<png_bytep>(reinterpret_cast<const png_byte*>(&image.pixels[std::size_t(row) * image.width]));
     png_write_row(png, bytes);
   }
   png_write_end(png, nullptr);
@@ -49,14 +50,14 @@ void write_png(const std::filesystem::path& path, const RgbImage& image) {
 
 Rgb colour_map(float t) {
   // Anchor colours sampled by eye along viridis; linear in between.
-  static constexpr float kAnchors[][3] = {
-      {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  static constexpr float kAnchors[][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
   constexpr int kSegments = 4;
   t = std::clamp(std::isfinite(t) ? t : 0.f, 0.f, 1.f) * kSegments;
   const int k = std::min(kSegments - 1, int(t));
   const float f = t - float(k);
   Rgb rgb;
-  for (int c = 0; c < 3; ++c) rgb[std::size_t(c)] = std::uint8_t(std::lround(kAnchors[k][c] * (1 - f) + kAnchors[k + 1][c] * f));
+  for (int c = 0; c < 3; ++c)
+    rgb[std::size_t(c)] = std::uint8_t(std::lround(kAnchors[k][c] * (1 - f) + kAnchors[k + 1][c] * f));
   return rgb;
 }
 
@@ -84,7 +85,8 @@ RgbImage birds_eye_view(const Scan& points, const std::vector<Rgb>& colours, flo
     const int row = int((half_extent - p.x) * scale), col = int((half_extent - p.y) * scale);
     for (int dr = 0; dr < dot; ++dr)
       for (int dc = 0; dc < dot; ++dc)
-        if (row + dr >= 0 && col + dc >= 0 && row + dr < size && col + dc < size) picture.at(col + dc, row + dr) = colours[i];
+        if (row + dr >= 0 && col + dc >= 0 && row + dr < size && col + dc < size)
+          picture.at(col + dc, row + dr) = colours[i];
   }
   return picture;
 }

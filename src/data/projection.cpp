@@ -38,16 +38,15 @@ int RangeImage::returns() const {
   return count;
 }
 
-
 void check_image_size(int height, int width) {
   if (height > kMaxImageSide || width > kMaxImageSide || std::int64_t(height) * width > kMaxImagePixels) {
-    throw Error("a " + std::to_string(height) + " x " + std::to_string(width) + " image is more than " + std::to_string(kMaxImageSide) +
-                " a side or " + std::to_string(kMaxImagePixels) + " pixels");
+    throw Error("a " + std::to_string(height) + " x " + std::to_string(width) + " image is more than " +
+                std::to_string(kMaxImageSide) + " a side or " + std::to_string(kMaxImagePixels) + " pixels");
   }
 }
 
-Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
-                   const SensorProfile& sensor, int height, int width) {
+Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels, const SensorProfile& sensor, int height,
+                   int width) {
   if (height <= 0) height = sensor.beams;
   if (width <= 0) width = sensor.columns;
   check_image_size(height, width);
@@ -78,7 +77,8 @@ Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
   if (sensor.rows_from_scan_order) {
     result.lasers = scan_order_rows(scan, sensor.beams);
     laser_v.resize(n);
-    for (std::size_t i = 0; i < n; ++i) laser_v[i] = (float(result.lasers[i]) + 0.5f) * float(height) / float(sensor.beams);
+    for (std::size_t i = 0; i < n; ++i)
+      laser_v[i] = (float(result.lasers[i]) + 0.5f) * float(height) / float(sensor.beams);
   }
   const float* by_order = laser_v.empty() ? nullptr : laser_v.data();
   std::vector<std::int32_t> pixel_of(n);  // >= 0: the pixel; kNonFinite, kZeroRange, kOutsideFov

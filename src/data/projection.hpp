@@ -17,10 +17,10 @@ namespace glidr::data {
 /// A spinning LiDAR's vertical geometry and default image width.
 struct SensorProfile {
   std::string name;
-  int beams = 64;              // image height H
-  double fov_up_deg = 3.0;     // elevation of the top edge of row 0
-  double fov_down_deg = -25.0; // elevation of the bottom edge of row H-1
-  int columns = 1024;          // image width W
+  int beams = 64;               // image height H
+  double fov_up_deg = 3.0;      // elevation of the top edge of row 0
+  double fov_down_deg = -25.0;  // elevation of the bottom edge of row H-1
+  int columns = 1024;           // image width W
   /// Rows from the points' stored order, not their elevation (scan unfolding: Triess et al.,
   /// "Scan-based Semantic Segmentation of LiDAR Point Clouds: An Experimental Study", IV 2020),
   /// for raw scans that store their lasers one after another, top first, each sweeping one turn
@@ -57,11 +57,11 @@ struct RangeImage {
 };
 
 struct ProjectionStats {
-  std::size_t points = 0;             // input points
-  std::size_t nonfinite = 0;          // NaN or Inf coordinates: dropped
-  std::size_t zero_range = 0;         // at the sensor origin: dropped
-  std::size_t outside_fov = 0;        // above fov_up or below fov_down: dropped
-  std::size_t occluded = 0;           // lost a pixel to a nearer point
+  std::size_t points = 0;       // input points
+  std::size_t nonfinite = 0;    // NaN or Inf coordinates: dropped
+  std::size_t zero_range = 0;   // at the sensor origin: dropped
+  std::size_t outside_fov = 0;  // above fov_up or below fov_down: dropped
+  std::size_t occluded = 0;     // lost a pixel to a nearer point
   std::size_t pixels_filled = 0;
 };
 
@@ -75,8 +75,8 @@ struct Projection {
 
 /// Projects `scan` onto an H x W image of `sensor`'s field of view (H = sensor.beams and
 /// W = sensor.columns unless given). `labels`, when not null, must have one label per point.
-Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels,
-                   const SensorProfile& sensor, int height = 0, int width = 0);
+Projection project(const Scan& scan, const std::vector<std::uint32_t>* labels, const SensorProfile& sensor,
+                   int height = 0, int width = 0);
 
 /// The paper's sparse setting: every 4th beam and every 8th column (64 x 1024 -> 16 x 128).
 constexpr int kSparseBeamStride = 4, kSparseColStride = 8;

@@ -12,7 +12,7 @@ namespace glidr::data {
 namespace {
 
 constexpr float kTurn = 360.f, kHalfTurn = 180.f, kLaserSweep = 90.f;  // degrees
-constexpr float kCutStep = 0.25f, kCutReach = 45.f;                     // degrees: the cut's search
+constexpr float kCutStep = 0.25f, kCutReach = 45.f;                    // degrees: the cut's search
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 /// How far into the turn from `cut` (both in [-180 - kCutReach, 180]): [0, 360).
@@ -24,7 +24,8 @@ inline float along(float azimuth, float cut) {
 
 /// The lasers with the azimuth measured from `cut`; returns their count (0 without an azimuth).
 /// `turn`, when not null, gets each point's along().
-std::int32_t find_lasers(const std::vector<float>& azimuth, float cut, std::vector<std::int32_t>& rows, std::vector<float>* turn = nullptr) {
+std::int32_t find_lasers(const std::vector<float>& azimuth, float cut, std::vector<std::int32_t>& rows,
+                         std::vector<float>* turn = nullptr) {
   std::int32_t row = -1;
   float previous = 0.f, swept = 0.f;
   for (std::size_t i = 0; i < azimuth.size(); ++i) {
@@ -67,7 +68,8 @@ float cut_offset(const Scan& scan, const std::vector<float>& turn, const std::ve
   std::vector<int> nearer_next(kSteps, 0), counted(kSteps, 0);  // step k: [cut - (k + 1) kCutStep, cut - k kCutStep)
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const std::int32_t b = rows[i];
-    if (b < 0 || b + 1 >= beams || std::isnan(median[std::size_t(b)]) || std::isnan(median[std::size_t(b) + 1])) continue;
+    if (b < 0 || b + 1 >= beams || std::isnan(median[std::size_t(b)]) || std::isnan(median[std::size_t(b) + 1]))
+      continue;
     const float before = kTurn - turn[i];  // (0, 360]: how far before the cut
     if (before >= kCutReach) continue;
     const int k = int(before / kCutStep);
@@ -88,7 +90,8 @@ std::vector<std::int32_t> scan_order_rows(const Scan& scan, int beams) {
   std::vector<float> azimuth(n);  // degrees; NaN without one (vectorisable)
   for (std::size_t i = 0; i < n; ++i) {
     const float x = scan[i].x, y = scan[i].y, z = scan[i].z;
-    const bool has = std::fabs(x) + std::fabs(y) + std::fabs(z) <= std::numeric_limits<float>::max() && (x != 0.f || y != 0.f);
+    const bool has =
+        std::fabs(x) + std::fabs(y) + std::fabs(z) <= std::numeric_limits<float>::max() && (x != 0.f || y != 0.f);
     azimuth[i] = has ? fast_atan2(y, x) * kDegrees : kNaN;
   }
   const auto first = std::find_if(azimuth.begin(), azimuth.end(), [](float a) { return !std::isnan(a); });
@@ -97,8 +100,10 @@ std::vector<std::int32_t> scan_order_rows(const Scan& scan, int beams) {
   std::vector<float> turn(n);
   const std::int32_t lasers = find_lasers(azimuth, *first, rows, &turn);
   if (lasers != beams) {
-    throw ScanOrderError("the scan's point order gives " + std::to_string(lasers) + " laser" + (lasers == 1 ? "" : "s") + ", not " +
-                std::to_string(beams) + ": not a raw scan stored laser by laser, counter-clockwise, as KITTI's (project it by elevation)");
+    throw ScanOrderError(
+        "the scan's point order gives " + std::to_string(lasers) + " laser" + (lasers == 1 ? "" : "s") + ", not " +
+        std::to_string(beams) +
+        ": not a raw scan stored laser by laser, counter-clockwise, as KITTI's (project it by elevation)");
   }
   if (const float offset = cut_offset(scan, turn, rows, beams); offset > 0.f) {
     std::vector<std::int32_t> moved(n, -1);

@@ -38,8 +38,8 @@ SequenceFiles open_sequence(const std::filesystem::path& dir, const std::filesys
   if (std::filesystem::is_directory(label_dir, ec)) {
     seq.labels = files_with_extension(label_dir, ".label");
     if (seq.labels.size() != seq.scans.size()) {
-      fail(label_dir, std::to_string(seq.labels.size()) + " label files for " +
-                          std::to_string(seq.scans.size()) + " scans");
+      fail(label_dir,
+           std::to_string(seq.labels.size()) + " label files for " + std::to_string(seq.scans.size()) + " scans");
     }
     for (std::size_t i = 0; i < seq.scans.size(); ++i) {
       if (seq.labels[i].stem() != seq.scans[i].stem()) {
@@ -47,7 +47,8 @@ SequenceFiles open_sequence(const std::filesystem::path& dir, const std::filesys
       }
     }
   }
-  for (auto [member, name] : {std::pair{&seq.poses, "poses.txt"}, {&seq.calib, "calib.txt"}, {&seq.times, "times.txt"}}) {
+  for (auto [member, name] :
+       {std::pair{&seq.poses, "poses.txt"}, {&seq.calib, "calib.txt"}, {&seq.times, "times.txt"}}) {
     if (std::filesystem::is_regular_file(dir / name, ec)) *member = dir / name;
   }
   return seq;

@@ -23,8 +23,7 @@ struct SequenceFiles {
 /// scan folder, e.g. "static/velodyne"; labels are then read from the sibling "labels" folder.
 /// Fails when the folder has no scans, or when labels exist but do not pair one-to-one with the
 /// scans (a count mismatch or a different stem).
-SequenceFiles open_sequence(const std::filesystem::path& dir,
-                            const std::filesystem::path& scan_subdir = "velodyne");
+SequenceFiles open_sequence(const std::filesystem::path& dir, const std::filesystem::path& scan_subdir = "velodyne");
 
 /// True when `dir` looks like a sequence folder (has a velodyne/ subfolder).
 bool is_sequence_dir(const std::filesystem::path& dir);

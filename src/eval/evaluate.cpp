@@ -7,8 +7,8 @@
 
 #include "augment/augmenter.hpp"
 #include "core/error.hpp"
-#include "data/pair_dataset.hpp"
 #include "core/progress.hpp"
+#include "data/pair_dataset.hpp"
 
 namespace glidr::eval {
 namespace {
@@ -29,8 +29,8 @@ struct Batch {
 Batch sparsify_batch(const data::PairArrays& pairs, int first, int count, int height, int width,
                      const std::filesystem::path& file) {
   if (pairs.height % height != 0 || pairs.width % width != 0) {
-    fail(file, "image " + std::to_string(pairs.height) + " x " + std::to_string(pairs.width) + " does not divide into a model's " +
-                   std::to_string(height) + " x " + std::to_string(width));
+    fail(file, "image " + std::to_string(pairs.height) + " x " + std::to_string(pairs.width) +
+                   " does not divide into a model's " + std::to_string(height) + " x " + std::to_string(width));
   }
   const int beam_stride = pairs.height / height, col_stride = pairs.width / width;
   const std::size_t plane = std::size_t(pairs.height) * pairs.width;
@@ -44,10 +44,10 @@ Batch sparsify_batch(const data::PairArrays& pairs, int first, int count, int he
   b.input_valid.resize(std::size_t(count) * n);
   b.both_valid.resize(b.input_valid.size());
   for (int k = 0; k < count; ++k) {
-    const auto input = nodes_from_chw(pairs.dynamic_xyz.data() + std::size_t(first + k) * 3 * plane, pairs.height, pairs.width,
-                                      beam_stride, col_stride);
-    const auto target = nodes_from_chw(pairs.static_xyz.data() + std::size_t(first + k) * 3 * plane, pairs.height, pairs.width,
-                                       beam_stride, col_stride);
+    const auto input = nodes_from_chw(pairs.dynamic_xyz.data() + std::size_t(first + k) * 3 * plane, pairs.height,
+                                      pairs.width, beam_stride, col_stride);
+    const auto target = nodes_from_chw(pairs.static_xyz.data() + std::size_t(first + k) * 3 * plane, pairs.height,
+                                       pairs.width, beam_stride, col_stride);
     const std::size_t base = std::size_t(k) * n;
     std::copy(input.xyz.begin(), input.xyz.end(), b.input.begin() + std::ptrdiff_t(3 * base));
     std::copy(target.xyz.begin(), target.xyz.end(), b.target.begin() + std::ptrdiff_t(3 * base));
@@ -82,7 +82,8 @@ void score_mask(const Batch& b, int k, const std::vector<float>& output, const s
   std::vector<std::uint8_t> has_point(n);
   for (std::size_t p = 0; p < n; ++p) has_point[p] = b.input_valid[base + p] && !empty[base + p];
   // The points are the input's own nodes, each at its pixel: the input's support is the point itself.
-  const mask::StaticScan image{{output.data() + 3 * base, has_point.data(), b.height, b.width}, empty.data() + base, {}};
+  const mask::StaticScan image{
+      {output.data() + 3 * base, has_point.data(), b.height, b.width}, empty.data() + base, {}};
   quality.add(mask::dynamic_mask(points, where, image, options.mask).labels, truth);
 }
 
@@ -110,7 +111,8 @@ std::vector<ModelSpec> parse_model_list(const std::string& list) {
       throw Error("--models: '" + item + "' is not NAME=CHECKPOINT");
     }
     ModelSpec m{item.substr(0, eq), item.substr(eq + 1)};
-    if (!names.insert(m.name).second) throw Error("--models: the name '" + m.name + "' is used twice (or is 'identity' or 'target')");
+    if (!names.insert(m.name).second)
+      throw Error("--models: the name '" + m.name + "' is used twice (or is 'identity' or 'target')");
     models.push_back(m);
     start = end + 1;
   }
@@ -134,7 +136,8 @@ EvalResult evaluate(const EvalOptions& options) {
     auto model = std::make_unique<augment::Augmenter>(spec.checkpoint, a);
     const int h = model->height(), w = model->width();
     sizes.insert({h, w});
-    methods.push_back({spec.name, setting_name(h, w), std::move(model), h, w, metrics::MetricAccumulator(options.metrics), {}});
+    methods.push_back(
+        {spec.name, setting_name(h, w), std::move(model), h, w, metrics::MetricAccumulator(options.metrics), {}});
   }
   if (sizes.empty()) sizes.insert({options.height, options.width});
   for (const auto& [h, w] : sizes) {
@@ -152,7 +155,8 @@ EvalResult evaluate(const EvalOptions& options) {
     int count = pairs.count;
     if (options.max_frames > 0) count = int(std::min<std::int64_t>(count, options.max_frames - frames));
     // Within a file too: a split can be one file of hundreds of frames (the dense test split: 25 min).
-    Progress file_progress("eval " + dataset.files[f].dynamic.lexically_relative(options.split_dir).string(), std::size_t(count), "frames");
+    Progress file_progress("eval " + dataset.files[f].dynamic.lexically_relative(options.split_dir).string(),
+                           std::size_t(count), "frames");
     for (int first = 0; first < count; first += options.batch) {
       const int b = std::min(options.batch, count - first);
       // One sparsified batch per image size, shared by the methods of that setting.
@@ -160,12 +164,17 @@ EvalResult evaluate(const EvalOptions& options) {
       for (auto& m : methods) {
         auto it = batches.find({m.height, m.width});
         if (it == batches.end()) {
-          it = batches.emplace(std::pair{m.height, m.width}, sparsify_batch(pairs, first, b, m.height, m.width, dataset.files[f].dynamic)).first;
+          it = batches
+                   .emplace(std::pair{m.height, m.width},
+                            sparsify_batch(pairs, first, b, m.height, m.width, dataset.files[f].dynamic))
+                   .first;
         }
         const Batch& batch = it->second;
         const auto start = std::chrono::steady_clock::now();
         const augment::Inference inference = method_output(m.name, m.model.get(), batch);
-        if (m.model) m.result.infer_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        if (m.model)
+          m.result.infer_ms +=
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         const auto& output = inference.xyz;
         const std::size_t n = std::size_t(m.height) * m.width;
         std::vector<NodeImageView> outputs, targets;
@@ -173,7 +182,8 @@ EvalResult evaluate(const EvalOptions& options) {
         for (int k = 0; k < b; ++k) {
           outputs.push_back({output.data() + 3 * k * n, nullptr, m.height, m.width});
           targets.push_back({batch.target.data() + 3 * k * n, nullptr, m.height, m.width});
-          valids.emplace_back(batch.both_valid.begin() + std::ptrdiff_t(k * n), batch.both_valid.begin() + std::ptrdiff_t((k + 1) * n));
+          valids.emplace_back(batch.both_valid.begin() + std::ptrdiff_t(k * n),
+                              batch.both_valid.begin() + std::ptrdiff_t((k + 1) * n));
         }
         m.metrics.add_batch(outputs, targets, valids);
         for (int k = 0; k < b; ++k) {

@@ -47,7 +47,7 @@ struct EvalOptions {
   int batch = 8;
   int threads = 0;
   bool with_target = false;
-  bool per_scan = false;  // to_json adds every scan's metrics and mask counts
+  bool per_scan = false;         // to_json adds every scan's metrics and mask counts
   int height = 16, width = 128;  // the setting of identity and target when no model is given
 };
 

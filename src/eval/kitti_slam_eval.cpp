@@ -59,7 +59,9 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
     fail(options.sequence, std::to_string(frames) + " frames, but odometry is judged from frame " +
                                std::to_string(options.judge_from) + " on and needs two frames there");
   }
-  if (dense_reference) std::fprintf(stderr, "slam-eval: %s has no poses: the reference is the dense scans' own odometry\n", options.sequence.c_str());
+  if (dense_reference)
+    std::fprintf(stderr, "slam-eval: %s has no poses: the reference is the dense scans' own odometry\n",
+                 options.sequence.c_str());
   if (!dense_reference) truth.resize(frames);
   // Made now, so that a picture folder that cannot be made fails before the run, not after it.
   std::optional<OutputFolder> png_folder;
@@ -87,7 +89,8 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
   Progress progress("slam-eval " + id, frames);
   ros_io::StampedScan message;
   for (std::size_t i = 0; i < frames; ++i) {
-    const std::string name = bag ? options.sequence.string() + " message " + std::to_string(i) : sequence->scans[i].string();
+    const std::string name =
+        bag ? options.sequence.string() + " message " + std::to_string(i) : sequence->scans[i].string();
     Scan scan;
     if (bag) {
       if (!reader->next(message)) fail(options.sequence, "ends before its message " + std::to_string(i));
@@ -98,7 +101,8 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
     run(0, scan, i);
     std::string why;
     run(1, naming(name, [&] { return data::sparse_scan_or_by_elevation(scan, sparse, why); }), i);
-    if (!why.empty()) std::fprintf(stderr, "slam-eval: warning: %s: projected by elevation (%s)\n", name.c_str(), why.c_str());
+    if (!why.empty())
+      std::fprintf(stderr, "slam-eval: warning: %s: projected by elevation (%s)\n", name.c_str(), why.c_str());
     std::size_t base = 2;
     for (const auto& points : naming(name, [&] { return models.slam_inputs(scan, options.slam_points); }))
       run(base++, points, i);
@@ -113,8 +117,10 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
                             rigidity[m / settings].rigidity_m(), pipelines[m].empty_frames()};
   }
   if (!options.png_dir.empty()) {
-    const std::string title = (dense_reference ? "Sequence " : "KITTI sequence ") + id + ", frames " + std::to_string(options.judge_from) + "-" + std::to_string(frames - 1) +
-                              (dense_reference ? ", aligned to the dense scans' odometry" : ", aligned to the ground truth");
+    const std::string title =
+        (dense_reference ? "Sequence " : "KITTI sequence ") + id + ", frames " + std::to_string(options.judge_from) +
+        "-" + std::to_string(frames - 1) +
+        (dense_reference ? ", aligned to the dense scans' odometry" : ", aligned to the ground truth");
     write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), title, result[id], names, judged,
                            dense_reference ? "reference: dense odometry" : "ground truth");
   }

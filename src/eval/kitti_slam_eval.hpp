@@ -33,11 +33,11 @@ struct KittiSlamOptions {
   std::vector<bool> deskew = {false, true};  // the settings each method runs with
   /// The raw scans' profile (data/projection.hpp): by laser, as `glidr augment`'s default.
   std::string sensor = "hdl64-rings";
-  std::size_t judge_from = 20;               // the first frame scored
-  std::size_t max_frames = 0;                // 0: all
-  odometry::OdometryOptions odometry;        // its deskew is set per method
+  std::size_t judge_from = 20;         // the first frame scored
+  std::size_t max_frames = 0;          // 0: all
+  odometry::OdometryOptions odometry;  // its deskew is set per method
   int threads = 0;
-  std::filesystem::path png_dir;             // one trajectory picture when not empty
+  std::filesystem::path png_dir;  // one trajectory picture when not empty
 };
 
 /// dense, raw, NAME/INPUT, each as METHOD and/or METHOD+deskew per `deskew`.

@@ -1,8 +1,8 @@
 #include "eval/slam_eval.hpp"
 
 #include <cmath>
-#include <functional>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -10,9 +10,9 @@
 #include "augment/augmenter.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/progress.hpp"
 #include "data/kitti.hpp"
 #include "data/png.hpp"
-#include "core/progress.hpp"
 #include "data/semantic_kitti.hpp"
 #include "data/sequence.hpp"
 #include "mask/ground.hpp"
@@ -24,7 +24,8 @@
 namespace glidr::eval {
 namespace {
 
-const data::Rgb kColours[] = {{30, 30, 30}, {220, 40, 40}, {240, 150, 20}, {20, 80, 230}, {30, 170, 60}, {160, 60, 200}};
+const data::Rgb kColours[] = {{30, 30, 30},  {220, 40, 40}, {240, 150, 20},
+                              {20, 80, 230}, {30, 170, 60}, {160, 60, 200}};
 
 /// A scan without its ground (mask/ground.hpp), for every method alike. On the simulator's roads
 /// the ground rings lie at nearly the same ranges wherever the sensor is, so they pull
@@ -55,7 +56,8 @@ std::vector<std::string> slam_methods(const SlamEvalOptions& options) {
   return names;
 }
 
-std::vector<std::string> model_input_names(const std::vector<ModelSpec>& models, const std::vector<augment::SlamPoints>& inputs) {
+std::vector<std::string> model_input_names(const std::vector<ModelSpec>& models,
+                                           const std::vector<augment::SlamPoints>& inputs) {
   std::vector<std::string> names;
   for (const auto& m : models)
     for (auto input : inputs) names.push_back(m.name + "/" + augment::slam_points_name(input));
@@ -96,7 +98,8 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     if (!dynamic.has_labels()) fail(dir / "labels", "the segmented-out and moving-out methods need labels");
     if (dynamic.poses.empty()) fail_io(dir / "poses.txt", "no such file (ground truth needed)");
     if (statics.frames() != dynamic.frames()) {
-      fail(statics.dir / "static", std::to_string(statics.frames()) + " static scans for " + std::to_string(dynamic.frames()) + " dynamic ones");
+      fail(statics.dir / "static", std::to_string(statics.frames()) + " static scans for " +
+                                       std::to_string(dynamic.frames()) + " dynamic ones");
     }
     auto truth = odometry::load_ground_truth(dynamic).poses;
     std::size_t frames = dynamic.frames();
@@ -134,20 +137,23 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
       result[id][names[m]] = {odometry::score_trajectory(pipelines[m].poses(), truth), rigidity[m].rigidity_m(),
                               pipelines[m].empty_frames()};
     if (!options.png_dir.empty()) {
-      write_trajectories_png(options.png_dir / ("slam-" + id + ".png"), "Simulated sequence " + id + ", aligned to the ground truth",
-                             result[id], names, truth);
+      write_trajectories_png(options.png_dir / ("slam-" + id + ".png"),
+                             "Simulated sequence " + id + ", aligned to the ground truth", result[id], names, truth);
     }
   }
   if (png_folder) png_folder->keep();
   return result;
 }
 
-void write_trajectories_png(const std::filesystem::path& png, const std::string& title, const std::map<std::string, SlamScore>& scores,
-                            const std::vector<std::string>& methods, const odometry::Trajectory& truth, const std::string& reference) {
+void write_trajectories_png(const std::filesystem::path& png, const std::string& title,
+                            const std::map<std::string, SlamScore>& scores, const std::vector<std::string>& methods,
+                            const odometry::Trajectory& truth, const std::string& reference) {
   std::vector<odometry::NamedTrajectory> pictures;
   for (std::size_t m = 0; m < methods.size(); ++m) {
     // More methods than colours: spread them over the colour map instead (no two alike).
-    const auto colour = methods.size() <= std::size(kColours) ? kColours[m] : data::colour_map(0.9f * float(m) / float(methods.size() - 1));
+    const auto colour = methods.size() <= std::size(kColours)
+                            ? kColours[m]
+                            : data::colour_map(0.9f * float(m) / float(methods.size() - 1));
     pictures.push_back({methods[m], scores.at(methods[m]).trajectory.aligned, colour});
   }
   if (png.has_parent_path()) std::filesystem::create_directories(png.parent_path());
@@ -160,17 +166,18 @@ nlohmann::json to_json(const SlamResult& result) {
     for (const auto& [name, score] : methods) {
       const auto& s = score.trajectory;
       const bool segments = s.kitti.segments > 0;
-      j[id][name] = {{"frames", s.frames},
-                     {"distance_m", s.distance_m},
-                     {"reference_distance_m", s.reference_distance_m},
-                     {"gap_rms_m", s.gap_rms_m},
-                     {"ate_m", s.ate.rmse_m},
-                     {"rpe_trans_m", s.rpe.trans_rmse_m},
-                     {"rpe_rot_deg", s.rpe.rot_rmse_deg},
-                     {"kitti_t_err_pct", segments ? nlohmann::json(s.kitti.t_err_pct) : nlohmann::json(nullptr)},
-                     {"kitti_r_err_deg_per_100m", segments ? nlohmann::json(s.kitti.r_err_deg_per_100m) : nlohmann::json(nullptr)},
-                     {"rigidity", score.rigidity_m},
-                     {"empty_frames", score.empty_frames}};
+      j[id][name] = {
+          {"frames", s.frames},
+          {"distance_m", s.distance_m},
+          {"reference_distance_m", s.reference_distance_m},
+          {"gap_rms_m", s.gap_rms_m},
+          {"ate_m", s.ate.rmse_m},
+          {"rpe_trans_m", s.rpe.trans_rmse_m},
+          {"rpe_rot_deg", s.rpe.rot_rmse_deg},
+          {"kitti_t_err_pct", segments ? nlohmann::json(s.kitti.t_err_pct) : nlohmann::json(nullptr)},
+          {"kitti_r_err_deg_per_100m", segments ? nlohmann::json(s.kitti.r_err_deg_per_100m) : nlohmann::json(nullptr)},
+          {"rigidity", score.rigidity_m},
+          {"empty_frames", score.empty_frames}};
     }
   }
   return j;
@@ -200,10 +207,12 @@ std::string to_markdown(const SlamResult& result, const std::vector<std::string>
   std::string empty;
   for (const auto& name : methods) {
     for (const auto& [id, scores] : result) {
-      if (const auto n = scores.at(name).empty_frames) empty += (empty.empty() ? "" : ", ") + name + " " + id + ": " + std::to_string(n);
+      if (const auto n = scores.at(name).empty_frames)
+        empty += (empty.empty() ? "" : ", ") + name + " " + id + ": " + std::to_string(n);
     }
   }
-  if (!empty.empty()) empty = "\nFrames with no point to register, each placed at its constant-velocity guess: " + empty + ".\n";
+  if (!empty.empty())
+    empty = "\nFrames with no point to register, each placed at its constant-velocity guess: " + empty + ".\n";
   return table("ATE (m)", [](const SlamScore& s) { return format(s.trajectory.ate.rmse_m); }) + "\n" +
          table("Distance travelled (m) against the reference's, and the RMS position gap to it (m), unaligned",
                [](const SlamScore& s) {
@@ -212,10 +221,14 @@ std::string to_markdown(const SlamResult& result, const std::vector<std::string>
                }) +
          "\n" +
          table("RPE translation (m) / rotation (deg), delta 1 frame",
-               [](const SlamScore& s) { return format(s.trajectory.rpe.trans_rmse_m) + " / " + format(s.trajectory.rpe.rot_rmse_deg); }) +
+               [](const SlamScore& s) {
+                 return format(s.trajectory.rpe.trans_rmse_m) + " / " + format(s.trajectory.rpe.rot_rmse_deg);
+               }) +
          "\n" + table("KITTI drift, translation (%) / rotation (deg / 100 m)", kitti) + "\n" +
-         table("Rigidity (m): RMS distance of a frame's points to the previous frame's under the true motion, capped at 1 m",
-               [](const SlamScore& s) { return format(s.rigidity_m); }) +
+         table(
+             "Rigidity (m): RMS distance of a frame's points to the previous frame's under the true motion, capped at "
+             "1 m",
+             [](const SlamScore& s) { return format(s.rigidity_m); }) +
          empty;
 }
 

@@ -33,18 +33,18 @@ struct SlamEvalOptions {
   std::filesystem::path root;          // a simulator output: sequences/XX/{velodyne,labels,static/velodyne,poses.txt}
   std::vector<std::string> sequences;  // XX
   std::vector<ModelSpec> models;
-  std::size_t max_frames = 0;          // 0: all
+  std::size_t max_frames = 0;  // 0: all
   odometry::OdometryOptions odometry;
   int threads = 0;
-  std::filesystem::path png_dir;       // one trajectory picture per sequence when not empty
-  bool remove_ground = true;           // every method's scans without their ground
+  std::filesystem::path png_dir;  // one trajectory picture per sequence when not empty
+  bool remove_ground = true;      // every method's scans without their ground
   std::vector<augment::SlamPoints> slam_points = {augment::SlamPoints::Output, augment::SlamPoints::Masked,
                                                   augment::SlamPoints::Hybrid};
 };
 
 struct SlamScore {
   odometry::TrajectoryScore trajectory;
-  double rigidity_m = 0;  // of the points given to the odometry, under the true motion
+  double rigidity_m = 0;         // of the points given to the odometry, under the true motion
   std::size_t empty_frames = 0;  // of all frames given: none left to register (OdometryPipeline::empty_frames)
 };
 
@@ -64,7 +64,8 @@ class SlamModels {
 };
 
 /// NAME/INPUT for each model x SLAM input, model-major (the order of SlamModels::slam_inputs).
-std::vector<std::string> model_input_names(const std::vector<ModelSpec>& models, const std::vector<augment::SlamPoints>& inputs);
+std::vector<std::string> model_input_names(const std::vector<ModelSpec>& models,
+                                           const std::vector<augment::SlamPoints>& inputs);
 
 /// sequence -> method -> score; methods in the order of slam_methods().
 using SlamResult = std::map<std::string, std::map<std::string, SlamScore>>;
@@ -76,9 +77,9 @@ SlamResult slam_evaluate(const SlamEvalOptions& options);
 
 /// One bird's-eye picture of `methods`' aligned trajectories over the reference (`truth`, named
 /// `reference` in the legend), under `title` (folders made).
-void write_trajectories_png(const std::filesystem::path& png, const std::string& title, const std::map<std::string, SlamScore>& scores,
-                            const std::vector<std::string>& methods, const odometry::Trajectory& truth,
-                            const std::string& reference = "ground truth");
+void write_trajectories_png(const std::filesystem::path& png, const std::string& title,
+                            const std::map<std::string, SlamScore>& scores, const std::vector<std::string>& methods,
+                            const odometry::Trajectory& truth, const std::string& reference = "ground truth");
 
 nlohmann::json to_json(const SlamResult& result);
 /// The paper's two tables, ATE and RPE (translation / rotation), then KITTI drift and rigidity: a

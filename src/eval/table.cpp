@@ -56,7 +56,8 @@ nlohmann::json to_json(const EvalResult& result, const EvalOptions& options) {
         nlohmann::json scans = nlohmann::json::array();
         for (std::size_t k = 0; k < r.mask_per_scan.size(); ++k) {
           const auto& q = r.mask_per_scan[k];
-          nlohmann::json scan = {{"mask_tp", q.true_positive}, {"mask_fp", q.false_positive}, {"mask_fn", q.false_negative}};
+          nlohmann::json scan = {
+              {"mask_tp", q.true_positive}, {"mask_fp", q.false_positive}, {"mask_fn", q.false_negative}};
           if (k < r.per_scan.size()) {
             const auto& v = r.per_scan[k];
             scan.update({{"cd", v.cd}, {"emd", v.emd}, {"jsd", v.jsd}, {"mmd", v.mmd}, {"rmse", v.rmse}});
@@ -110,7 +111,8 @@ std::string to_markdown(const EvalResult& result, const EvalOptions& options) {
       const auto it = methods.find(name);
       if (it == methods.end()) continue;
       const auto& q = it->second.mask;
-      md += "| " + name + " | " + s + " | " + format(q.precision()) + " | " + format(q.recall()) + " | " + format(q.iou()) + " |\n";
+      md += "| " + name + " | " + s + " | " + format(q.precision()) + " | " + format(q.recall()) + " | " +
+            format(q.iou()) + " |\n";
     }
   }
   return md;

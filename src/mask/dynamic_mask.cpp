@@ -16,7 +16,8 @@ bool input_support_from_name(const std::string& name) {
   throw Error("mask support: '" + name + "' is not one of input, none");
 }
 
-PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image, const std::vector<std::int32_t>* lasers) {
+PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image,
+                                    const std::vector<std::int32_t>* lasers) {
   const int full_height = image.height > 0 ? image.height : image.sensor.beams;
   const int full_width = image.width > 0 ? image.width : image.sensor.columns;
   const double fov_down = image.sensor.fov_down_deg * kPi / 180.0;
@@ -38,8 +39,9 @@ PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& 
     // The projection of data/projection.hpp, divided by the strides: by elevation, or by laser at
     // its row's index (laser b in row floor((b + 1/2) H / beams)), so that the nearest row of a
     // sampled laser is its own at any stride.
-    const double full_v = !image.sensor.rows_from_scan_order ? (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height
-                                                             : std::floor((laser[i] + 0.5) * full_height / image.sensor.beams);
+    const double full_v = !image.sensor.rows_from_scan_order
+                              ? (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height
+                              : std::floor((laser[i] + 0.5) * full_height / image.sensor.beams);
     const double v = full_v / image.beam_stride;
     if (v < 0 || v >= rows) continue;
     c.u[i] = float(0.5 * (1.0 - std::atan2(double(p.y), double(p.x)) / kPi) * full_width / image.col_stride);
@@ -51,7 +53,8 @@ PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& 
 DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, const StaticScan& output,
                          const MaskOptions& options) {
   if (coordinates.u.size() != scan.size() || coordinates.v.size() != scan.size()) {
-    throw Error("mask: " + std::to_string(coordinates.u.size()) + " pixel coordinates for " + std::to_string(scan.size()) + " points");
+    throw Error("mask: " + std::to_string(coordinates.u.size()) + " pixel coordinates for " +
+                std::to_string(scan.size()) + " points");
   }
   const NodeImageView& image = output.image;
   const NodeImageView& input = output.input;
@@ -69,7 +72,8 @@ DynamicMask dynamic_mask(const Scan& scan, const PixelCoordinates& coordinates, 
     // In the arithmetic of the test below, so that an input node is its own support exactly.
     const float* in = input.xyz + 3 * p;
     const double range = std::sqrt(double(in[0]) * in[0] + double(in[1]) * in[1] + double(in[2]) * in[2]);
-    input_dynamic[p] = (output.empty && output.empty[p]) || (image.valid[p] && range < double(output_range[p]) - options.tau);
+    input_dynamic[p] =
+        (output.empty && output.empty[p]) || (image.valid[p] && range < double(output_range[p]) - options.tau);
   }
   const auto pixel_at = [&](int row, int c) {  // the column wraps round
     return std::size_t(row) * image.width + std::size_t(((c % image.width) + image.width) % image.width);

@@ -8,11 +8,11 @@
 // return) is a sample at infinite range. Same elevation, so comparable ranges: the
 // point is dynamic when it lies more than `tau` in front of both samples, occluding the static
 // scene there as a car in front of a wall does, and (MaskOptions::input_support, where the
-// network's input is given) the input is itself dynamic at one of those pixels. Otherwise it is static: on the static surface
-// (within tau), or behind it, which a raw point between the sparse image's rows can be and a real
-// obstacle in front of the static scene never is. A point with no output point around it, or one
-// the projection drops (non-finite, at the origin, outside the field of view), is left unlabelled.
-// Last (MaskOptions::objects), the labels are voted over objects (object_vote.hpp).
+// network's input is given) the input is itself dynamic at one of those pixels. Otherwise it is static: on the static
+// surface (within tau), or behind it, which a raw point between the sparse image's rows can be and a real obstacle in
+// front of the static scene never is. A point with no output point around it, or one the projection drops (non-finite,
+// at the origin, outside the field of view), is left unlabelled. Last (MaskOptions::objects), the labels are voted over
+// objects (object_vote.hpp).
 //
 // Encoding of the written .label files: the LiDAR-MOS convention of SemanticKITTI, so existing
 // viewers show it: 9 static, 251 moving (dynamic), 0 unlabelled.
@@ -55,7 +55,7 @@ bool input_support_from_name(const std::string& name);
 struct StaticScan {
   NodeImageView image;
   const std::uint8_t* empty = nullptr;  // [height * width], or null
-  NodeImageView input;                   // the network's input, the same size; or none (xyz null)
+  NodeImageView input;                  // the network's input, the same size; or none (xyz null)
 };
 
 struct DynamicMask {

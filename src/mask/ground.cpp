@@ -79,12 +79,15 @@ std::vector<std::uint8_t> ground_points(const Scan& scan, const GroundOptions& o
   return ground_points(scan, local_ground_heights(scan, options), options);
 }
 
-std::vector<std::uint8_t> ground_points(const Scan& scan, const std::vector<float>& heights, const GroundOptions& options) {
+std::vector<std::uint8_t> ground_points(const Scan& scan, const std::vector<float>& heights,
+                                        const GroundOptions& options) {
   if (heights.size() != scan.size()) {
-    throw Error("ground: " + std::to_string(heights.size()) + " heights for " + std::to_string(scan.size()) + " points");
+    throw Error("ground: " + std::to_string(heights.size()) + " heights for " + std::to_string(scan.size()) +
+                " points");
   }
   std::vector<std::uint8_t> ground(scan.size(), 0);
-  for (std::size_t i = 0; i < scan.size(); ++i) ground[i] = scan[i].z - heights[i] < options.max_height;  // false for NaN
+  for (std::size_t i = 0; i < scan.size(); ++i)
+    ground[i] = scan[i].z - heights[i] < options.max_height;  // false for NaN
   return ground;
 }
 

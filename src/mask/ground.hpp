@@ -15,9 +15,9 @@
 namespace glidr::mask {
 
 struct GroundOptions {
-  float cell = 1.0f;         // metres
-  int radius_cells = 2;      // the local ground height looks this many cells around
-  float max_height = 0.3f;   // metres above the local ground height
+  float cell = 1.0f;        // metres
+  int radius_cells = 2;     // the local ground height looks this many cells around
+  float max_height = 0.3f;  // metres above the local ground height
   /// metres: a cell's lowest point this far under the median lowest point of its occupied
   /// neighbours (three or more) is taken for a reflection (a shiny tanker's returns mirrored under
   /// the road), and the cell takes that median; infinite: every cell keeps its lowest point
@@ -32,6 +32,7 @@ std::vector<float> local_ground_heights(const Scan& scan, const GroundOptions& o
 std::vector<std::uint8_t> ground_points(const Scan& scan, const GroundOptions& options = {});
 /// The same from the heights of local_ground_heights(scan, options); throws Error when their count
 /// is not the scan's.
-std::vector<std::uint8_t> ground_points(const Scan& scan, const std::vector<float>& heights, const GroundOptions& options);
+std::vector<std::uint8_t> ground_points(const Scan& scan, const std::vector<float>& heights,
+                                        const GroundOptions& options);
 
 }  // namespace glidr::mask

@@ -7,7 +7,8 @@
 
 namespace glidr::mask {
 
-void MaskQuality::add(const std::vector<std::uint32_t>& mask_labels, const std::vector<std::uint32_t>& semantic_labels) {
+void MaskQuality::add(const std::vector<std::uint32_t>& mask_labels,
+                      const std::vector<std::uint32_t>& semantic_labels) {
   if (mask_labels.size() != semantic_labels.size()) {
     throw Error("mask quality: " + std::to_string(mask_labels.size()) + " mask labels for " +
                 std::to_string(semantic_labels.size()) + " ground-truth labels");

@@ -41,9 +41,11 @@ float object_voxel(float metres, const std::string& what) {
   return metres;
 }
 
-std::vector<std::int32_t> object_ids(const Scan& scan, const std::vector<std::uint8_t>& member, float voxel, std::int32_t& objects) {
+std::vector<std::int32_t> object_ids(const Scan& scan, const std::vector<std::uint8_t>& member, float voxel,
+                                     std::int32_t& objects) {
   if (member.size() != scan.size()) {
-    throw Error("mask objects: " + std::to_string(member.size()) + " flags for " + std::to_string(scan.size()) + " points");
+    throw Error("mask objects: " + std::to_string(member.size()) + " flags for " + std::to_string(scan.size()) +
+                " points");
   }
   if (!(voxel > 0)) throw Error("mask objects: the voxel must be positive");
   constexpr float kReach = 1e6f;  // voxels; beyond it (about 400 km at 0.4 m) a point is dropped

@@ -29,7 +29,8 @@ struct ObjectVoteOptions {
   /// metres: the connectivity of an object's points, for a 64-beam scan (docs/RESULTS.md chooses
   /// it leaving one labelled real frame out at a time); a sparser sensor's rings need more
   float voxel = 0.15f;
-  float max_width = 3.5f;    // metres: road vehicles are at most 2.55 m wide; their mirrors and a lorry seen at an angle need more
+  float max_width =
+      3.5f;  // metres: road vehicles are at most 2.55 m wide; their mirrors and a lorry seen at an angle need more
   float max_length = 20.0f;  // metres: an articulated bus is 18.75 m
   float max_height = 4.5f;   // metres above the local ground: road vehicles are at most 4 m high
   /// The ground left out of the objects: each cell's own lowest point (no neighbourhood), so that
@@ -48,7 +49,8 @@ float object_voxel(float metres, const std::string& what);
 
 /// The object of each point: indices into the returned count of objects, in order of first
 /// appearance; -1 for the points not in `member` (or not finite). `member` has one flag per point.
-std::vector<std::int32_t> object_ids(const Scan& scan, const std::vector<std::uint8_t>& member, float voxel, std::int32_t& objects);
+std::vector<std::int32_t> object_ids(const Scan& scan, const std::vector<std::uint8_t>& member, float voxel,
+                                     std::int32_t& objects);
 
 /// Votes `labels` (kStaticLabel, kDynamicLabel or kUnlabelled per point, dynamic_mask.hpp's
 /// encoding) over the objects of the points above options.ground (options.rule Vote or Shape;

@@ -46,7 +46,8 @@ double authors_jsd(const NodeImageView& output, const NodeImageView& target) {
     double top = -1e300;
     for (int w = 0; w < W; ++w) top = std::max(top, double(image.xyz[3 * (std::int64_t(row) * W + w) + channel]));
     double sum = 0;
-    for (int w = 0; w < W; ++w) sum += out[std::size_t(w)] = std::exp(double(image.xyz[3 * (std::int64_t(row) * W + w) + channel]) - top);
+    for (int w = 0; w < W; ++w)
+      sum += out[std::size_t(w)] = std::exp(double(image.xyz[3 * (std::int64_t(row) * W + w) + channel]) - top);
     for (auto& v : out) v /= sum;
   };
   double total = 0;

@@ -32,7 +32,9 @@ struct Best2 {
 
 /// -|d| - price, computed the same way for a point and for a box's nearest gap, so that a box's
 /// bound is never below the value of a point in it (rounding is monotone).
-inline float value_of(float dx, float dy, float dz, float price) { return -std::sqrt(dx * dx + dy * dy + dz * dz) - price; }
+inline float value_of(float dx, float dy, float dz, float price) {
+  return -std::sqrt(dx * dx + dy * dy + dz * dz) - price;
+}
 
 /// The objects B in a kd-tree whose nodes carry their boxes and their least price, so that a bid
 /// (a bidder's best two values) prunes every node whose bound -|a - box| - least price is below
@@ -57,10 +59,12 @@ class PricedTree {
   void raise_price(std::size_t j, float delta) {
     price_[slot_[j]] += delta;
     Node& leaf = nodes_[std::size_t(leaf_of_[slot_[j]])];
-    leaf.least_price = *std::min_element(price_.begin() + std::ptrdiff_t(leaf.begin), price_.begin() + std::ptrdiff_t(leaf.end));
+    leaf.least_price =
+        *std::min_element(price_.begin() + std::ptrdiff_t(leaf.begin), price_.begin() + std::ptrdiff_t(leaf.end));
     for (int up = leaf.parent; up >= 0; up = nodes_[std::size_t(up)].parent) {
       Node& node = nodes_[std::size_t(up)];
-      const float least = std::min(nodes_[std::size_t(node.left)].least_price, nodes_[std::size_t(node.right)].least_price);
+      const float least =
+          std::min(nodes_[std::size_t(node.left)].least_price, nodes_[std::size_t(node.right)].least_price);
       if (least == node.least_price) break;
       node.least_price = least;
     }
@@ -93,8 +97,10 @@ class PricedTree {
       int axis = 0;
       (hi - lo).maxCoeff(&axis);
       const std::size_t mid = begin + (end - begin) / 2;
-      std::nth_element(order_.begin() + std::ptrdiff_t(begin), order_.begin() + std::ptrdiff_t(mid), order_.begin() + std::ptrdiff_t(end),
-                       [&](std::size_t i, std::size_t j) { return b[i][axis] < b[j][axis] || (b[i][axis] == b[j][axis] && i < j); });
+      std::nth_element(order_.begin() + std::ptrdiff_t(begin), order_.begin() + std::ptrdiff_t(mid),
+                       order_.begin() + std::ptrdiff_t(end), [&](std::size_t i, std::size_t j) {
+                         return b[i][axis] < b[j][axis] || (b[i][axis] == b[j][axis] && i < j);
+                       });
       node.left = build(b, begin, mid, id);
       node.right = build(b, mid, end, id);
     } else {
@@ -114,7 +120,8 @@ class PricedTree {
   void search(int id, float ax, float ay, float az, Best2& best) const {
     const Node& node = nodes_[std::size_t(id)];
     if (node.left < 0) {
-      for (std::size_t s = node.begin; s < node.end; ++s) best.offer(value_of(ax - x_[s], ay - y_[s], az - z_[s], price_[s]), order_[s]);
+      for (std::size_t s = node.begin; s < node.end; ++s)
+        best.offer(value_of(ax - x_[s], ay - y_[s], az - z_[s], price_[s]), order_[s]);
       return;
     }
     const Node &left = nodes_[std::size_t(node.left)], &right = nodes_[std::size_t(node.right)];
@@ -126,9 +133,9 @@ class PricedTree {
   }
 
   std::vector<Node> nodes_;
-  std::vector<std::size_t> order_;  // slot -> object
-  std::vector<std::size_t> slot_;   // object -> slot
-  std::vector<int> leaf_of_;        // slot -> leaf node
+  std::vector<std::size_t> order_;        // slot -> object
+  std::vector<std::size_t> slot_;         // object -> slot
+  std::vector<int> leaf_of_;              // slot -> leaf node
   std::vector<float> x_, y_, z_, price_;  // by slot
 };
 
@@ -136,7 +143,8 @@ class PricedTree {
 
 EmdResult emd(const Points3f& a, const Points3f& b, const EmdOptions& options) {
   if (a.size() != b.size()) {
-    throw Error("emd: sets of " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + " points (EMD needs equal sizes)");
+    throw Error("emd: sets of " + std::to_string(a.size()) + " and " + std::to_string(b.size()) +
+                " points (EMD needs equal sizes)");
   }
   for (const Points3f* set : {&a, &b}) {
     if (!std::all_of(set->begin(), set->end(), [](const Eigen::Vector3f& p) { return p.allFinite(); })) {

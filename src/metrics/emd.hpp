@@ -24,8 +24,8 @@ struct EmdOptions {
 };
 
 struct EmdResult {
-  double cost = 0;         // sum of |a_i - b_assignment[i]|
-  double lower_bound = 0;  // dual bound: lower_bound <= optimum <= cost
+  double cost = 0;                       // sum of |a_i - b_assignment[i]|
+  double lower_bound = 0;                // dual bound: lower_bound <= optimum <= cost
   std::vector<std::int32_t> assignment;  // a_i -> b_assignment[i], a permutation
   int phases = 0;
   std::int64_t bids = 0;

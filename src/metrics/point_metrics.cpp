@@ -79,7 +79,8 @@ double chamfer(const Points3f& a, const Points3f& b) {
 }
 
 double rmse(const Points3f& a, const Points3f& b) {
-  if (a.size() != b.size()) throw Error("rmse: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + " points do not correspond");
+  if (a.size() != b.size())
+    throw Error("rmse: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + " points do not correspond");
   if (a.empty()) return 0;
   double sum = 0;
   for (std::size_t i = 0; i < a.size(); ++i) sum += double((a[i] - b[i]).squaredNorm());

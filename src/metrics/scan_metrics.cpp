@@ -24,8 +24,8 @@ void check_sizes(const NodeImageView& output, const NodeImageView& target, const
 }
 
 /// The paper variant's values of one scan, on the pixels of `valid`.
-MetricValues paper_values(const NodeImageView& output, const NodeImageView& target, const std::vector<std::uint8_t>& valid,
-                          const MetricOptions& options) {
+MetricValues paper_values(const NodeImageView& output, const NodeImageView& target,
+                          const std::vector<std::uint8_t>& valid, const MetricOptions& options) {
   Points3f a, b;
   for (std::int64_t p = 0; p < output.nodes(); ++p) {
     if (!valid[std::size_t(p)]) continue;
@@ -43,7 +43,8 @@ MetricValues paper_values(const NodeImageView& output, const NodeImageView& targ
 
 }  // namespace
 
-void MetricAccumulator::add(const NodeImageView& output, const NodeImageView& target, const std::vector<std::uint8_t>& valid) {
+void MetricAccumulator::add(const NodeImageView& output, const NodeImageView& target,
+                            const std::vector<std::uint8_t>& valid) {
   check_sizes(output, target, valid);
   if (options_.variant == Variant::Paper) return add_values(paper_values(output, target, valid, options_));
   ++scans_;
@@ -105,7 +106,8 @@ MetricValues MetricAccumulator::finish() {
   mean.emd = sum_.emd / n;
   mean.jsd = sum_.jsd / n;
   mean.rmse = sum_.rmse / n;
-  mean.mmd = options_.variant == Variant::AuthorsCode ? (mmd_batches_ ? mmd_sum_ / double(mmd_batches_) : 0) : sum_.mmd / n;
+  mean.mmd =
+      options_.variant == Variant::AuthorsCode ? (mmd_batches_ ? mmd_sum_ / double(mmd_batches_) : 0) : sum_.mmd / n;
   return mean;
 }
 

@@ -17,8 +17,8 @@ torch::Tensor BatchNormImpl::forward(const torch::Tensor& x) {
   const std::int64_t C = options.channels();
   if (!is_training()) {  // torch::nn::BatchNorm's own call on [B N, C] or [B, C, H, W]
     const auto input = channels_last ? x.reshape({-1, C}) : x;
-    const auto y = torch::batch_norm(input, weight, bias, running_mean, running_var, false, options.momentum(), options.eps(),
-                                     at::globalContext().userEnabledCuDNN());
+    const auto y = torch::batch_norm(input, weight, bias, running_mean, running_var, false, options.momentum(),
+                                     options.eps(), at::globalContext().userEnabledCuDNN());
     return channels_last ? y.view_as(x) : y;
   }
   {
@@ -26,9 +26,11 @@ torch::Tensor BatchNormImpl::forward(const torch::Tensor& x) {
     num_batches_tracked += 1;
   }
   // Per scan [B, 2 C + 1]: sum x, sum x^2 and the count, then summed over the global batch's scans.
-  const std::vector<std::int64_t> within = channels_last ? std::vector<std::int64_t>{1} : std::vector<std::int64_t>{2, 3};
+  const std::vector<std::int64_t> within =
+      channels_last ? std::vector<std::int64_t>{1} : std::vector<std::int64_t>{2, 3};
   const double per_scan_count = double(channels_last ? x.size(1) : x.size(2) * x.size(3));
-  const auto per_scan = torch::cat({x.sum(within), (x * x).sum(within), torch::full({x.size(0), 1}, per_scan_count, x.options())}, 1);
+  const auto per_scan =
+      torch::cat({x.sum(within), (x * x).sum(within), torch::full({x.size(0), 1}, per_scan_count, x.options())}, 1);
   const auto sums = collective->sum_over_scans(per_scan.to(torch::kDouble));
   const double n = std::max(1.0, sums[2 * C].item<double>());
   const auto mean = sums.slice(0, 0, C) / n;

@@ -33,7 +33,7 @@ class BatchNormImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
 
   BatchNormOptions options;
-  torch::Tensor weight, bias;                                   // [C]
+  torch::Tensor weight, bias;                                    // [C]
   torch::Tensor running_mean, running_var, num_batches_tracked;  // [C], [C], []
   std::shared_ptr<const Collective> collective = Collective::one_process();
 };

@@ -63,7 +63,8 @@ CheckpointMeta read_meta(torch::serialize::InputArchive& archive, const std::fil
     const auto json = nlohmann::json::parse(value.toStringRef());
     meta.config = json.at("config");
     meta.epochs_done = json.at("epochs_done").get<int>();
-    meta.best_val = json.at("best_val").is_null() ? std::numeric_limits<double>::infinity() : json.at("best_val").get<double>();
+    meta.best_val =
+        json.at("best_val").is_null() ? std::numeric_limits<double>::infinity() : json.at("best_val").get<double>();
     meta.rng_state = json.at("rng_state").get<std::string>();
   } catch (const std::exception& e) {
     fail(path, std::string("checkpoint has no valid metadata (") + e.what() + ")");
@@ -73,7 +74,8 @@ CheckpointMeta read_meta(torch::serialize::InputArchive& archive, const std::fil
 
 /// `value` (named `key` in messages) as an integer in [lo, hi].
 long long int_in_range(const nlohmann::json& value, const char* key, long long lo, long long hi) {
-  if (!value.is_number_integer() || (value.is_number_unsigned() && value.get<unsigned long long>() > (unsigned long long)hi) ||
+  if (!value.is_number_integer() ||
+      (value.is_number_unsigned() && value.get<unsigned long long>() > (unsigned long long)hi) ||
       value.get<long long>() < lo || value.get<long long>() > hi) {
     throw Error(std::string(key) + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
@@ -83,10 +85,12 @@ long long int_in_range(const nlohmann::json& value, const char* key, long long l
 /// Loads the weights (and the optimiser's state when given) of an opened checkpoint into
 /// `model`, which must have the checkpoint's own network options.
 void load_state(torch::serialize::InputArchive& archive, const CheckpointMeta& meta, const std::filesystem::path& path,
-                Generator& model, torch::optim::Optimizer* optimizer, torch::optim::Optimizer* discriminator_optimizer) {
+                Generator& model, torch::optim::Optimizer* optimizer,
+                torch::optim::Optimizer* discriminator_optimizer) {
   const NetOptions saved = net_options_from_json(meta.config.at("net"), path);
   if (to_json(saved) != to_json(model.options())) {
-    fail(path, "checkpoint network " + to_json(saved).dump() + " differs from the requested " + to_json(model.options()).dump());
+    fail(path, "checkpoint network " + to_json(saved).dump() + " differs from the requested " +
+                   to_json(model.options()).dump());
   }
   try {
     torch::serialize::InputArchive weights;
@@ -112,8 +116,9 @@ void load_state(torch::serialize::InputArchive& archive, const CheckpointMeta& m
 }  // namespace
 
 nlohmann::json to_json(const NetOptions& o) {
-  return {{"arch", o.arch}, {"widths", o.widths}, {"decoder", o.decoder}, {"k", o.k},
-          {"residual", o.residual}, {"return_head", o.return_head}, {"height", o.height}, {"width", o.width}, {"scale", o.scale}};
+  return {{"arch", o.arch},     {"widths", o.widths},     {"decoder", o.decoder},
+          {"k", o.k},           {"residual", o.residual}, {"return_head", o.return_head},
+          {"height", o.height}, {"width", o.width},       {"scale", o.scale}};
 }
 
 long long bounded_int(const nlohmann::json& j, const char* key, long long lo, long long hi) {
@@ -122,7 +127,8 @@ long long bounded_int(const nlohmann::json& j, const char* key, long long lo, lo
 
 double bounded_number(const nlohmann::json& j, const char* key, double lo, double hi) {
   const auto& value = j.at(key);
-  if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < lo || value.get<double>() > hi) {
+  if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < lo ||
+      value.get<double>() > hi) {
     throw Error(std::string(key) + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
   return value.get<double>();
@@ -138,7 +144,8 @@ NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem:
     }
     auto widths = [&](const char* key, std::size_t lo, std::size_t hi) {
       const auto& list = j.at(key);
-      if (!list.is_array() || list.size() < lo || list.size() > hi) throw Error(std::string(key) + " has the wrong length");
+      if (!list.is_array() || list.size() < lo || list.size() > hi)
+        throw Error(std::string(key) + " has the wrong length");
       std::vector<int> out;
       for (const auto& width : list) out.push_back(int(int_in_range(width, key, 1, kMaxWidth)));
       return out;
@@ -172,10 +179,11 @@ void save_checkpoint(const std::filesystem::path& path, Generator& model, torch:
     discriminator_optimizer->save(state);
     archive.write("discriminator_optimizer", state);
   }
-  const nlohmann::json json = {{"config", meta.config},
-                               {"epochs_done", meta.epochs_done},
-                               {"best_val", std::isfinite(meta.best_val) ? nlohmann::json(meta.best_val) : nlohmann::json(nullptr)},
-                               {"rng_state", meta.rng_state}};
+  const nlohmann::json json = {
+      {"config", meta.config},
+      {"epochs_done", meta.epochs_done},
+      {"best_val", std::isfinite(meta.best_val) ? nlohmann::json(meta.best_val) : nlohmann::json(nullptr)},
+      {"rng_state", meta.rng_state}};
   archive.write("meta", c10::IValue(json.dump()));
   std::ostringstream bytes;
   archive.save_to(bytes);

@@ -3,8 +3,8 @@
 // to rebuild and resume (network options, training config, epochs done, best validation loss,
 // RNG state), in one Torch archive written atomically (temporary file, then rename), behind a
 // header with the archive's size and checksum that is verified before Torch reads a byte.
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <limits>

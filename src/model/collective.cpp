@@ -19,20 +19,23 @@ namespace {
 /// global batch's order: row p is rank p mod W's row p / W. Backward: the gradient of the whole
 /// is summed over the ranks (each holds its own loss's part) and each rank keeps its own rows.
 struct GatherRows : public torch::autograd::Function<GatherRows> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& rows, const Collective* group,
-                               std::int64_t longest) {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& rows,
+                               const Collective* group, std::int64_t longest) {
     // The group outlives every graph built with it (the trainer owns it for the whole run).
     ctx->saved_data["group"] = static_cast<std::int64_t>(reinterpret_cast<std::intptr_t>(group));
     ctx->saved_data["rows"] = rows.size(0);
     return group->gather_rows(rows.detach(), longest);
   }
-  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx, torch::autograd::variable_list grads) {
-    const auto* group = reinterpret_cast<const Collective*>(static_cast<std::intptr_t>(ctx->saved_data["group"].toInt()));
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto* group =
+        reinterpret_cast<const Collective*>(static_cast<std::intptr_t>(ctx->saved_data["group"].toInt()));
     const std::int64_t rows = ctx->saved_data["rows"].toInt();
     auto whole = grads[0].contiguous().clone();
     group->sum_in_place(whole, "BatchNorm statistics' gradient");
     const int W = group->world_size();
-    return {whole.slice(0, group->rank(), whole.size(0), W).slice(0, 0, rows).contiguous(), torch::Tensor(), torch::Tensor()};
+    return {whole.slice(0, group->rank(), whole.size(0), W).slice(0, 0, rows).contiguous(), torch::Tensor(),
+            torch::Tensor()};
   }
 };
 
@@ -49,8 +52,8 @@ void Collective::wait(const c10::intrusive_ptr<c10d::Work>& work, const char* wh
   try {
     work->wait();
   } catch (const std::exception& e) {
-    throw Error("rank " + std::to_string(rank()) + " of " + std::to_string(world_size()) + ": lost the group in the " + what +
-                " (a rank died, hung or was unreachable): " + collective_error_line(e));
+    throw Error("rank " + std::to_string(rank()) + " of " + std::to_string(world_size()) + ": lost the group in the " +
+                what + " (a rank died, hung or was unreachable): " + collective_error_line(e));
   }
 }
 
@@ -61,7 +64,8 @@ void Collective::sum_in_place(torch::Tensor& tensor, const char* what) const {
   try {
     work = group_->allreduce(one);
   } catch (const std::exception& e) {
-    throw Error("rank " + std::to_string(rank()) + ": the " + std::string(what) + " all-reduce failed: " + collective_error_line(e));
+    throw Error("rank " + std::to_string(rank()) + ": the " + std::string(what) +
+                " all-reduce failed: " + collective_error_line(e));
   }
   wait(work, what);
 }
@@ -141,7 +145,8 @@ void Collective::sum_gradients(const std::vector<torch::Tensor>& parameters, std
     do {
       bytes += grads[end].numel() * std::int64_t(grads[end].element_size());
       ++end;
-    } while (end < grads.size() && bytes + grads[end].numel() * std::int64_t(grads[end].element_size()) <= bucket_bytes);
+    } while (end < grads.size() &&
+             bytes + grads[end].numel() * std::int64_t(grads[end].element_size()) <= bucket_bytes);
     std::vector<torch::Tensor> flat_parts;
     for (std::size_t i = start; i < end; ++i) flat_parts.push_back(grads[i].reshape({-1}));
     auto bucket = torch::cat(flat_parts);

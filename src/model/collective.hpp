@@ -6,8 +6,8 @@
 //
 // A collective that fails (a rank died, hung past the group's timeout, or the connection broke)
 // throws glidr::Error with one line naming this rank and the operation.
-#include <torch/csrc/distributed/c10d/ProcessGroup.hpp>
 #include <torch/torch.h>
+#include <torch/csrc/distributed/c10d/ProcessGroup.hpp>
 
 #include <memory>
 #include <string>

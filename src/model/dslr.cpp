@@ -25,15 +25,20 @@ std::array<std::array<std::int64_t, 2>, kLayers> layer_strides(const NetOptions&
     w /= int(strides[l][1]);
   }
   if (h != 1 || w != kCodeWidth) {
-    throw Error("DSLR needs an image that halves to 1 x 4 in six layers (height a power of two up to 64, width 4 times one up to "
-                "256); got " + std::to_string(o.height) + " x " + std::to_string(o.width));
+    throw Error(
+        "DSLR needs an image that halves to 1 x 4 in six layers (height a power of two up to 64, width 4 times one up "
+        "to "
+        "256); got " +
+        std::to_string(o.height) + " x " + std::to_string(o.width));
   }
   return strides;
 }
 
 /// A stride-2 side has a 4-wide kernel (it halves exactly), a stride-1 side a 3-wide one (it keeps
 /// its size); padding 1 on both.
-std::vector<std::int64_t> kernel(const std::array<std::int64_t, 2>& stride) { return {stride[0] == 2 ? 4 : 3, stride[1] == 2 ? 4 : 3}; }
+std::vector<std::int64_t> kernel(const std::array<std::int64_t, 2>& stride) {
+  return {stride[0] == 2 ? 4 : 3, stride[1] == 2 ? 4 : 3};
+}
 
 /// The code's weights_init: convolutions N(0, 0.02), BatchNorm scale N(1, 0.02) and shift 0.
 void dcgan_init(torch::nn::Module& module) {
@@ -58,7 +63,8 @@ DslrEncoderImpl::DslrEncoderImpl(const NetOptions& o) : options_(o) {
   int in = 3;
   for (int l = 0; l < kLayers; ++l) {
     const std::vector<std::int64_t> stride = {strides[l][0], strides[l][1]};
-    layers_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, kChannels[l], kernel(strides[l])).stride(stride).padding(1).bias(false)));
+    layers_->push_back(torch::nn::Conv2d(
+        torch::nn::Conv2dOptions(in, kChannels[l], kernel(strides[l])).stride(stride).padding(1).bias(false)));
     if (kBatchNorm[l]) layers_->push_back(BatchNorm(BatchNormOptions(kChannels[l])));
     layers_->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
     in = kChannels[l];
@@ -80,7 +86,8 @@ DslrDecoderImpl::DslrDecoderImpl(const NetOptions& o) : options_(o) {
     layers_->push_back(torch::nn::ReLU());
     return out;
   };
-  layers_->push_back(torch::nn::ConvTranspose2d(torch::nn::ConvTranspose2dOptions(kDslrLatent, kChannels[kLayers - 1], {1, kCodeWidth}).bias(false)));
+  layers_->push_back(torch::nn::ConvTranspose2d(
+      torch::nn::ConvTranspose2dOptions(kDslrLatent, kChannels[kLayers - 1], {1, kCodeWidth}).bias(false)));
   int in = block(kChannels[kLayers - 1]);
   for (int l = kLayers - 1; l >= 0; --l) {  // each encoder layer undone, the last first
     const int out = l > 0 ? kChannels[l - 1] : output_channels(o);
@@ -191,10 +198,12 @@ LossTerms dslr_loss(Dslr& net, const torch::Tensor& input, const LossTarget& tar
     const auto code_static = net->encoder_static->forward(target.xyz, target.static_valid);
     const auto code_dynamic = net->encoder_static->forward(input, target.input_valid);
     const auto anchor = code_static.roll(1, 0);
-    const auto s = itself(code_static, target.xyz, target.static_valid), d = itself(code_dynamic, input, target.input_valid);
+    const auto s = itself(code_static, target.xyz, target.static_valid),
+               d = itself(code_dynamic, input, target.input_valid);
     rec.l1 = (2 * s.l1 + d.l1) / 3;  // s1, s2 and d2 each reconstructing itself
     if (s.return_bce.defined()) rec.return_bce = (2 * s.return_bce + d.return_bce) / 3;
-    adversarial = 0.5 * (bce(net->discriminator->forward(anchor, code_static), 1) + bce(net->discriminator->forward(anchor, code_dynamic), 0));
+    adversarial = 0.5 * (bce(net->discriminator->forward(anchor, code_static), 1) +
+                         bce(net->discriminator->forward(anchor, code_dynamic), 0));
   } else if (stage == 3) {
     torch::Tensor anchor;
     {

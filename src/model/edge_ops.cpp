@@ -31,32 +31,33 @@ class ExtremaFunction : public torch::autograd::Function<ExtremaFunction> {
     const std::int64_t* ip = idx.data_ptr<std::int64_t>();
     float *maxp = max.data_ptr<float>(), *minp = min.data_ptr<float>();
     std::int32_t *amaxp = arg_max.data_ptr<std::int32_t>(), *aminp = arg_min.data_ptr<std::int32_t>();
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, B * N, 32), [&](const tbb::blocked_range<std::int64_t>& nodes) {
-      for (std::int64_t bi = nodes.begin(); bi < nodes.end(); ++bi) {
-        const std::int64_t base = (bi / N) * N;
-        float* __restrict mx = maxp + bi * C;
-        float* __restrict mn = minp + bi * C;
-        std::int32_t* __restrict amx = amaxp + bi * C;
-        std::int32_t* __restrict amn = aminp + bi * C;
-        const std::int32_t first = std::int32_t(ip[bi * K]);
-        std::copy_n(vp + (base + first) * C, C, mx);
-        std::copy_n(vp + (base + first) * C, C, mn);
-        std::fill_n(amx, C, first);
-        std::fill_n(amn, C, first);
-        for (std::int64_t t = 1; t < K; ++t) {
-          const std::int32_t j = std::int32_t(ip[bi * K + t]);
-          const float* __restrict row = vp + (base + j) * C;
-          for (std::int64_t c = 0; c < C; ++c) {  // arithmetic instead of branches: this vectorises
-            const float r = row[c];
-            const std::int32_t above = r > mx[c], below = r < mn[c];
-            amx[c] += above * (j - amx[c]);
-            amn[c] += below * (j - amn[c]);
-            mx[c] = std::max(mx[c], r);
-            mn[c] = std::min(mn[c], r);
-          }
-        }
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, B * N, 32),
+                      [&](const tbb::blocked_range<std::int64_t>& nodes) {
+                        for (std::int64_t bi = nodes.begin(); bi < nodes.end(); ++bi) {
+                          const std::int64_t base = (bi / N) * N;
+                          float* __restrict mx = maxp + bi * C;
+                          float* __restrict mn = minp + bi * C;
+                          std::int32_t* __restrict amx = amaxp + bi * C;
+                          std::int32_t* __restrict amn = aminp + bi * C;
+                          const std::int32_t first = std::int32_t(ip[bi * K]);
+                          std::copy_n(vp + (base + first) * C, C, mx);
+                          std::copy_n(vp + (base + first) * C, C, mn);
+                          std::fill_n(amx, C, first);
+                          std::fill_n(amn, C, first);
+                          for (std::int64_t t = 1; t < K; ++t) {
+                            const std::int32_t j = std::int32_t(ip[bi * K + t]);
+                            const float* __restrict row = vp + (base + j) * C;
+                            for (std::int64_t c = 0; c < C; ++c) {  // arithmetic instead of branches: this vectorises
+                              const float r = row[c];
+                              const std::int32_t above = r > mx[c], below = r < mn[c];
+                              amx[c] += above * (j - amx[c]);
+                              amn[c] += below * (j - amn[c]);
+                              mx[c] = std::max(mx[c], r);
+                              mn[c] = std::min(mn[c], r);
+                            }
+                          }
+                        }
+                      });
     ctx->save_for_backward({arg_max, arg_min});
     ctx->saved_data["nodes"] = N;
     ctx->mark_non_differentiable({arg_max, arg_min});
@@ -96,16 +97,17 @@ class SumFunction : public torch::autograd::Function<SumFunction> {
     const float* vp = v.data_ptr<float>();
     const std::int64_t* ip = idx.data_ptr<std::int64_t>();
     float* op = out.data_ptr<float>();
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, B * N, 32), [&](const tbb::blocked_range<std::int64_t>& nodes) {
-      for (std::int64_t bi = nodes.begin(); bi < nodes.end(); ++bi) {
-        const std::int64_t b = bi / N;
-        float* __restrict o = op + bi * C;
-        for (std::int64_t t = 0; t < K; ++t) {
-          const float* row = vp + (b * N + ip[bi * K + t]) * C;
-          for (std::int64_t c = 0; c < C; ++c) o[c] += row[c];
-        }
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, B * N, 32),
+                      [&](const tbb::blocked_range<std::int64_t>& nodes) {
+                        for (std::int64_t bi = nodes.begin(); bi < nodes.end(); ++bi) {
+                          const std::int64_t b = bi / N;
+                          float* __restrict o = op + bi * C;
+                          for (std::int64_t t = 0; t < K; ++t) {
+                            const float* row = vp + (b * N + ip[bi * K + t]) * C;
+                            for (std::int64_t c = 0; c < C; ++c) o[c] += row[c];
+                          }
+                        }
+                      });
     ctx->save_for_backward({idx});
     return out;
   }
@@ -150,7 +152,8 @@ class LinearFunction : public torch::autograd::Function<LinearFunction> {
     const std::int64_t scans = x.dim() == 3 ? x.size(0) : 1, per_scan = scans > 0 ? x2.size(0) / scans : 0;
     std::vector<std::pair<std::int64_t, std::int64_t>> chunks;
     for (std::int64_t b = 0; b < scans; ++b)
-      for (const auto& [first, last] : row_chunks(per_scan)) chunks.push_back({b * per_scan + first, b * per_scan + last});
+      for (const auto& [first, last] : row_chunks(per_scan))
+        chunks.push_back({b * per_scan + first, b * per_scan + last});
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
       torch::NoGradGuard no_grad;  // grad mode is per thread: TBB's workers start with it on
       auto rows = out.slice(0, chunks[c].first, chunks[c].second);
@@ -216,7 +219,9 @@ torch::Tensor edge_max_activation(const torch::Tensor& values, const torch::Tens
   return out;
 }
 
-torch::Tensor parallel_linear(const torch::Tensor& x, const torch::Tensor& weight) { return LinearFunction::apply(x, weight); }
+torch::Tensor parallel_linear(const torch::Tensor& x, const torch::Tensor& weight) {
+  return LinearFunction::apply(x, weight);
+}
 
 torch::Tensor knn_indices(const torch::Tensor& features, const torch::Tensor& valid, int k) {
   torch::NoGradGuard no_grad;

@@ -55,8 +55,8 @@ torch::Tensor EdgeConvImpl::forward(const torch::Tensor& features, const torch::
     const auto S = neighbour_sum(A, index), Q = neighbour_sum(A * A, index);
     // Per scan [B, 2 C_out + 1]: the sums of x and x^2 over its edges (divided by k) and its node
     // count, then summed over the global batch's scans in its order (any world size, same bits).
-    const auto per_scan = torch::cat({((S / kk + node) * weights).sum(1), ((Q / kk + 2.0 * node * S / kk + node * node) * weights).sum(1),
-                                      weights.sum(1)},
+    const auto per_scan = torch::cat({((S / kk + node) * weights).sum(1),
+                                      ((Q / kk + 2.0 * node * S / kk + node * node) * weights).sum(1), weights.sum(1)},
                                      1);
     const auto sums = collective->sum_over_scans(per_scan.to(torch::kDouble));
     const int c_out = options.out_channels();

@@ -38,9 +38,9 @@ class EdgeConvImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& features, const torch::Tensor& valid);
 
   EdgeConvOptions options;
-  torch::Tensor weight;                    // [C_out, 2 C_in]
-  torch::Tensor gamma, beta;               // [C_out] BatchNorm affine
-  torch::Tensor running_mean, running_var; // [C_out] BatchNorm buffers
+  torch::Tensor weight;                     // [C_out, 2 C_in]
+  torch::Tensor gamma, beta;                // [C_out] BatchNorm affine
+  torch::Tensor running_mean, running_var;  // [C_out] BatchNorm buffers
   std::shared_ptr<const Collective> collective = Collective::one_process();
 
  private:

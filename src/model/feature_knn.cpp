@@ -19,7 +19,7 @@ namespace {
 
 constexpr int kLeafRows = 128;  // a leaf's rows at most: one Gram tile is kLeafRows^2 floats
 
-constexpr int kSubspace = 16;   // dimensions the tree is built in
+constexpr int kSubspace = 16;  // dimensions the tree is built in
 
 /// The points in leaf order: the rows of leaf l are [first[l], first[l + 1]) of `points`.
 struct Leaves {
@@ -53,10 +53,10 @@ std::vector<float> dominant_coordinates(const std::vector<float>& g, int n, int 
   std::vector<float> partial(chunks.size() * dim * r);
   tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
     const int first = chunks[c].first, rows = chunks[c].second - first;
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, r, dim, 1.f, &g[std::size_t(first) * dim], dim, omega.data(), r, 0.f,
-                &y[std::size_t(first) * r], r);
-    cblas_sgemm(CblasRowMajor, CblasTrans, CblasNoTrans, dim, r, rows, 1.f, &g[std::size_t(first) * dim], dim, &y[std::size_t(first) * r], r,
-                0.f, &partial[c * dim * r], r);
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, r, dim, 1.f, &g[std::size_t(first) * dim], dim,
+                omega.data(), r, 0.f, &y[std::size_t(first) * r], r);
+    cblas_sgemm(CblasRowMajor, CblasTrans, CblasNoTrans, dim, r, rows, 1.f, &g[std::size_t(first) * dim], dim,
+                &y[std::size_t(first) * r], r, 0.f, &partial[c * dim * r], r);
   });
   for (std::size_t c = 0; c < chunks.size(); ++c)
     for (std::size_t e = 0; e < q.size(); ++e) q[e] += partial[c * dim * r + e];
@@ -74,8 +74,8 @@ std::vector<float> dominant_coordinates(const std::vector<float>& g, int n, int 
   }
   tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {  // y = g q
     const int first = chunks[c].first, rows = chunks[c].second - first;
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, r, dim, 1.f, &g[std::size_t(first) * dim], dim, q.data(), r, 0.f,
-                &y[std::size_t(first) * r], r);
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, r, dim, 1.f, &g[std::size_t(first) * dim], dim,
+                q.data(), r, 0.f, &y[std::size_t(first) * r], r);
   });
   return y;
 }
@@ -83,7 +83,8 @@ std::vector<float> dominant_coordinates(const std::vector<float>& g, int n, int 
 /// Splits order[begin, end) at the median of the points' projections (coordinates x [n, r]) on
 /// the block's principal direction (two power iterations from the axis of widest spread), and so
 /// on down to leaves of at most kLeafRows: points near in feature space end near in order.
-void bisect(const std::vector<float>& x, int r, std::vector<std::int32_t>& order, int begin, int end, std::vector<int>& leaf_ends) {
+void bisect(const std::vector<float>& x, int r, std::vector<std::int32_t>& order, int begin, int end,
+            std::vector<int>& leaf_ends) {
   const int m = end - begin;
   if (m <= kLeafRows) {
     leaf_ends.push_back(end);
@@ -159,11 +160,15 @@ void offer(TopK& row, const float* gram, const float* column_term, const std::in
 /// then the others nearest first (by the smaller gap between them), each in the first round
 /// after the last ones of both of its leaves. The far pairs come last, when the rows' k-th
 /// distances are tight and the pairs are mostly skipped.
-std::vector<std::vector<std::pair<int, int>>> schedule(const std::vector<float>& gap, const std::vector<int>& first, int leaves) {
-  std::vector<float> leaf_gap(std::size_t(leaves) * leaves, std::numeric_limits<float>::infinity());  // [I, J]: min over I's rows
+std::vector<std::vector<std::pair<int, int>>> schedule(const std::vector<float>& gap, const std::vector<int>& first,
+                                                       int leaves) {
+  std::vector<float> leaf_gap(std::size_t(leaves) * leaves,
+                              std::numeric_limits<float>::infinity());  // [I, J]: min over I's rows
   for (int I = 0; I < leaves; ++I)
     for (int r = first[std::size_t(I)]; r < first[std::size_t(I) + 1]; ++r)
-      for (int J = 0; J < leaves; ++J) leaf_gap[std::size_t(I) * leaves + J] = std::min(leaf_gap[std::size_t(I) * leaves + J], gap[std::size_t(r) * leaves + J]);
+      for (int J = 0; J < leaves; ++J)
+        leaf_gap[std::size_t(I) * leaves + J] =
+            std::min(leaf_gap[std::size_t(I) * leaves + J], gap[std::size_t(r) * leaves + J]);
   std::vector<std::tuple<float, int, int>> pairs;
   for (int I = 0; I < leaves; ++I)
     for (int J = I + 1; J < leaves; ++J)
@@ -183,7 +188,8 @@ std::vector<std::vector<std::pair<int, int>>> schedule(const std::vector<float>&
 
 }  // namespace
 
-void feature_knn(const float* points, const bool* valid, int n, int dim, int k, std::int32_t* out, FeatureKnnStats* stats) {
+void feature_knn(const float* points, const bool* valid, int n, int dim, int k, std::int32_t* out,
+                 FeatureKnnStats* stats) {
   const auto is_valid = [&](std::int32_t i) { return !valid || valid[i]; };
   const auto chunks = row_chunks(n);
   // Centred on the valid mean: the same distances, and smaller norms to cancel in the scores.
@@ -205,7 +211,8 @@ void feature_knn(const float* points, const bool* valid, int n, int dim, int k, 
   for (auto& v : mean) v /= std::max(1, valid_count);
   std::vector<float> centred(std::size_t(n) * dim);
   tbb::parallel_for(0, n, [&](int i) {
-    for (int d = 0; d < dim; ++d) centred[std::size_t(i) * dim + d] = float(points[std::size_t(i) * dim + d] - mean[std::size_t(d)]);
+    for (int d = 0; d < dim; ++d)
+      centred[std::size_t(i) * dim + d] = float(points[std::size_t(i) * dim + d] - mean[std::size_t(d)]);
   });
 
   Leaves t;
@@ -236,7 +243,8 @@ void feature_knn(const float* points, const bool* valid, int n, int dim, int k, 
   for (int i = 0; i < n; ++i)
     if (is_valid(t.ids[std::size_t(i)])) largest_norm = std::max(largest_norm, norm[std::size_t(i)]);
   // Each leaf's ball around the centroid of its valid rows (radius -1: it has none).
-  std::vector<float> centroid(std::size_t(leaves) * dim, 0.f), radius(std::size_t(leaves), -1.f), centroid_norm(std::size_t(leaves), 0.f);
+  std::vector<float> centroid(std::size_t(leaves) * dim, 0.f), radius(std::size_t(leaves), -1.f),
+      centroid_norm(std::size_t(leaves), 0.f);
   tbb::parallel_for(0, leaves, [&](int l) {
     float* c = &centroid[std::size_t(l) * dim];
     int count = 0;
@@ -264,14 +272,15 @@ void feature_knn(const float* points, const bool* valid, int n, int dim, int k, 
   tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
     const int first = chunks[c].first, rows = chunks[c].second - first;
     float* g = &gap[std::size_t(first) * leaves];
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, leaves, dim, -2.f, &t.points[std::size_t(first) * dim], dim,
-                centroid.data(), dim, 0.f, g, leaves);
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, leaves, dim, -2.f, &t.points[std::size_t(first) * dim],
+                dim, centroid.data(), dim, 0.f, g, leaves);
     for (int i = 0; i < rows; ++i)
       for (int l = 0; l < leaves; ++l) {
         float& v = g[std::size_t(i) * leaves + l];
-        v = radius[std::size_t(l)] < 0.f ? std::numeric_limits<float>::infinity()
-                                         : std::sqrt(std::max(0.f, v + norm[std::size_t(first + i)] + centroid_norm[std::size_t(l)])) -
-                                               radius[std::size_t(l)];
+        v = radius[std::size_t(l)] < 0.f
+                ? std::numeric_limits<float>::infinity()
+                : std::sqrt(std::max(0.f, v + norm[std::size_t(first + i)] + centroid_norm[std::size_t(l)])) -
+                      radius[std::size_t(l)];
       }
   });
   // Skipping needs k valid rows to exist (else invalid ones fill the rows, by index, from any
@@ -284,7 +293,8 @@ void feature_knn(const float* points, const bool* valid, int n, int dim, int k, 
   for (int r = 0; r < n; ++r) rows[std::size_t(r)] = TopK(&keys[std::size_t(r) * k], k);
   // Beyond reach: every distance from row r to a leaf at gap g exceeds the row's k-th so far.
   const auto out_of_reach = [&](float g, int r) {
-    return skip && g > 0.f && rows[std::size_t(r)].full() && g * g > rows[std::size_t(r)].bound() + norm[std::size_t(r)] + margin;
+    return skip && g > 0.f && rows[std::size_t(r)].full() &&
+           g * g > rows[std::size_t(r)].bound() + norm[std::size_t(r)] + margin;
   };
   // Wanted: the rows of leaf I (positions in `wanted`, their count returned) that leaf J can reach.
   const auto reachable_rows = [&](int I, int J, int* wanted) {
@@ -314,7 +324,8 @@ void feature_knn(const float* points, const bool* valid, int n, int dim, int k, 
                     &t.points[std::size_t(j0) * dim], dim, 0.f, tile.data(), nj);
         entries += std::int64_t(ni) * nj;
         for (int w = 0; w < wi; ++w)
-          offer(rows[std::size_t(from_i[w])], &tile[std::size_t(from_i[w] - i0) * nj], &column_term[std::size_t(j0)], &t.ids[std::size_t(j0)], nj);
+          offer(rows[std::size_t(from_i[w])], &tile[std::size_t(from_i[w] - i0) * nj], &column_term[std::size_t(j0)],
+                &t.ids[std::size_t(j0)], nj);
         float column[kLeafRows];
         for (int w = 0; w < wj; ++w) {
           for (int r = 0; r < ni; ++r) column[r] = tile[std::size_t(r) * nj + std::size_t(from_j[w] - j0)];
@@ -322,15 +333,18 @@ void feature_knn(const float* points, const bool* valid, int n, int dim, int k, 
         }
         return;
       }
-      for (const auto& [from, count, other0, others] : {std::tuple{from_i, wi, j0, nj}, std::tuple{from_j, wj, i0, ni}}) {
+      for (const auto& [from, count, other0, others] :
+           {std::tuple{from_i, wi, j0, nj}, std::tuple{from_j, wj, i0, ni}}) {
         if (count == 0) continue;
-        for (int w = 0; w < count; ++w) std::copy_n(&t.points[std::size_t(from[w]) * dim], dim, &gathered[std::size_t(w) * dim]);
+        for (int w = 0; w < count; ++w)
+          std::copy_n(&t.points[std::size_t(from[w]) * dim], dim, &gathered[std::size_t(w) * dim]);
         // tile[count, others] = g_wanted g_other^T
         cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, count, others, dim, 1.f, gathered.data(), dim,
                     &t.points[std::size_t(other0) * dim], dim, 0.f, tile.data(), others);
         entries += std::int64_t(count) * others;
         for (int w = 0; w < count; ++w)
-          offer(rows[std::size_t(from[w])], &tile[std::size_t(w) * others], &column_term[std::size_t(other0)], &t.ids[std::size_t(other0)], others);
+          offer(rows[std::size_t(from[w])], &tile[std::size_t(w) * others], &column_term[std::size_t(other0)],
+                &t.ids[std::size_t(other0)], others);
       }
     });
   }

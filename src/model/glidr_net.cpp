@@ -47,8 +47,11 @@ void add_conv_block(torch::nn::Sequential& seq, int in, int out, std::vector<std
 
 void add_deconv_block(torch::nn::Sequential& seq, int in, int out, std::vector<std::int64_t> stride) {
   const std::vector<std::int64_t> output_padding = {stride[0] - 1, stride[1] - 1};
-  seq->push_back(torch::nn::ConvTranspose2d(
-      torch::nn::ConvTranspose2dOptions(in, out, 3).stride(stride).padding(1).output_padding(output_padding).bias(false)));
+  seq->push_back(torch::nn::ConvTranspose2d(torch::nn::ConvTranspose2dOptions(in, out, 3)
+                                                .stride(stride)
+                                                .padding(1)
+                                                .output_padding(output_padding)
+                                                .bias(false)));
   seq->push_back(BatchNorm(BatchNormOptions(out)));
   seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
 }
@@ -68,7 +71,8 @@ GlidrNetImpl::GlidrNetImpl(const NetOptions& o) : options(o) {
   if (o.widths.size() != 4) throw Error("GlidrNet needs four EdgeConv widths");
   int in = 3;
   for (std::size_t l = 0; l < o.widths.size(); ++l) {
-    layers_.push_back(register_module("edgeconv" + std::to_string(l + 1), EdgeConv(EdgeConvOptions(in, o.widths[l]).k(o.k))));
+    layers_.push_back(
+        register_module("edgeconv" + std::to_string(l + 1), EdgeConv(EdgeConvOptions(in, o.widths[l]).k(o.k))));
     in = o.widths[l];
   }
   decoder_ = torch::nn::Sequential();
@@ -88,8 +92,10 @@ NetOutput GlidrNetImpl::forward(const torch::Tensor& xyz, const torch::Tensor& v
   NetOutput out;
   // Each output of scan b's part (rows: its nodes) into the whole batch's (zeros elsewhere).
   auto place = [&](std::int64_t b, const NetOutput& part, const torch::Tensor& nodes) {
-    for (auto [whole, piece] : {std::pair{&out.xyz, &part.xyz}, {&out.return_logit, &part.return_logit},
-                                {&out.embedding_64, &part.embedding_64}, {&out.embedding_128, &part.embedding_128},
+    for (auto [whole, piece] : {std::pair{&out.xyz, &part.xyz},
+                                {&out.return_logit, &part.return_logit},
+                                {&out.embedding_64, &part.embedding_64},
+                                {&out.embedding_128, &part.embedding_128},
                                 {&out.embedding_512, &part.embedding_512}}) {
       if (!piece->defined()) continue;
       if (!whole->defined()) {
@@ -106,11 +112,13 @@ NetOutput GlidrNetImpl::forward(const torch::Tensor& xyz, const torch::Tensor& v
   };
   for (std::int64_t b = 0; b < B; ++b) {
     const auto nodes = keep[b].nonzero().squeeze(1);  // [M] the valid nodes
-    if (nodes.size(0) < options.k) {  // then invalid nodes are neighbours too: the whole scan
+    if (nodes.size(0) < options.k) {                  // then invalid nodes are neighbours too: the whole scan
       place(b, forward_all_nodes(xyz.slice(0, b, b + 1), valid.slice(0, b, b + 1)), {});
       continue;
     }
-    place(b, forward_all_nodes(xyz[b].index_select(0, nodes).unsqueeze(0), torch::ones({1, nodes.size(0)}, torch::kBool)), nodes);
+    place(b,
+          forward_all_nodes(xyz[b].index_select(0, nodes).unsqueeze(0), torch::ones({1, nodes.size(0)}, torch::kBool)),
+          nodes);
   }
   return out;
 }

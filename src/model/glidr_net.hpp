@@ -12,7 +12,8 @@
 namespace glidr::model {
 
 struct NetOptions {
-  std::string arch = "glidr";  // glidr, cnn, dslr (model/dslr.hpp), moves (model/moves.hpp) or topoae (model/topoae.hpp)
+  std::string arch =
+      "glidr";  // glidr, cnn, dslr (model/dslr.hpp), moves (model/moves.hpp) or topoae (model/topoae.hpp)
   std::vector<int> widths = {64, 128, 256, 512};  // EdgeConv outputs: L_128 after layer 2, L_512 after 4
   std::vector<int> decoder = {256, 128, 64};      // hidden widths of the decoder, then 3
   int k = 20;

@@ -45,8 +45,9 @@ torch::Tensor rms_pairwise_distance(const torch::Tensor& points, const torch::Te
 }
 
 /// The target H0 of each scan: the given ones, or computed here.
-std::vector<const topo::H0Result*> target_diagrams(const std::vector<const topo::H0Result*>& given, const torch::Tensor& target,
-                                                   const torch::Tensor& valid, std::vector<topo::H0Result>& storage) {
+std::vector<const topo::H0Result*> target_diagrams(const std::vector<const topo::H0Result*>& given,
+                                                   const torch::Tensor& target, const torch::Tensor& valid,
+                                                   std::vector<topo::H0Result>& storage) {
   if (!given.empty()) {
     if (std::int64_t(given.size()) != target.size(0)) throw Error("loss: target diagrams for a different batch size");
     return given;
@@ -79,10 +80,14 @@ Topology parse_topology(const std::string& name) {
 
 std::string topology_name(Topology topology) {
   switch (topology) {
-    case Topology::None: return "none";
-    case Topology::Paper: return "paper";
-    case Topology::AuthorsCode: return "authors-code";
-    case Topology::Matched: return "matched";
+    case Topology::None:
+      return "none";
+    case Topology::Paper:
+      return "paper";
+    case Topology::AuthorsCode:
+      return "authors-code";
+    case Topology::Matched:
+      return "matched";
   }
   return "none";
 }
@@ -111,8 +116,8 @@ namespace {
 /// The mean over the batch of `cost(b, mst, target_mst)` per scan: `points`' MSTs [B, N, D] over
 /// `valid` computed here, the target's given; a scan with no edge in either costs 0.
 template <class Cost>
-torch::Tensor mean_matched_cost(const torch::Tensor& points, const torch::Tensor& valid, const std::vector<const topo::H0Result*>& target,
-                                Cost cost) {
+torch::Tensor mean_matched_cost(const torch::Tensor& points, const torch::Tensor& valid,
+                                const std::vector<const topo::H0Result*>& target, Cost cost) {
   if (std::int64_t(target.size()) != points.size(0)) throw Error("loss: target diagrams for a different batch size");
   const auto h0 = batch_h0(points, valid);
   std::vector<torch::Tensor> per_scan;
@@ -142,8 +147,9 @@ torch::Tensor diagram_loss(const torch::Tensor& points, const torch::Tensor& tar
   });
 }
 
-torch::Tensor signature_loss(const torch::Tensor& embedding, const torch::Tensor& target_xyz, const torch::Tensor& valid,
-                             const std::vector<const topo::H0Result*>& target, LossNorm norm) {
+torch::Tensor signature_loss(const torch::Tensor& embedding, const torch::Tensor& target_xyz,
+                             const torch::Tensor& valid, const std::vector<const topo::H0Result*>& target,
+                             LossNorm norm) {
   const auto x = target_xyz.detach().to(embedding.dtype());
   return mean_matched_cost(embedding, valid, target, [&](std::int64_t b, const auto& z_edges, const auto& x_edges) {
     const auto nodes = valid[b].to(torch::kBool).nonzero().squeeze(1);
@@ -241,7 +247,8 @@ LossTensors loss_tensors(const NetOutput& output, const LossTarget& target, cons
   if (options.norm == LossNorm::Scan)
     t.l1 = absolute / batch;
   else
-    t.l1 = totals.scans > 0 ? absolute / std::max(1.0, 3.0 * totals.both_valid) : absolute / (3.0 * mask.sum()).clamp_min(1.0);
+    t.l1 = totals.scans > 0 ? absolute / std::max(1.0, 3.0 * totals.both_valid)
+                            : absolute / (3.0 * mask.sum()).clamp_min(1.0);
   if (output.return_logit.defined() && options.lambda_return > 0) {
     const auto weight = target.input_valid.to(output.return_logit.dtype());
     const auto bce = torch::binary_cross_entropy_with_logits(output.return_logit, both.to(weight.dtype()), weight, {},
@@ -253,11 +260,14 @@ LossTensors loss_tensors(const NetOutput& output, const LossTarget& target, cons
   }
   const bool use_out = options.lambda_out > 0, use_128 = options.lambda_128 > 0, use_512 = options.lambda_512 > 0;
   switch (options.topology) {
-    case Topology::None: break;
+    case Topology::None:
+      break;
     case Topology::Paper:
       if (use_out) t.topo_out = topology_loss(output.xyz, both, options.norm);
-      if (use_128 && output.embedding_128.defined()) t.topo_128 = topology_loss(output.embedding_128, both, options.norm);
-      if (use_512 && output.embedding_512.defined()) t.topo_512 = topology_loss(output.embedding_512, both, options.norm);
+      if (use_128 && output.embedding_128.defined())
+        t.topo_128 = topology_loss(output.embedding_128, both, options.norm);
+      if (use_512 && output.embedding_512.defined())
+        t.topo_512 = topology_loss(output.embedding_512, both, options.norm);
       break;
     case Topology::AuthorsCode:
       // The released code's "hidden" tensors: the edge features of the 2nd and 3rd EdgeConv inputs.
@@ -278,7 +288,8 @@ LossTensors loss_tensors(const NetOutput& output, const LossTarget& target, cons
       break;
     }
   }
-  if (output.code.defined() && options.lambda_latent > 0) t.topo_latent = latent_signature_loss(output.code, output.code_input);
+  if (output.code.defined() && options.lambda_latent > 0)
+    t.topo_latent = latent_signature_loss(output.code, output.code_input);
   if (batch != local_scans) {  // the topology terms are means over the scans: this part's share of the whole's
     for (auto* term : {&t.topo_out, &t.topo_128, &t.topo_512})
       if (term->defined()) *term = *term * (local_scans / batch);

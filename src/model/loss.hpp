@@ -88,8 +88,9 @@ torch::Tensor diagram_loss(const torch::Tensor& points, const torch::Tensor& tar
 
 /// `matched`, embeddings: the signature loss between the target x, y, z [B, N, 3] and `embedding`
 /// [B, N, D] over their valid nodes, each set's distances divided by its RMS pairwise distance.
-torch::Tensor signature_loss(const torch::Tensor& embedding, const torch::Tensor& target_xyz, const torch::Tensor& valid,
-                             const std::vector<const topo::H0Result*>& target, LossNorm norm);
+torch::Tensor signature_loss(const torch::Tensor& embedding, const torch::Tensor& target_xyz,
+                             const torch::Tensor& valid, const std::vector<const topo::H0Result*>& target,
+                             LossNorm norm);
 
 /// TopoAE's term (Moor et al. 2020, Eq. 3): the signature loss between the batch's inputs `input`
 /// [B, D] and their codes `code` [B, L], each scan one point (over the MST edges of both sets,
@@ -114,9 +115,9 @@ LossTensors loss_tensors(const NetOutput& output, const LossTarget& target, cons
 struct LossTerms {
   torch::Tensor total;  // differentiable
   double l1 = 0, topo_out = 0, topo_128 = 0, topo_512 = 0, return_bce = 0;
-  double adversarial = 0;  // DSLR's discriminator terms (model/dslr.hpp), unweighted
-  double topo_latent = 0;  // TopoAE's signature loss (model/topoae.hpp), unweighted
-  double contrastive = 0;  // MOVES' triplet term (model/moves.hpp), unweighted
+  double adversarial = 0;    // DSLR's discriminator terms (model/dslr.hpp), unweighted
+  double topo_latent = 0;    // TopoAE's signature loss (model/topoae.hpp), unweighted
+  double contrastive = 0;    // MOVES' triplet term (model/moves.hpp), unweighted
   double discriminator = 0;  // MOVES' discriminator step loss (model/moves.hpp)
 };
 

@@ -5,7 +5,8 @@
 namespace glidr::model {
 
 MovesImpl::MovesImpl(const NetOptions& o) : options(o) {
-  if (o.residual) throw Error("MOVES reconstructs a scan from its 160-d code: --residual does not apply to --arch moves");
+  if (o.residual)
+    throw Error("MOVES reconstructs a scan from its 160-d code: --residual does not apply to --arch moves");
   encoder = register_module("encoder", DslrEncoder(o));
   decoder = register_module("decoder", DslrDecoder(o));
   discriminator = register_module("discriminator", LatentDiscriminator());
@@ -21,8 +22,8 @@ std::vector<torch::Tensor> MovesImpl::generator_parameters() {
   return out;
 }
 
-torch::Tensor cosine_triplet_loss(const torch::Tensor& anchor, const torch::Tensor& positive, const torch::Tensor& negative,
-                                  double margin) {
+torch::Tensor cosine_triplet_loss(const torch::Tensor& anchor, const torch::Tensor& positive,
+                                  const torch::Tensor& negative, double margin) {
   const auto distance = [](const torch::Tensor& a, const torch::Tensor& b) {
     return 1 - torch::cosine_similarity(a, b, /*dim=*/1, /*eps=*/1e-8);
   };
@@ -46,7 +47,9 @@ Codes encode(Moves& net, const torch::Tensor& input, const LossTarget& target) {
 }
 
 /// D's probability that (a, b) is a static pair: the code's sigmoid after its last layer.
-torch::Tensor probability(Moves& net, const torch::Tensor& a, const torch::Tensor& b) { return torch::sigmoid(net->discriminator->forward(a, b)); }
+torch::Tensor probability(Moves& net, const torch::Tensor& a, const torch::Tensor& b) {
+  return torch::sigmoid(net->discriminator->forward(a, b));
+}
 
 }  // namespace
 
@@ -56,15 +59,16 @@ LossTerms moves_discriminator_loss(Moves& net, const torch::Tensor& input, const
     torch::NoGradGuard no_grad;
     c = encode(net, input, target);
   }
-  const auto real = probability(net, c.static_code, c.other_static), fake = probability(net, c.dynamic_code, c.other_static);
+  const auto real = probability(net, c.static_code, c.other_static),
+             fake = probability(net, c.dynamic_code, c.other_static);
   LossTerms terms;
   terms.total = 0.5 * ((real - 1).pow(2).mean() + fake.pow(2).mean());
   terms.adversarial = terms.total.item<double>();
   return terms;
 }
 
-LossTerms moves_generator_loss(Moves& net, const torch::Tensor& input, const LossTarget& target, const LossOptions& loss,
-                               const MovesLossOptions& options) {
+LossTerms moves_generator_loss(Moves& net, const torch::Tensor& input, const LossTarget& target,
+                               const LossOptions& loss, const MovesLossOptions& options) {
   const Codes c = encode(net, input, target);
   LossOptions reconstruction = loss;
   reconstruction.topology = Topology::None;

@@ -49,11 +49,11 @@ LossTerms moves_discriminator_loss(Moves& net, const torch::Tensor& input, const
 
 /// The generator's step loss: its adversarial term (terms.adversarial), the reconstruction of
 /// `loss` (L1 and the return head) and the triplet term (terms.contrastive).
-LossTerms moves_generator_loss(Moves& net, const torch::Tensor& input, const LossTarget& target, const LossOptions& loss,
-                               const MovesLossOptions& options = {});
+LossTerms moves_generator_loss(Moves& net, const torch::Tensor& input, const LossTarget& target,
+                               const LossOptions& loss, const MovesLossOptions& options = {});
 
 /// The triplet margin loss with distance 1 - cosine similarity of codes [B, L], mean over B.
-torch::Tensor cosine_triplet_loss(const torch::Tensor& anchor, const torch::Tensor& positive, const torch::Tensor& negative,
-                                  double margin);
+torch::Tensor cosine_triplet_loss(const torch::Tensor& anchor, const torch::Tensor& positive,
+                                  const torch::Tensor& negative, double margin);
 
 }  // namespace glidr::model

@@ -18,9 +18,9 @@ constexpr int kLeafSize = 16;
 /// `coords` [count, dim] and `ids` (the original indices).
 struct KdTree {
   struct Node {
-    int begin = 0, end = 0;    // range of tree-ordered points
-    int axis = -1;             // -1: a leaf
-    float split = 0.f;         // left holds coordinate <= split, right >= split
+    int begin = 0, end = 0;  // range of tree-ordered points
+    int axis = -1;           // -1: a leaf
+    float split = 0.f;       // left holds coordinate <= split, right >= split
     int left = -1, right = -1;
   };
   int dim = 0;
@@ -46,7 +46,9 @@ int build(KdTree& tree, const float* points, std::vector<std::int32_t>& order, i
     if (hi - lo > widest) widest = hi - lo, axis = c;
   }
   const int mid = begin + (end - begin) / 2;
-  const auto coordinate = [&](std::int32_t i) { return points[std::size_t(i) * std::size_t(tree.dim) + std::size_t(axis)]; };
+  const auto coordinate = [&](std::int32_t i) {
+    return points[std::size_t(i) * std::size_t(tree.dim) + std::size_t(axis)];
+  };
   std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
                    [&](std::int32_t a, std::int32_t b) { return coordinate(a) < coordinate(b); });
   const float split = coordinate(order[std::size_t(mid)]);

@@ -16,7 +16,8 @@ ComputeThreads::ComputeThreads(int threads)
   if (threads < 0) throw Error("threads must be 0 (all cores) or more, not " + std::to_string(threads));
   at::set_num_threads(1);
   openblas_set_num_threads(1);
-  tbb_limit_ = std::make_shared<tbb::global_control>(tbb::global_control::max_allowed_parallelism, std::size_t(threads_));
+  tbb_limit_ =
+      std::make_shared<tbb::global_control>(tbb::global_control::max_allowed_parallelism, std::size_t(threads_));
 }
 
 ComputeThreads::~ComputeThreads() = default;

@@ -11,8 +11,11 @@ namespace {
 class MlpBlockImpl : public torch::nn::Module {
  public:
   MlpBlockImpl(int in, int out)
-      : linear(register_module("linear", torch::nn::Linear(in, out))), norm(register_module("norm", BatchNorm(BatchNormOptions(out)))) {}
-  torch::Tensor forward(const torch::Tensor& x) { return norm->forward(torch::relu(linear->forward(x)).unsqueeze(1)).squeeze(1); }
+      : linear(register_module("linear", torch::nn::Linear(in, out))),
+        norm(register_module("norm", BatchNorm(BatchNormOptions(out)))) {}
+  torch::Tensor forward(const torch::Tensor& x) {
+    return norm->forward(torch::relu(linear->forward(x)).unsqueeze(1)).squeeze(1);
+  }
   torch::nn::Linear linear;
   BatchNorm norm;
 };
@@ -23,7 +26,9 @@ constexpr int kHidden[3] = {1000, 500, 250};
 }  // namespace
 
 TopoAeImpl::TopoAeImpl(const NetOptions& o) : options(o) {
-  if (o.residual) throw Error("a topological autoencoder reconstructs a scan from its 2-d code: --residual does not apply to --arch topoae");
+  if (o.residual)
+    throw Error(
+        "a topological autoencoder reconstructs a scan from its 2-d code: --residual does not apply to --arch topoae");
   const int nodes = o.height * o.width, channels = o.return_head ? 4 : 3;
   encoder_ = torch::nn::Sequential();
   int in = 3 * nodes;

@@ -17,9 +17,11 @@ void OdometryOptions::validate() const {
   require(min_range >= 0.0 && min_range < max_range, "min_range", "must be in [0, max_range)");
   require(std::isfinite(voxel_size) && voxel_size > 0.0, "voxel_size", "must be a finite number > 0");
   require(max_points_per_voxel >= 1 && max_points_per_voxel <= 255, "max_points_per_voxel", "must be in 1..255");
-  require(std::isfinite(initial_threshold) && initial_threshold > 0.0, "initial_threshold", "must be a finite number > 0");
+  require(std::isfinite(initial_threshold) && initial_threshold > 0.0, "initial_threshold",
+          "must be a finite number > 0");
   require(std::isfinite(min_motion_th) && min_motion_th >= 0.0, "min_motion_th", "must be a finite number >= 0");
-  require(std::isfinite(kernel_scale_factor) && kernel_scale_factor > 0.0, "kernel_scale_factor", "must be a finite number > 0");
+  require(std::isfinite(kernel_scale_factor) && kernel_scale_factor > 0.0, "kernel_scale_factor",
+          "must be a finite number > 0");
   require(registration.max_iterations >= 1, "registration.max_iterations", "must be at least 1");
   require(registration.convergence_criterion > 0.0, "registration.convergence_criterion", "must be positive");
 }

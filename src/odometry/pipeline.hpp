@@ -39,10 +39,10 @@ struct OdometryOptions {
 /// What one frame's registration did.
 struct FrameResult {
   Eigen::Matrix4d T_world_lidar = Eigen::Matrix4d::Identity();
-  int iterations = 0;              // ICP steps; 0 for the first frame
-  std::size_t source_points = 0;   // after the 1.5 v downsample
-  std::size_t correspondences = 0; // in the last ICP step
-  double sigma = 0.0;              // the threshold the frame was registered with, m
+  int iterations = 0;               // ICP steps; 0 for the first frame
+  std::size_t source_points = 0;    // after the 1.5 v downsample
+  std::size_t correspondences = 0;  // in the last ICP step
+  double sigma = 0.0;               // the threshold the frame was registered with, m
 };
 
 class OdometryPipeline {

@@ -10,8 +10,7 @@
 #include "odometry/voxel_hash_map.hpp"
 
 namespace glidr::odometry {
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 Points3d to_points(const Scan& scan) {
   Points3d points;

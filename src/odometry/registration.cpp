@@ -1,8 +1,8 @@
 #include "odometry/registration.hpp"
 
-#include <Eigen/Cholesky>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
+#include <Eigen/Cholesky>
 
 #include "odometry/se3.hpp"
 

@@ -26,9 +26,9 @@ struct RegistrationOptions {
 
 struct RegistrationResult {
   Eigen::Matrix4d T_world_lidar = Eigen::Matrix4d::Identity();
-  int iterations = 0;              // Gauss-Newton steps taken
-  std::size_t correspondences = 0; // in the last step
-  bool converged = false;          // |dx| fell below the criterion
+  int iterations = 0;               // Gauss-Newton steps taken
+  std::size_t correspondences = 0;  // in the last step
+  bool converged = false;           // |dx| fell below the criterion
 };
 
 /// Registers `source_lidar` (sensor frame) to `map` starting from `initial_guess`

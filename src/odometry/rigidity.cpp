@@ -29,8 +29,8 @@ class CappedNearest {
  private:
   Eigen::Vector3i cell(const Eigen::Vector3d& p) const { return (p / cap_).array().floor().cast<int>(); }
   static std::uint64_t key(const Eigen::Vector3i& c) {
-    return (std::uint64_t(std::uint32_t(c.x()) & 0x1FFFFF) << 42) | (std::uint64_t(std::uint32_t(c.y()) & 0x1FFFFF) << 21) |
-           std::uint64_t(std::uint32_t(c.z()) & 0x1FFFFF);
+    return (std::uint64_t(std::uint32_t(c.x()) & 0x1FFFFF) << 42) |
+           (std::uint64_t(std::uint32_t(c.y()) & 0x1FFFFF) << 21) | std::uint64_t(std::uint32_t(c.z()) & 0x1FFFFF);
   }
   const Points3d& points_;
   double cap_;

@@ -61,8 +61,8 @@ Vector6d se3_log(const Eigen::Matrix4d& T) {
   const double t = phi.norm();
   const Eigen::Matrix3d K = hat(phi);
   // V^-1 = I - K/2 + (1/t^2) (1 - (t/2) cot(t/2)) K^2
-  const double d = t < kSmallAngle ? 1.0 / 12.0 + t * t / 720.0
-                                   : (1.0 - 0.5 * t * std::sin(t) / (1.0 - std::cos(t))) / (t * t);
+  const double d =
+      t < kSmallAngle ? 1.0 / 12.0 + t * t / 720.0 : (1.0 - 0.5 * t * std::sin(t) / (1.0 - std::cos(t))) / (t * t);
   const Eigen::Matrix3d V_inv = Eigen::Matrix3d::Identity() - 0.5 * K + d * K * K;
   Vector6d xi;
   xi << V_inv * T.topRightCorner<3, 1>(), phi;

@@ -21,7 +21,8 @@ nlohmann::json number_or_null(double v, bool valid) { return valid ? nlohmann::j
 Scan sparse_frame(const Scan& scan, const data::ImageOptions& image, const std::string& name) {
   std::string why;
   Scan sparse = data::sparse_scan_or_by_elevation(scan, image, why);
-  if (!why.empty()) std::fprintf(stderr, "odometry: warning: %s: projected by elevation (%s)\n", name.c_str(), why.c_str());
+  if (!why.empty())
+    std::fprintf(stderr, "odometry: warning: %s: projected by elevation (%s)\n", name.c_str(), why.c_str());
   return sparse;
 }
 
@@ -53,7 +54,8 @@ SequenceRun run_sequence(const SequenceRunOptions& options) {
     run.odometry_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   if (ros_io::is_bag(options.sequence)) {  // a bag has no ground truth
-    if (!options.ground_truth.empty()) fail(options.sequence, "a bag has no scan count to check --gt against: run odometry on its sequence folder");
+    if (!options.ground_truth.empty())
+      fail(options.sequence, "a bag has no scan count to check --gt against: run odometry on its sequence folder");
     ros_io::BagReader bag(options.sequence, options.topic);
     run.source = options.sequence;
     const std::size_t frames = options.max_frames > 0 ? std::min(options.max_frames, bag.size()) : bag.size();
@@ -74,7 +76,8 @@ SequenceRun run_sequence(const SequenceRunOptions& options) {
     run.source = sequence.scans.front().parent_path();
     Progress progress("odometry", sequence.frames());
     for (std::size_t i = 0; i < sequence.frames(); ++i) {
-      register_frame(naming(sequence.scans[i], [&] { return data::read_scan(sequence.scans[i]); }), sequence.scans[i].string());
+      register_frame(naming(sequence.scans[i], [&] { return data::read_scan(sequence.scans[i]); }),
+                     sequence.scans[i].string());
       progress.update(i + 1);
     }
     progress.finish();

@@ -27,20 +27,20 @@ struct GroundTruth {
 GroundTruth load_ground_truth(const data::SequenceFiles& sequence, const std::filesystem::path& gt = {});
 
 struct SequenceRunOptions {
-  std::filesystem::path sequence;                  // the folder holding the scans' folder, or a .bag
-  std::string topic;                               // a bag's PointCloud2 topic; empty: its only one
-  std::filesystem::path scans = "velodyne";        // relative to it: velodyne, static/velodyne, ...
-  std::filesystem::path ground_truth;              // empty: the sequence's poses.txt, if any
-  data::ImageOptions image;                        // strides > 1: register the sparse scans
-  std::size_t max_frames = 0;                      // 0: all
+  std::filesystem::path sequence;            // the folder holding the scans' folder, or a .bag
+  std::string topic;                         // a bag's PointCloud2 topic; empty: its only one
+  std::filesystem::path scans = "velodyne";  // relative to it: velodyne, static/velodyne, ...
+  std::filesystem::path ground_truth;        // empty: the sequence's poses.txt, if any
+  data::ImageOptions image;                  // strides > 1: register the sparse scans
+  std::size_t max_frames = 0;                // 0: all
   OdometryOptions odometry;
 };
 
 struct SequenceRun {
-  std::filesystem::path source;    // the scans' folder, or the bag
-  Trajectory poses;                // T_world_lidar, one per registered frame
-  double odometry_seconds = 0;     // registration only (reading and sparsifying not counted)
-  GroundTruth truth;               // cut to the registered frames
+  std::filesystem::path source;          // the scans' folder, or the bag
+  Trajectory poses;                      // T_world_lidar, one per registered frame
+  double odometry_seconds = 0;           // registration only (reading and sparsifying not counted)
+  GroundTruth truth;                     // cut to the registered frames
   std::optional<TrajectoryScore> score;  // with a ground truth
 };
 

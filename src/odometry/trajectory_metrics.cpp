@@ -17,7 +17,7 @@ constexpr double kRadToDeg = 57.29577951308232;
 void require_same_length(const Trajectory& estimate, const Trajectory& ground_truth, const char* metric) {
   if (estimate.size() != ground_truth.size()) {
     throw Error(std::string(metric) + ": " + std::to_string(estimate.size()) + " estimated poses for " +
-                                std::to_string(ground_truth.size()) + " ground-truth poses");
+                std::to_string(ground_truth.size()) + " ground-truth poses");
   }
   if (estimate.empty()) throw Error(std::string(metric) + ": empty trajectory");
 }
@@ -141,16 +141,20 @@ Trajectory camera_to_lidar_poses(const Trajectory& T_world_cam0, const Eigen::Ma
 
 double path_length_m(const Trajectory& poses) {
   double length = 0;
-  for (std::size_t i = 1; i < poses.size(); ++i) length += (poses[i].block<3, 1>(0, 3) - poses[i - 1].block<3, 1>(0, 3)).norm();
+  for (std::size_t i = 1; i < poses.size(); ++i)
+    length += (poses[i].block<3, 1>(0, 3) - poses[i - 1].block<3, 1>(0, 3)).norm();
   return length;
 }
 
 double position_gap_rms_m(const Trajectory& estimate, const Trajectory& reference) {
-  if (estimate.size() != reference.size()) throw Error("trajectories of " + std::to_string(estimate.size()) + " and " + std::to_string(reference.size()) + " poses");
+  if (estimate.size() != reference.size())
+    throw Error("trajectories of " + std::to_string(estimate.size()) + " and " + std::to_string(reference.size()) +
+                " poses");
   if (estimate.empty()) return 0;
   const Eigen::Matrix4d E0 = estimate.front().inverse(), R0 = reference.front().inverse();
   double sum = 0;
-  for (std::size_t i = 0; i < estimate.size(); ++i) sum += ((E0 * estimate[i]).block<3, 1>(0, 3) - (R0 * reference[i]).block<3, 1>(0, 3)).squaredNorm();
+  for (std::size_t i = 0; i < estimate.size(); ++i)
+    sum += ((E0 * estimate[i]).block<3, 1>(0, 3) - (R0 * reference[i]).block<3, 1>(0, 3)).squaredNorm();
   return std::sqrt(sum / double(estimate.size()));
 }
 

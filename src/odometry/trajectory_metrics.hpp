@@ -38,9 +38,9 @@ RelativePoseError relative_pose_error(const Trajectory& estimate, const Trajecto
                                       std::size_t delta = 1);
 
 struct KittiSegmentErrors {
-  double t_err_pct = 0.0;              // mean translational error, %
-  double r_err_deg_per_100m = 0.0;     // mean rotational error, deg / 100 m
-  std::size_t segments = 0;            // 0 when the ground truth is shorter than 100 m
+  double t_err_pct = 0.0;           // mean translational error, %
+  double r_err_deg_per_100m = 0.0;  // mean rotational error, deg / 100 m
+  std::size_t segments = 0;         // 0 when the ground truth is shorter than 100 m
 };
 KittiSegmentErrors kitti_segment_errors(const Trajectory& estimate, const Trajectory& ground_truth,
                                         std::size_t step_frames = 10);
@@ -60,9 +60,9 @@ struct TrajectoryScore {
   double distance_m = 0, reference_distance_m = 0;  // path_length_m of each
   double gap_rms_m = 0;                             // position_gap_rms_m
   AbsoluteTrajectoryError ate;
-  RelativePoseError rpe;         // delta 1 frame
+  RelativePoseError rpe;  // delta 1 frame
   KittiSegmentErrors kitti;
-  Trajectory aligned;            // T_gt_estimate * each estimated pose
+  Trajectory aligned;  // T_gt_estimate * each estimated pose
 };
 TrajectoryScore score_trajectory(const Trajectory& estimate, const Trajectory& ground_truth);
 

@@ -18,7 +18,8 @@ void draw_segment(data::RgbImage& image, double x0, double y0, double x1, double
     const int x = int(std::lround(x0 + f * (x1 - x0))), y = int(std::lround(y0 + f * (y1 - y0)));
     for (int dy = -width / 2; dy < width - width / 2; ++dy) {
       for (int dx = -width / 2; dx < width - width / 2; ++dx) {
-        if (x + dx >= 0 && x + dx < image.width && y + dy >= 0 && y + dy < image.height) image.at(x + dx, y + dy) = colour;
+        if (x + dx >= 0 && x + dx < image.width && y + dy >= 0 && y + dy < image.height)
+          image.at(x + dx, y + dy) = colour;
       }
     }
   }
@@ -70,7 +71,8 @@ void draw_start(data::RgbImage& image, const PictureFrame& f, const Eigen::Matri
 
 }  // namespace
 
-data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* ground_truth, const std::string& title, int size) {
+data::RgbImage trajectory_picture(const Trajectory& estimate, const Trajectory* ground_truth, const std::string& title,
+                                  int size) {
   if (size < 16) throw Error("trajectory_picture: size must be at least 16 pixels");
   data::RgbImage image(size, size, {255, 255, 255});
   if (estimate.empty()) return image;
@@ -99,7 +101,8 @@ data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimate
   for (std::size_t k = 0; k < estimates.size(); ++k) {
     const auto& poses = estimates[k].poses;
     for (std::size_t i = 1; i < poses.size(); ++i) {
-      draw_segment(image, f.px(poses[i - 1]), f.py(poses[i - 1]), f.px(poses[i]), f.py(poses[i]), estimates[k].colour, 2);
+      draw_segment(image, f.px(poses[i - 1]), f.py(poses[i - 1]), f.px(poses[i]), f.py(poses[i]), estimates[k].colour,
+                   2);
     }
     data::draw_text(image, 10, 30 + 16 * int(k), estimates[k].name, estimates[k].colour, 2);
   }

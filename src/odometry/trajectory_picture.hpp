@@ -25,6 +25,7 @@ struct NamedTrajectory {
 /// Several estimates over one ground truth (grey, named `reference` in the legend), each in its
 /// colour, under a title and a legend.
 data::RgbImage trajectories_picture(const std::vector<NamedTrajectory>& estimates, const Trajectory* ground_truth,
-                                    const std::string& title, int size = 800, const std::string& reference = "ground truth");
+                                    const std::string& title, int size = 800,
+                                    const std::string& reference = "ground truth");
 
 }  // namespace glidr::odometry

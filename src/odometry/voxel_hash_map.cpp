@@ -117,9 +117,8 @@ void VoxelHashMap::add_points(const std::vector<Eigen::Vector3d>& points_world) 
     const int count = counts_[b];
     if (count >= max_points_) continue;
     Eigen::Vector3f* pts = points_.data() + std::size_t(b) * std::size_t(max_points_);
-    const bool crowded = std::any_of(pts, pts + count, [&](const Eigen::Vector3f& m) {
-      return double((m - q).squaredNorm()) < min_spacing_sq_;
-    });
+    const bool crowded = std::any_of(
+        pts, pts + count, [&](const Eigen::Vector3f& m) { return double((m - q).squaredNorm()) < min_spacing_sq_; });
     if (!crowded) {
       pts[count] = q;
       counts_[b] = std::uint8_t(count + 1);

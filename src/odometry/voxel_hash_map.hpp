@@ -56,7 +56,7 @@ class VoxelTable {
 
   std::vector<Slot> slots_;  // a power of two long
   std::size_t size_ = 0;
-  int shift_ = 64;           // home = (hash * golden) >> shift_
+  int shift_ = 64;  // home = (hash * golden) >> shift_
 };
 
 class VoxelHashMap {

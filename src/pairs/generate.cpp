@@ -3,8 +3,8 @@
 #include <cstdio>
 
 #include "core/error.hpp"
-#include "data/npy.hpp"
 #include "core/progress.hpp"
+#include "data/npy.hpp"
 #include "data/sequence.hpp"
 
 namespace glidr::pairs {
@@ -19,8 +19,7 @@ void make_dirs(const std::filesystem::path& dir) {
 /// Accumulates (N, 3, H, W) range images of both copies and writes them in chunks.
 class PairImages {
  public:
-  PairImages(std::filesystem::path dir, int first_index, int col_stride)
-      : dir_(std::move(dir)), index_(first_index) {
+  PairImages(std::filesystem::path dir, int first_index, int col_stride) : dir_(std::move(dir)), index_(first_index) {
     options_.col_stride = col_stride;
   }
   void add(const PairFrame& frame) {
@@ -72,7 +71,8 @@ std::string kitti_split(const std::string& sequence) {
 }
 
 GenerateSummary generate_pairs(const GenerateOptions& o, const std::function<void(const FrameReport&)>& report) {
-  if (o.window < 1 || o.pair.sectors < 2 || o.chunk < 1) throw Error("pairs: --window, --chunk must be positive and --sectors at least 2");
+  if (o.window < 1 || o.pair.sectors < 2 || o.chunk < 1)
+    throw Error("pairs: --window, --chunk must be positive and --sectors at least 2");
   const auto seq_dir = o.in / "sequences" / o.sequence;
   const auto seq = data::open_sequence(seq_dir);
   if (!seq.has_labels()) fail(seq_dir / "labels", "no labels: paired scans need SemanticKITTI labels");
@@ -110,13 +110,15 @@ GenerateSummary generate_pairs(const GenerateOptions& o, const std::function<voi
     any_movable = any_movable || frame.movable_objects > 0;
     summary.frames_with_insertion += frame.objects_moved > 0;
     ++summary.frames;
-    report({int(f), frame.choice, frame.objects_moved, frame.points_moved, frame.points_occluded, frame.movable_objects});
+    report(
+        {int(f), frame.choice, frame.objects_moved, frame.points_moved, frame.points_occluded, frame.movable_objects});
     progress.update(f + 1);
   }
   images.flush();
   progress.finish();
   if (!any_movable) {
-    std::fprintf(stderr, "pairs: sequence %s has no movable objects: the dynamic copies equal the static ones\n", o.sequence.c_str());
+    std::fprintf(stderr, "pairs: sequence %s has no movable objects: the dynamic copies equal the static ones\n",
+                 o.sequence.c_str());
   }
   return summary;
 }

@@ -17,8 +17,8 @@ struct GenerateOptions {
   std::filesystem::path in;  // ROOT holding sequences/XX/{velodyne,labels}
   std::string sequence;      // XX
   std::filesystem::path out;
-  std::string split;         // empty: the authors' KITTI split (00-02, 04-07, 09, 10 train; 03 val; 08 test; others test)
-  int window = 10;           // frames that share one source-to-target choice
+  std::string split;  // empty: the authors' KITTI split (00-02, 04-07, 09, 10 train; 03 val; 08 test; others test)
+  int window = 10;    // frames that share one source-to-target choice
   std::uint64_t seed = 0;
   int pair_col_stride = 8;
   int chunk = 250;

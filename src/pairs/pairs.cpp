@@ -56,7 +56,8 @@ struct Pixel {
 Pixel pixel_of(const PointXYZI& p, const PairOptions& o) {
   const float r = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
   if (!(r > 0)) return {};
-  const float down = float(o.sensor.fov_down_deg * kPi / 180), fov = float((o.sensor.fov_up_deg - o.sensor.fov_down_deg) * kPi / 180);
+  const float down = float(o.sensor.fov_down_deg * kPi / 180),
+              fov = float((o.sensor.fov_up_deg - o.sensor.fov_down_deg) * kPi / 180);
   const float v = (1.f - (std::asin(p.z / r) - down) / fov) * float(o.sensor.beams);
   if (!(v >= 0 && v < float(o.sensor.beams))) return {};
   const float u = 0.5f * (1.f - std::atan2(p.y, p.x) / float(kPi)) * float(o.occlusion_width);
@@ -65,7 +66,8 @@ Pixel pixel_of(const PointXYZI& p, const PairOptions& o) {
 
 /// Nearest range per pixel of `points` (infinity where none), [beams * width].
 std::vector<float> nearest_range(const Scan& points, const PairOptions& o, int spread) {
-  std::vector<float> image(std::size_t(o.sensor.beams) * std::size_t(o.occlusion_width), std::numeric_limits<float>::infinity());
+  std::vector<float> image(std::size_t(o.sensor.beams) * std::size_t(o.occlusion_width),
+                           std::numeric_limits<float>::infinity());
   for (const auto& p : points) {
     const Pixel px = pixel_of(p, o);
     if (px.row < 0) continue;
@@ -79,9 +81,9 @@ std::vector<float> nearest_range(const Scan& points, const PairOptions& o, int s
 }
 
 /// Points of the objects of `source`, rotated into `target`, with their labels.
-void moved_objects(const Scan& scan, const std::vector<std::uint32_t>& labels, const std::map<std::uint32_t, Object>& objects,
-                   const SectorChoice& choice, const PairOptions& o, Scan& points, std::vector<std::uint32_t>& point_labels,
-                   int& count) {
+void moved_objects(const Scan& scan, const std::vector<std::uint32_t>& labels,
+                   const std::map<std::uint32_t, Object>& objects, const SectorChoice& choice, const PairOptions& o,
+                   Scan& points, std::vector<std::uint32_t>& point_labels, int& count) {
   const float angle = rotation_between(choice.source, choice.target, o.sectors);
   count = 0;
   for (const auto& [label, object] : objects) {
@@ -198,10 +200,12 @@ PairFrame make_pair(const Scan& scan, const std::vector<std::uint32_t>& labels, 
   for (std::size_t i = 0; i < frame.static_points.size(); ++i) {
     const auto& p = frame.static_points[i];
     const int sector = sector_of(p.x, p.y, o.sectors);
-    const int distance = std::min((sector - choice->target + o.sectors) % o.sectors, (choice->target - sector + o.sectors) % o.sectors);
+    const int distance =
+        std::min((sector - choice->target + o.sectors) % o.sectors, (choice->target - sector + o.sectors) % o.sectors);
     if (distance <= 1) {
       const Pixel px = pixel_of(p, o);
-      if (px.row >= 0 && occluder[std::size_t(px.row) * std::size_t(o.occlusion_width) + std::size_t(px.col)] < px.range) {
+      if (px.row >= 0 &&
+          occluder[std::size_t(px.row) * std::size_t(o.occlusion_width) + std::size_t(px.col)] < px.range) {
         ++frame.points_occluded;
         continue;
       }

@@ -38,11 +38,11 @@ struct SectorChoice {
 struct PairFrame {
   Scan static_points, dynamic_points;
   std::vector<std::uint32_t> static_labels, dynamic_labels;
-  SectorChoice choice;             // target -1: nothing inserted
+  SectorChoice choice;  // target -1: nothing inserted
   int objects_moved = 0;
   std::size_t points_moved = 0;
   std::size_t points_occluded = 0;
-  int movable_objects = 0;         // in the original scan
+  int movable_objects = 0;  // in the original scan
 };
 
 /// Sector of azimuth atan2(y, x).

@@ -29,7 +29,8 @@ std::string joined(const std::vector<std::string>& names) {
 bool is_bag(const std::filesystem::path& path) { return path.extension() == ".bag"; }
 
 std::int64_t stamp_ns(double seconds) {
-  if (!(seconds >= 0 && seconds < 4294967296.0)) throw Error("time " + std::to_string(seconds) + " s is no bag stamp (0 to 2^32 s)");
+  if (!(seconds >= 0 && seconds < 4294967296.0))
+    throw Error("time " + std::to_string(seconds) + " s is no bag stamp (0 to 2^32 s)");
   const double whole = std::floor(seconds);  // apart: seconds * 1e9 would round away ns a double holds
   return std::int64_t(whole) * 1000000000 + std::llround((seconds - whole) * 1e9);
 }
@@ -38,7 +39,8 @@ void write_stamps(const std::filesystem::path& path, const std::vector<std::int6
   std::string text;
   char line[40];
   for (const auto ns : stamps_ns) {
-    std::snprintf(line, sizeof line, "%lld.%09lld\n", static_cast<long long>(ns / 1000000000), static_cast<long long>(ns % 1000000000));
+    std::snprintf(line, sizeof line, "%lld.%09lld\n", static_cast<long long>(ns / 1000000000),
+                  static_cast<long long>(ns % 1000000000));
     text += line;
   }
   write_text_atomically(path, text);
@@ -71,12 +73,17 @@ BagReader::BagReader(const std::filesystem::path& path, const std::string& topic
       if (type == kCloudType) clouds.push_back(name);
     }
     if (topic.empty()) {
-      if (clouds.empty()) fail(path, "has no " + std::string(kCloudType) + " topic" + (names.empty() ? "" : " (topics: " + joined(names) + ")"));
-      if (clouds.size() > 1) fail(path, "has several " + std::string(kCloudType) + " topics (" + joined(clouds) + "): choose one with --topic");
+      if (clouds.empty())
+        fail(path, "has no " + std::string(kCloudType) + " topic" +
+                       (names.empty() ? "" : " (topics: " + joined(names) + ")"));
+      if (clouds.size() > 1)
+        fail(path,
+             "has several " + std::string(kCloudType) + " topics (" + joined(clouds) + "): choose one with --topic");
       s.topic = clouds.front();
     } else {
       const auto found = types.find(topic);
-      if (found == types.end()) fail(path, "has no topic " + topic + (names.empty() ? "" : " (topics: " + joined(names) + ")"));
+      if (found == types.end())
+        fail(path, "has no topic " + topic + (names.empty() ? "" : " (topics: " + joined(names) + ")"));
       if (found->second != kCloudType) fail(path, "topic " + topic + " holds " + found->second + ", not " + kCloudType);
       s.topic = topic;
     }

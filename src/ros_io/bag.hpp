@@ -15,7 +15,7 @@ namespace glidr::ros_io {
 /// One scan of a bag, or for a bag.
 struct StampedScan {
   std::int64_t stamp_ns = 0;  // the message header's stamp, ns since the epoch (exact)
-  std::string frame_id;    // the sensor's frame
+  std::string frame_id;       // the sensor's frame
   Scan points;
 };
 
@@ -31,7 +31,7 @@ class BagReader {
   BagReader(const BagReader&) = delete;
   BagReader& operator=(const BagReader&) = delete;
 
-  std::size_t size() const;           // messages on the topic
+  std::size_t size() const;  // messages on the topic
   const std::string& topic() const;
   /// The next message's scan (false after the last). A message whose cloud cannot be read fails
   /// naming the bag, the message's index and the problem.

@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -18,7 +18,8 @@ namespace glidr::ros_io {
 namespace {
 
 // The ops of bag v2.0 records.
-constexpr std::uint8_t kMessageData = 0x02, kBagHeader = 0x03, kIndexData = 0x04, kChunk = 0x05, kChunkInfo = 0x06, kConnection = 0x07;
+constexpr std::uint8_t kMessageData = 0x02, kBagHeader = 0x03, kIndexData = 0x04, kChunk = 0x05, kChunkInfo = 0x06,
+                       kConnection = 0x07;
 constexpr std::uint32_t kMaxHeader = 1u << 24;  // a connection's message definition is a few kB
 // rosbag's chunks are 768 kB unless asked otherwise, or one message larger than that (a scan of
 // 120,000 points: 2 to 4 MB); what a chunk claims is allocated before it is decompressed.
@@ -40,7 +41,8 @@ std::map<std::string, std::string> parse_fields(const std::string& bytes, std::u
     std::uint32_t len = 0;
     std::memcpy(&len, bytes.data() + i, 4);
     i += 4;
-    if (len > bytes.size() - i) bad("a field at byte " + std::to_string(at + i) + " claims " + std::to_string(len) + " bytes");
+    if (len > bytes.size() - i)
+      bad("a field at byte " + std::to_string(at + i) + " claims " + std::to_string(len) + " bytes");
     const std::string field = bytes.substr(i, len);
     const std::size_t eq = field.find('=');
     if (eq == std::string::npos) bad("a field at byte " + std::to_string(at + i) + " has no '='");
@@ -59,7 +61,8 @@ Record parse_record(const Read& read, std::uint64_t at, std::uint64_t end, const
   std::uint32_t header_len = 0;
   if (end - at < 4) bad("a record at byte " + std::to_string(at) + " is cut short");
   read(at, &header_len, 4);
-  if (header_len > kMaxHeader || header_len > end - at - 4) bad("a record header at byte " + std::to_string(at) + " claims " + std::to_string(header_len) + " bytes");
+  if (header_len > kMaxHeader || header_len > end - at - 4)
+    bad("a record header at byte " + std::to_string(at) + " claims " + std::to_string(header_len) + " bytes");
   std::string header(header_len, '\0');
   read(at + 4, header.data(), header_len);
   r.fields = parse_fields(header, at + 4, bad);
@@ -69,7 +72,8 @@ Record parse_record(const Read& read, std::uint64_t at, std::uint64_t end, const
   read(data_len_at, &data_len, 4);
   r.data_len = data_len;
   r.data_at = data_len_at + 4;
-  if (r.data_len > end - r.data_at) bad("the record at byte " + std::to_string(at) + " claims " + std::to_string(r.data_len) + " data bytes");
+  if (r.data_len > end - r.data_at)
+    bad("the record at byte " + std::to_string(at) + " claims " + std::to_string(r.data_len) + " data bytes");
   const auto op = r.fields.find("op");
   if (op == r.fields.end() || op->second.size() != 1) bad("the record at byte " + std::to_string(at) + " has no op");
   r.op = std::uint8_t(op->second[0]);
@@ -130,16 +134,19 @@ std::set<std::uint32_t> check_chunk(BagFile& bag, const Record& chunk) {
   const auto compression = chunk.fields.find("compression");
   const std::string where = "the chunk at byte " + std::to_string(chunk.at);
   if (compression == chunk.fields.end()) bag.bad(where + " names no compression");
-  if (size > kMaxChunk || chunk.data_len > kMaxChunk) bag.bad(where + " claims " + std::to_string(std::max<std::uint64_t>(size, chunk.data_len)) + " bytes");
+  if (size > kMaxChunk || chunk.data_len > kMaxChunk)
+    bag.bad(where + " claims " + std::to_string(std::max<std::uint64_t>(size, chunk.data_len)) + " bytes");
   std::string data = bag.bytes(chunk.data_at, chunk.data_len);
   if (compression->second == "none") {
-    if (size != chunk.data_len) bag.bad(where + " holds " + std::to_string(chunk.data_len) + " bytes, not its size " + std::to_string(size));
+    if (size != chunk.data_len)
+      bag.bad(where + " holds " + std::to_string(chunk.data_len) + " bytes, not its size " + std::to_string(size));
   } else if (compression->second == "bz2" || compression->second == "lz4") {
     std::string raw(size, '\0');
     unsigned int got = size;
-    const bool ok = compression->second == "bz2"
-                        ? BZ2_bzBuffToBuffDecompress(raw.data(), &got, data.data(), unsigned(data.size()), 0, 0) == BZ_OK
-                        : roslz4_buffToBuffDecompress(data.data(), unsigned(data.size()), raw.data(), &got) == ROSLZ4_OK;
+    const bool ok =
+        compression->second == "bz2"
+            ? BZ2_bzBuffToBuffDecompress(raw.data(), &got, data.data(), unsigned(data.size()), 0, 0) == BZ_OK
+            : roslz4_buffToBuffDecompress(data.data(), unsigned(data.size()), raw.data(), &got) == ROSLZ4_OK;
     if (!ok || got != size) bag.bad(where + " does not decompress to its size " + std::to_string(size));
     data = std::move(raw);
   } else {
@@ -194,7 +201,8 @@ void check_bag_file(const std::filesystem::path& path) {
       messages = check_chunk(bag, r);
     } else if (r.op == kIndexData) {  // the entries (time, offset) of the chunk before it: each at one of its messages
       const std::string where = "the index at byte " + std::to_string(r.at);
-      if (field<std::uint32_t>(bag, r, "count") * std::uint64_t(12) != r.data_len) bag.bad(where + " does not hold its count");
+      if (field<std::uint32_t>(bag, r, "count") * std::uint64_t(12) != r.data_len)
+        bag.bad(where + " does not hold its count");
       if (r.data_len > kMaxChunk) bag.bad(where + " claims " + std::to_string(r.data_len) + " bytes");
       const std::string entries = bag.bytes(r.data_at, r.data_len);
       for (std::size_t e = 0; e < entries.size(); e += 12) {
@@ -203,21 +211,25 @@ void check_bag_file(const std::filesystem::path& path) {
         if (!messages.count(offset)) bag.bad(where + " points at no message of its chunk");
       }
     } else if (r.op == kChunkInfo) {
-      if (field<std::uint32_t>(bag, r, "count") * std::uint64_t(8) != r.data_len) bag.bad("the chunk info at byte " + std::to_string(r.at) + " does not hold its count");
-      if (!chunks.count(field<std::uint64_t>(bag, r, "chunk_pos"))) bag.bad("the chunk info at byte " + std::to_string(r.at) + " points at no chunk");
+      if (field<std::uint32_t>(bag, r, "count") * std::uint64_t(8) != r.data_len)
+        bag.bad("the chunk info at byte " + std::to_string(r.at) + " does not hold its count");
+      if (!chunks.count(field<std::uint64_t>(bag, r, "chunk_pos")))
+        bag.bad("the chunk info at byte " + std::to_string(r.at) + " points at no chunk");
       ++chunk_infos;
     } else if (r.op == kConnection) {
-      if (r.data_len > kMaxHeader) bag.bad("the connection at byte " + std::to_string(r.at) + " claims " + std::to_string(r.data_len) + " bytes");
+      if (r.data_len > kMaxHeader)
+        bag.bad("the connection at byte " + std::to_string(r.at) + " claims " + std::to_string(r.data_len) + " bytes");
       parse_fields(bag.bytes(r.data_at, r.data_len), r.data_at, bag.bad_fn());
       if (r.at >= index_pos) ++index_connections;
     } else {
       bag.bad("a record of op " + std::to_string(r.op) + " at byte " + std::to_string(r.at));
     }
   }
-  if (!index_found && !(index_pos == bag.size() && chunk_count == 0 && conn_count == 0)) bag.bad("its index position is no record");
+  if (!index_found && !(index_pos == bag.size() && chunk_count == 0 && conn_count == 0))
+    bag.bad("its index position is no record");
   if (index_connections != conn_count || chunk_infos != chunk_count) {
-    bag.bad("its header counts " + std::to_string(conn_count) + " connections and " + std::to_string(chunk_count) + " chunks; its index " +
-            std::to_string(index_connections) + " and " + std::to_string(chunk_infos));
+    bag.bad("its header counts " + std::to_string(conn_count) + " connections and " + std::to_string(chunk_count) +
+            " chunks; its index " + std::to_string(index_connections) + " and " + std::to_string(chunk_infos));
   }
 }
 

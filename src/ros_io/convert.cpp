@@ -15,7 +15,8 @@
 
 namespace glidr::ros_io {
 
-std::size_t sequence_to_bag(const std::filesystem::path& sequence, const std::filesystem::path& bag, const BagOptions& options) {
+std::size_t sequence_to_bag(const std::filesystem::path& sequence, const std::filesystem::path& bag,
+                            const BagOptions& options) {
   const auto files = data::open_sequence(sequence);
   std::vector<double> times;
   if (!files.times.empty()) {
@@ -25,11 +26,14 @@ std::size_t sequence_to_bag(const std::filesystem::path& sequence, const std::fi
     }
   }
   std::vector<std::int64_t> stamps;  // KITTI's 10 Hz where there are no times
-  for (std::size_t i = 0; i < files.frames(); ++i) stamps.push_back(times.empty() ? std::int64_t(i) * 100000000 : naming(files.times, [&] { return stamp_ns(times[i]); }));
+  for (std::size_t i = 0; i < files.frames(); ++i)
+    stamps.push_back(times.empty() ? std::int64_t(i) * 100000000
+                                   : naming(files.times, [&] { return stamp_ns(times[i]); }));
   BagWriter writer(bag);
   Progress progress("convert", files.frames());
   for (std::size_t i = 0; i < files.frames(); ++i) {
-    StampedScan scan{stamps[i], options.frame_id.empty() ? kDefaultFrame : options.frame_id, data::read_scan(files.scans[i])};
+    StampedScan scan{stamps[i], options.frame_id.empty() ? kDefaultFrame : options.frame_id,
+                     data::read_scan(files.scans[i])};
     writer.write(options.topic.empty() ? kDefaultTopic : options.topic, scan);
     progress.update(i + 1);
   }
@@ -38,13 +42,15 @@ std::size_t sequence_to_bag(const std::filesystem::path& sequence, const std::fi
   return files.frames();
 }
 
-std::size_t bag_to_sequence(const std::filesystem::path& bag, const std::filesystem::path& out, const BagOptions& options) {
+std::size_t bag_to_sequence(const std::filesystem::path& bag, const std::filesystem::path& out,
+                            const BagOptions& options) {
   BagReader reader(bag, options.topic);
   std::error_code ec;
   auto sequence = std::filesystem::absolute(out, ec).lexically_normal();  // "seq/" and "./seq" name seq
   if (sequence.filename().empty()) sequence = sequence.parent_path();
   if (ec || sequence == sequence.root_path()) fail_io(out, "is no folder to write a sequence into");
-  if (std::filesystem::exists(sequence, ec) && !std::filesystem::is_empty(sequence, ec)) fail_io(sequence, "exists and is not empty");
+  if (std::filesystem::exists(sequence, ec) && !std::filesystem::is_empty(sequence, ec))
+    fail_io(sequence, "exists and is not empty");
   // Written beside, and renamed into place whole: a bag that fails half way leaves no shorter sequence.
   const auto parent = sequence.has_parent_path() ? sequence.parent_path() : std::filesystem::path(".");
   const auto temporary = parent / ("." + sequence.filename().string() + ".tmp-" + std::to_string(::getpid()));

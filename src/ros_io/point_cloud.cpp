@@ -31,14 +31,40 @@ std::size_t datatype_size(std::uint8_t datatype) {
 
 double value_at(std::uint8_t datatype, const std::uint8_t* p) {
   switch (datatype) {
-    case Field::INT8: return double(*reinterpret_cast<const std::int8_t*>(p));
-    case Field::UINT8: return double(*p);
-    case Field::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case Field::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case Field::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case Field::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case Field::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-    default: { double v; std::memcpy(&v, p, 8); return v; }
+    case Field::INT8:
+      return double(*reinterpret_cast<const std::int8_t*>(p));
+    case Field::UINT8:
+      return double(*p);
+    case Field::INT16: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case Field::UINT16: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case Field::INT32: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Field::UINT32: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Field::FLOAT32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    default: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
   }
 }
 
@@ -73,7 +99,9 @@ class Bytes {
     return std::string(reinterpret_cast<const char*>(p), len);
   }
   const std::uint8_t* take(std::size_t len) {
-    if (len > n_ - at_) throw Error("PointCloud2 message is cut short: " + std::to_string(len) + " bytes wanted at byte " + std::to_string(at_) + " of " + std::to_string(n_));
+    if (len > n_ - at_)
+      throw Error("PointCloud2 message is cut short: " + std::to_string(len) + " bytes wanted at byte " +
+                  std::to_string(at_) + " of " + std::to_string(n_));
     const auto* p = p_ + at_;
     at_ += len;
     return p;
@@ -97,7 +125,9 @@ sensor_msgs::PointCloud2 parse_cloud(const std::uint8_t* bytes, std::size_t size
   c.height = in.next<std::uint32_t>();
   c.width = in.next<std::uint32_t>();
   const auto fields = in.next<std::uint32_t>();
-  if (fields > in.left() / 13) throw Error("PointCloud2 message claims " + std::to_string(fields) + " fields in " + std::to_string(in.left()) + " bytes");
+  if (fields > in.left() / 13)
+    throw Error("PointCloud2 message claims " + std::to_string(fields) + " fields in " + std::to_string(in.left()) +
+                " bytes");
   c.fields.resize(fields);
   for (auto& f : c.fields) {
     f.name = in.text();
@@ -123,36 +153,41 @@ Scan from_cloud(const sensor_msgs::PointCloud2& cloud) {
   const Field* fz = find_field(cloud, "z");
   if (!fx || !fy || !fz) throw Error("PointCloud2 has no x, y, z fields");
   for (const Field* f : {fx, fy, fz}) {
-    if (f->datatype != Field::FLOAT32 && f->datatype != Field::FLOAT64) throw Error("PointCloud2 field " + f->name + " is not float32 or float64");
+    if (f->datatype != Field::FLOAT32 && f->datatype != Field::FLOAT64)
+      throw Error("PointCloud2 field " + f->name + " is not float32 or float64");
   }
   const Field* fi = find_field(cloud, "intensity");
   const std::size_t width = cloud.width, height = cloud.height;
   if (width == 0 || height == 0) return {};
   if (width * height > kMaxCloudPoints) {
-    throw Error("PointCloud2 of " + std::to_string(width * height) + " points is more than the " + std::to_string(kMaxCloudPoints) + " this reader accepts");
+    throw Error("PointCloud2 of " + std::to_string(width * height) + " points is more than the " +
+                std::to_string(kMaxCloudPoints) + " this reader accepts");
   }
   if (std::size_t(cloud.row_step) < width * cloud.point_step) {
-    throw Error("PointCloud2 row_step " + std::to_string(cloud.row_step) + " is less than width x point_step (" + std::to_string(width) +
-                " x " + std::to_string(cloud.point_step) + ")");
+    throw Error("PointCloud2 row_step " + std::to_string(cloud.row_step) + " is less than width x point_step (" +
+                std::to_string(width) + " x " + std::to_string(cloud.point_step) + ")");
   }
   if (cloud.data.size() < height * cloud.row_step) {
-    throw Error("PointCloud2 data holds " + std::to_string(cloud.data.size()) + " bytes, not height x row_step = " +
-                std::to_string(height * cloud.row_step) + " (a partial message)");
+    throw Error("PointCloud2 data holds " + std::to_string(cloud.data.size()) +
+                " bytes, not height x row_step = " + std::to_string(height * cloud.row_step) + " (a partial message)");
   }
   Scan points(width * height);
   for (std::size_t r = 0; r < height; ++r) {
     for (std::size_t c = 0; c < width; ++c) {
       const std::uint8_t* p = cloud.data.data() + r * cloud.row_step + c * cloud.point_step;
-      points[r * width + c] = {float(value_at(fx->datatype, p + fx->offset)), float(value_at(fy->datatype, p + fy->offset)),
-                               float(value_at(fz->datatype, p + fz->offset)), fi ? float(value_at(fi->datatype, p + fi->offset)) : 0.f};
+      points[r * width + c] = {
+          float(value_at(fx->datatype, p + fx->offset)), float(value_at(fy->datatype, p + fy->offset)),
+          float(value_at(fz->datatype, p + fz->offset)), fi ? float(value_at(fi->datatype, p + fi->offset)) : 0.f};
     }
   }
   return points;
 }
 
-sensor_msgs::PointCloud2 to_cloud(const Scan& points, std::int64_t stamp_ns, const std::string& frame_id, const std::vector<std::uint32_t>* labels) {
+sensor_msgs::PointCloud2 to_cloud(const Scan& points, std::int64_t stamp_ns, const std::string& frame_id,
+                                  const std::vector<std::uint32_t>* labels) {
   if (labels && labels->size() != points.size()) {
-    throw Error("PointCloud2: " + std::to_string(labels->size()) + " labels for " + std::to_string(points.size()) + " points");
+    throw Error("PointCloud2: " + std::to_string(labels->size()) + " labels for " + std::to_string(points.size()) +
+                " points");
   }
   sensor_msgs::PointCloud2 cloud;
   cloud.header.stamp.fromNSec(std::uint64_t(stamp_ns));
@@ -180,7 +215,8 @@ sensor_msgs::PointCloud2 to_cloud(const Scan& points, std::int64_t stamp_ns, con
   }
   cloud.is_bigendian = false;
   cloud.point_step = offset;
-  if (points.size() > kMaxCloudPoints) throw Error("PointCloud2: " + std::to_string(points.size()) + " points is more than a cloud holds here");
+  if (points.size() > kMaxCloudPoints)
+    throw Error("PointCloud2: " + std::to_string(points.size()) + " points is more than a cloud holds here");
   cloud.row_step = offset * cloud.width;  // at most 2^26 x 20 bytes: no overflow
   cloud.data.resize(std::size_t(cloud.row_step));
   bool dense = true;
@@ -198,7 +234,8 @@ std::vector<std::uint32_t> cloud_labels(const sensor_msgs::PointCloud2& cloud) {
   const Field* f = find_field(cloud, "label");
   if (!f || f->datatype != Field::UINT32) throw Error("PointCloud2 has no uint32 label field");
   const std::size_t n = std::size_t(cloud.width) * cloud.height;
-  if (cloud.data.size() < std::size_t(cloud.height) * cloud.row_step || cloud.row_step < std::size_t(cloud.width) * cloud.point_step) {
+  if (cloud.data.size() < std::size_t(cloud.height) * cloud.row_step ||
+      cloud.row_step < std::size_t(cloud.width) * cloud.point_step) {
     throw Error("PointCloud2 data is shorter than its points");
   }
   std::vector<std::uint32_t> labels(n);

@@ -61,10 +61,13 @@ class LatestScan {
 
 /// Logs a kind of problem the first time only (and counts every time).
 void skip(NodeReport& report, const std::string& kind, const std::string& detail) {
-  if (report.skipped[kind]++ == 0) std::fprintf(stderr, "glidr ros: warning: skipping %s (%s); later ones are counted, not logged\n", kind.c_str(), detail.c_str());
+  if (report.skipped[kind]++ == 0)
+    std::fprintf(stderr, "glidr ros: warning: skipping %s (%s); later ones are counted, not logged\n", kind.c_str(),
+                 detail.c_str());
 }
 
-nav_msgs::Odometry odometry_message(const Eigen::Matrix4d& T_odom_lidar, const std_msgs::Header& cloud, const std::string& odom_frame) {
+nav_msgs::Odometry odometry_message(const Eigen::Matrix4d& T_odom_lidar, const std_msgs::Header& cloud,
+                                    const std::string& odom_frame) {
   nav_msgs::Odometry o;
   o.header.stamp = cloud.stamp;
   o.header.frame_id = odom_frame;
@@ -105,9 +108,8 @@ struct Connections {
       odometry = nh.advertise<nav_msgs::Odometry>("/glidr/odometry", 10);
       tf.emplace();
     }
-    input = nh.subscribe<sensor_msgs::PointCloud2>("input", 2, [&latest, &report](const sensor_msgs::PointCloud2::ConstPtr& cloud) {
-      latest.put(cloud, report);
-    });
+    input = nh.subscribe<sensor_msgs::PointCloud2>(
+        "input", 2, [&latest, &report](const sensor_msgs::PointCloud2::ConstPtr& cloud) { latest.put(cloud, report); });
   }
   void close() {
     input.shutdown();
@@ -133,7 +135,10 @@ nlohmann::json to_json(const NodeReport& r) {
           {"pending", r.pending},
           {"by_elevation", r.by_elevation},
           {"skipped", r.skipped},
-          {"latency_ms", {{"median", percentile(r.latency_ms, 0.5)}, {"p95", percentile(r.latency_ms, 0.95)}, {"max", percentile(r.latency_ms, 1.0)}}},
+          {"latency_ms",
+           {{"median", percentile(r.latency_ms, 0.5)},
+            {"p95", percentile(r.latency_ms, 0.95)},
+            {"max", percentile(r.latency_ms, 1.0)}}},
           {"reconnects", r.reconnects}};
 }
 
@@ -145,7 +150,8 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
   int argc = int(argv.size());
   ros::init(argc, argv.data(), "glidr", ros::init_options::NoRosout);
   if (argc > 1) throw Error("unexpected argument '" + std::string(argv[1]) + "' (ROS arguments look like name:=value)");
-  if (!ros::master::check()) throw Error("no ROS master at " + ros::master::getURI() + " (start roscore, or set ROS_MASTER_URI)");
+  if (!ros::master::check())
+    throw Error("no ROS master at " + ros::master::getURI() + " (start roscore, or set ROS_MASTER_URI)");
 
   // roscpp waits for a master for ever when it registers a topic: no longer than we would wait.
   if (options.master_timeout_s > 0) ros::master::setRetryTimeout(ros::WallDuration(options.master_timeout_s));
@@ -163,7 +169,8 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
   }
   augment::AugmentOptions augment_options;
   augment_options.threads = options.threads;
-  augment::Augmenter augmenter(model.empty() ? augment::default_model() : std::filesystem::path(model), augment_options);
+  augment::Augmenter augmenter(model.empty() ? augment::default_model() : std::filesystem::path(model),
+                               augment_options);
   odometry::OdometryPipeline pipeline;
 
   NodeReport report;
@@ -172,8 +179,9 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
   connections.open(nh, with_odometry, latest, report);
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  std::fprintf(stderr, "glidr ros: %s -> %s (%s), %s%s (model %s)\n", nh.resolveName("input").c_str(), augment::kStaticTopic,
-               augment::slam_points_name(which).c_str(), augment::kMaskTopic, with_odometry ? ", /glidr/odometry" : "",
+  std::fprintf(stderr, "glidr ros: %s -> %s (%s), %s%s (model %s)\n", nh.resolveName("input").c_str(),
+               augment::kStaticTopic, augment::slam_points_name(which).c_str(), augment::kMaskTopic,
+               with_odometry ? ", /glidr/odometry" : "",
                model.empty() ? augment::default_model().c_str() : model.c_str());
 
   // A master that went away and came back between two checks has another run id.
@@ -190,7 +198,8 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
       master_checked = Clock::now();
       const bool up = ros::master::check();
       const std::string run = up ? run_id() : std::string();
-      if (up && !master_gone && !run.empty() && master_run.empty()) master_run = run;  // a master sets its run id after it starts
+      if (up && !master_gone && !run.empty() && master_run.empty())
+        master_run = run;                                             // a master sets its run id after it starts
       if (up && !master_gone && !run.empty() && run != master_run) {  // restarted between two checks
         master_gone = true;
         std::fprintf(stderr, "glidr ros: warning: the ROS master at %s was restarted\n", ros::master::getURI().c_str());
@@ -198,7 +207,8 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
       if (!up && !master_gone) {
         master_gone = true;
         master_lost = Clock::now();
-        std::fprintf(stderr, "glidr ros: warning: the ROS master at %s went away; waiting for it\n", ros::master::getURI().c_str());
+        std::fprintf(stderr, "glidr ros: warning: the ROS master at %s went away; waiting for it\n",
+                     ros::master::getURI().c_str());
       } else if (!up && options.master_timeout_s > 0 &&
                  std::chrono::duration<double>(Clock::now() - master_lost).count() > options.master_timeout_s) {
         spinner.stop();
@@ -209,7 +219,8 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
         master_gone = false;
         master_run = run;  // empty until the new master has set it
         connections.open(nh, with_odometry, latest, report);
-        if (!connections.input) throw Error("could not subscribe to input at the ROS master at " + ros::master::getURI());
+        if (!connections.input)
+          throw Error("could not subscribe to input at the ROS master at " + ros::master::getURI());
         ++report.reconnects;
         std::fprintf(stderr, "glidr ros: the ROS master is back; topics registered again\n");
       }
@@ -228,7 +239,9 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
       skip(report, "empty clouds", "no points");
       continue;
     }
-    if (std::none_of(scan.begin(), scan.end(), [](const PointXYZI& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); })) {
+    if (std::none_of(scan.begin(), scan.end(), [](const PointXYZI& p) {
+          return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+        })) {
       skip(report, "clouds without a finite point", std::to_string(scan.size()) + " NaN or Inf points");
       continue;
     }
@@ -240,7 +253,8 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
       continue;
     }
     if (!a.by_elevation.empty() && report.by_elevation++ == 0) {
-      std::fprintf(stderr, "glidr ros: warning: a scan projected by elevation (%s); later ones are counted\n", a.by_elevation.c_str());
+      std::fprintf(stderr, "glidr ros: warning: a scan projected by elevation (%s); later ones are counted\n",
+                   a.by_elevation.c_str());
     }
     const auto stamp = std::int64_t(cloud->header.stamp.toNSec());  // exact: the outputs carry the input's stamp
     const Scan points = augment::slam_points(a, which);

@@ -27,7 +27,7 @@ struct NodeOptions {
   std::string slam_points;      // empty: ~slam_points, else masked
   bool odometry = false;        // or ~odometry
   std::string odom_frame = "odom";
-  int threads = 0;              // the network's; 0: all cores
+  int threads = 0;               // the network's; 0: all cores
   double master_timeout_s = 30;  // how long to wait for a master that went away (0: for ever)
   std::size_t max_messages = 0;  // stop after processing this many (0: run until shut down)
 };
@@ -35,7 +35,7 @@ struct NodeOptions {
 /// What the node did, reported on shutdown.
 struct NodeReport {
   std::size_t received = 0, processed = 0, dropped = 0, by_elevation = 0;
-  std::size_t pending = 0;                     // waiting at shutdown (0 or 1): received = processed + dropped + skipped + pending
+  std::size_t pending = 0;  // waiting at shutdown (0 or 1): received = processed + dropped + skipped + pending
   std::map<std::string, std::size_t> skipped;  // by kind of problem
   std::vector<double> latency_ms;              // receipt to publication, each processed scan
   std::size_t reconnects = 0;

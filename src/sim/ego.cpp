@@ -10,17 +10,20 @@ namespace {
 /// T_world_lidar of a vehicle at p heading `yaw` whose body rests on the ground under its four
 /// wheels (the plane through the axles' and the sides' mean heights), the LiDAR `mount_height`
 /// above the body's centre along its up axis.
-Eigen::Matrix4d on_the_ground(const Town& town, const Eigen::Vector2f& p, float yaw, float mount_height, const DriveOptions& o) {
+Eigen::Matrix4d on_the_ground(const Town& town, const Eigen::Vector2f& p, float yaw, float mount_height,
+                              const DriveOptions& o) {
   const Eigen::Vector2f forward(std::cos(yaw), std::sin(yaw)), left(-std::sin(yaw), std::cos(yaw));
   // A wheel's height: the ground's mean over its contact and 0.75 m around it, as tyres and
   // suspension smooth the bumps shorter than the wheel's reach from the body.
   const auto wheel = [&](float along, float across) {
     const Eigen::Vector2f at = p + 0.5f * o.wheelbase * along * forward + 0.5f * o.track * across * left;
     double sum = town.ground_height(at);
-    for (const Eigen::Vector2f& d : {forward, Eigen::Vector2f(-forward), left, Eigen::Vector2f(-left)}) sum += town.ground_height(at + 0.75f * d);
+    for (const Eigen::Vector2f& d : {forward, Eigen::Vector2f(-forward), left, Eigen::Vector2f(-left)})
+      sum += town.ground_height(at + 0.75f * d);
     return sum / 5.0;
   };
-  const double front_left = wheel(1, 1), front_right = wheel(1, -1), rear_left = wheel(-1, 1), rear_right = wheel(-1, -1);
+  const double front_left = wheel(1, 1), front_right = wheel(1, -1), rear_left = wheel(-1, 1),
+               rear_right = wheel(-1, -1);
   const double pitch_slope = 0.5 * (front_left + front_right - rear_left - rear_right) / o.wheelbase;
   const double roll_slope = 0.5 * (front_left + rear_left - front_right - rear_right) / o.track;
   const Eigen::Vector3d x_axis = Eigen::Vector3d(forward.x(), forward.y(), pitch_slope).normalized();
@@ -46,7 +49,8 @@ EgoDrive drive(const Town& town, int frames, float mount_height, std::mt19937_64
   std::uniform_real_distribution<float> wait_time(2.f, 4.f);
 
   EgoDrive out;
-  float s = std::min(15.f, route.length()), v = 0.5f * options.cruise_speed, waiting = 0.f;  // start between intersections
+  float s = std::min(15.f, route.length()), v = 0.5f * options.cruise_speed,
+        waiting = 0.f;  // start between intersections
   std::size_t next_stop = 0;
   const int substeps = 10;
   const float dt = float(options.frame_period) / substeps;

@@ -17,15 +17,16 @@ struct EgoDrive {
 };
 
 struct DriveOptions {
-  double frame_period = 0.1;   // 10 Hz
-  float cruise_speed = 9.f;    // m/s
-  float lateral_accel = 2.f;   // m/s^2: turn speed = sqrt(a / curvature)
-  float accel = 1.5f, brake = 2.5f;  // m/s^2
-  float stop_spacing = 250.f;  // mean metres between stops
-  float lane_offset = -1.8f;   // right-hand traffic: the middle of the lane
+  double frame_period = 0.1;             // 10 Hz
+  float cruise_speed = 9.f;              // m/s
+  float lateral_accel = 2.f;             // m/s^2: turn speed = sqrt(a / curvature)
+  float accel = 1.5f, brake = 2.5f;      // m/s^2
+  float stop_spacing = 250.f;            // mean metres between stops
+  float lane_offset = -1.8f;             // right-hand traffic: the middle of the lane
   float wheelbase = 2.7f, track = 1.6f;  // metres between the axles, and between the wheels of one
 };
 
-EgoDrive drive(const Town& town, int frames, float mount_height, std::mt19937_64& rng, const DriveOptions& options = {});
+EgoDrive drive(const Town& town, int frames, float mount_height, std::mt19937_64& rng,
+               const DriveOptions& options = {});
 
 }  // namespace glidr::sim

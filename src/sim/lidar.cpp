@@ -29,7 +29,8 @@ void LidarModel::validate() const {
   if (!(min_range >= 0) || min_range >= max_range) bad("min range must be in [0, max range)");
   if (!(std::isfinite(range_noise) && range_noise >= 0)) bad("range noise must be a finite number >= 0");
   if (!(dropout >= 0 && dropout < 1)) bad("dropout must be in [0, 1)");
-  if (!(fov_up_deg > fov_down_deg) || fov_up_deg > 90 || fov_down_deg < -90) bad("field of view must satisfy -90 <= down < up <= 90");
+  if (!(fov_up_deg > fov_down_deg) || fov_up_deg > 90 || fov_down_deg < -90)
+    bad("field of view must satisfy -90 <= down < up <= 90");
 }
 
 LidarModel lidar_model(const std::string& spec) {

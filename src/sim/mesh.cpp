@@ -51,8 +51,8 @@ Mesh cylinder(const Eigen::Vector2f& centre, float radius, float z0, float z1, i
 
 Mesh sphere(const Eigen::Vector3f& centre, float radius, int subdivisions, float roughness, std::uint64_t seed) {
   const float t = (1.f + std::sqrt(5.f)) / 2.f;
-  std::vector<Eigen::Vector3f> unit = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                       {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Eigen::Vector3f> unit = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                                       {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& v : unit) v.normalize();
   std::vector<Eigen::Vector3i> faces = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                                         {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
@@ -82,7 +82,8 @@ Mesh sphere(const Eigen::Vector3f& centre, float radius, int subdivisions, float
   return mesh;
 }
 
-Mesh height_field(float x0, float y0, float x1, float y1, float cell, const std::function<float(const Eigen::Vector2f&)>& height) {
+Mesh height_field(float x0, float y0, float x1, float y1, float cell,
+                  const std::function<float(const Eigen::Vector2f&)>& height) {
   const int nx = std::max(1, int(std::ceil((x1 - x0) / cell))), ny = std::max(1, int(std::ceil((y1 - y0) / cell)));
   Mesh mesh;
   mesh.vertices.reserve(std::size_t(nx + 1) * std::size_t(ny + 1));

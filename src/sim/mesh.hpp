@@ -29,7 +29,8 @@ Mesh sphere(const Eigen::Vector3f& centre, float radius, int subdivisions = 2, f
 
 /// A height field from (x0, y0) to (x1, y1): a grid of about `cell` metres whose vertices lie at
 /// height(x, y), two triangles a cell, facing up.
-Mesh height_field(float x0, float y0, float x1, float y1, float cell, const std::function<float(const Eigen::Vector2f&)>& height);
+Mesh height_field(float x0, float y0, float x1, float y1, float cell,
+                  const std::function<float(const Eigen::Vector2f&)>& height);
 
 /// A raised strip along a polyline: for each polyline segment, the band between lateral offsets
 /// `inner` and `outer` (left of the direction of travel when positive), top at `height`, with a

@@ -49,17 +49,29 @@ struct Hit {
 
 float class_albedo(std::uint16_t semantic) {
   switch (semantic) {
-    case sk::kRoad: case sk::kParking: return 0.12f;
-    case sk::kLaneMarking: return 0.75f;
-    case sk::kSidewalk: return 0.3f;
-    case sk::kTerrain: return 0.35f;
-    case sk::kBuilding: return 0.28f;
-    case sk::kFence: return 0.4f;
-    case sk::kVegetation: return 0.45f;
-    case sk::kTrunk: return 0.3f;
-    case sk::kPole: return 0.5f;
-    case sk::kTrafficSign: return 0.95f;
-    default: return 0.55f;  // vehicles and people
+    case sk::kRoad:
+    case sk::kParking:
+      return 0.12f;
+    case sk::kLaneMarking:
+      return 0.75f;
+    case sk::kSidewalk:
+      return 0.3f;
+    case sk::kTerrain:
+      return 0.35f;
+    case sk::kBuilding:
+      return 0.28f;
+    case sk::kFence:
+      return 0.4f;
+    case sk::kVegetation:
+      return 0.45f;
+    case sk::kTrunk:
+      return 0.3f;
+    case sk::kPole:
+      return 0.5f;
+    case sk::kTrafficSign:
+      return 0.95f;
+    default:
+      return 0.55f;  // vehicles and people
   }
 }
 
@@ -67,10 +79,10 @@ struct RayCaster::Impl {
   const Town& town;
   RTCDevice device = nullptr;
   RTCScene static_scene = nullptr, movable_scene = nullptr;
-  std::vector<std::uint16_t> static_class;       // by static geometry id; kUnlabeled marks the ground
-  std::vector<RTCScene> prototypes;              // by AgentKind
-  std::vector<unsigned> instance_geometry;       // by agent index
-  std::vector<std::uint32_t> agent_label;        // by agent index
+  std::vector<std::uint16_t> static_class;  // by static geometry id; kUnlabeled marks the ground
+  std::vector<RTCScene> prototypes;         // by AgentKind
+  std::vector<unsigned> instance_geometry;  // by agent index
+  std::vector<std::uint32_t> agent_label;   // by agent index
 
   explicit Impl(const Town& t) : town(t) {
     device = rtcNewDevice("threads=0");
@@ -84,7 +96,8 @@ struct RayCaster::Impl {
       if (mesh.size() > 0) add_static(mesh, semantic);
     rtcCommitScene(static_scene);
 
-    for (AgentKind kind : {AgentKind::Car, AgentKind::Van, AgentKind::Truck, AgentKind::Cyclist, AgentKind::Pedestrian}) {
+    for (AgentKind kind :
+         {AgentKind::Car, AgentKind::Van, AgentKind::Truck, AgentKind::Cyclist, AgentKind::Pedestrian}) {
       RTCScene prototype = rtcNewScene(device);
       RTCGeometry g = triangle_geometry(device, agent_mesh(kind));
       rtcAttachGeometry(prototype, g);
@@ -119,8 +132,8 @@ struct RayCaster::Impl {
   }
 
   /// Nearest hit of one ray in `scene` within (min_range, max_range).
-  static bool intersect(RTCScene scene, const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float near, float far,
-                        RTCRayHit& rh) {
+  static bool intersect(RTCScene scene, const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float near,
+                        float far, RTCRayHit& rh) {
     rh.ray.org_x = origin.x();
     rh.ray.org_y = origin.y();
     rh.ray.org_z = origin.z();
@@ -165,7 +178,8 @@ void RayCaster::set_time(double t, const Eigen::Vector2f& sensor_xy, float clear
     // On the ground where it stands (its body follows the heading only: a car's pitch over the
     // road's centimetres is not seen at its few metres of length).
     const float z = impl_->town.ground_height(where);
-    Eigen::Affine3f T_world_agent = Eigen::Translation3f(where.x(), where.y(), z) * Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ());
+    Eigen::Affine3f T_world_agent =
+        Eigen::Translation3f(where.x(), where.y(), z) * Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitZ());
     const Eigen::Matrix<float, 3, 4, Eigen::ColMajor> m = T_world_agent.matrix().topRows<3>();
     rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, m.data());
     rtcCommitGeometry(instance);
@@ -178,7 +192,8 @@ void RayCaster::cast(const LidarModel& lidar, const Eigen::Matrix4d& T_world_lid
   const std::size_t rays = std::size_t(lidar.beams) * std::size_t(lidar.columns);
   out.beams = lidar.beams;
   out.columns = lidar.columns;
-  for (auto* v : {&out.dynamic_range, &out.static_range, &out.dynamic_intensity, &out.static_intensity}) v->assign(rays, 0.f);
+  for (auto* v : {&out.dynamic_range, &out.static_range, &out.dynamic_intensity, &out.static_intensity})
+    v->assign(rays, 0.f);
   out.dynamic_label.assign(rays, 0u);
   out.static_label.assign(rays, 0u);
   const Eigen::Matrix3f R = T_world_lidar.block<3, 3>(0, 0).cast<float>();

@@ -17,9 +17,9 @@ namespace glidr::sim {
 /// One frame in sensor order: index = beam * columns + column. Range 0 means no return.
 struct FramePair {
   int beams = 0, columns = 0;
-  std::vector<float> dynamic_range, static_range;           // metres along the ray
-  std::vector<std::uint32_t> dynamic_label, static_label;   // SemanticKITTI labels
-  std::vector<float> dynamic_intensity, static_intensity;   // [0, 1]
+  std::vector<float> dynamic_range, static_range;          // metres along the ray
+  std::vector<std::uint32_t> dynamic_label, static_label;  // SemanticKITTI labels
+  std::vector<float> dynamic_intensity, static_intensity;  // [0, 1]
   std::size_t rays() const { return dynamic_range.size(); }
 };
 
@@ -36,7 +36,8 @@ class RayCaster {
 
   /// Casts every ray of `lidar` from pose T_world_lidar; `noise_seed` makes the per-ray noise
   /// and dropout (the same seed gives the same frame). Parallel over beams (TBB).
-  void cast(const LidarModel& lidar, const Eigen::Matrix4d& T_world_lidar, std::uint64_t noise_seed, FramePair& out) const;
+  void cast(const LidarModel& lidar, const Eigen::Matrix4d& T_world_lidar, std::uint64_t noise_seed,
+            FramePair& out) const;
 
  private:
   struct Impl;

@@ -8,10 +8,10 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/progress.hpp"
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
 #include "data/png.hpp"
-#include "core/progress.hpp"
 #include "data/semantic_kitti.hpp"
 #include "sim/ego.hpp"
 #include "sim/raycaster.hpp"
@@ -56,7 +56,10 @@ void frame_points(const LidarModel& lidar, const std::vector<float>& range, cons
 class PairWriter {
  public:
   PairWriter(std::filesystem::path dir, const LidarModel& lidar, int col_stride)
-      : dir_(std::move(dir)), lidar_(lidar), stride_(col_stride), width_((lidar.columns + col_stride - 1) / col_stride) {}
+      : dir_(std::move(dir)),
+        lidar_(lidar),
+        stride_(col_stride),
+        width_((lidar.columns + col_stride - 1) / col_stride) {}
 
   void add(const FramePair& frame) {
     append(frame.dynamic_range, dynamic_);
@@ -166,7 +169,8 @@ SimulateSummary simulate(const SimulateOptions& options) {
   options.lidar.validate();
   Preset preset = make_preset(options.preset, options.seed);
   if (options.sequences == 0 || options.frames == 0) throw Error("simulate: --sequences and --frames must be positive");
-  if (options.pair_col_stride < 1 || options.pair_chunk < 1) throw Error("simulate: pair stride and chunk must be positive");
+  if (options.pair_col_stride < 1 || options.pair_chunk < 1)
+    throw Error("simulate: pair stride and chunk must be positive");
   if (!options.splits.empty()) {
     std::vector<SequencePlan> kept;
     for (const auto& s : preset.sequences)
@@ -176,7 +180,8 @@ SimulateSummary simulate(const SimulateOptions& options) {
         throw Error("simulate: preset '" + preset.name + "' has no sequence of split '" + split + "'");
     preset.sequences = std::move(kept);
   }
-  if (options.sequences > 0 && std::size_t(options.sequences) < preset.sequences.size()) preset.sequences.resize(std::size_t(options.sequences));
+  if (options.sequences > 0 && std::size_t(options.sequences) < preset.sequences.size())
+    preset.sequences.resize(std::size_t(options.sequences));
   if (options.frames > 0)
     for (auto& s : preset.sequences) s.frames = options.frames;
   if (options.out.empty()) throw Error("simulate: an output folder is needed");
@@ -241,13 +246,19 @@ SimulateSummary simulate(const SimulateOptions& options) {
 
   nlohmann::json manifest = {{"preset", preset.name},
                              {"seed", options.seed},
-                             {"sensor", {{"name", options.lidar.name}, {"beams", options.lidar.beams},
-                                         {"fov_up_deg", options.lidar.fov_up_deg}, {"fov_down_deg", options.lidar.fov_down_deg},
-                                         {"columns", options.lidar.columns}, {"max_range", options.lidar.max_range},
-                                         {"range_noise", options.lidar.range_noise}, {"dropout", options.lidar.dropout}}},
+                             {"sensor",
+                              {{"name", options.lidar.name},
+                               {"beams", options.lidar.beams},
+                               {"fov_up_deg", options.lidar.fov_up_deg},
+                               {"fov_down_deg", options.lidar.fov_down_deg},
+                               {"columns", options.lidar.columns},
+                               {"max_range", options.lidar.max_range},
+                               {"range_noise", options.lidar.range_noise},
+                               {"dropout", options.lidar.dropout}}},
                              {"pair_col_stride", options.pair_col_stride}};
   for (const auto& s : preset.sequences) {
-    manifest["sequences"].push_back({{"id", s.id}, {"split", s.split}, {"frames", s.frames}, {"town_seed", s.town_seed}});
+    manifest["sequences"].push_back(
+        {{"id", s.id}, {"split", s.split}, {"frames", s.frames}, {"town_seed", s.town_seed}});
   }
   write_text_atomically(options.out / "dataset.json", manifest.dump(2) + "\n");
   return summary;

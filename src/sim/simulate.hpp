@@ -50,8 +50,8 @@ struct SimulateOptions {
   std::uint64_t seed = 0;
   LidarModel lidar;
   std::vector<std::string> splits;  // keep only the sequences of these splits (train, val, test, slam); empty: all
-  int sequences = -1;  // keep only the first N sequences of the preset (after `splits`)
-  int frames = -1;     // frames per sequence instead of the preset's
+  int sequences = -1;               // keep only the first N sequences of the preset (after `splits`)
+  int frames = -1;                  // frames per sequence instead of the preset's
   bool preview = false;
   int pair_col_stride = 8;  // pairs keep every 8th column: 64 x 1024 -> 64 x 128 (the paper's dense)
   int pair_chunk = 250;     // frames per pair file
@@ -59,9 +59,9 @@ struct SimulateOptions {
 
 struct SimulateSummary {
   std::size_t frames = 0;
-  std::size_t rays = 0;         // rays cast: 2 per pixel (static and movable scene)
-  double cast_seconds = 0.0;    // time spent ray casting
-  double total_seconds = 0.0;   // everything, writing included
+  std::size_t rays = 0;        // rays cast: 2 per pixel (static and movable scene)
+  double cast_seconds = 0.0;   // time spent ray casting
+  double total_seconds = 0.0;  // everything, writing included
   std::vector<SequencePlan> sequences;
 };
 

@@ -11,11 +11,16 @@ namespace sk = data::semantic;
 
 std::uint16_t Agent::semantic() const {
   switch (kind) {
-    case AgentKind::Car: return moving ? sk::kMovingCar : sk::kCar;
-    case AgentKind::Van: return moving ? sk::kMovingOtherVehicle : sk::kOtherVehicle;
-    case AgentKind::Truck: return moving ? sk::kMovingTruck : sk::kTruck;
-    case AgentKind::Cyclist: return moving ? sk::kMovingBicyclist : sk::kBicyclist;
-    case AgentKind::Pedestrian: return moving ? sk::kMovingPerson : sk::kPerson;
+    case AgentKind::Car:
+      return moving ? sk::kMovingCar : sk::kCar;
+    case AgentKind::Van:
+      return moving ? sk::kMovingOtherVehicle : sk::kOtherVehicle;
+    case AgentKind::Truck:
+      return moving ? sk::kMovingTruck : sk::kTruck;
+    case AgentKind::Cyclist:
+      return moving ? sk::kMovingBicyclist : sk::kBicyclist;
+    case AgentKind::Pedestrian:
+      return moving ? sk::kMovingPerson : sk::kPerson;
   }
   return sk::kUnlabeled;
 }
@@ -78,8 +83,9 @@ Path Town::random_route(std::mt19937_64& rng, float min_length) const {
       if (step == heading) options.push_back(step);  // going straight on is twice as likely
     }
     if (options.empty()) std::swap(at, previous);  // dead end (1-street towns): turn back
-    const Eigen::Vector2i step = options.empty() ? Eigen::Vector2i(previous - at) :
-                                 options[std::uniform_int_distribution<std::size_t>(0, options.size() - 1)(rng)];
+    const Eigen::Vector2i step = options.empty()
+                                     ? Eigen::Vector2i(previous - at)
+                                     : options[std::uniform_int_distribution<std::size_t>(0, options.size() - 1)(rng)];
     const Eigen::Vector2i next = at + step;
     const Path e = edge(at, next);
     points.insert(points.end(), e.points().begin() + 1, e.points().end());

@@ -25,9 +25,9 @@ struct TownOptions {
   float road_half_width = 5.8f;              // centre line to kerb: a lane and a parking band
   float sidewalk_width = 3.5f;
   float kerb_height = 0.15f;
-  float curve_amplitude = 10.f;              // sideways bend of north-south streets
-  float park_probability = 0.2f;             // a block is a park (trees, no buildings)
-  float parked_probability = 0.45f;          // a kerbside parking slot holds a vehicle
+  float curve_amplitude = 10.f;      // sideways bend of north-south streets
+  float park_probability = 0.2f;     // a block is a park (trees, no buildings)
+  float parked_probability = 0.45f;  // a kerbside parking slot holds a vehicle
   int moving_cars = 14, moving_trucks = 4, cyclists = 5, pedestrians = 20;
   float camber = 0.02f;             // the road's cross slope: its crown is camber x road_half_width high
   float road_roughness = 0.06f;     // rms height of the road's undulation, metres
@@ -37,8 +37,8 @@ struct TownOptions {
   // the class shares of real KITTI streets (vegetation is a fifth of a real frame's
   // points and parked vehicles a twentieth, against a twentieth and a seventh in `town`).
   float tree_spacing_min = 7.f, tree_spacing_max = 13.f;  // metres between street-tree slots
-  float tree_probability = 0.75f;                          // a slot holds a tree
-  float crown_min = 1.4f, crown_max = 2.8f;                // crown radius, metres
+  float tree_probability = 0.75f;                         // a slot holds a tree
+  float crown_min = 1.4f, crown_max = 2.8f;               // crown radius, metres
   float verge_hedge_probability = 0.f;  // a stretch of a sidewalk's back edge is lined by a porous hedge
 };
 
@@ -54,12 +54,12 @@ enum class AgentKind { Car, Van, Truck, Cyclist, Pedestrian };
 struct Agent {
   AgentKind kind = AgentKind::Car;
   bool moving = false;
-  std::uint16_t instance = 0;  // SemanticKITTI instance id, unique in the town
+  std::uint16_t instance = 0;                          // SemanticKITTI instance id, unique in the town
   Eigen::Vector2f position = Eigen::Vector2f::Zero();  // parked pose
   float yaw = 0.f;
-  Path route;        // moving: the lane or sidewalk path
-  float start = 0.f; // arc length at t = 0
-  float speed = 0.f; // m/s
+  Path route;         // moving: the lane or sidewalk path
+  float start = 0.f;  // arc length at t = 0
+  float speed = 0.f;  // m/s
 
   /// SemanticKITTI class: plain ids when parked, moving-* ids when moving.
   std::uint16_t semantic() const;

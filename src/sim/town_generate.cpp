@@ -82,7 +82,8 @@ struct EdgeFurnisher {
         } else if (kind < 0.7f) {
           objects.append(box(centre.point_at(s) + side * (hw + sw - 0.4f) * left, heading, 0.6f, 0.6f, 0.f, 1.1f));
         } else {
-          objects.append(box(centre.point_at(s) + side * (hw + sw - 0.5f) * left, heading, 1.8f, 0.5f, 0.f, 0.45f + o.kerb_height));
+          objects.append(box(centre.point_at(s) + side * (hw + sw - 0.5f) * left, heading, 1.8f, 0.5f, 0.f,
+                             0.45f + o.kerb_height));
         }
       }
       for (float s = margin + 2; s + 6.5f < centre.length() - margin; s += 6.5f) {
@@ -168,7 +169,8 @@ void build_along(Town& town, std::mt19937_64& rng, const Path& side, float inwar
       }
       if (setback > 1.5f && chance(rng, 0.75f)) {  // a front-garden hedge
         const Vector2f hedge = kerb_side + inward * 0.6f * left_of(heading);
-        town.static_meshes[sk::kVegetation].append(box(hedge, heading, 0.9f * frontage, 0.9f, 0.f, uniform(rng, 0.8f, 1.6f)));
+        town.static_meshes[sk::kVegetation].append(
+            box(hedge, heading, 0.9f * frontage, 0.9f, 0.f, uniform(rng, 0.8f, 1.6f)));
       }
       if (setback > 2.5f) {  // bushes in the front garden
         for (float a = -0.4f * frontage; a < 0.4f * frontage; a += uniform(rng, 2.f, 5.f)) {
@@ -235,9 +237,11 @@ void add_moving_agents(Town& town, std::mt19937_64& rng, std::uint16_t& next_ins
     town.agents.push_back(std::move(agent));
   };
   for (int k = 0; k < o.moving_cars; ++k) spawn(AgentKind::Car, -0.5f * (hw - 2.2f), 6.f, 11.f);
-  for (int k = 0; k < o.moving_trucks; ++k) spawn(chance(rng, 0.5f) ? AgentKind::Truck : AgentKind::Van, -0.5f * (hw - 2.2f), 5.f, 9.f);
+  for (int k = 0; k < o.moving_trucks; ++k)
+    spawn(chance(rng, 0.5f) ? AgentKind::Truck : AgentKind::Van, -0.5f * (hw - 2.2f), 5.f, 9.f);
   for (int k = 0; k < o.cyclists; ++k) spawn(AgentKind::Cyclist, -(hw - 2.7f), 3.f, 6.f);
-  for (int k = 0; k < o.pedestrians; ++k) spawn(AgentKind::Pedestrian, (chance(rng, 0.5f) ? 1.f : -1.f) * (hw + 0.5f * sw), 0.9f, 1.6f);
+  for (int k = 0; k < o.pedestrians; ++k)
+    spawn(AgentKind::Pedestrian, (chance(rng, 0.5f) ? 1.f : -1.f) * (hw + 0.5f * sw), 0.9f, 1.6f);
 }
 
 /// The ground's undulation: 24 plane waves of random directions, wavelengths 1.5-20 m (a 1/f
@@ -248,7 +252,8 @@ void add_ground_waves(Town& town, std::uint64_t seed) {
   double power = 0;
   for (int k = 0; k < 24; ++k) {
     GroundWave w;
-    const float angle = uniform(rng, 0.f, 2.f * float(M_PI)), wavelength = std::exp(uniform(rng, std::log(1.5f), std::log(20.f)));
+    const float angle = uniform(rng, 0.f, 2.f * float(M_PI)),
+                wavelength = std::exp(uniform(rng, std::log(1.5f), std::log(20.f)));
     w.direction = {std::cos(angle), std::sin(angle)};
     w.wavenumber = 2.f * float(M_PI) / wavelength;
     w.phase = uniform(rng, 0.f, 2.f * float(M_PI));
@@ -263,7 +268,8 @@ void add_ground_waves(Town& town, std::uint64_t seed) {
 
 Town generate_town(const TownOptions& options, std::uint64_t seed) {
   if (options.blocks_x < 1 || options.blocks_y < 1) throw Error("town: at least one block in each direction");
-  if (options.block_min <= 2 * (options.road_half_width + options.sidewalk_width) || options.block_max < options.block_min) {
+  if (options.block_min <= 2 * (options.road_half_width + options.sidewalk_width) ||
+      options.block_max < options.block_min) {
     throw Error("town: blocks must be wider than two streets with their sidewalks");
   }
   Town town;

@@ -55,7 +55,8 @@ const std::vector<std::pair<int, int>>& authors_grid_edges() {
         if (r < 3) e.push_back({4 * r + c, 4 * (r + 1) + c});
       }
     // scipy 1.10's Delaunay triangulation of the grid points (column, row) chooses these diagonals.
-    const std::pair<int, int> diagonals[] = {{0, 5}, {2, 5}, {2, 7}, {4, 9}, {6, 9}, {7, 10}, {9, 12}, {9, 14}, {11, 14}};
+    const std::pair<int, int> diagonals[] = {{0, 5},  {2, 5},  {2, 7},  {4, 9},  {6, 9},
+                                             {7, 10}, {9, 12}, {9, 14}, {11, 14}};
     e.insert(e.end(), std::begin(diagonals), std::end(diagonals));
     return e;
   }();

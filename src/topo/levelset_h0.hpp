@@ -16,8 +16,8 @@
 namespace glidr::topo {
 
 struct LevelSetPair {
-  std::int32_t birth = 0;  // the vertex the component was born at (its maximum)
-  std::int32_t death = -1; // the vertex it died at; -1: the essential class, which never dies
+  std::int32_t birth = 0;   // the vertex the component was born at (its maximum)
+  std::int32_t death = -1;  // the vertex it died at; -1: the essential class, which never dies
 };
 
 /// H0 of the superlevel filtration of `values` [n] on `edges` (vertex pairs). One pair per

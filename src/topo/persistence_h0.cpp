@@ -116,7 +116,8 @@ H0Result persistence_h0(const float* points, int n, int dim, const std::vector<b
   std::vector<float> x(std::size_t(m) * std::size_t(dim));
   std::vector<double> mean(std::size_t(dim), 0.0);
   for (int i = 0; i < m; ++i)
-    for (int c = 0; c < dim; ++c) mean[std::size_t(c)] += points[std::size_t(kept[std::size_t(i)]) * std::size_t(dim) + std::size_t(c)];
+    for (int c = 0; c < dim; ++c)
+      mean[std::size_t(c)] += points[std::size_t(kept[std::size_t(i)]) * std::size_t(dim) + std::size_t(c)];
   for (auto& v : mean) v /= m;
   for (int i = 0; i < m; ++i)
     for (int c = 0; c < dim; ++c) {
@@ -129,7 +130,9 @@ H0Result persistence_h0(const float* points, int n, int dim, const std::vector<b
     // Coordinates by column, so that each row of distances is a loop over points that vectorises.
     std::vector<float> columns(x.size()), buffer(static_cast<std::size_t>(m));
     for (int i = 0; i < m; ++i)
-      for (int c = 0; c < dim; ++c) columns[std::size_t(c) * std::size_t(m) + std::size_t(i)] = x[std::size_t(i) * std::size_t(dim) + std::size_t(c)];
+      for (int c = 0; c < dim; ++c)
+        columns[std::size_t(c) * std::size_t(m) + std::size_t(i)] =
+            x[std::size_t(i) * std::size_t(dim) + std::size_t(c)];
     edges = prim(m, [&](int i) {
       float* __restrict out = buffer.data();
       std::fill_n(out, m, 0.f);
@@ -149,7 +152,8 @@ H0Result persistence_h0(const float* points, int n, int dim, const std::vector<b
     edges = prim(m, [&](int i) { return static_cast<const float*>(d2.get() + std::size_t(i) * std::size_t(m)); });
   }
   for (auto& e : edges) {
-    e.length = float(exact_distance(&x[std::size_t(e.a) * std::size_t(dim)], &x[std::size_t(e.b) * std::size_t(dim)], dim));
+    e.length =
+        float(exact_distance(&x[std::size_t(e.a) * std::size_t(dim)], &x[std::size_t(e.b) * std::size_t(dim)], dim));
     e.a = kept[std::size_t(e.a)];
     e.b = kept[std::size_t(e.b)];
   }

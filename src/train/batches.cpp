@@ -8,8 +8,12 @@ namespace glidr::train {
 
 Batch make_batch(const PairTensors& data, const torch::Tensor& index, float scale) {
   Batch b{data.dynamic_xyz.index_select(0, index) / scale,
-          {data.static_xyz.index_select(0, index) / scale, data.both_valid.index_select(0, index),
-           data.input_valid.index_select(0, index), {}, {}, data.static_valid.index_select(0, index)}};
+          {data.static_xyz.index_select(0, index) / scale,
+           data.both_valid.index_select(0, index),
+           data.input_valid.index_select(0, index),
+           {},
+           {},
+           data.static_valid.index_select(0, index)}};
   if (!data.target_h0.empty()) {
     const auto* i = index.data_ptr<std::int64_t>();
     for (std::int64_t k = 0; k < index.size(0); ++k) b.target.h0.push_back(&data.target_h0[std::size_t(i[k])]);
@@ -43,8 +47,8 @@ void LossSums::add(const LossMeans& m) {
 }
 
 LossMeans term_values(const model::LossTerms& t) {
-  return {t.total.item<double>(), t.l1, t.topo_out, t.topo_128, t.topo_512, t.return_bce, t.adversarial, t.topo_latent, t.contrastive,
-          t.discriminator};
+  return {t.total.item<double>(), t.l1,          t.topo_out,    t.topo_128,    t.topo_512,
+          t.return_bce,           t.adversarial, t.topo_latent, t.contrastive, t.discriminator};
 }
 
 LossMeans sum_over_ranks(const LossMeans& m, const model::Collective& group) {
@@ -74,13 +78,15 @@ void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t
   const auto spread = (torch::arange(frames, torch::kInt64) * train_set.frames()).div(frames, "floor");
   const int batches = int((frames + config.batch - 1) / config.batch);
   model::recalibrate_batchnorm(net, batches, [&](int t) {
-    const auto index = spread.slice(0, std::int64_t(t) * config.batch, std::min(frames, std::int64_t(t + 1) * config.batch));
+    const auto index =
+        spread.slice(0, std::int64_t(t) * config.batch, std::min(frames, std::int64_t(t + 1) * config.batch));
     const Batch b = rank_batch(train_set, index, config.net.scale, group);
     net.forward(b.input, b.target.input_valid);
   });
 }
 
-LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config, const model::Collective& group) {
+LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config,
+                  const model::Collective& group) {
   torch::NoGradGuard no_grad;
   net.module()->eval();
   LossSums sums;

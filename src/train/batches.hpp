@@ -51,6 +51,7 @@ void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t
 
 /// Mean loss terms over `data` in evaluation mode, in global batches of config.batch (each rank
 /// runs its part; the sums are the group's).
-LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config, const model::Collective& group = {});
+LossSums evaluate(model::Generator& net, const PairTensors& data, const TrainOptions& config,
+                  const model::Collective& group = {});
 
 }  // namespace glidr::train

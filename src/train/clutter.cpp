@@ -46,19 +46,21 @@ Structure draw(std::mt19937_64& rng, int width, double poles) {
 }  // namespace
 
 std::int64_t add_static_clutter(torch::Tensor& input, torch::Tensor& target, const torch::Tensor& input_valid,
-                                const torch::Tensor& target_valid, const torch::Tensor& frames, int epoch, float scale, int height,
-                                int width, const ClutterOptions& options) {
+                                const torch::Tensor& target_valid, const torch::Tensor& frames, int epoch, float scale,
+                                int height, int width, const ClutterOptions& options) {
   if (options.per_frame <= 0) return 0;
   const std::int64_t n = std::int64_t(height) * width;
   const std::int64_t batch = input.dim() == 3 ? input.size(0) : -1;
   const std::vector<std::int64_t> nodes{batch, n};
-  if (input.dim() != 3 || input.sizes() != target.sizes() || input.size(1) != n || input.size(2) != 3 || frames.numel() != batch ||
-      input_valid.sizes() != nodes || target_valid.sizes() != nodes || input.scalar_type() != torch::kFloat ||
-      target.scalar_type() != torch::kFloat || !input.is_contiguous() || !target.is_contiguous()) {
-    throw Error("static clutter: expected contiguous float [B, " + std::to_string(n) + ", 3] input and target, [B, " + std::to_string(n) +
-                "] masks and B frame indices");
+  if (input.dim() != 3 || input.sizes() != target.sizes() || input.size(1) != n || input.size(2) != 3 ||
+      frames.numel() != batch || input_valid.sizes() != nodes || target_valid.sizes() != nodes ||
+      input.scalar_type() != torch::kFloat || target.scalar_type() != torch::kFloat || !input.is_contiguous() ||
+      !target.is_contiguous()) {
+    throw Error("static clutter: expected contiguous float [B, " + std::to_string(n) + ", 3] input and target, [B, " +
+                std::to_string(n) + "] masks and B frame indices");
   }
-  const auto in_valid = input_valid.to(torch::kBool).contiguous(), out_valid = target_valid.to(torch::kBool).contiguous();
+  const auto in_valid = input_valid.to(torch::kBool).contiguous(),
+             out_valid = target_valid.to(torch::kBool).contiguous();
   const auto index = frames.to(torch::kInt64).contiguous();
   const auto* frame = index.data_ptr<std::int64_t>();
   std::int64_t changed = 0;

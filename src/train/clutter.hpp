@@ -38,7 +38,7 @@ struct ClutterOptions {
 /// say which pixels have a return, and stay as they are (a structure only moves returns closer).
 /// Returns how many rays were replaced (a ray that two structures cover counts twice).
 std::int64_t add_static_clutter(torch::Tensor& input, torch::Tensor& target, const torch::Tensor& input_valid,
-                                const torch::Tensor& target_valid, const torch::Tensor& frames, int epoch, float scale, int height,
-                                int width, const ClutterOptions& options);
+                                const torch::Tensor& target_valid, const torch::Tensor& frames, int epoch, float scale,
+                                int height, int width, const ClutterOptions& options);
 
 }  // namespace glidr::train

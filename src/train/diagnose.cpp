@@ -56,7 +56,8 @@ Diagnosis diagnose(const DiagnoseOptions& options) {
   TrainOptions config = TrainOptions::from_json(meta.config, options.checkpoint);
   if (!options.data.empty()) config.data = options.data;
   model::Generator net = model::load_generator(options.checkpoint);
-  const PairTensors val_set = load_pairs(split_dir(config.data, "val"), config.net.height, config.net.width, options.val_frames);
+  const PairTensors val_set =
+      load_pairs(split_dir(config.data, "val"), config.net.height, config.net.width, options.val_frames);
   // The topology terms play no part here: L1 (and the return head) only.
   config.loss.topology = model::Topology::None;
 
@@ -70,7 +71,8 @@ Diagnosis diagnose(const DiagnoseOptions& options) {
     const Batch b = make_batch(val_set, index, config.net.scale);
     const auto out = net.forward(b.input, b.target.input_valid);
     const auto keep = b.target.input_valid.to(torch::kBool);
-    for (const auto& [name, tensor] : {std::pair{"embedding_64", out.embedding_64}, {"embedding_128", out.embedding_128},
+    for (const auto& [name, tensor] : {std::pair{"embedding_64", out.embedding_64},
+                                       {"embedding_128", out.embedding_128},
                                        {"embedding_512", out.embedding_512}}) {
       if (!tensor.defined()) continue;
       const auto nodes = tensor.index({keep});  // [M, C]
@@ -81,7 +83,8 @@ Diagnosis diagnose(const DiagnoseOptions& options) {
   }
   const LossSums saved = evaluate(net, val_set, config);
   d.val_l1 = saved.means().l1;
-  const PairTensors train_set = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
+  const PairTensors train_set =
+      load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
   d.calibration_frames = std::min(options.calibration_frames, train_set.frames());  // calibrate() takes no more
   calibrate(net, train_set, options.calibration_frames, config);
   const LossSums calibrated = evaluate(net, val_set, config);
@@ -92,13 +95,17 @@ Diagnosis diagnose(const DiagnoseOptions& options) {
 nlohmann::json to_json(const Diagnosis& d) {
   nlohmann::json layers = nlohmann::json::array(), embeddings = nlohmann::json::array();
   for (const auto& b : d.batchnorm)
-    layers.push_back({{"layer", b.layer}, {"channels", b.channels}, {"scale_norm", b.scale_norm}, {"shift_norm", b.shift_norm}});
+    layers.push_back(
+        {{"layer", b.layer}, {"channels", b.channels}, {"scale_norm", b.scale_norm}, {"shift_norm", b.shift_norm}});
   for (const auto& e : d.embeddings)
-    embeddings.push_back({{"name", e.name}, {"channels", e.channels}, {"nodes", e.nodes}, {"effective_rank", e.effective_rank},
+    embeddings.push_back({{"name", e.name},
+                          {"channels", e.channels},
+                          {"nodes", e.nodes},
+                          {"effective_rank", e.effective_rank},
                           {"rms_spread", e.rms_spread}});
-  return {{"batchnorm", layers},           {"embeddings", embeddings},
-          {"val_l1", d.val_l1},            {"val_l1_calibrated", d.val_l1_calibrated},
-          {"val_frames", d.val_frames},    {"calibration_frames", d.calibration_frames}};
+  return {{"batchnorm", layers},        {"embeddings", embeddings},
+          {"val_l1", d.val_l1},         {"val_l1_calibrated", d.val_l1_calibrated},
+          {"val_frames", d.val_frames}, {"calibration_frames", d.calibration_frames}};
 }
 
 }  // namespace glidr::train

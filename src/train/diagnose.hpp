@@ -14,10 +14,10 @@ namespace glidr::train {
 
 struct DiagnoseOptions {
   std::filesystem::path checkpoint;
-  std::filesystem::path data;            // empty: the data set the model was trained on
-  std::int64_t val_frames = 150;         // validation frames for L1 (0: all)
-  std::int64_t calibration_frames = 256; // training frames for the BatchNorm recalibration
-  std::int64_t rank_frames = 16;         // validation frames whose nodes give the effective ranks
+  std::filesystem::path data;             // empty: the data set the model was trained on
+  std::int64_t val_frames = 150;          // validation frames for L1 (0: all)
+  std::int64_t calibration_frames = 256;  // training frames for the BatchNorm recalibration
+  std::int64_t rank_frames = 16;          // validation frames whose nodes give the effective ranks
   int threads = 0;
 };
 

@@ -30,12 +30,15 @@ int environment_int(const char* name, int lo, int hi, int fallback) {
   const char* end = text + std::strlen(text);
   const auto parsed = std::from_chars(text, end, value);
   if (*text == '\0' || parsed.ec != std::errc() || parsed.ptr != end || value < lo || value > hi) {
-    throw Error(std::string(name) + "='" + text + "' is not an integer in " + std::to_string(lo) + ".." + std::to_string(hi));
+    throw Error(std::string(name) + "='" + text + "' is not an integer in " + std::to_string(lo) + ".." +
+                std::to_string(hi));
   }
   return value;
 }
 
-bool is_loopback(const std::string& address) { return address == "localhost" || address.rfind("127.", 0) == 0 || address == "::1"; }
+bool is_loopback(const std::string& address) {
+  return address == "localhost" || address.rfind("127.", 0) == 0 || address == "::1";
+}
 
 }  // namespace
 
@@ -63,7 +66,8 @@ void forward_signal(int signal) {
 }
 
 std::string describe_exit(int status) {
-  if (WIFSIGNALED(status)) return "was killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  if (WIFSIGNALED(status))
+    return "was killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
   return "exited with status " + std::to_string(WEXITSTATUS(status));
 }
 
@@ -78,11 +82,14 @@ DistributedOptions distributed_from_environment() {
     throw Error("RANK=" + std::to_string(o.rank) + " is not below WORLD_SIZE=" + std::to_string(o.world_size));
   }
   if (o.world_size == 1) return o;
-  if (!std::getenv("RANK")) throw Error("WORLD_SIZE=" + std::to_string(o.world_size) + " needs RANK (this process's rank)");
+  if (!std::getenv("RANK"))
+    throw Error("WORLD_SIZE=" + std::to_string(o.world_size) + " needs RANK (this process's rank)");
   const char* address = std::getenv("MASTER_ADDR");
-  if (!address || !*address) throw Error("WORLD_SIZE=" + std::to_string(o.world_size) + " needs MASTER_ADDR (rank 0's host)");
+  if (!address || !*address)
+    throw Error("WORLD_SIZE=" + std::to_string(o.world_size) + " needs MASTER_ADDR (rank 0's host)");
   o.master_addr = address;
-  if (!std::getenv("MASTER_PORT")) throw Error("WORLD_SIZE=" + std::to_string(o.world_size) + " needs MASTER_PORT (rank 0's port)");
+  if (!std::getenv("MASTER_PORT"))
+    throw Error("WORLD_SIZE=" + std::to_string(o.world_size) + " needs MASTER_PORT (rank 0's port)");
   o.master_port = environment_int("MASTER_PORT", 1, 65535, 0);
   return o;
 }
@@ -105,7 +112,8 @@ std::shared_ptr<model::Collective> connect(const DistributedOptions& o) {
     store_options.timeout = o.timeout;
     store = c10::make_intrusive<c10d::TCPStore>(o.master_addr, store_options);
   } catch (const std::exception& e) {
-    throw Error(who + ": no rendezvous at the master " + master + " within " + seconds + ": " + model::collective_error_line(e));
+    throw Error(who + ": no rendezvous at the master " + master + " within " + seconds + ": " +
+                model::collective_error_line(e));
   }
   try {
     auto options = c10d::ProcessGroupGloo::Options::create(o.timeout);
@@ -117,7 +125,8 @@ std::shared_ptr<model::Collective> connect(const DistributedOptions& o) {
     else
       options->devices.push_back(c10d::ProcessGroupGloo::createDefaultDevice());
     options->threads = 1;  // the collectives are small and the cores are the ranks'
-    return std::make_shared<model::Collective>(c10::make_intrusive<c10d::ProcessGroupGloo>(store, o.rank, o.world_size, options));
+    return std::make_shared<model::Collective>(
+        c10::make_intrusive<c10d::ProcessGroupGloo>(store, o.rank, o.world_size, options));
   } catch (const std::exception& e) {
     throw Error(who + ": cannot form the Gloo group through " + master + ": " + model::collective_error_line(e));
   }
@@ -146,7 +155,8 @@ std::string launch_local(int nproc, const std::vector<std::string>& argv, std::c
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   g_children.assign(std::size_t(nproc), 0);
-  struct sigaction forward {}, old_int {}, old_term {};
+  struct sigaction forward {
+  }, old_int{}, old_term{};
   forward.sa_handler = forward_signal;
   ::sigaction(SIGINT, &forward, &old_int);
   ::sigaction(SIGTERM, &forward, &old_term);
@@ -188,7 +198,8 @@ std::string launch_local(int nproc, const std::vector<std::string>& argv, std::c
     if (std::chrono::steady_clock::now() > deadline) {
       for (int r = 0; r < nproc; ++r) {
         if (g_children[std::size_t(r)] == 0) continue;
-        std::fprintf(stderr, "train: rank %d did not stop within %.0f s of rank %d's failure: killed\n", r, grace.count() / 1000.0, failed_rank);
+        std::fprintf(stderr, "train: rank %d did not stop within %.0f s of rank %d's failure: killed\n", r,
+                     grace.count() / 1000.0, failed_rank);
         ::kill(g_children[std::size_t(r)], SIGKILL);
       }
       deadline = std::chrono::steady_clock::time_point::max();

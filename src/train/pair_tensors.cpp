@@ -27,13 +27,16 @@ PairTensors load_pairs(const std::filesystem::path& dir, int height, int width, 
     const auto pairs = data::load_pair_file(file, dataset.layout);
     if (pairs.height % height != 0 || pairs.width % width != 0) {
       fail(file.dynamic, "image " + std::to_string(pairs.height) + " x " + std::to_string(pairs.width) +
-                             " does not divide into the network's " + std::to_string(height) + " x " + std::to_string(width));
+                             " does not divide into the network's " + std::to_string(height) + " x " +
+                             std::to_string(width));
     }
     const int beam_stride = pairs.height / height, col_stride = pairs.width / width;
     const std::size_t plane = 3 * std::size_t(pairs.height) * std::size_t(pairs.width);
     for (int i = 0; i < pairs.count && (max_frames <= 0 || frames < max_frames); ++i, ++frames) {
-      for (auto [source, xyz, valid] : {std::tuple{&pairs.dynamic_xyz, &dynamic, &dynamic_valid}, {&pairs.static_xyz, &statics, &static_valid}}) {
-        const auto nodes = nodes_from_chw(source->data() + std::size_t(i) * plane, pairs.height, pairs.width, beam_stride, col_stride);
+      for (auto [source, xyz, valid] :
+           {std::tuple{&pairs.dynamic_xyz, &dynamic, &dynamic_valid}, {&pairs.static_xyz, &statics, &static_valid}}) {
+        const auto nodes =
+            nodes_from_chw(source->data() + std::size_t(i) * plane, pairs.height, pairs.width, beam_stride, col_stride);
         xyz->insert(xyz->end(), nodes.xyz.begin(), nodes.xyz.end());
         valid->insert(valid->end(), nodes.valid.begin(), nodes.valid.end());
       }
@@ -41,8 +44,12 @@ PairTensors load_pairs(const std::filesystem::path& dir, int height, int width, 
   }
   if (frames == 0) fail(dir, "split holds no frames");
   const std::int64_t n = std::int64_t(height) * width;
-  auto tensor = [&](std::vector<float>& xyz) { return torch::from_blob(xyz.data(), {frames, n, 3}, torch::kFloat32).clone(); };
-  auto mask = [&](std::vector<std::uint8_t>& v) { return torch::from_blob(v.data(), {frames, n}, torch::kUInt8).to(torch::kBool); };
+  auto tensor = [&](std::vector<float>& xyz) {
+    return torch::from_blob(xyz.data(), {frames, n, 3}, torch::kFloat32).clone();
+  };
+  auto mask = [&](std::vector<std::uint8_t>& v) {
+    return torch::from_blob(v.data(), {frames, n}, torch::kUInt8).to(torch::kBool);
+  };
   PairTensors out;
   out.height = height;
   out.width = width;

@@ -10,11 +10,11 @@
 namespace glidr::train {
 
 struct PairTensors {
-  torch::Tensor dynamic_xyz;  // [F, N, 3] metres, N = height * width, row-major pixels
-  torch::Tensor static_xyz;   // [F, N, 3] metres
-  torch::Tensor input_valid;  // [F, N] bool: a return in the dynamic scan (the network's nodes)
-  torch::Tensor static_valid; // [F, N] bool: a return in the static scan
-  torch::Tensor both_valid;   // [F, N] bool: a return in both scans (the loss's pixels)
+  torch::Tensor dynamic_xyz;   // [F, N, 3] metres, N = height * width, row-major pixels
+  torch::Tensor static_xyz;    // [F, N, 3] metres
+  torch::Tensor input_valid;   // [F, N] bool: a return in the dynamic scan (the network's nodes)
+  torch::Tensor static_valid;  // [F, N] bool: a return in the static scan
+  torch::Tensor both_valid;    // [F, N] bool: a return in both scans (the loss's pixels)
   /// The static scans' H0 over both_valid (node indices), for the `matched` topology loss; empty
   /// until compute_target_h0.
   std::vector<topo::H0Result> target_h0;

@@ -12,7 +12,8 @@ using nlohmann::json;
 
 /// Throws naming `source` unless every key of `recipe` is one of `defaults` at the same place
 /// (objects compared key by key; an array or a value takes any value of the same kind).
-void check_keys(const json& recipe, const json& defaults, const std::string& where, const std::filesystem::path& source) {
+void check_keys(const json& recipe, const json& defaults, const std::string& where,
+                const std::filesystem::path& source) {
   for (const auto& [key, value] : recipe.items()) {
     const std::string at = where + "/" + key;
     if (!defaults.contains(key)) fail(source, "a recipe key that training does not have: " + at);
@@ -46,7 +47,8 @@ Recipe read_recipe(const std::string& name_or_file) {
       throw Error("recipe '" + name_or_file + "' is not one of " + list + " (or a .json file)");
     }
   }
-  const std::filesystem::path path = file ? std::filesystem::path(name_or_file) : recipes_dir() / (name_or_file + ".json");
+  const std::filesystem::path path =
+      file ? std::filesystem::path(name_or_file) : recipes_dir() / (name_or_file + ".json");
   std::ifstream in(path);
   if (!in) fail_io(path, "cannot read the recipe");
   json j;
@@ -55,7 +57,8 @@ Recipe read_recipe(const std::string& name_or_file) {
   } catch (const json::exception& e) {
     fail(path, std::string("not a JSON recipe (") + e.what() + ")");
   }
-  if (!j.is_object() || !j.contains("train") || !j.at("train").is_object()) fail(path, "a recipe needs a \"train\" object");
+  if (!j.is_object() || !j.contains("train") || !j.at("train").is_object())
+    fail(path, "a recipe needs a \"train\" object");
   for (const auto& [key, value] : j.items())
     if (key != "train" && key != "about") fail(path, "a recipe has \"about\" and \"train\", not \"" + key + "\"");
   for (const char* key : {"data", "recipe", "world_size"})

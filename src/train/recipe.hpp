@@ -23,7 +23,7 @@ std::filesystem::path recipes_dir();
 std::vector<std::string> recipe_names();
 
 struct Recipe {
-  std::string name;    // a shipped recipe's name, or the file it was read from
+  std::string name;      // a shipped recipe's name, or the file it was read from
   nlohmann::json train;  // the options it sets, config.json's keys
 };
 

@@ -33,12 +33,16 @@ const std::vector<std::pair<std::string, Field>>& record_fields() {
 }  // namespace
 
 const std::vector<std::pair<const char*, LossMeans::Term>>& LossMeans::terms() {
-  static const std::vector<std::pair<const char*, Term>> list = {
-      {"total", &LossMeans::total},         {"l1", &LossMeans::l1},
-      {"topo_out", &LossMeans::topo_out},   {"topo_128", &LossMeans::topo_128},
-      {"topo_512", &LossMeans::topo_512},   {"return", &LossMeans::return_bce},
-      {"adversarial", &LossMeans::adversarial}, {"topo_latent", &LossMeans::topo_latent},
-      {"contrastive", &LossMeans::contrastive}, {"discriminator", &LossMeans::discriminator}};
+  static const std::vector<std::pair<const char*, Term>> list = {{"total", &LossMeans::total},
+                                                                 {"l1", &LossMeans::l1},
+                                                                 {"topo_out", &LossMeans::topo_out},
+                                                                 {"topo_128", &LossMeans::topo_128},
+                                                                 {"topo_512", &LossMeans::topo_512},
+                                                                 {"return", &LossMeans::return_bce},
+                                                                 {"adversarial", &LossMeans::adversarial},
+                                                                 {"topo_latent", &LossMeans::topo_latent},
+                                                                 {"contrastive", &LossMeans::contrastive},
+                                                                 {"discriminator", &LossMeans::discriminator}};
   return list;
 }
 
@@ -129,7 +133,8 @@ TrainOptions TrainOptions::from_json(const json& j, const std::filesystem::path&
     c.world_size = j.contains("world_size") ? int(bounded_int(j, "world_size", 1, 4096)) : 1;
     if (j.contains("stage_epochs")) {
       const auto& stages = j.at("stage_epochs");
-      if (!stages.is_array() || (!stages.empty() && stages.size() != 3)) throw Error("stage_epochs must list three stages");
+      if (!stages.is_array() || (!stages.empty() && stages.size() != 3))
+        throw Error("stage_epochs must list three stages");
       for (std::size_t i = 0; i < stages.size(); ++i) {
         const nlohmann::json one = {{"stage_epochs", stages[i]}};
         c.stage_epochs.push_back(int(bounded_int(one, "stage_epochs", 1, 1 << 20)));

@@ -53,8 +53,8 @@ struct TrainOptions {
 /// The loss terms of a pass, means over its batches (each unweighted but the total).
 struct LossMeans {
   double total = 0, l1 = 0, topo_out = 0, topo_128 = 0, topo_512 = 0, return_bce = 0;
-  double adversarial = 0;  // DSLR's discriminator terms
-  double topo_latent = 0;  // TopoAE's signature loss
+  double adversarial = 0;                     // DSLR's discriminator terms
+  double topo_latent = 0;                     // TopoAE's signature loss
   double contrastive = 0, discriminator = 0;  // MOVES' triplet term and discriminator loss
 
   /// Every term, by its losses.csv name (after train_ / val_), in column order.

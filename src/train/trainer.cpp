@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include "core/atomic_file.hpp"
-#include "core/math.hpp"
-#include "data/chart.hpp"
 #include "core/error.hpp"
+#include "core/math.hpp"
 #include "core/progress.hpp"
+#include "data/chart.hpp"
 #include "model/batchnorm.hpp"
 #include "model/checkpoint.hpp"
 #include "model/dslr.hpp"
@@ -68,7 +68,8 @@ void check_ranks_agree(model::Generator& net, const std::string& rng_state, cons
   }
   const auto [low, high] = group.min_max(torch::tensor({sum, absolute}, torch::kDouble), "weight check");
   const auto states = group.gather(rng_state, "data-order check");
-  const bool same_order = std::all_of(states.begin(), states.end(), [&](const std::string& s) { return s == states[0]; });
+  const bool same_order =
+      std::all_of(states.begin(), states.end(), [&](const std::string& s) { return s == states[0]; });
   if (!torch::equal(low, high) || !same_order) {
     throw Error("rank " + std::to_string(group.rank()) + ": the ranks' " + (same_order ? "weights" : "data orders") +
                 " differ after epoch " + std::to_string(epoch) + " (they must stay identical)");
@@ -90,10 +91,11 @@ std::unique_ptr<torch::optim::Adam> make_optimizer(model::Generator& net, const 
   if (stage == 0) {
     const auto groups = model::parameter_groups(net);
     std::vector<torch::optim::OptimizerParamGroup> adam_groups;
-    adam_groups.emplace_back(groups.decayed, std::make_unique<torch::optim::AdamOptions>(
-                                                 torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay)));
-    adam_groups.emplace_back(groups.batchnorm,
-                             std::make_unique<torch::optim::AdamOptions>(torch::optim::AdamOptions(config.lr).weight_decay(0)));
+    adam_groups.emplace_back(groups.decayed,
+                             std::make_unique<torch::optim::AdamOptions>(
+                                 torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay)));
+    adam_groups.emplace_back(groups.batchnorm, std::make_unique<torch::optim::AdamOptions>(
+                                                   torch::optim::AdamOptions(config.lr).weight_decay(0)));
     return std::make_unique<torch::optim::Adam>(std::move(adam_groups), torch::optim::AdamOptions(config.lr));
   }
   struct Settings {
@@ -113,8 +115,10 @@ std::unique_ptr<torch::optim::Adam> make_optimizer(model::Generator& net, const 
 /// of a batch) and have no GLiDR topology terms.
 void check_network_rules(TrainOptions& config, int world, bool resume) {
   if (model::decodes_a_code(config.net)) {
-    if (config.loss.topology != model::Topology::None) throw Error("train: --arch " + config.net.arch + " has no topology terms (--topo none)");
-    if (world > 1) throw Error("train: --arch " + config.net.arch + " trains in one process (its loss pairs the scans of a batch)");
+    if (config.loss.topology != model::Topology::None)
+      throw Error("train: --arch " + config.net.arch + " has no topology terms (--topo none)");
+    if (world > 1)
+      throw Error("train: --arch " + config.net.arch + " trains in one process (its loss pairs the scans of a batch)");
   }
   auto& stages = config.stage_epochs;
   if (config.net.arch != "dslr") {
@@ -130,8 +134,8 @@ void check_network_rules(TrainOptions& config, int world, bool resume) {
     stages[2] = config.epochs - stages[0] - stages[1];
   }
   if (stages[2] < 1) {
-    throw Error("train: --epochs " + std::to_string(config.epochs) + " leaves DSLR's stage 3 no epoch (stages 1 and 2 take " +
-                std::to_string(stages[0] + stages[1]) + ")");
+    throw Error("train: --epochs " + std::to_string(config.epochs) +
+                " leaves DSLR's stage 3 no epoch (stages 1 and 2 take " + std::to_string(stages[0] + stages[1]) + ")");
   }
 }
 
@@ -146,15 +150,17 @@ double cosine_lr(double lr, double min_lr, int epoch, int epochs) {
   return min_lr + 0.5 * (lr - min_lr) * (1 + std::cos(kPi * epoch / std::max(1, epochs)));
 }
 
-void auto_lambdas(model::Generator& net, const torch::Tensor& input, const model::LossTarget& target, model::LossOptions& loss,
-                  double fraction) {
+void auto_lambdas(model::Generator& net, const torch::Tensor& input, const model::LossTarget& target,
+                  model::LossOptions& loss, double fraction) {
   std::vector<torch::Tensor> saved;
   for (const auto& b : net.module()->buffers()) saved.push_back(b.clone());
   net.module()->train();
   const auto t = model::loss_tensors(net.forward(input, target.input_valid), target, loss);
   const auto parameters = net.module()->parameters();
   const double l1 = gradient_norm(t.l1, parameters);
-  for (auto [term, lambda] : {std::pair{&t.topo_out, &loss.lambda_out}, {&t.topo_128, &loss.lambda_128}, {&t.topo_512, &loss.lambda_512},
+  for (auto [term, lambda] : {std::pair{&t.topo_out, &loss.lambda_out},
+                              {&t.topo_128, &loss.lambda_128},
+                              {&t.topo_512, &loss.lambda_512},
                               {&t.topo_latent, &loss.lambda_latent}}) {
     if (!term->defined()) continue;
     const double g = gradient_norm(*term, parameters);
@@ -190,8 +196,8 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
   if (!config.init.empty() && config.net.arch != "glidr" && config.net.arch != "cnn")
     throw Error("train: --init is for --arch glidr and cnn (the others train in stages or pairs of networks)");
   if (config.batch % world != 0) {
-    throw Error("train: --batch " + std::to_string(config.batch) + " is the global batch and must divide by the world size " +
-                std::to_string(world));
+    throw Error("train: --batch " + std::to_string(config.batch) +
+                " is the global batch and must divide by the world size " + std::to_string(world));
   }
   config.world_size = world;
   check_network_rules(config, world, resume);
@@ -199,8 +205,10 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
   if (lead) run_folder.emplace(config.out);
   const model::ComputeThreads threads(config.threads);
 
-  PairTensors train_set = load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
-  PairTensors val_set = load_pairs(split_dir(config.data, "val"), config.net.height, config.net.width, config.max_val_frames);
+  PairTensors train_set =
+      load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
+  PairTensors val_set =
+      load_pairs(split_dir(config.data, "val"), config.net.height, config.net.width, config.max_val_frames);
   if (config.loss.topology == model::Topology::Matched) {  // the targets' diagrams, once per pair
     // Not the training frames' when clutter changes their targets: the loss computes those per batch.
     if (config.static_clutter <= 0) compute_target_h0(train_set, config.net.scale);
@@ -211,8 +219,8 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
   model::Generator net(config.net);
   int stage = config.stage_of(meta.epochs_done);  // DSLR's, else 0
   auto adam = make_optimizer(net, config, stage);
-  model::Dslr dslr(net.dslr());     // null but for --arch dslr
-  model::Moves moves(net.moves());  // null but for --arch moves
+  model::Dslr dslr(net.dslr());                                                    // null but for --arch dslr
+  model::Moves moves(net.moves());                                                 // null but for --arch moves
   auto critic = moves ? moves_adam(moves->discriminator->parameters()) : nullptr;  // MOVES' discriminator's own
   std::mt19937_64 rng(config.seed);
   TrainResult result;
@@ -222,7 +230,8 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     meta = model::load_checkpoint(last_path, net, same_stage ? adam.get() : nullptr, critic.get());
     if (net.dslr()) net.dslr()->begin_stage(stage);  // E_d from the loaded E_s when stage 3 begins now
     std::istringstream(meta.rng_state) >> rng;
-    for (const auto& r : meta.config.value("history", json::array())) result.history.push_back(EpochRecord::from_json(r));
+    for (const auto& r : meta.config.value("history", json::array()))
+      result.history.push_back(EpochRecord::from_json(r));
   } else {
     if (!config.init.empty()) {  // its weights, a fresh optimiser; the config names it by its absolute path
       (void)model::load_checkpoint(config.init, net, nullptr);
@@ -230,11 +239,14 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     }
     if (config.lambda_auto > 0) {
       // Every rank on the whole first batch, alone: the same weights everywhere, as one process's.
-      const Batch first = make_batch(train_set, torch::arange(std::min<std::int64_t>(config.batch, train_set.frames())), config.net.scale);
+      const Batch first = make_batch(train_set, torch::arange(std::min<std::int64_t>(config.batch, train_set.frames())),
+                                     config.net.scale);
       auto_lambdas(net, first.input, first.target, config.loss, config.lambda_auto);
       if (lead) {
-        std::fprintf(stderr, "train: --lambda-auto %g: lambda_out %.4g, lambda_128 %.4g, lambda_512 %.4g, lambda_latent %.4g\n",
-                     config.lambda_auto, config.loss.lambda_out, config.loss.lambda_128, config.loss.lambda_512, config.loss.lambda_latent);
+        std::fprintf(stderr,
+                     "train: --lambda-auto %g: lambda_out %.4g, lambda_128 %.4g, lambda_512 %.4g, lambda_latent %.4g\n",
+                     config.lambda_auto, config.loss.lambda_out, config.loss.lambda_128, config.loss.lambda_512,
+                     config.loss.lambda_latent);
       }
     }
   }
@@ -245,7 +257,8 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     run_folder->keep();
     write_text_atomically(config.out / "config.json", meta.config.dump(2) + "\n");
   }
-  const std::string rank_label = group->distributed() ? "rank " + std::to_string(group->rank()) + "/" + std::to_string(world) + " " : "";
+  const std::string rank_label =
+      group->distributed() ? "rank " + std::to_string(group->rank()) + "/" + std::to_string(world) + " " : "";
 
   const std::int64_t batches = (train_set.frames() + config.batch - 1) / config.batch;
   ClutterOptions clutter;  // --static-clutter (train/clutter.hpp)
@@ -262,7 +275,8 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     // DSLR's stages and MOVES keep their optimisers' constant rates (the released code has no schedule).
     const double lr = stage || moves ? static_cast<torch::optim::AdamOptions&>(adam->param_groups()[0].options()).lr()
                                      : cosine_lr(config.lr, config.min_lr, epoch, config.epochs);
-    for (auto& group_options : adam->param_groups()) static_cast<torch::optim::AdamOptions&>(group_options.options()).lr(lr);
+    for (auto& group_options : adam->param_groups())
+      static_cast<torch::optim::AdamOptions&>(group_options.options()).lr(lr);
     std::vector<std::int64_t> order(static_cast<std::size_t>(train_set.frames()));
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);  // the same permutation on every rank
@@ -270,15 +284,16 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
 
     net.module()->train();
     LossSums sums;
-    Progress progress(rank_label + "train epoch " + std::to_string(epoch + 1) + "/" + std::to_string(config.epochs), std::size_t(batches),
-                      "batches");
+    Progress progress(rank_label + "train epoch " + std::to_string(epoch + 1) + "/" + std::to_string(config.epochs),
+                      std::size_t(batches), "batches");
     const auto start = std::chrono::steady_clock::now();
     for (std::int64_t b = 0; b < batches; ++b) {
       const auto index = shuffled.slice(0, b * config.batch, std::min(train_set.frames(), (b + 1) * config.batch));
       Batch batch = rank_batch(train_set, index, config.net.scale, *group);
       if (clutter.per_frame > 0) {
-        add_static_clutter(batch.input, batch.target.xyz, batch.target.input_valid, batch.target.static_valid, rank_frames(index, *group),
-                           epoch, config.net.scale, config.net.height, config.net.width, clutter);
+        add_static_clutter(batch.input, batch.target.xyz, batch.target.input_valid, batch.target.static_valid,
+                           rank_frames(index, *group), epoch, config.net.scale, config.net.height, config.net.width,
+                           clutter);
       }
       double discriminator = 0;
       if (critic) {  // MOVES: a discriminator step, then the generator's
@@ -310,14 +325,16 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
       const LossMeans so_far = sums.means();
       char extra[200];
       if (moves)
-        std::snprintf(extra, sizeof extra, "loss %.4g (l1 %.4g, return %.3g, adversarial %.3g, triplet %.3g; discriminator %.3g)",
-                      so_far.total, so_far.l1, so_far.return_bce, so_far.adversarial, so_far.contrastive, so_far.discriminator);
+        std::snprintf(
+            extra, sizeof extra, "loss %.4g (l1 %.4g, return %.3g, adversarial %.3g, triplet %.3g; discriminator %.3g)",
+            so_far.total, so_far.l1, so_far.return_bce, so_far.adversarial, so_far.contrastive, so_far.discriminator);
       else if (stage)
-        std::snprintf(extra, sizeof extra, "stage %d loss %.4g (l1 %.4g, return %.3g, adversarial %.3g)", stage, so_far.total, so_far.l1,
-                      so_far.return_bce, so_far.adversarial);
+        std::snprintf(extra, sizeof extra, "stage %d loss %.4g (l1 %.4g, return %.3g, adversarial %.3g)", stage,
+                      so_far.total, so_far.l1, so_far.return_bce, so_far.adversarial);
       else
-        std::snprintf(extra, sizeof extra, "loss %.4g (l1 %.4g, topo %.3g/%.3g/%.3g/%.3g, return %.3g)", so_far.total, so_far.l1,
-                      so_far.topo_out, so_far.topo_128, so_far.topo_512, so_far.topo_latent, so_far.return_bce);
+        std::snprintf(extra, sizeof extra, "loss %.4g (l1 %.4g, topo %.3g/%.3g/%.3g/%.3g, return %.3g)", so_far.total,
+                      so_far.l1, so_far.topo_out, so_far.topo_128, so_far.topo_512, so_far.topo_latent,
+                      so_far.return_bce);
       progress.update(std::size_t(b + 1), extra);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -332,7 +349,8 @@ TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const 
     r.val = val.means();
     result.history.push_back(r);
     char summary[200];
-    std::snprintf(summary, sizeof summary, "train %.4g  val %.4g (l1 %.4g)  %.3g scans/s", r.train.total, r.val.total, r.val.l1, r.scans_per_s);
+    std::snprintf(summary, sizeof summary, "train %.4g  val %.4g (l1 %.4g)  %.3g scans/s", r.train.total, r.val.total,
+                  r.val.l1, r.scans_per_s);
     progress.finish(summary);
 
     json history = json::array();

@@ -47,7 +47,7 @@ double cosine_lr(double lr, double min_lr, int epoch, int epochs);
 /// --lambda-auto: each active topology weight of `loss` (lambda > 0; TopoAE's lambda_latent too) set to
 /// fraction * |grad L1| / |grad T| over the network's parameters on one batch, at the current
 /// weights. BatchNorm's running statistics are left as they were.
-void auto_lambdas(model::Generator& net, const torch::Tensor& input, const model::LossTarget& target, model::LossOptions& loss,
-                  double fraction);
+void auto_lambdas(model::Generator& net, const torch::Tensor& input, const model::LossTarget& target,
+                  model::LossOptions& loss, double fraction);
 
 }  // namespace glidr::train

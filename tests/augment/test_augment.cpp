@@ -108,7 +108,8 @@ TEST(AugmentRun, ReportsEachLabelledFramesMaskCounts) {
   ASSERT_EQ(j["mask"]["frames"], 3);
   ASSERT_EQ(j["mask"]["per_frame"].size(), 3u);
   std::int64_t tp = 0, fp = 0, fn = 0;
-  for (const auto& f : j["mask"]["per_frame"]) tp += f[0].get<std::int64_t>(), fp += f[1].get<std::int64_t>(), fn += f[2].get<std::int64_t>();
+  for (const auto& f : j["mask"]["per_frame"])
+    tp += f[0].get<std::int64_t>(), fp += f[1].get<std::int64_t>(), fn += f[2].get<std::int64_t>();
   EXPECT_EQ(tp, totals.quality.true_positive);
   EXPECT_EQ(fp, totals.quality.false_positive);
   EXPECT_EQ(fn, totals.quality.false_negative);
@@ -118,8 +119,11 @@ TEST(AugmentRun, ReportsEachLabelledFramesMaskCounts) {
     const std::string stem = "00000" + std::to_string(f);
     const auto written = data::read_labels(options.out / "labels" / (stem + ".label"));
     mask::MaskQuality expected;
-    expected.add(written, data::read_labels(test::kitti_sample() / "labels" / (stem + ".label"), (long long)written.size()));
-    EXPECT_EQ(j["mask"]["per_frame"][f], nlohmann::json({expected.true_positive, expected.false_positive, expected.false_negative})) << stem;
+    expected.add(written,
+                 data::read_labels(test::kitti_sample() / "labels" / (stem + ".label"), (long long)written.size()));
+    EXPECT_EQ(j["mask"]["per_frame"][f],
+              nlohmann::json({expected.true_positive, expected.false_positive, expected.false_negative}))
+        << stem;
   }
 }
 
@@ -174,7 +178,8 @@ Inference brute_force_median(const std::vector<Inference>& members) {
     }
     std::sort(ranges.begin(), ranges.end());
     const auto& chosen = members[ranges[(members.size() - 1) / 2].second];
-    out.xyz.insert(out.xyz.end(), chosen.xyz.begin() + 3 * std::ptrdiff_t(p), chosen.xyz.begin() + 3 * std::ptrdiff_t(p) + 3);
+    out.xyz.insert(out.xyz.end(), chosen.xyz.begin() + 3 * std::ptrdiff_t(p),
+                   chosen.xyz.begin() + 3 * std::ptrdiff_t(p) + 3);
     out.empty.push_back(chosen.empty[p]);
   }
   return out;
@@ -197,7 +202,7 @@ TEST(MedianOfMembers, IsTheBruteForceMedianAndForOddCountsTheMembersMajorityVote
       for (std::size_t p = 0; p < kNodes; ++p) m.empty.push_back(rng() % 5 == 0);
     }
     std::copy_n(members[count - 1].xyz.begin(), 3, members[0].xyz.begin());  // a tie at node 0 when count > 1
-    members[0].xyz[3] = std::numeric_limits<float>::quiet_NaN();  // node 1: a member's NaN ranks as empty
+    members[0].xyz[3] = std::numeric_limits<float>::quiet_NaN();             // node 1: a member's NaN ranks as empty
     members[0].empty[1] = 0;
     const auto combined = median_of_members(members);
     const auto expected = brute_force_median(members);
@@ -280,10 +285,16 @@ class ScopedEnv {
  public:
   ScopedEnv(const char* name, const char* value) : name_(name) {
     if (const char* old = std::getenv(name)) old_ = old;
-    if (value) ::setenv(name, value, 1); else ::unsetenv(name);
+    if (value)
+      ::setenv(name, value, 1);
+    else
+      ::unsetenv(name);
   }
   ~ScopedEnv() {
-    if (old_) ::setenv(name_, old_->c_str(), 1); else ::unsetenv(name_);
+    if (old_)
+      ::setenv(name_, old_->c_str(), 1);
+    else
+      ::unsetenv(name_);
   }
 
  private:
@@ -320,7 +331,8 @@ TEST(ShippedModels, EachHasItsRunNotesAndAugmentsTheRealScan) {
   int models = 0;
   for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(GLIDR_SOURCE_DIR) / "models")) {
     SCOPED_TRACE(entry.path().string());
-    for (const char* file : {"model.pt", "RUN.md", "losses.csv"}) EXPECT_TRUE(std::filesystem::exists(entry.path() / file)) << file;
+    for (const char* file : {"model.pt", "RUN.md", "losses.csv"})
+      EXPECT_TRUE(std::filesystem::exists(entry.path() / file)) << file;
     Augmenter augmenter(entry.path() / "model.pt", {});
     const auto a = augmenter.raw_scan(scan);
     EXPECT_EQ(a.mask.labels.size(), scan.size());

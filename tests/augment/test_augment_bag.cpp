@@ -25,7 +25,8 @@ namespace {
 std::vector<sensor_msgs::PointCloud2> clouds(const std::filesystem::path& bag_path, const std::string& topic) {
   rosbag::Bag bag(bag_path.string(), rosbag::bagmode::Read);
   std::vector<sensor_msgs::PointCloud2> out;
-  for (const auto& m : rosbag::View(bag, rosbag::TopicQuery(topic))) out.push_back(*m.instantiate<sensor_msgs::PointCloud2>());
+  for (const auto& m : rosbag::View(bag, rosbag::TopicQuery(topic)))
+    out.push_back(*m.instantiate<sensor_msgs::PointCloud2>());
   return out;
 }
 
@@ -33,7 +34,8 @@ std::filesystem::path real_frames_and_a_partial_scan(const test::TempDir& dir) {
   const auto source = data::open_sequence(test::kitti_frames());
   const auto seq = dir / "seq";
   std::filesystem::create_directories(seq / "velodyne");
-  for (std::size_t i = 0; i < 10; ++i) std::filesystem::copy_file(source.scans[i], seq / "velodyne" / source.scans[i].filename());
+  for (std::size_t i = 0; i < 10; ++i)
+    std::filesystem::copy_file(source.scans[i], seq / "velodyne" / source.scans[i].filename());
   Scan partial = data::read_bin(source.scans[10]);
   partial.resize(partial.size() * 6 / 10);  // a scan cut short: its first lasers only
   data::write_bin(seq / "velodyne" / "000010.bin", partial);
@@ -101,7 +103,8 @@ TEST(AugmentBag, ABagToAFolderHasItsStampsAndAFailedRunWritesNoBag) {
   options.in = dir / "bad.bag";
   options.out = dir / "out.bag";
   EXPECT_ERROR_MENTIONS(run(augmenter, options), "bad.bag message 5", "empty scan");
-  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) EXPECT_NE(entry.path().filename().string().rfind(".out.bag", 0), 0u);
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_NE(entry.path().filename().string().rfind(".out.bag", 0), 0u);
   EXPECT_FALSE(std::filesystem::exists(dir / "out.bag"));
   options.png = true;
   EXPECT_ERROR_MENTIONS(run(augmenter, options), "out.bag", "no png/");

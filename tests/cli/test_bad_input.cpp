@@ -30,7 +30,8 @@ std::string scan0() { return (test::kitti_sample() / "velodyne" / "000000.bin").
 std::map<std::string, std::uintmax_t> listing(const std::filesystem::path& folder) {
   std::map<std::string, std::uintmax_t> out;
   std::error_code ec;
-  for (auto it = std::filesystem::recursive_directory_iterator(folder, ec); it != std::filesystem::recursive_directory_iterator(); ++it)
+  for (auto it = std::filesystem::recursive_directory_iterator(folder, ec);
+       it != std::filesystem::recursive_directory_iterator(); ++it)
     out[std::filesystem::relative(it->path(), folder).string()] = it->is_regular_file() ? it->file_size() : 0;
   return out;
 }
@@ -73,13 +74,17 @@ struct BadInputs {
     for (const char* name : {"seq-labels", "seq-poses"}) {
       std::filesystem::create_directories(root / name / "velodyne");
       std::filesystem::create_directories(root / name / "labels");
-      for (int i = 0; i < 2; ++i) std::filesystem::copy_file(scan0(), root / name / "velodyne" / ("00000" + std::to_string(i) + ".bin"));
-      std::filesystem::copy_file(test::kitti_sample() / "labels" / "000000.label", root / name / "labels" / "000000.label");
+      for (int i = 0; i < 2; ++i)
+        std::filesystem::copy_file(scan0(), root / name / "velodyne" / ("00000" + std::to_string(i) + ".bin"));
+      std::filesystem::copy_file(test::kitti_sample() / "labels" / "000000.label",
+                                 root / name / "labels" / "000000.label");
     }
-    std::filesystem::copy_file(test::kitti_sample() / "labels" / "000001.label", root / "seq-poses" / "labels" / "000001.label");
+    std::filesystem::copy_file(test::kitti_sample() / "labels" / "000001.label",
+                               root / "seq-poses" / "labels" / "000001.label");
     test::write_bytes(root / "seq-poses" / "poses.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0.5 0 1 0\n");
     std::filesystem::create_directories(root / "pairs-root" / "sequences");
-    std::filesystem::copy(root / "seq-labels", root / "pairs-root" / "sequences" / "00", std::filesystem::copy_options::recursive);
+    std::filesystem::copy(root / "seq-labels", root / "pairs-root" / "sequences" / "00",
+                          std::filesystem::copy_options::recursive);
     std::filesystem::create_directories(root / "corrupt-run");
     test::write_bytes(root / "corrupt-run" / "last.pt", "PK\3\4 not really a zip");
     std::filesystem::create_directories(root / "empty-dir");
@@ -91,7 +96,8 @@ struct BadInputs {
                                           std::pair{"pairs-twice", std::vector<std::string>{"1", "01"}}}) {
       std::filesystem::create_directories(root / folder);
       for (const auto& number : numbers)
-        for (const char* prefix : {"d", "s"}) std::filesystem::copy_file(root / "good.npy", root / folder / (prefix + number + ".npy"));
+        for (const char* prefix : {"d", "s"})
+          std::filesystem::copy_file(root / "good.npy", root / folder / (prefix + number + ".npy"));
     }
   }
   std::string operator/(const std::string& name) const { return (root / name).string(); }
@@ -104,7 +110,8 @@ void make_pcd_and_bag_inputs(const std::filesystem::path& root) {
   const auto real = data::read_bin(scan0());
   data::write_pcd(root / "real.pcd", real);
   test::write_bytes(root / "truncated.pcd", slurp(root / "real.pcd").substr(0, 4000));
-  test::write_bytes(root / "corrupt.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nDATA binary_compressed\n" + std::string("\x05\0\0\0\x18\0\0\0", 8) +
+  test::write_bytes(root / "corrupt.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nDATA binary_compressed\n" +
+                                              std::string("\x05\0\0\0\x18\0\0\0", 8) +
                                               std::string("\x40\xff\0\0\0", 5));
   test::write_bytes(root / "text.bag", "not a bag at all\n");
   std::filesystem::create_directories(root / "seq-truncated-pcd" / "velodyne");
@@ -118,10 +125,10 @@ void make_pcd_and_bag_inputs(const std::filesystem::path& root) {
 }
 
 struct Case {
-  std::string what;    // the class of bad input
-  std::string args;    // the command line, with IN/ for the inputs and OUT/ for the output folder
+  std::string what;  // the class of bad input
+  std::string args;  // the command line, with IN/ for the inputs and OUT/ for the output folder
   int exit_code;
-  std::string names;   // what the one line must name
+  std::string names;  // what the one line must name
 };
 
 std::string expand(std::string text, const BadInputs& in, const std::filesystem::path& out) {
@@ -129,7 +136,8 @@ std::string expand(std::string text, const BadInputs& in, const std::filesystem:
   for (std::size_t at; (at = text.find("OUT/")) != std::string::npos;) text.replace(at, 4, out.string() + "/");
   for (std::size_t at; (at = text.find("MODEL")) != std::string::npos;) text.replace(at, 5, model_path());
   for (std::size_t at; (at = text.find("SCAN")) != std::string::npos;) text.replace(at, 4, scan0());
-  for (std::size_t at; (at = text.find("KITTI")) != std::string::npos;) text.replace(at, 5, test::kitti_sample().string());
+  for (std::size_t at; (at = text.find("KITTI")) != std::string::npos;)
+    text.replace(at, 5, test::kitti_sample().string());
   return text;
 }
 
@@ -145,7 +153,8 @@ void run_cases(const std::vector<Case>& cases, const std::function<void(const st
   for (const auto& c : cases) {
     // Leading VAR=VALUE words are the command's environment.
     std::string args = expand(c.args, in, out), environment;
-    for (std::size_t space; (space = args.find(' ')) != std::string::npos && args.substr(0, space).find('=') != std::string::npos;) {
+    for (std::size_t space;
+         (space = args.find(' ')) != std::string::npos && args.substr(0, space).find('=') != std::string::npos;) {
       environment += args.substr(0, space + 1);
       args.erase(0, space + 1);
     }
@@ -177,7 +186,8 @@ TEST(BadInput, ScanAndLabelFiles) {
       {"misaligned scan", "convert --in IN/misaligned.bin --out OUT/a.ply", 1, "misaligned.bin"},
       {"empty scan", "convert --in IN/empty.bin --out OUT/a.ply", 1, "empty.bin"},
       {"only NaN/Inf points", "convert --in IN/nonfinite.bin --out OUT/a.ply", 1, "nonfinite.bin"},
-      {"unwritable picture beside a writable image", "project --in SCAN --out OUT/ri.npy --png /proc/glidr-no/ri.png", 1, "ri.png"},
+      {"unwritable picture beside a writable image", "project --in SCAN --out OUT/ri.npy --png /proc/glidr-no/ri.png",
+       1, "ri.png"},
       {"an image too large to hold", "project --in SCAN --out OUT/ri.npy --width 2000000000", 2, "--height/--width"},
   });
 }
@@ -188,13 +198,15 @@ TEST(BadInput, PcdFilesAndBags) {
       {"truncated PCD", "convert --in IN/truncated.pcd --out OUT/a.bin", 1, "truncated.pcd"},
       {"corrupt compressed PCD", "convert --in IN/corrupt.pcd --out OUT/a.bin", 1, "corrupt.pcd"},
       {"empty scan to PCD", "convert --in IN/empty.bin --out OUT/a.pcd", 1, "empty.bin"},
-      {"truncated PCD in a sequence", "odometry --in IN/seq-truncated-pcd --out OUT/poses.txt", 1, "000000.pcd: PCD body is truncated"},
+      {"truncated PCD in a sequence", "odometry --in IN/seq-truncated-pcd --out OUT/poses.txt", 1,
+       "000000.pcd: PCD body is truncated"},
       {"--source for a bag", "odometry --in IN/real.bag --source static", 2, "--source"},
       {"not a bag", "convert --in IN/text.bag --out OUT/seq", 1, "text.bag: not a readable ROS bag"},
       {"truncated bag", "convert --in IN/cut.bag --out OUT/seq", 1, "cut.bag"},
       {"truncated bag", "odometry --in IN/cut.bag", 1, "cut.bag"},
       {"missing bag", "odometry --in IN/none.bag", 1, "none.bag"},
-      {"several PointCloud2 topics and no --topic", "odometry --in IN/two.bag", 1, "several sensor_msgs/PointCloud2 topics (/a, /b)"},
+      {"several PointCloud2 topics and no --topic", "odometry --in IN/two.bag", 1,
+       "several sensor_msgs/PointCloud2 topics (/a, /b)"},
       {"a topic not in the bag", "convert --in IN/two.bag --topic /c --out OUT/seq", 1, "no topic /c"},
       {"--topic for a folder", "odometry --in KITTI --topic /points", 2, "--topic"},
       {"--topic and --frame-id for scans", "convert --in SCAN --out OUT/a.ply --topic /points", 2, "--topic"},
@@ -204,17 +216,22 @@ TEST(BadInput, PcdFilesAndBags) {
       {"unwritable bag", "convert --in KITTI --out /proc/glidr-no/a.bag", 1, "a.bag"},
   };
 #ifdef GLIDR_HAS_TORCH
-  cases.insert(cases.end(), {
-      {"corrupt compressed PCD", "augment --model MODEL --in IN/corrupt.pcd --out OUT/a", 1, "corrupt.pcd: PCD compressed body is corrupt"},
-      {"--topic for a scan", "augment --model MODEL --in SCAN --out OUT/a --topic /points", 2, "--topic"},
-      {"a bag output with pictures", "augment --model MODEL --in IN/real.bag --out OUT/a.bag --png", 1, "a.bag: a bag holds no png/"},
-      {"range images to a bag", "augment --model MODEL --in IN/good.npy --out OUT/a.bag", 1, "not a bag"},
-      {"several PointCloud2 topics and no --topic", "augment --model MODEL --in IN/two.bag --out OUT/a.bag", 1, "two.bag"},
-      {"a topic not in the bag", "augment --model MODEL --in IN/two.bag --topic /c --out OUT/a", 1, "no topic /c"},
-      {"unwritable bag", "augment --model MODEL --in IN/real.bag --out /proc/glidr-no/a.bag", 1, "a.bag"},
-      {"unknown SLAM input", "ros --slam-points everything", 2, "--slam-points"},
-      {"negative master timeout", "ros --master-timeout -1", 2, "--master-timeout"},
-  });
+  cases.insert(
+      cases.end(),
+      {
+          {"corrupt compressed PCD", "augment --model MODEL --in IN/corrupt.pcd --out OUT/a", 1,
+           "corrupt.pcd: PCD compressed body is corrupt"},
+          {"--topic for a scan", "augment --model MODEL --in SCAN --out OUT/a --topic /points", 2, "--topic"},
+          {"a bag output with pictures", "augment --model MODEL --in IN/real.bag --out OUT/a.bag --png", 1,
+           "a.bag: a bag holds no png/"},
+          {"range images to a bag", "augment --model MODEL --in IN/good.npy --out OUT/a.bag", 1, "not a bag"},
+          {"several PointCloud2 topics and no --topic", "augment --model MODEL --in IN/two.bag --out OUT/a.bag", 1,
+           "two.bag"},
+          {"a topic not in the bag", "augment --model MODEL --in IN/two.bag --topic /c --out OUT/a", 1, "no topic /c"},
+          {"unwritable bag", "augment --model MODEL --in IN/real.bag --out /proc/glidr-no/a.bag", 1, "a.bag"},
+          {"unknown SLAM input", "ros --slam-points everything", 2, "--slam-points"},
+          {"negative master timeout", "ros --master-timeout -1", 2, "--master-timeout"},
+      });
 #endif
   run_cases(cases, make_pcd_and_bag_inputs);
 }
@@ -232,7 +249,8 @@ TEST(BadInput, ArraysAndSequences) {
       {"truncated poses", "odometry --in IN/seq-poses --out OUT/poses.txt", 1, "poses.txt"},
       {"unwritable output", "odometry --in KITTI --out /proc/glidr-no/p.txt", 1, "p.txt"},
       {"unwritable output", "simulate --preset town-tiny --frames 1 --sequences 1 --out /proc/glidr-no", 1, "glidr-no"},
-      {"a split the preset lacks", "simulate --preset town-tiny --split slam --out OUT/sim", 1, "no sequence of split 'slam'"},
+      {"a split the preset lacks", "simulate --preset town-tiny --split slam --out OUT/sim", 1,
+       "no sequence of split 'slam'"},
       {"unknown split", "simulate --preset town-tiny --split holdout --out OUT/sim", 2, "--split"},
       {"infinite range noise", "simulate --preset town-tiny --noise inf --out OUT/sim", 2, "range noise"},
       {"infinite range", "simulate --preset town-tiny --max-range inf --out OUT/sim", 2, "max range"},
@@ -244,8 +262,10 @@ TEST(BadInput, ArraysAndSequences) {
       {"no kernel", "odometry --in KITTI --out OUT/poses.txt --kernel-scale-factor 0", 2, "kernel_scale_factor"},
       {"a progress pace that is not a number", "GLIDR_PROGRESS_SECONDS=abc odometry --in KITTI --out OUT/poses.txt", 1,
        "GLIDR_PROGRESS_SECONDS='abc'"},
-      {"a negative progress pace", "GLIDR_PROGRESS_SECONDS=-1 odometry --in KITTI --out OUT/poses.txt", 1, "GLIDR_PROGRESS_SECONDS"},
-      {"a progress pace with junk", "GLIDR_PROGRESS_SECONDS=5x odometry --in KITTI --out OUT/poses.txt", 1, "GLIDR_PROGRESS_SECONDS"},
+      {"a negative progress pace", "GLIDR_PROGRESS_SECONDS=-1 odometry --in KITTI --out OUT/poses.txt", 1,
+       "GLIDR_PROGRESS_SECONDS"},
+      {"a progress pace with junk", "GLIDR_PROGRESS_SECONDS=5x odometry --in KITTI --out OUT/poses.txt", 1,
+       "GLIDR_PROGRESS_SECONDS"},
   });
 }
 
@@ -256,21 +276,29 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"truncated checkpoint", "augment --model IN/truncated.pt --in SCAN --out OUT/a", 1, "truncated.pt"},
       {"empty checkpoint", "augment --model IN/empty.pt --in SCAN --out OUT/a", 1, "empty.pt"},
       {"missing checkpoint", "augment --model IN/none.pt --in SCAN --out OUT/a", 1, "none.pt"},
-      {"ensemble member missing", "augment --model IN/ensemble-missing.json --in SCAN --out OUT/a", 1, "ensemble-missing.json"},
-      {"ensemble member corrupt", "augment --model IN/ensemble-corrupt.json --in SCAN --out OUT/a", 1, "ensemble-corrupt.json"},
-      {"ensemble manifest not JSON", "augment --model IN/ensemble-junk.json --in SCAN --out OUT/a", 1, "ensemble-junk.json"},
+      {"ensemble member missing", "augment --model IN/ensemble-missing.json --in SCAN --out OUT/a", 1,
+       "ensemble-missing.json"},
+      {"ensemble member corrupt", "augment --model IN/ensemble-corrupt.json --in SCAN --out OUT/a", 1,
+       "ensemble-corrupt.json"},
+      {"ensemble manifest not JSON", "augment --model IN/ensemble-junk.json --in SCAN --out OUT/a", 1,
+       "ensemble-junk.json"},
       {"truncated scan", "augment --model MODEL --in IN/truncated.bin --out OUT/a", 1, "truncated.bin"},
       {"empty scan", "augment --model MODEL --in IN/empty.bin --out OUT/a", 1, "empty.bin"},
       {"only NaN/Inf points", "augment --model MODEL --in IN/nonfinite.bin --out OUT/a", 1, "nonfinite.bin"},
-      {"a scan not stored laser by laser", "augment --model MODEL --in IN/reversed.bin --out OUT/a", 1, "reversed.bin: the scan's point order"},
-      {"a field of view for rows by laser", "augment --model MODEL --in SCAN --out OUT/a --fov-up 5 --fov-down -20", 2, "--fov-up"},
+      {"a scan not stored laser by laser", "augment --model MODEL --in IN/reversed.bin --out OUT/a", 1,
+       "reversed.bin: the scan's point order"},
+      {"a field of view for rows by laser", "augment --model MODEL --in SCAN --out OUT/a --fov-up 5 --fov-down -20", 2,
+       "--fov-up"},
       {"wrong image shape", "augment --model MODEL --in IN/shape.npy --out OUT/a", 1, "shape.npy"},
       {"wrong npy dtype", "augment --model MODEL --in IN/int32.npy --out OUT/a", 1, "int32.npy"},
       {"mismatched label count", "augment --model MODEL --in IN/seq-labels --out OUT/a", 1, "labels"},
       {"unwritable output", "augment --model MODEL --in SCAN --out /proc/glidr-no", 1, "glidr-no"},
-      {"unknown SLAM input", "augment --model MODEL --in SCAN --out OUT/a --slam-points everything", 2, "--slam-points"},
-      {"unknown mask support", "augment --model MODEL --in SCAN --out OUT/a --mask-support labels", 2, "--mask-support"},
-      {"unknown mask objects", "augment --model MODEL --in SCAN --out OUT/a --mask-objects majority", 2, "--mask-objects"},
+      {"unknown SLAM input", "augment --model MODEL --in SCAN --out OUT/a --slam-points everything", 2,
+       "--slam-points"},
+      {"unknown mask support", "augment --model MODEL --in SCAN --out OUT/a --mask-support labels", 2,
+       "--mask-support"},
+      {"unknown mask objects", "augment --model MODEL --in SCAN --out OUT/a --mask-objects majority", 2,
+       "--mask-objects"},
       {"a zero object voxel", "augment --model MODEL --in SCAN --out OUT/a --mask-voxel 0", 2, "--mask-voxel"},
       {"a NaN object voxel", "augment --model MODEL --in SCAN --out OUT/a --mask-voxel nan", 2, "--mask-voxel"},
       {"an object voxel of 50 m", "augment --model MODEL --in SCAN --out OUT/a --mask-voxel 50", 2, "--mask-voxel"},
@@ -278,70 +306,92 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"negative frame count", "augment --model MODEL --in SCAN --out OUT/a --max-frames -1", 2, "--max-frames"},
       {"infinite tau", "augment --model MODEL --in SCAN --out OUT/a --tau inf", 2, "--tau"},
       {"infinite tau", "eval --data IN/empty-dir --models g=MODEL --tau inf", 2, "--tau"},
-      {"a pair-file number beyond a long", "eval --data IN/pairs-long --models g=MODEL", 1, "d99999999999999999999.npy"},
+      {"a pair-file number beyond a long", "eval --data IN/pairs-long --models g=MODEL", 1,
+       "d99999999999999999999.npy"},
       {"two pair files of one number", "eval --data IN/pairs-twice --models g=MODEL", 1, "has the same number as"},
-      {"unwritable pictures", "slam-eval --data IN/empty-dir --sequences 00 --png /proc/glidr-no/png", 1, "glidr-no/png"},
+      {"unwritable pictures", "slam-eval --data IN/empty-dir --sequences 00 --png /proc/glidr-no/png", 1,
+       "glidr-no/png"},
       {"negative threads", "slam-eval --data IN/empty-dir --sequences 00 --threads -1", 2, "--threads"},
-      {"NaN kernel", "slam-eval --data IN/empty-dir --sequences 00 --kernel-scale-factor nan", 2, "--kernel-scale-factor"},
+      {"NaN kernel", "slam-eval --data IN/empty-dir --sequences 00 --kernel-scale-factor nan", 2,
+       "--kernel-scale-factor"},
       {"NaN learning rate", "train --data IN/empty-dir --out OUT/run --lr nan", 2, "lr must be"},
       {"negative weight decay", "train --data IN/empty-dir --out OUT/run --weight-decay -1", 2, "weight_decay must be"},
       {"no neighbours", "train --data IN/empty-dir --out OUT/run --k 0", 2, "k must be"},
-      {"an image wider than a checkpoint holds", "train --data IN/empty-dir --out OUT/run --width 100000", 2, "width must be"},
-      {"a stage of no epochs", "train --data IN/empty-dir --out OUT/run --arch dslr --epochs 4 --stage-epochs 0,1,3", 2, "stage_epochs must be"},
+      {"an image wider than a checkpoint holds", "train --data IN/empty-dir --out OUT/run --width 100000", 2,
+       "width must be"},
+      {"a stage of no epochs", "train --data IN/empty-dir --out OUT/run --arch dslr --epochs 4 --stage-epochs 0,1,3", 2,
+       "stage_epochs must be"},
       {"negative training frames", "train --data IN/empty-dir --out OUT/run --max-train -5", 2, "--max-train"},
       {"a progress pace that is not a number, checked before anything else",
        "GLIDR_PROGRESS_SECONDS=fast train --data IN/empty-dir --out OUT/run", 1, "GLIDR_PROGRESS_SECONDS='fast'"},
-      {"unknown SLAM input", "slam-eval --data IN/empty-dir --sequences 00 --slam-points masked,raw", 2, "--slam-points"},
+      {"unknown SLAM input", "slam-eval --data IN/empty-dir --sequences 00 --slam-points masked,raw", 2,
+       "--slam-points"},
       {"empty split", "eval --data IN/empty-dir --models g=MODEL", 1, "empty-dir"},
       {"corrupt checkpoint", "train --data IN/empty-dir --out IN/corrupt-run --resume", 1, "last.pt"},
       {"missing checkpoint", "train --data IN/empty-dir --out OUT/kept --resume", 1, "last.pt"},
       {"empty data set", "train --data IN/empty-dir --out OUT/run", 1, "empty-dir"},
       {"unknown topology loss", "train --data IN/empty-dir --out OUT/run --topo sparkle", 2, "--topo"},
-      {"unknown recipe", "train --data IN/empty-dir --out OUT/run --recipe sparkle", 2, "--recipe: recipe 'sparkle' is not one of"},
-      {"missing recipe file", "train --data IN/empty-dir --out OUT/run --recipe IN/absent.json", 2, "absent.json: cannot read the recipe"},
+      {"unknown recipe", "train --data IN/empty-dir --out OUT/run --recipe sparkle", 2,
+       "--recipe: recipe 'sparkle' is not one of"},
+      {"missing recipe file", "train --data IN/empty-dir --out OUT/run --recipe IN/absent.json", 2,
+       "absent.json: cannot read the recipe"},
       {"negative weight", "train --data IN/empty-dir --out OUT/run --lambda-out -1", 2, "--lambda-out"},
       {"non-finite weight", "train --data IN/empty-dir --out OUT/run --lambda-128 nan", 2, "--lambda-128"},
       {"non-finite weight", "train --data IN/empty-dir --out OUT/run --lambda-return inf", 2, "--lambda-return"},
-      {"--lambda-auto without topology", "train --data IN/empty-dir --out OUT/run --topo none --lambda-auto 0.1", 2, "--lambda-auto"},
-      {"--lambda-auto with every term off",
-       "train --data IN/empty-dir --out OUT/run --topo matched --lambda-out 0 --lambda-128 0 --lambda-512 0 --lambda-auto 0.1", 2,
+      {"--lambda-auto without topology", "train --data IN/empty-dir --out OUT/run --topo none --lambda-auto 0.1", 2,
        "--lambda-auto"},
+      {"--lambda-auto with every term off",
+       "train --data IN/empty-dir --out OUT/run --topo matched --lambda-out 0 --lambda-128 0 --lambda-512 0 "
+       "--lambda-auto 0.1",
+       2, "--lambda-auto"},
       {"negative calibration", "train --data IN/empty-dir --out OUT/run --bn-calibration -5", 2, "--bn-calibration"},
       {"DSLR with a learning rate", "train --data IN/empty-dir --out OUT/run --arch dslr --lr 0.01", 2, "--lr"},
       {"DSLR with a topology loss", "train --data IN/empty-dir --out OUT/run --arch dslr --topo paper", 2, "--topo"},
       {"DSLR with offsets", "train --data IN/empty-dir --out OUT/run --arch dslr --residual", 2, "--residual"},
-      {"stage epochs without DSLR", "train --data IN/empty-dir --out OUT/run --stage-epochs 1,1,1", 2, "--stage-epochs"},
-      {"two stage epochs", "train --data IN/empty-dir --out OUT/run --arch dslr --stage-epochs 1,1", 2, "--stage-epochs"},
-      {"stage epochs not summing to the run", "train --data IN/empty-dir --out OUT/run --arch dslr --epochs 4 --stage-epochs 1,1,1", 1,
-       "do not sum"},
+      {"stage epochs without DSLR", "train --data IN/empty-dir --out OUT/run --stage-epochs 1,1,1", 2,
+       "--stage-epochs"},
+      {"two stage epochs", "train --data IN/empty-dir --out OUT/run --arch dslr --stage-epochs 1,1", 2,
+       "--stage-epochs"},
+      {"stage epochs not summing to the run",
+       "train --data IN/empty-dir --out OUT/run --arch dslr --epochs 4 --stage-epochs 1,1,1", 1, "do not sum"},
       {"DSLR in a distributed run", "train --data IN/empty-dir --out OUT/run --arch dslr --nproc 2", 2, "--nproc"},
       {"MOVES with a learning rate", "train --data IN/empty-dir --out OUT/run --arch moves --lr 0.01", 2, "--lr"},
       {"MOVES with offsets", "train --data IN/empty-dir --out OUT/run --arch moves --residual", 2, "--residual"},
       {"MOVES in a distributed run", "train --data IN/empty-dir --out OUT/run --arch moves --nproc 2", 2, "--nproc"},
       {"TopoAE with offsets", "train --data IN/empty-dir --out OUT/run --arch topoae --residual", 2, "--residual"},
-      {"TopoAE with a GLiDR topology loss", "train --data IN/empty-dir --out OUT/run --arch topoae --topo matched", 2, "--topo"},
+      {"TopoAE with a GLiDR topology loss", "train --data IN/empty-dir --out OUT/run --arch topoae --topo matched", 2,
+       "--topo"},
       {"TopoAE in a distributed run", "train --data IN/empty-dir --out OUT/run --arch topoae --nproc 2", 2, "--nproc"},
-      {"negative latent weight", "train --data IN/empty-dir --out OUT/run --arch topoae --lambda-latent -1", 2, "--lambda-latent"},
-      {"--lambda-auto without the latent term", "train --data IN/empty-dir --out OUT/run --arch topoae --lambda-latent 0 --lambda-auto 1", 2,
-       "--lambda-auto"},
+      {"negative latent weight", "train --data IN/empty-dir --out OUT/run --arch topoae --lambda-latent -1", 2,
+       "--lambda-latent"},
+      {"--lambda-auto without the latent term",
+       "train --data IN/empty-dir --out OUT/run --arch topoae --lambda-latent 0 --lambda-auto 1", 2, "--lambda-auto"},
       {"no process", "train --data IN/empty-dir --out OUT/run --nproc 0", 2, "--nproc"},
       {"a batch the ranks cannot share", "train --data IN/empty-dir --out OUT/run --nproc 2 --batch 3", 2, "--batch"},
       {"a batch the ranks cannot share",
-       "WORLD_SIZE=2 RANK=0 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run --batch 3", 2, "--batch"},
+       "WORLD_SIZE=2 RANK=0 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run --batch 3",
+       2, "--batch"},
       {"no timeout", "train --data IN/empty-dir --out OUT/run --dist-timeout 0", 2, "--dist-timeout"},
       {"world size 0", "WORLD_SIZE=0 train --data IN/empty-dir --out OUT/run", 1, "WORLD_SIZE"},
       {"world size not a number", "WORLD_SIZE=two RANK=0 train --data IN/empty-dir --out OUT/run", 1, "WORLD_SIZE"},
-      {"rank beyond the world", "WORLD_SIZE=2 RANK=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1,
+      {"rank beyond the world",
+       "WORLD_SIZE=2 RANK=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1,
        "RANK=2"},
-      {"negative rank", "WORLD_SIZE=2 RANK=-1 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1, "RANK"},
-      {"no rank", "WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1, "RANK"},
+      {"negative rank",
+       "WORLD_SIZE=2 RANK=-1 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1,
+       "RANK"},
+      {"no rank", "WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1,
+       "RANK"},
       {"no master", "WORLD_SIZE=2 RANK=1 MASTER_PORT=29599 train --data IN/empty-dir --out OUT/run", 1, "MASTER_ADDR"},
-      {"master port out of range", "WORLD_SIZE=2 RANK=1 MASTER_ADDR=127.0.0.1 MASTER_PORT=70000 train --data IN/empty-dir --out OUT/run", 1,
+      {"master port out of range",
+       "WORLD_SIZE=2 RANK=1 MASTER_ADDR=127.0.0.1 MASTER_PORT=70000 train --data IN/empty-dir --out OUT/run", 1,
        "MASTER_PORT"},
       {"an unreachable master",
-       "WORLD_SIZE=2 RANK=1 MASTER_ADDR=127.0.0.1 MASTER_PORT=9 train --data IN/empty-dir --out OUT/run --dist-timeout 1", 1,
-       "127.0.0.1:9"},
-      {"torchrun's environment and --nproc", "WORLD_SIZE=2 RANK=0 train --data IN/empty-dir --out OUT/run --nproc 2", 1, "--nproc"},
+       "WORLD_SIZE=2 RANK=1 MASTER_ADDR=127.0.0.1 MASTER_PORT=9 train --data IN/empty-dir --out OUT/run --dist-timeout "
+       "1",
+       1, "127.0.0.1:9"},
+      {"torchrun's environment and --nproc", "WORLD_SIZE=2 RANK=0 train --data IN/empty-dir --out OUT/run --nproc 2", 1,
+       "--nproc"},
       {"corrupt checkpoint", "diagnose --model IN/corrupt.pt", 1, "corrupt.pt"},
       {"missing sequence", "slam-eval --data IN/empty-dir --sequences 00 --model MODEL", 1, "00"},
       {"unwritable output", "eval --data IN/empty-dir --models g=MODEL --json /proc/glidr-no/e.json", 1, "e.json"},
@@ -377,7 +427,9 @@ class SmallDisk {
     if (mounted_) ::umount2(path_.c_str(), MNT_DETACH);
   }
   const std::filesystem::path& path() const { return path_; }
-  std::string shell_prefix() const { return mounted_ ? "" : "trap '' XFSZ; ulimit -f " + std::to_string(bytes_ / 512) + "; "; }
+  std::string shell_prefix() const {
+    return mounted_ ? "" : "trap '' XFSZ; ulimit -f " + std::to_string(bytes_ / 512) + "; ";
+  }
 
  private:
   std::filesystem::path path_;
@@ -414,12 +466,14 @@ void expect_only_whole_files(const std::filesystem::path& folder) {
 TEST(FullDisk, SimulateFailsClearlyAndLeavesNoPartialFile) {
   TempDir dir;
   const SmallDisk disk(dir, 3 << 20);  // a few of the 2 MB scans
-  const auto run = test::run_glidr("simulate --preset town-tiny --sequences 1 --frames 4 --out " + (disk.path() / "sim").string(), dir,
-                                   disk.shell_prefix());
+  const auto run =
+      test::run_glidr("simulate --preset town-tiny --sequences 1 --frames 4 --out " + (disk.path() / "sim").string(),
+                      dir, disk.shell_prefix());
   EXPECT_EQ(run.exit_code, 1) << run.err;
   EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
   EXPECT_NE(run.err.find(disk.path().string()), std::string::npos) << run.err;
-  EXPECT_TRUE(run.err.find("No space") != std::string::npos || run.err.find("too large") != std::string::npos) << run.err;
+  EXPECT_TRUE(run.err.find("No space") != std::string::npos || run.err.find("too large") != std::string::npos)
+      << run.err;
   expect_only_whole_files(disk.path());
 }
 
@@ -427,8 +481,9 @@ TEST(FullDisk, SimulateFailsClearlyAndLeavesNoPartialFile) {
 TEST(FullDisk, AugmentFailsClearlyAndLeavesNoPartialFile) {
   TempDir dir;
   const SmallDisk disk(dir, 256 << 10);  // the 32 kB scan fits, its 500 kB of labels do not
-  const auto run = test::run_glidr("augment --model " + model_path() + " --in " + test::kitti_sample().string() + " --out " +
-                                       (disk.path() / "aug").string(), dir, disk.shell_prefix());
+  const auto run = test::run_glidr("augment --model " + model_path() + " --in " + test::kitti_sample().string() +
+                                       " --out " + (disk.path() / "aug").string(),
+                                   dir, disk.shell_prefix());
   EXPECT_EQ(run.exit_code, 1) << run.err;
   EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
   EXPECT_NE(run.err.find(disk.path().string()), std::string::npos) << run.err;

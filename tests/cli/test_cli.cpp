@@ -1,8 +1,8 @@
 // The glidr binary driven as a user would: outputs, exit codes and one-line errors.
 
 #include <cstdio>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
@@ -41,7 +41,8 @@ TEST(Cli, InfoReportsTheRealScan) {
 
 TEST(Cli, ProjectWritesDenseAndSparseImages) {
   TempDir dir;
-  auto run = glidr("project --in " + scan0() + " --out " + (dir / "ri.npy").string() + " --png " + (dir / "ri.png").string(), dir);
+  auto run = glidr(
+      "project --in " + scan0() + " --out " + (dir / "ri.npy").string() + " --png " + (dir / "ri.png").string(), dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   auto array = data::read_npy(dir / "ri.npy");
   EXPECT_EQ(array.dtype, data::DType::Float32);
@@ -65,14 +66,17 @@ TEST(Cli, ConvertRoundTripsThroughPlyAndNpy) {
 TEST(Cli, RealPcdFilesConvertAugmentAndMakeABag) {
   TempDir dir;
   const auto pcd = std::filesystem::path(GLIDR_SHARED_DIR) / "data" / "pcd-kitti-raw";
-  ASSERT_EQ(glidr("convert --in " + (pcd / "000000000.pcd").string() + " --out " + (dir / "a.bin").string(), dir).exit_code, 0);
+  ASSERT_EQ(
+      glidr("convert --in " + (pcd / "000000000.pcd").string() + " --out " + (dir / "a.bin").string(), dir).exit_code,
+      0);
   EXPECT_EQ(data::read_bin(dir / "a.bin").size(), 119978u);  // the header's count, not the file's trailing bytes
   ASSERT_EQ(glidr("convert --in " + (dir / "a.bin").string() + " --out " + (dir / "a.pcd").string(), dir).exit_code, 0);
   ASSERT_EQ(glidr("convert --in " + (dir / "a.pcd").string() + " --out " + (dir / "b.bin").string(), dir).exit_code, 0);
   EXPECT_EQ(data::read_bin(dir / "b.bin").size(), 119978u);
 #ifdef GLIDR_HAS_TORCH
   // The real PCL file as a user's scan: its points are stored laser by laser, as KITTI raw's.
-  const auto run = glidr("augment --in " + (pcd / "000000001.pcd").string() + " --out " + (dir / "out").string() + " --json", dir);
+  const auto run =
+      glidr("augment --in " + (pcd / "000000001.pcd").string() + " --out " + (dir / "out").string() + " --json", dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto j = nlohmann::json::parse(run.out);
   EXPECT_EQ(j["frames_by_elevation"], 0);
@@ -81,7 +85,8 @@ TEST(Cli, RealPcdFilesConvertAugmentAndMakeABag) {
   EXPECT_GT(j["points_out"].get<std::size_t>(), 1000u);
   // A folder of PCD files is a sequence, and becomes a bag.
   std::filesystem::create_directories(dir / "seq" / "velodyne");
-  for (const char* name : {"000000000.pcd", "000000001.pcd"}) std::filesystem::copy_file(pcd / name, dir / "seq" / "velodyne" / name);
+  for (const char* name : {"000000000.pcd", "000000001.pcd"})
+    std::filesystem::copy_file(pcd / name, dir / "seq" / "velodyne" / name);
   ASSERT_EQ(glidr("convert --in " + (dir / "seq").string() + " --out " + (dir / "pcd.bag").string(), dir).exit_code, 0);
   const auto odometry = glidr("odometry --in " + (dir / "pcd.bag").string() + " --json", dir);
   ASSERT_EQ(odometry.exit_code, 0) << odometry.err;
@@ -93,15 +98,20 @@ TEST(Cli, BadInputsFailWithOneLineNamingTheFile) {
   TempDir dir;
   test::write_bytes(dir / "cut.bin", std::string(33, '\1'));
   expect_one_line_error(glidr("info " + (dir / "cut.bin").string(), dir), 1, "cut.bin");
-  expect_one_line_error(glidr("project --in " + (dir / "missing.bin").string() + " --out " + (dir / "o.npy").string(), dir), 1,
-                        "missing.bin");
+  expect_one_line_error(
+      glidr("project --in " + (dir / "missing.bin").string() + " --out " + (dir / "o.npy").string(), dir), 1,
+      "missing.bin");
   data::write_labels(dir / "few.label", {1, 2, 3});
   expect_one_line_error(glidr("project --in " + scan0() + " --labels " + (dir / "few.label").string() + " --out " +
-                                  (dir / "o.npy").string(), dir),
+                                  (dir / "o.npy").string(),
+                              dir),
                         1, "few.label");
-  expect_one_line_error(glidr("project --in " + scan0() + " --out " + (dir / "no/such/o.npy").string(), dir), 1, "o.npy");
-  expect_one_line_error(glidr("project --in " + scan0() + " --sensor hdl32 --out " + (dir / "o.npy").string(), dir), 2, "hdl32");
-  expect_one_line_error(glidr("project --in " + scan0() + " --col-stride 0 --out " + (dir / "o.npy").string(), dir), 2, "stride");
+  expect_one_line_error(glidr("project --in " + scan0() + " --out " + (dir / "no/such/o.npy").string(), dir), 1,
+                        "o.npy");
+  expect_one_line_error(glidr("project --in " + scan0() + " --sensor hdl32 --out " + (dir / "o.npy").string(), dir), 2,
+                        "hdl32");
+  expect_one_line_error(glidr("project --in " + scan0() + " --col-stride 0 --out " + (dir / "o.npy").string(), dir), 2,
+                        "stride");
   expect_one_line_error(glidr("frobnicate", dir), 2, "unknown command 'frobnicate'");
   expect_one_line_error(glidr("", dir), 2, "subcommand");
   // Nothing was written by the failed runs: the folder holds only the test's own inputs.
@@ -119,7 +129,8 @@ TEST(Cli, SimulateWritesTheLayoutAndRefusesBadParameters) {
   EXPECT_TRUE(std::filesystem::exists(dir / "sim/sequences/00/static/labels/000001.label"));
   EXPECT_TRUE(std::filesystem::exists(dir / "sim/pairs/train/dynamic/0.npy"));
   expect_one_line_error(glidr("simulate --preset city --out " + (dir / "x").string(), dir), 2, "unknown preset 'city'");
-  expect_one_line_error(glidr("simulate --sensor custom:0:2:-20:1024 --out " + (dir / "x").string(), dir), 2, "at least one beam");
+  expect_one_line_error(glidr("simulate --sensor custom:0:2:-20:1024 --out " + (dir / "x").string(), dir), 2,
+                        "at least one beam");
   expect_one_line_error(glidr("simulate --max-range -5 --out " + (dir / "x").string(), dir), 2, "max range");
   expect_one_line_error(glidr("simulate --frames 2 --out /proc/glidr-cannot-write", dir), 1, "glidr-cannot-write");
   EXPECT_FALSE(std::filesystem::exists(dir / "x"));
@@ -136,28 +147,34 @@ TEST(Cli, PairsPrintOneJsonLinePerFrameAndFailClearly) {
   while (std::getline(lines, line)) {
     const auto j = nlohmann::json::parse(line);
     EXPECT_EQ(j["frame"], frames++);
-    for (const char* key : {"source_sector", "target_sector", "objects_moved", "points_moved", "points_occluded"}) EXPECT_TRUE(j.contains(key));
+    for (const char* key : {"source_sector", "target_sector", "objects_moved", "points_moved", "points_occluded"})
+      EXPECT_TRUE(j.contains(key));
   }
   EXPECT_EQ(frames, 3);
   expect_one_line_error(glidr("pairs --in " + root + " --sequence 05 --out " + (dir / "q").string(), dir), 1, "05");
-  expect_one_line_error(glidr("pairs --in " + root + " --sequence 00 --sectors 1 --out " + (dir / "q").string(), dir), 2, "sectors");
+  expect_one_line_error(glidr("pairs --in " + root + " --sequence 00 --sectors 1 --out " + (dir / "q").string(), dir),
+                        2, "sectors");
 }
 
 TEST(Cli, ProjectTakesACustomFieldOfView) {
   TempDir dir;
-  const auto run = glidr("project --in " + scan0() + " --fov-up 10 --fov-down -30 --height 32 --out " + (dir / "a.npy").string() + " --json", dir);
+  const auto run = glidr("project --in " + scan0() + " --fov-up 10 --fov-down -30 --height 32 --out " +
+                             (dir / "a.npy").string() + " --json",
+                         dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(nlohmann::json::parse(run.out)["outside_fov"], 0);  // the real scan spans +4 to -25 deg
   EXPECT_EQ(data::read_npy(dir / "a.npy").shape, (std::vector<std::size_t>{3, 32, 1024}));
-  expect_one_line_error(glidr("project --in " + scan0() + " --fov-up -30 --fov-down 10 --out " + (dir / "b.npy").string(), dir), 2,
-                        "fov");
+  expect_one_line_error(
+      glidr("project --in " + scan0() + " --fov-up -30 --fov-down 10 --out " + (dir / "b.npy").string(), dir), 2,
+      "fov");
 }
 
 TEST(Cli, NonFinitePointsAreDroppedAndCounted) {
   TempDir dir;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   data::write_bin(dir / "nan.bin", {{10, 0, 0, 0}, {nan, 1, 1, 0}, {5, 5, std::numeric_limits<float>::infinity(), 0}});
-  const auto run = glidr("project --in " + (dir / "nan.bin").string() + " --out " + (dir / "o.npy").string() + " --json", dir);
+  const auto run =
+      glidr("project --in " + (dir / "nan.bin").string() + " --out " + (dir / "o.npy").string() + " --json", dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(nlohmann::json::parse(run.out)["nonfinite"], 2);
   EXPECT_EQ(nlohmann::json::parse(glidr("info " + (dir / "nan.bin").string() + " --json", dir).out)["nonfinite"], 2);

@@ -101,7 +101,8 @@ void drop_timing(nlohmann::json& j) {
 
 /// `text` with every occurrence of `from` replaced by `to`.
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  for (std::size_t at = 0; (at = text.find(from, at)) != std::string::npos; at += to.size()) text.replace(at, from.size(), to);
+  for (std::size_t at = 0; (at = text.find(from, at)) != std::string::npos; at += to.size())
+    text.replace(at, from.size(), to);
   return text;
 }
 
@@ -161,30 +162,44 @@ TEST(Golden, EveryCommandsOutputOnTheDemoInputsIsUnchanged) {
       {"info-json", "info $K/velodyne/000000.bin --labels $K/labels/000000.label --json"},
       {"info-text", "info $K/velodyne/000000.bin --labels $K/labels/000000.label"},
       {"info-sequence", "info $K/../../../kitti-00-frames-0-49/sequences/00"},
-      {"project-dense", "project --in $K/velodyne/000000.bin --labels $K/labels/000000.label --out p/dense.npy --png p/dense.png --json"},
-      {"project-sparse", "project --in $K/velodyne/000000.bin --col-stride 8 --beam-stride 4 --out p/sparse.npy --png p/sparse.png"},
+      {"project-dense",
+       "project --in $K/velodyne/000000.bin --labels $K/labels/000000.label --out p/dense.npy --png p/dense.png "
+       "--json"},
+      {"project-sparse",
+       "project --in $K/velodyne/000000.bin --col-stride 8 --beam-stride 4 --out p/sparse.npy --png p/sparse.png"},
       {"convert-ply", "convert --in $K/velodyne/000001.bin --out p/scan.ply"},
       {"convert-bin", "convert --in p/dense.npy --out p/back.bin"},
       {"simulate", "simulate --preset town-tiny --out town --preview"},
       {"pairs", "pairs --in $R --sequence 00 --out pairs"},
       {"odometry", "odometry --in $K --out odo/poses.txt --png odo/traj.png --json"},
       {"odometry-sparse", "odometry --in $K --beam-stride 4 --json"},
-      {"train", "train --data town --out run --epochs 1 --max-train 8 --max-val 4 --threads 2 --seed 1 --residual --no-return-head --json"},
-      {"eval", "eval --data town --split test --models tiny=run/last.pt --with-target --per-scan --threads 2 --json e/eval.json"},
-      {"eval-authors", "eval --data town --split test --models tiny=run/last.pt --variant authors-code --max-frames 8 --threads 2"},
-      {"augment-town", "augment --model run/last.pt --in town/sequences/02 --sensor sim-hdl64 --max-frames 4 --out a-town --png --threads 2 --json"},
+      {"train",
+       "train --data town --out run --epochs 1 --max-train 8 --max-val 4 --threads 2 --seed 1 --residual "
+       "--no-return-head --json"},
+      {"eval",
+       "eval --data town --split test --models tiny=run/last.pt --with-target --per-scan --threads 2 --json "
+       "e/eval.json"},
+      {"eval-authors",
+       "eval --data town --split test --models tiny=run/last.pt --variant authors-code --max-frames 8 --threads 2"},
+      {"augment-town",
+       "augment --model run/last.pt --in town/sequences/02 --sensor sim-hdl64 --max-frames 4 --out a-town --png "
+       "--threads 2 --json"},
       {"augment-kitti", "augment --model run/last.pt --in $K --out a-kitti --png --ply --npy --threads 2 --json"},
       {"augment-npy", "augment --model run/last.pt --in p/dense.npy --out a-npy --threads 2 --json"},
-      {"slam-eval", "slam-eval --data town --sequences 02 --model tiny=run/last.pt --max-frames 12 --png s --json s/slam.json"},
-      {"diagnose", "diagnose --model run/last.pt --val-frames 4 --calibration-frames 8 --rank-frames 2 --threads 2 --json"},
+      {"slam-eval",
+       "slam-eval --data town --sequences 02 --model tiny=run/last.pt --max-frames 12 --png s --json s/slam.json"},
+      {"diagnose",
+       "diagnose --model run/last.pt --val-frames 4 --calibration-frames 8 --rank-frames 2 --threads 2 --json"},
   };
   for (const char* folder : {"p", "odo", "e", "s"}) std::filesystem::create_directories(dir / folder);
   std::map<std::string, std::uint64_t> digests;
   for (const auto& [name, args] : commands) {
     std::string line = args;
-    for (const auto& [from, to] : {std::pair{std::string("$K"), kitti.string()}, {std::string("$R"), kitti_root.string()}})
+    for (const auto& [from, to] :
+         {std::pair{std::string("$K"), kitti.string()}, {std::string("$R"), kitti_root.string()}})
       line = replaced(line, from, to);
-    const std::string command = "cd " + dir.path().string() + " && " + binary + " " + line + " 2>" + (dir / ".stderr").string();
+    const std::string command =
+        "cd " + dir.path().string() + " && " + binary + " " + line + " 2>" + (dir / ".stderr").string();
     std::FILE* pipe = ::popen(command.c_str(), "r");
     std::string out;
     char buffer[4096];
@@ -197,7 +212,8 @@ TEST(Golden, EveryCommandsOutputOnTheDemoInputsIsUnchanged) {
     if (!entry.is_regular_file()) continue;
     const auto relative = std::filesystem::relative(entry.path(), dir.path()).string();
     const auto ext = entry.path().extension().string();
-    if (relative == ".stderr" || ext == ".pt") continue;  // checkpoints hold their training times; their outputs are compared
+    if (relative == ".stderr" || ext == ".pt")
+      continue;  // checkpoints hold their training times; their outputs are compared
     const auto bytes = slurp(entry.path());
     digests[relative] = fnv1a(is_text(entry.path()) ? normalised(bytes, relative) : bytes);
   }
@@ -213,12 +229,14 @@ TEST(Golden, EveryCommandsOutputOnTheDemoInputsIsUnchanged) {
     std::ostringstream portable, specific;
     for (const auto& [name, digest] : digests) {
       const auto kind = expected.machine_specific.find(name);
-      (kind != expected.machine_specific.end() && kind->second ? specific : portable) << hex(digest) << "  " << name << "\n";
+      (kind != expected.machine_specific.end() && kind->second ? specific : portable)
+          << hex(digest) << "  " << name << "\n";
     }
-    std::ofstream(record) << "# Portable digests: compared on every machine.\n"
-                          << portable.str() << "# machine: " << machine << "\n"
-                          << "# Outputs whose bits differ between machines: compared on this machine's fingerprint only.\n"
-                          << specific.str();
+    std::ofstream(record)
+        << "# Portable digests: compared on every machine.\n"
+        << portable.str() << "# machine: " << machine << "\n"
+        << "# Outputs whose bits differ between machines: compared on this machine's fingerprint only.\n"
+        << specific.str();
     GTEST_SKIP() << "recorded " << digests.size() << " digests in " << record;
   }
   ASSERT_FALSE(expected.digests.empty()) << golden << " holds no digest";
@@ -235,11 +253,13 @@ TEST(Golden, EveryCommandsOutputOnTheDemoInputsIsUnchanged) {
       ++skipped;
     }
   }
-  for (const auto& [name, digest] : expected.digests) EXPECT_TRUE(digests.count(name)) << "output no longer written: " << name;
+  for (const auto& [name, digest] : expected.digests)
+    EXPECT_TRUE(digests.count(name)) << "output no longer written: " << name;
   EXPECT_GT(compared, 0);
   if (skipped) {
-    std::cerr << "golden: " << compared << " digests compared; " << skipped << " machine-specific ones were recorded on CPU "
-              << expected.machine << ", not this one (" << machine << ")\n";
+    std::cerr << "golden: " << compared << " digests compared; " << skipped
+              << " machine-specific ones were recorded on CPU " << expected.machine << ", not this one (" << machine
+              << ")\n";
   }
 }
 

@@ -61,7 +61,8 @@ TEST(Cli, OdometryTakesTheKernelScale) {
   ASSERT_EQ(poses[0].size(), 30u);
   ASSERT_EQ(poses[1].size(), 30u);
   double largest = 0;
-  for (std::size_t i = 0; i < poses[0].size(); ++i) largest = std::max(largest, (poses[0][i] - poses[1][i]).cwiseAbs().maxCoeff());
+  for (std::size_t i = 0; i < poses[0].size(); ++i)
+    largest = std::max(largest, (poses[0][i] - poses[1][i]).cwiseAbs().maxCoeff());
   EXPECT_GT(largest, 1e-4);
 }
 
@@ -69,19 +70,23 @@ TEST(Cli, APartialScanIsRegisteredByElevationAndTheRunGoesOn) {
   TempDir dir;
   std::filesystem::create_directories(dir / "seq" / "velodyne");
   const auto frames = test::kitti_frames() / "velodyne";
-  for (const char* name : {"000000.bin", "000001.bin"}) std::filesystem::copy_file(frames / name, dir / "seq" / "velodyne" / name);
+  for (const char* name : {"000000.bin", "000001.bin"})
+    std::filesystem::copy_file(frames / name, dir / "seq" / "velodyne" / name);
   Scan partial = data::read_bin(frames / "000002.bin");
   partial.resize(partial.size() * 6 / 10);  // its first lasers only
   data::write_bin(dir / "seq" / "velodyne" / "000002.bin", partial);
   std::vector<std::string> commands = {"odometry --json --beam-stride 4 --col-stride 8 --sensor hdl64-rings --in "};
 #ifdef GLIDR_HAS_TORCH
-  commands.push_back("slam-eval --judge-from 0 --deskew off --kitti ");  // no poses: the dense odometry is the reference
+  commands.push_back(
+      "slam-eval --judge-from 0 --deskew off --kitti ");  // no poses: the dense odometry is the reference
 #endif
   for (const auto& command : commands) {
     const auto run = glidr(command + (dir / "seq").string(), dir);
     EXPECT_EQ(run.exit_code, 0) << command << run.err;
-    EXPECT_NE(run.err.find("000002.bin: projected by elevation (the scan's point order gives"), std::string::npos) << command << run.err;
-    EXPECT_EQ(run.err.find("000001.bin: projected"), std::string::npos) << command << run.err;  // whole scans keep their lasers
+    EXPECT_NE(run.err.find("000002.bin: projected by elevation (the scan's point order gives"), std::string::npos)
+        << command << run.err;
+    EXPECT_EQ(run.err.find("000001.bin: projected"), std::string::npos)
+        << command << run.err;  // whole scans keep their lasers
   }
 }
 

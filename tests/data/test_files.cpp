@@ -37,7 +37,8 @@ TEST(AtomicFile, UncommittedWritesLeaveNothingBehind) {
 
 TEST(AtomicFile, UnwritableTargetsFailNamingThePath) {
   TempDir dir;
-  EXPECT_ERROR_MENTIONS(write_text_atomically(dir / "no/such/dir/x.txt", "x"), "x.txt", "output directory does not exist");
+  EXPECT_ERROR_MENTIONS(write_text_atomically(dir / "no/such/dir/x.txt", "x"), "x.txt",
+                        "output directory does not exist");
   EXPECT_ERROR_MENTIONS(read_file(dir / "absent.txt"), "absent.txt", "no such file");
   std::filesystem::create_directories(dir / "locked");
   ::chmod((dir / "locked").c_str(), 0500);
@@ -53,8 +54,9 @@ TEST(AtomicFile, StaleTemporariesOfDeadProcessesAreRemoved) {
   if (child == 0) ::_exit(0);
   ::waitpid(child, nullptr, 0);  // now a pid no process holds
   const std::string dead = std::to_string(child), self = std::to_string(::getpid());
-  for (const std::string& name : std::vector<std::string>{".last.pt.tmp-" + dead + "-3", ".keep.tmp-" + self + "-0", ".init.tmp-1-0",
-                                                          "plain.tmp-" + dead + "-0", ".odd.tmp-x-0", "last.pt"})
+  for (const std::string& name :
+       std::vector<std::string>{".last.pt.tmp-" + dead + "-3", ".keep.tmp-" + self + "-0", ".init.tmp-1-0",
+                                "plain.tmp-" + dead + "-0", ".odd.tmp-x-0", "last.pt"})
     test::write_bytes(dir / name, "x");
   EXPECT_EQ(remove_stale_temporaries(dir.path()), 1);
   EXPECT_FALSE(std::filesystem::exists(dir / (".last.pt.tmp-" + dead + "-3")));
@@ -81,7 +83,8 @@ TEST(Ply, RoundTripsPointsWithLabelsAndColours) {
   const std::vector<std::uint32_t> one_label = {1};
   EXPECT_ERROR_MENTIONS(write_ply(dir / "b.ply", points, {&one_label, nullptr, true}), "labels do not match");
   // Found by fuzz_ply: x as the last property made the reader copy y and z from past the vertex.
-  write_text_atomically(dir / "x-last.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nend_header\nabcd");
+  write_text_atomically(dir / "x-last.ply",
+                        "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nend_header\nabcd");
   EXPECT_ERROR_MENTIONS(read_ply(dir / "x-last.ply"), "x-last.ply", "consecutive float x, y, z");
 }
 

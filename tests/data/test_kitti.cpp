@@ -18,7 +18,8 @@ using test::TempDir;
 
 TEST(Kitti, BinRoundTripIsByteExact) {
   TempDir dir;
-  Scan scan = {{1.f, 2.f, 3.f, 0.5f}, {-4.f, 5.5f, -6.f, 0.f}, {std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f, 1.f}};
+  Scan scan = {
+      {1.f, 2.f, 3.f, 0.5f}, {-4.f, 5.5f, -6.f, 0.f}, {std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f, 1.f}};
   write_bin(dir / "a.bin", scan);
   EXPECT_EQ(std::filesystem::file_size(dir / "a.bin"), 48u);
   const Scan back = read_bin(dir / "a.bin");
@@ -125,9 +126,9 @@ TEST(Kitti, RealFrameZeroLabelHistogramMatchesSourceMd) {
   const auto labels = read_labels(test::kitti_sample() / "labels" / "000000.label");
   std::map<int, int> histogram;
   for (auto label : labels) ++histogram[semantic_id(label)];
-  const std::map<int, int> expected = {{0, 2184},   {1, 4},      {10, 4234}, {40, 34228}, {44, 3268}, {48, 26360},
-                                       {50, 18268}, {51, 370},   {52, 1471}, {60, 1053},  {70, 27123}, {71, 1192},
-                                       {72, 2964},  {80, 532},   {81, 102},  {99, 1227},  {255, 88}};
+  const std::map<int, int> expected = {{0, 2184},   {1, 4},    {10, 4234}, {40, 34228}, {44, 3268},  {48, 26360},
+                                       {50, 18268}, {51, 370}, {52, 1471}, {60, 1053},  {70, 27123}, {71, 1192},
+                                       {72, 2964},  {80, 532}, {81, 102},  {99, 1227},  {255, 88}};
   EXPECT_EQ(histogram, expected);
 }
 

@@ -67,9 +67,11 @@ TEST(Npy, ReadsVersion2HeadersAndEveryDtype) {
   EXPECT_EQ(a.to_float32(), (std::vector<float>{1, 2, 3, 255}));
   EXPECT_EQ(a.shape_string(), "(4,)");
 
-  test::write_bytes(dir / "d.npy", npy_v1("{'descr': '<f8', 'fortran_order': False, 'shape': (2,), }", raw<double>({0.5, -2.0})));
+  test::write_bytes(dir / "d.npy",
+                    npy_v1("{'descr': '<f8', 'fortran_order': False, 'shape': (2,), }", raw<double>({0.5, -2.0})));
   EXPECT_EQ(read_npy(dir / "d.npy").to_float32(), (std::vector<float>{0.5f, -2.f}));
-  test::write_bytes(dir / "u.npy", npy_v1("{'descr': '<u4', 'fortran_order': False, 'shape': (1,), }", raw<std::uint32_t>({4000000000u})));
+  test::write_bytes(dir / "u.npy", npy_v1("{'descr': '<u4', 'fortran_order': False, 'shape': (1,), }",
+                                          raw<std::uint32_t>({4000000000u})));
   EXPECT_EQ(read_npy(dir / "u.npy").dtype, DType::UInt32);
 }
 
@@ -104,9 +106,11 @@ TEST(Npy, RefusesBadFilesNamingThemAndTheProblem) {
   EXPECT_ERROR_MENTIONS(read_npy(dir / "magic.npy"), "magic.npy", "bad magic");
   test::write_bytes(dir / "be.npy", npy_v1("{'descr': '>f4', 'fortran_order': False, 'shape': (1,), }", "abcd"));
   EXPECT_ERROR_MENTIONS(read_npy(dir / "be.npy"), "be.npy", "unsupported npy dtype '>f4'");
-  test::write_bytes(dir / "i8.npy", npy_v1("{'descr': '<i8', 'fortran_order': False, 'shape': (1,), }", std::string(8, '\0')));
+  test::write_bytes(dir / "i8.npy",
+                    npy_v1("{'descr': '<i8', 'fortran_order': False, 'shape': (1,), }", std::string(8, '\0')));
   EXPECT_ERROR_MENTIONS(read_npy(dir / "i8.npy"), "unsupported npy dtype '<i8'");
-  test::write_bytes(dir / "short.npy", npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (3,), }", raw<float>({1, 2})));
+  test::write_bytes(dir / "short.npy",
+                    npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (3,), }", raw<float>({1, 2})));
   EXPECT_ERROR_MENTIONS(read_npy(dir / "short.npy"), "short.npy", "8 bytes", "needs 12");
   test::write_bytes(dir / "shape.npy", npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (3, x), }", ""));
   EXPECT_ERROR_MENTIONS(read_npy(dir / "shape.npy"), "malformed npy shape");
@@ -118,9 +122,12 @@ TEST(Npy, RefusesBadFilesNamingThemAndTheProblem) {
 
 TEST(Npy, AHugeClaimedShapeIsRefusedBeforeAllocation) {
   TempDir dir;
-  test::write_bytes(dir / "huge.npy", npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (100000, 100000, 100000), }", "abcd"));
+  test::write_bytes(dir / "huge.npy",
+                    npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (100000, 100000, 100000), }", "abcd"));
   EXPECT_ERROR_MENTIONS(read_npy(dir / "huge.npy"), "huge.npy", "needs");
-  test::write_bytes(dir / "overflow.npy", npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999, 99999999999, 99999999999), }", ""));
+  test::write_bytes(
+      dir / "overflow.npy",
+      npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999, 99999999999, 99999999999), }", ""));
   EXPECT_ERROR_MENTIONS(read_npy(dir / "overflow.npy"), "overflows");
   // A header whose shape the (sparse) file really holds, but more than this machine's memory.
   const std::string header = npy_v1("{'descr': '<f4', 'fortran_order': False, 'shape': (4096, 1048576, 16), }", "");
@@ -160,7 +167,8 @@ TEST(PairDataset, NumbersAreTheirValuesLeadingZerosAside) {
   // number; a number of ten significant digits is beyond what the files may hold.
   TempDir dir;
   const std::vector<float> xyz(3 * 4 * 8, 1.f);
-  for (const char* name : {"d0000000001.npy", "s0000000001.npy", "d7.npy", "s7.npy"}) write_npy(dir / name, {1, 2, 4, 8}, xyz);
+  for (const char* name : {"d0000000001.npy", "s0000000001.npy", "d7.npy", "s7.npy"})
+    write_npy(dir / name, {1, 2, 4, 8}, xyz);
   const auto dataset = open_pair_dataset(dir.path());
   ASSERT_EQ(dataset.files.size(), 2u);
   EXPECT_EQ(dataset.files[0].dynamic.filename(), "d0000000001.npy");  // 1 before 7
@@ -176,7 +184,7 @@ TEST(PairDataset, ConvertsThePolarCarlaLayoutToXyz) {
   const int h = 2, w = 5;
   std::vector<float> polar(2 * h * w);
   for (int p = 0; p < h * w; ++p) {
-    polar[std::size_t(p)] = 10.f;          // horizontal range
+    polar[std::size_t(p)] = 10.f;           // horizontal range
     polar[std::size_t(h * w + p)] = -1.5f;  // z
   }
   write_npy(dir / "d0.npy", {1, 2, std::size_t(h), std::size_t(w)}, polar);

@@ -18,19 +18,21 @@ namespace {
 
 using test::TempDir;
 
-const Scan kCloud = {{1.5f, -2.f, 0.25f, 0.5f}, {-40.f, 3.f, -1.75f, 0.f}, {0.f, 0.f, 0.f, 1.f}, {7.f, 8.f, 9.f, 0.125f}};
+const Scan kCloud = {
+    {1.5f, -2.f, 0.25f, 0.5f}, {-40.f, 3.f, -1.75f, 0.f}, {0.f, 0.f, 0.f, 1.f}, {7.f, 8.f, 9.f, 0.125f}};
 
-std::string header(const std::string& fields, const std::string& sizes, const std::string& types, std::size_t width, std::size_t height,
-                   const std::string& data) {
+std::string header(const std::string& fields, const std::string& sizes, const std::string& types, std::size_t width,
+                   std::size_t height, const std::string& data) {
   std::ostringstream h;
-  h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields << "\nSIZE " << sizes << "\nTYPE " << types
-    << "\nCOUNT";
+  h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields << "\nSIZE " << sizes << "\nTYPE "
+    << types << "\nCOUNT";
   for (std::istringstream f(fields); f >> std::ws && !f.eof();) {
     std::string name;
     f >> name;
     h << " 1";
   }
-  h << "\nWIDTH " << width << "\nHEIGHT " << height << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << width * height << "\nDATA " << data << "\n";
+  h << "\nWIDTH " << width << "\nHEIGHT " << height << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << width * height
+    << "\nDATA " << data << "\n";
   return h.str();
 }
 
@@ -101,7 +103,8 @@ TEST(Pcd, WriteThenReadIsExactAndPclsBinaryLayout) {
   ASSERT_GE(file.size(), 64u);
   EXPECT_EQ(file.substr(file.size() - 64), std::string(reinterpret_cast<const char*>(kCloud.data()), 64));
   EXPECT_NE(file.find("DATA binary\n"), std::string::npos);
-  EXPECT_EQ(file.substr(file.find("VERSION")), expected_header.substr(expected_header.find("VERSION")) + file.substr(file.size() - 64));
+  EXPECT_EQ(file.substr(file.find("VERSION")),
+            expected_header.substr(expected_header.find("VERSION")) + file.substr(file.size() - 64));
 }
 
 TEST(Pcd, AsciiBinaryAndCompressedOfOneCloudReadAlike) {
@@ -116,8 +119,8 @@ TEST(Pcd, AsciiBinaryAndCompressedOfOneCloudReadAlike) {
   }
   test::write_bytes(dir / "ascii.pcd", ascii);
   test::write_bytes(dir / "binary.pcd", header(kMixedFields, kMixedSizes, kMixedTypes, 4, 1, "binary") + m.point_major);
-  test::write_bytes(dir / "compressed.pcd",
-                    header(kMixedFields, kMixedSizes, kMixedTypes, 4, 1, "binary_compressed") + compressed_body(m.field_major));
+  test::write_bytes(dir / "compressed.pcd", header(kMixedFields, kMixedSizes, kMixedTypes, 4, 1, "binary_compressed") +
+                                                compressed_body(m.field_major));
   expect_cloud(read_pcd(dir / "ascii.pcd"), m.expected);
   expect_cloud(read_pcd(dir / "binary.pcd"), m.expected);
   expect_cloud(read_pcd(dir / "compressed.pcd"), m.expected);
@@ -132,7 +135,7 @@ TEST(Pcd, CompressedBackReferencesThatOverlapThemselvesDecodeAsRuns) {
   lzf.append(reinterpret_cast<const char*>(&value), 4);
   lzf += char(7 << 5);  // length 7: the next byte adds to it; offset high bits 0
   lzf += char(35);
-  lzf += char(3);       // offset low byte: 3 + 1 = 4 bytes back
+  lzf += char(3);  // offset low byte: 3 + 1 = 4 bytes back
   std::string body;
   append<std::uint32_t>(body, std::uint32_t(lzf.size()));
   append<std::uint32_t>(body, 48);
@@ -172,7 +175,8 @@ TEST(Pcd, RealPclFilesReadTheirHeadersCountIgnoringTrailingBytes) {
     // The oracle: the body read as KITTI's 16-byte records.
     EXPECT_EQ(std::memcmp(scan.data(), file.data() + body, points * 16), 0) << name;
     double max_range = 0;
-    for (const auto& p : scan) max_range = std::max(max_range, std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z));
+    for (const auto& p : scan)
+      max_range = std::max(max_range, std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z));
     EXPECT_GT(max_range, 30.0) << name;
     EXPECT_LT(max_range, 130.0) << name;  // an HDL-64E's reach: the bytes are points, not garbage
   }
@@ -213,7 +217,8 @@ TEST(Pcd, BadFilesAreRefusedNamingTheFileAndTheProblem) {
   refused("size.pcd", header("x y z", "4 4 3", "F F F", 1, 1, "binary"), "SIZE 3");
   refused("data.pcd", header("x y z", "4 4 4", "F F F", 1, 1, "lzma"), "DATA must be");
   refused("word.pcd", "VERSION 0.7\nFLIELDS x y z\nDATA ascii\n", "unknown header line");
-  refused("count.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nPOINTS 2\nDATA ascii\n", "not WIDTH x HEIGHT");
+  refused("count.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nPOINTS 2\nDATA ascii\n",
+          "not WIDTH x HEIGHT");
   refused("width.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH -3\nDATA ascii\n", "not a count");
   refused("huge.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 100000000\nHEIGHT 1\nDATA binary\n", "more than");
   const std::string compressed = header(kMixedFields, kMixedSizes, kMixedTypes, 4, 1, "binary_compressed");
@@ -231,7 +236,9 @@ TEST(Pcd, BadFilesAreRefusedNamingTheFileAndTheProblem) {
   std::string tiny;
   append<std::uint32_t>(tiny, 5);
   append<std::uint32_t>(tiny, 60000000u * 12);
-  refused("claims.pcd", header("x y z", "4 4 4", "F F F", 60000000, 1, "binary_compressed") + tiny + std::string(5, '\0'), "cannot unpack");
+  refused("claims.pcd",
+          header("x y z", "4 4 4", "F F F", 60000000, 1, "binary_compressed") + tiny + std::string(5, '\0'),
+          "cannot unpack");
   std::string many = "FIELDS";
   for (int i = 0; i < 9000; ++i) many += " f" + std::to_string(i);
   many += "\nSIZE";

@@ -60,8 +60,8 @@ TEST(Projection, PixelCentresLandInTheirPixel) {
 TEST(Projection, NearestPointWinsAndDroppedPointsAreCounted) {
   const auto sensor = sensor_profile("hdl64");
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-  const Scan scan = {{20, 0, 0, 0.1f}, {10, 0, 0, 0.2f}, {30, 0, 0, 0.3f}, {nan, 0, 0, 0}, {1, inf, 0, 0},
-                     {0, 0, 0, 0},     {1, 0, 5, 0},     {1, 0, -5, 0}};
+  const Scan scan = {{20, 0, 0, 0.1f}, {10, 0, 0, 0.2f}, {30, 0, 0, 0.3f}, {nan, 0, 0, 0},
+                     {1, inf, 0, 0},   {0, 0, 0, 0},     {1, 0, 5, 0},     {1, 0, -5, 0}};
   const std::vector<std::uint32_t> labels = {10, 40, 50, 0, 0, 0, 0, 0};
   const auto result = project(scan, &labels, sensor);
   EXPECT_EQ(result.stats.points, 8u);
@@ -146,7 +146,8 @@ TEST(Projection, XyzArraysRoundTripThroughRangeImages) {
   const auto back = from_xyz_chw(xyz.data(), image.height, image.width);
   EXPECT_EQ(back.returns(), image.returns());
   EXPECT_EQ(to_xyz_chw(back), xyz);
-  for (int pixel = 0; pixel < image.pixels(); pixel += 97) EXPECT_NEAR(back.range[std::size_t(pixel)], image.range[std::size_t(pixel)], 1e-4);
+  for (int pixel = 0; pixel < image.pixels(); pixel += 97)
+    EXPECT_NEAR(back.range[std::size_t(pixel)], image.range[std::size_t(pixel)], 1e-4);
 }
 
 /// A scan stored laser by laser as KITTI's: `beams` lasers from the top, each sweeping one turn
@@ -163,7 +164,8 @@ Scan laser_by_laser(int beams, double start_deg, std::vector<std::int32_t>& lase
     const double begin = start_deg + (b == 0 ? 0.0 : 0.1 * unit(rng));
     for (int k = 0; k < 2000; ++k) {
       if (unit(rng) < 0.2 && (b > 0 || k > 0)) continue;  // the scan's first point is the first laser's first
-      const double azimuth = (begin + 360.0 * k / 2000) * kPi / 180, pitch = (elevation + 1.2 * (unit(rng) - 0.5)) * kPi / 180;
+      const double azimuth = (begin + 360.0 * k / 2000) * kPi / 180,
+                   pitch = (elevation + 1.2 * (unit(rng) - 0.5)) * kPi / 180;
       const double r = 3 + 60 * unit(rng);
       scan.push_back({float(r * std::cos(pitch) * std::cos(azimuth)), float(r * std::cos(pitch) * std::sin(azimuth)),
                       float(r * std::sin(pitch)), 0.f});
@@ -247,7 +249,9 @@ TEST(ScanOrderRows, RealPointsJustBeforeTheFirstPointsAzimuthKeepTheirLaser) {
   const auto scan = read_bin(test::kitti_frames() / "velodyne" / "000020.bin");
   const auto rows = scan_order_rows(scan, 64);
   auto azimuth = [&](std::size_t i) { return std::atan2(double(scan[i].y), double(scan[i].x)) * 180 / kPi; };
-  auto elevation = [&](std::size_t i) { return std::atan2(double(scan[i].z), std::hypot(double(scan[i].x), double(scan[i].y))); };
+  auto elevation = [&](std::size_t i) {
+    return std::atan2(double(scan[i].z), std::hypot(double(scan[i].x), double(scan[i].y)));
+  };
   std::vector<std::vector<double>> of(64);
   for (std::size_t i = 0; i < scan.size(); ++i) of[std::size_t(rows[i])].push_back(elevation(i));
   std::vector<double> median(64);

@@ -55,7 +55,8 @@ TEST(Eval, TargetScoresZeroAndIdentityDoesNot) {
   EXPECT_TRUE(json["sparse"]["methods"]["identity"]["cd"].is_number());
   EXPECT_TRUE(json["sparse"]["methods"]["target"]["mask_iou"].is_number());
   const auto md = to_markdown(result, options);
-  EXPECT_NE(md.find("| Method | CD sparse | JSD sparse | MMD sparse | RMSE sparse | EMD sparse |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Method | CD sparse | JSD sparse | MMD sparse | RMSE sparse | EMD sparse |"), std::string::npos)
+      << md;
   EXPECT_NE(md.find("| identity |"), std::string::npos);
 }
 
@@ -155,7 +156,8 @@ TEST(SlamEval, DenseStaticOdometryStaysWithin5cmOver100SimulatedFramesWithOrWith
   EXPECT_EQ(md.find("no point to register"), std::string::npos) << md;
   auto emptied = result;
   emptied["00"]["moving-out"].empty_frames = 3;
-  EXPECT_NE(to_markdown(emptied, slam_methods(options)).find("constant-velocity guess: moving-out 00: 3."), std::string::npos);
+  EXPECT_NE(to_markdown(emptied, slam_methods(options)).find("constant-velocity guess: moving-out 00: 3."),
+            std::string::npos);
   EXPECT_EQ(to_json(emptied)["00"]["moving-out"]["empty_frames"], 3);
   // The undulating roads (issue 16): the dense static scans register as well with their ground,
   // as real ones do (0.034 m ATE here; 2.6 m over 24 frames on the flat roads before).

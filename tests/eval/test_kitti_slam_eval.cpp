@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
-#include "eval/kitti_slam_eval.hpp"
 #include "data/sequence.hpp"
+#include "eval/kitti_slam_eval.hpp"
 #include "odometry/sequence_runner.hpp"
 #include "ros_io/convert.hpp"
 #include "test_util.hpp"
@@ -73,7 +73,8 @@ TEST(KittiSlamEval, WithoutPosesTheDenseOdometryIsTheReferenceAndABagScoresAsIts
   test::TempDir dir;
   const auto source = data::open_sequence(test::kitti_frames());
   std::filesystem::create_directories(dir / "seq" / "velodyne");  // the scans alone: no poses, no calib
-  for (std::size_t i = 0; i < kFrames; ++i) std::filesystem::copy_file(source.scans[i], dir / "seq" / "velodyne" / source.scans[i].filename());
+  for (std::size_t i = 0; i < kFrames; ++i)
+    std::filesystem::copy_file(source.scans[i], dir / "seq" / "velodyne" / source.scans[i].filename());
   ros_io::sequence_to_bag(dir / "seq", dir / "seq.bag", {});
   KittiSlamOptions options;
   options.judge_from = kJudgeFrom;
@@ -105,7 +106,9 @@ TEST(KittiSlamEval, WithoutPosesTheDenseOdometryIsTheReferenceAndABagScoresAsIts
   }
 }
 
-std::filesystem::path dir_less_bag() { return std::filesystem::temp_directory_path() / "glidr-no-such-folder" / "none.bag"; }
+std::filesystem::path dir_less_bag() {
+  return std::filesystem::temp_directory_path() / "glidr-no-such-folder" / "none.bag";
+}
 
 TEST(KittiSlamEval, TooFewFramesToJudgeOrAMissingSequenceFailNamingIt) {
   KittiSlamOptions options;

@@ -131,7 +131,10 @@ TEST(Ground, AReflectionUnderTheRoadIsSetAsideOnlyWhenAsked) {
 }
 
 TEST(Ground, PointsOutOfReachOrNotFiniteAreInNoCell) {
-  Scan scan = {{1.f, 1.f, kGroundZ, 0.f}, {3e9f, 1.f, kGroundZ - 5.f, 0.f}, {1.f, NAN, kGroundZ, 0.f}, {1.2f, 1.f, INFINITY, 0.f}};
+  Scan scan = {{1.f, 1.f, kGroundZ, 0.f},
+               {3e9f, 1.f, kGroundZ - 5.f, 0.f},
+               {1.f, NAN, kGroundZ, 0.f},
+               {1.2f, 1.f, INFINITY, 0.f}};
   const auto heights = local_ground_heights(scan);
   EXPECT_EQ(heights[0], kGroundZ);  // the far point's low z is in no cell near it
   EXPECT_TRUE(std::isnan(heights[1]) && std::isnan(heights[2]) && std::isnan(heights[3]));

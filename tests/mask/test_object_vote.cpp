@@ -25,7 +25,8 @@ std::vector<int> oracle_objects(const Scan& scan, const std::vector<std::uint8_t
   for (std::size_t i = 0; i < n; ++i)
     if (member[i] && std::isfinite(scan[i].x) && std::isfinite(scan[i].y) && std::isfinite(scan[i].z)) id[i] = int(i);
   const auto cell = [&](std::size_t i) {
-    return Eigen::Vector3i(int(std::floor(scan[i].x / voxel)), int(std::floor(scan[i].y / voxel)), int(std::floor(scan[i].z / voxel)));
+    return Eigen::Vector3i(int(std::floor(scan[i].x / voxel)), int(std::floor(scan[i].y / voxel)),
+                           int(std::floor(scan[i].z / voxel)));
   };
   for (bool changed = true; changed;) {
     changed = false;
@@ -88,12 +89,12 @@ TEST(VoteObjects, AVehicleShapedMajorityTakesItsObjectAndEveryOtherObjectIsStati
     first.push_back(scan.size());
     add_box(scan, box...);
   };
-  part(-20.f, 20.f, -13.f, 10.f, ground, ground);            // 0: the road (one layer: its top face)
-  part(5.f, 9.3f, -3.f, -1.2f, ground + 0.4f, ground + 1.5f);  // 1: a car, 60 % called dynamic
-  part(5.f, 9.3f, 2.f, 3.8f, ground + 0.4f, ground + 1.5f);    // 2: a car, 30 % called dynamic
-  part(-12.f, -4.f, 3.f, 9.f, ground + 0.4f, ground + 2.5f);   // 3: a hedge 8 x 6 m, 80 % dynamic
+  part(-20.f, 20.f, -13.f, 10.f, ground, ground);                 // 0: the road (one layer: its top face)
+  part(5.f, 9.3f, -3.f, -1.2f, ground + 0.4f, ground + 1.5f);     // 1: a car, 60 % called dynamic
+  part(5.f, 9.3f, 2.f, 3.8f, ground + 0.4f, ground + 1.5f);       // 2: a car, 30 % called dynamic
+  part(-12.f, -4.f, 3.f, 9.f, ground + 0.4f, ground + 2.5f);      // 3: a hedge 8 x 6 m, 80 % dynamic
   part(-15.f, 15.f, -12.f, -11.8f, ground + 0.4f, ground + 4.f);  // 4: a wall, 20 % dynamic
-  part(14.f, 14.4f, 4.f, 4.4f, ground + 0.4f, ground + 1.8f);  // 5: a pedestrian, 55 % dynamic
+  part(14.f, 14.4f, 4.f, 4.4f, ground + 0.4f, ground + 1.8f);     // 5: a pedestrian, 55 % dynamic
   first.push_back(scan.size());
   const std::vector<double> called = {0.0, 0.6, 0.3, 0.8, 0.2, 0.55};
   std::vector<std::uint32_t> labels(scan.size(), kStaticLabel), before;
@@ -145,9 +146,9 @@ TEST(VoteObjects, AVehicleShapedMajorityTakesItsObjectAndEveryOtherObjectIsStati
 TEST(VoteObjects, ALorryOverAReflectionIsStillAVehicle) {
   constexpr float ground = -1.7f;
   Scan scan;
-  add_box(scan, -10.f, 10.f, -10.f, 10.f, ground, ground);                // the road
+  add_box(scan, -10.f, 10.f, -10.f, 10.f, ground, ground);  // the road
   const std::size_t lorry = scan.size();
-  add_box(scan, 2.1f, 9.9f, 3.f, 5.5f, ground + 0.4f, ground + 3.8f);      // 7.8 x 2.5 x 3.8 m
+  add_box(scan, 2.1f, 9.9f, 3.f, 5.5f, ground + 0.4f, ground + 3.8f);  // 7.8 x 2.5 x 3.8 m
   const std::size_t end = scan.size();
   // Mirrored 2.5 m under the road, in five of the eight 2 m cells under the lorry.
   for (const auto& [cx, cy] : std::vector<std::pair<int, int>>{{1, 1}, {1, 2}, {2, 2}, {3, 1}, {4, 2}})

@@ -29,7 +29,9 @@ Points3f random_points(std::size_t n, std::uint32_t seed, float extent = 10.f) {
   return p;
 }
 
-double distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return (a.cast<double>() - b.cast<double>()).norm(); }
+double distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  return (a.cast<double>() - b.cast<double>()).norm();
+}
 
 TEST(Chamfer, MatchesANaiveDoublePrecisionSum) {
   const auto a = random_points(300, 1), b = random_points(200, 2);
@@ -128,7 +130,8 @@ TEST(Emd, TheKdTreeBidsAreTheFullRowAuctionsExactly) {
   Points3f scans[2];
   for (int f = 0; f < 2; ++f) {
     const auto raw = data::read_bin(test::kitti_sample() / ("velodyne/00000" + std::to_string(f) + ".bin"));
-    for (std::size_t p = 0; p < raw.size() && scans[f].size() < 1500; p += 60) scans[f].emplace_back(raw[p].x, raw[p].y, raw[p].z);
+    for (std::size_t p = 0; p < raw.size() && scans[f].size() < 1500; p += 60)
+      scans[f].emplace_back(raw[p].x, raw[p].y, raw[p].z);
   }
   ASSERT_EQ(scans[0].size(), 1500u);
   ASSERT_EQ(scans[1].size(), 1500u);
@@ -180,7 +183,8 @@ TEST(Mmd, SkippingTheTermsThatCannotCountLeavesThePlainLoopsBits) {
   }
   ASSERT_GT(scans[0].size(), 2000u);
   for (const double sigma : {1.0, 0.05, 30.0}) {
-    EXPECT_EQ(mmd_gaussian(scans[0], scans[1], sigma), oracles::naive_mmd_gaussian(scans[0], scans[1], sigma)) << "sigma " << sigma;
+    EXPECT_EQ(mmd_gaussian(scans[0], scans[1], sigma), oracles::naive_mmd_gaussian(scans[0], scans[1], sigma))
+        << "sigma " << sigma;
   }
   for (const float extent : {0.01f, 3.f, 200.f}) {
     const auto a = random_points(900, 21, extent), b = random_points(700, 22, extent);
@@ -256,11 +260,14 @@ TEST(Accumulator, ABatchInParallelGivesWhatItsScansGiveOneByOne) {
     ASSERT_EQ(batch.per_scan().size(), one_by_one.per_scan().size()) << variant;
     for (std::size_t k = 0; k < batch.per_scan().size(); ++k) {
       const auto &a = batch.per_scan()[k], &b = one_by_one.per_scan()[k];
-      EXPECT_EQ(std::vector<double>({a.cd, a.emd, a.jsd, a.mmd, a.rmse}), std::vector<double>({b.cd, b.emd, b.jsd, b.mmd, b.rmse}))
+      EXPECT_EQ(std::vector<double>({a.cd, a.emd, a.jsd, a.mmd, a.rmse}),
+                std::vector<double>({b.cd, b.emd, b.jsd, b.mmd, b.rmse}))
           << variant << " scan " << k;
     }
     const auto a = batch.finish(), b = one_by_one.finish();
-    EXPECT_EQ(std::vector<double>({a.cd, a.emd, a.jsd, a.mmd, a.rmse}), std::vector<double>({b.cd, b.emd, b.jsd, b.mmd, b.rmse})) << variant;
+    EXPECT_EQ(std::vector<double>({a.cd, a.emd, a.jsd, a.mmd, a.rmse}),
+              std::vector<double>({b.cd, b.emd, b.jsd, b.mmd, b.rmse}))
+        << variant;
     EXPECT_GT(a.emd, 0.0) << variant;
   }
   MetricAccumulator accumulator(MetricOptions{});

@@ -56,12 +56,14 @@ TEST(BatchNorm, CalibrationAveragesTheBatchesStatistics) {
   const std::vector<torch::Tensor> batches = {torch::randn({2, 256, 3}), torch::randn({2, 256, 3}) * 2 + 1};
   const auto valid = torch::ones({2, 256}, torch::kBool);
   auto run = [&](const std::vector<int>& which) {
-    recalibrate_batchnorm(net, int(which.size()), [&](int t) { net.forward(batches[std::size_t(which[std::size_t(t)])], valid); });
+    recalibrate_batchnorm(net, int(which.size()),
+                          [&](int t) { net.forward(batches[std::size_t(which[std::size_t(t)])], valid); });
     return statistics(net);
   };
   const auto a = run({0}), b = run({1}), both = run({0, 1});
   ASSERT_FALSE(both.empty());
-  for (const auto& [name, value] : both) EXPECT_TRUE(torch::allclose(value, (a.at(name) + b.at(name)) / 2, 1e-4, 1e-5)) << name;
+  for (const auto& [name, value] : both)
+    EXPECT_TRUE(torch::allclose(value, (a.at(name) + b.at(name)) / 2, 1e-4, 1e-5)) << name;
   // The same batch twice is that batch's statistics; the momenta are restored afterwards.
   const auto twice = run({0, 0});
   for (const auto& [name, value] : twice) EXPECT_TRUE(torch::allclose(value, a.at(name), 1e-5, 1e-6)) << name;

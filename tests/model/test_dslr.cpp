@@ -50,7 +50,10 @@ TEST(Dslr, SparseAndDenseImagesGiveNodeOutputsFromA160DCode) {
     EXPECT_EQ(out.return_logit.sizes(), (std::vector<std::int64_t>{2, std::int64_t(height) * width}));
     EXPECT_FALSE(out.embedding_128.defined());
   }
-  EXPECT_EQ(Generator(dslr_options()).forward(random_scans(1, dslr_options()).input, torch::ones({1, 2048}, torch::kBool)).xyz.size(1), 2048);
+  EXPECT_EQ(Generator(dslr_options())
+                .forward(random_scans(1, dslr_options()).input, torch::ones({1, 2048}, torch::kBool))
+                .xyz.size(1),
+            2048);
   EXPECT_ERROR_MENTIONS(Dslr(dslr_options(12, 128)), "1 x 4", "12 x 128");
   EXPECT_ERROR_MENTIONS(Dslr(dslr_options(16, 2048)), "six layers");
   auto residual = dslr_options();
@@ -126,7 +129,8 @@ TEST(Dslr, TheStageBufferTravelsWithTheCheckpoint) {
   const auto s = random_scans(1, dslr_options());
   torch::NoGradGuard no_grad;
   net.module()->eval();
-  EXPECT_TRUE(torch::equal(net.forward(s.input, s.target.input_valid).xyz, loaded.forward(s.input, s.target.input_valid).xyz));
+  EXPECT_TRUE(
+      torch::equal(net.forward(s.input, s.target.input_valid).xyz, loaded.forward(s.input, s.target.input_valid).xyz));
 }
 
 /// d loss / d p[index] by central differences of `loss` (double precision).
@@ -152,8 +156,8 @@ TEST(Dslr, EachStagesLossHasTheGradientOfItsCentralDifferences) {
   for (int stage : {1, 2, 3}) {
     net->begin_stage(stage);
     net->eval();
-    std::vector<std::pair<std::string, torch::Tensor>> probes = {{"decoder", net->decoder->parameters().back()},
-                                                                 {"encoder_static", net->encoder_static->parameters()[2]}};
+    std::vector<std::pair<std::string, torch::Tensor>> probes = {
+        {"decoder", net->decoder->parameters().back()}, {"encoder_static", net->encoder_static->parameters()[2]}};
     if (stage == 2) probes.push_back({"discriminator", net->discriminator->parameters()[0]});
     if (stage == 3) probes = {{"encoder_dynamic", net->encoder_dynamic->parameters()[1]}};
     for (const auto& p : net->parameters()) p.mutable_grad() = torch::Tensor();
@@ -161,9 +165,11 @@ TEST(Dslr, EachStagesLossHasTheGradientOfItsCentralDifferences) {
     for (const auto& [name, p] : probes) {
       ASSERT_TRUE(p.grad().defined()) << "stage " << stage << " " << name;
       for (std::int64_t index : {std::int64_t(0), p.numel() / 2, p.numel() - 1}) {
-        const double numeric = central_difference(p, index, [&] { return dslr_loss(net, s.input, s.target, stage, loss).total.item<double>(); });
+        const double numeric = central_difference(
+            p, index, [&] { return dslr_loss(net, s.input, s.target, stage, loss).total.item<double>(); });
         const double analytic = p.grad().view(-1)[index].item<double>();
-        EXPECT_NEAR(analytic, numeric, 1e-5 * std::max(1.0, std::abs(numeric))) << "stage " << stage << " " << name << "[" << index << "]";
+        EXPECT_NEAR(analytic, numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
+            << "stage " << stage << " " << name << "[" << index << "]";
       }
     }
     if (stage == 3) {  // the frozen modules get no gradient

@@ -37,7 +37,8 @@ double distance(const std::vector<float>& f, int dim, int i, int j) {
 }
 
 /// The k smallest squared distances of row i to the valid points, in double, ascending.
-std::vector<double> brute_force_distances(const std::vector<float>& f, const std::vector<char>& valid, int dim, int i, int k) {
+std::vector<double> brute_force_distances(const std::vector<float>& f, const std::vector<char>& valid, int dim, int i,
+                                          int k) {
   const int n = int(f.size()) / dim;
   std::vector<double> all;
   for (int j = 0; j < n; ++j)
@@ -61,12 +62,14 @@ TEST(FeatureKnn, SmoothScanFeaturesMatchBruteForceAndSkipMostOfTheGramMatrix) {
       for (int t = 0; t < k; ++t) {
         const int j = out[std::size_t(i) * k + t];
         ASSERT_TRUE(valid[std::size_t(j)]) << dim << "-d row " << i << " rank " << t;
-        EXPECT_NEAR(distance(f, dim, i, j), expected[std::size_t(t)], 1e-4 * (1 + expected[std::size_t(t)])) << dim << "-d row " << i << " rank " << t;
+        EXPECT_NEAR(distance(f, dim, i, j), expected[std::size_t(t)], 1e-4 * (1 + expected[std::size_t(t)]))
+            << dim << "-d row " << i << " rank " << t;
       }
     }
     // The point of the route: on such features most of the n^2 products are never computed
     // (the symmetric all-pairs route computes half of them).
-    EXPECT_LT(double(stats.gram_entries), 0.25 * double(n) * n) << dim << "-d: " << double(stats.gram_entries) / (double(n) * n);
+    EXPECT_LT(double(stats.gram_entries), 0.25 * double(n) * n)
+        << dim << "-d: " << double(stats.gram_entries) / (double(n) * n);
     EXPECT_GT(stats.gram_entries, 0);
   }
 }
@@ -100,7 +103,8 @@ TEST(FeatureKnn, ExactTiesGoToTheLowerIndexAcrossLeaves) {
   std::vector<std::int32_t> out(std::size_t(n) * copies);
   feature_knn(f.data(), nullptr, n, dim, copies, out.data());
   for (int i = 0; i < n; i += 7)
-    for (int t = 0; t < copies; ++t) EXPECT_EQ(out[std::size_t(i) * copies + t], i % points + points * t) << "row " << i;
+    for (int t = 0; t < copies; ++t)
+      EXPECT_EQ(out[std::size_t(i) * copies + t], i % points + points * t) << "row " << i;
 }
 
 TEST(FeatureKnn, FewerValidRowsThanKFillWithInvalidOnesByIndex) {
@@ -139,7 +143,8 @@ TEST(FeatureKnn, RowsOfEqualFeaturesAndAFarOutlier) {
     for (int t = 0; t < k; ++t) {
       const int j = out[std::size_t(i) * k + t];
       ASSERT_TRUE(valid[std::size_t(j)]) << "row " << i << " rank " << t;
-      EXPECT_NEAR(distance(f, dim, i, j), expected[std::size_t(t)], 1e-4 * (1 + expected[std::size_t(t)])) << "row " << i << " rank " << t;
+      EXPECT_NEAR(distance(f, dim, i, j), expected[std::size_t(t)], 1e-4 * (1 + expected[std::size_t(t)]))
+          << "row " << i << " rank " << t;
     }
   }
 }

@@ -16,8 +16,8 @@ namespace {
 
 /// Checks d loss / d x of `loss` at x (double) against central differences at every `stride`-th
 /// element.
-void expect_gradient_matches_finite_differences(const std::function<torch::Tensor(const torch::Tensor&)>& loss, const torch::Tensor& x,
-                                                int stride, double tolerance) {
+void expect_gradient_matches_finite_differences(const std::function<torch::Tensor(const torch::Tensor&)>& loss,
+                                                const torch::Tensor& x, int stride, double tolerance) {
   auto variable = x.clone().requires_grad_(true);
   loss(variable).backward();
   const auto analytic = variable.grad().flatten();
@@ -27,7 +27,8 @@ void expect_gradient_matches_finite_differences(const std::function<torch::Tenso
     auto plus = flat.clone(), minus = flat.clone();
     plus[i] += eps;
     minus[i] -= eps;
-    const double numeric = (loss(plus.view(x.sizes())).item<double>() - loss(minus.view(x.sizes())).item<double>()) / (2 * eps);
+    const double numeric =
+        (loss(plus.view(x.sizes())).item<double>() - loss(minus.view(x.sizes())).item<double>()) / (2 * eps);
     EXPECT_NEAR(analytic[i].item<double>(), numeric, tolerance) << "element " << i;
   }
 }
@@ -51,10 +52,10 @@ TEST(PaperTopologyLoss, EqualsTheMstLengthAndMatchesFiniteDifferences) {
   const auto host = points.to(torch::kFloat32).contiguous();
   EXPECT_NEAR(topology_loss(points, valid, LossNorm::Scan).item<double>(),
               topo::persistence_h0(host.data_ptr<float>(), 40, 3).total_persistence(), 1e-5);
-  expect_gradient_matches_finite_differences([&](const torch::Tensor& x) { return topology_loss(x, valid, LossNorm::Scan); }, points, 7,
-                                             1e-5);
-  EXPECT_NEAR(topology_loss(points, valid, LossNorm::Element).item<double>(), topology_loss(points, valid, LossNorm::Scan).item<double>() / 39,
-              1e-9);
+  expect_gradient_matches_finite_differences(
+      [&](const torch::Tensor& x) { return topology_loss(x, valid, LossNorm::Scan); }, points, 7, 1e-5);
+  EXPECT_NEAR(topology_loss(points, valid, LossNorm::Element).item<double>(),
+              topology_loss(points, valid, LossNorm::Scan).item<double>() / 39, 1e-9);
 }
 
 TEST(MatchedDiagramLoss, IsTheSumOfSortedDeathDifferencesAndZeroOnTheTarget) {
@@ -78,7 +79,8 @@ TEST(MatchedDiagramLoss, IsTheSumOfSortedDeathDifferencesAndZeroOnTheTarget) {
       by_hand += std::abs(double(own[std::size_t(b)].pairs[k].death) - double(h0[std::size_t(b)].pairs[k].death));
   EXPECT_NEAR(diagram_loss(other, target, valid, pointers(h0), LossNorm::Scan).item<double>(), by_hand / 2, 1e-4);
   expect_gradient_matches_finite_differences(
-      [&](const torch::Tensor& x) { return diagram_loss(x, target, valid, pointers(h0), LossNorm::Scan); }, other, 11, 1e-5);
+      [&](const torch::Tensor& x) { return diagram_loss(x, target, valid, pointers(h0), LossNorm::Scan); }, other, 11,
+      1e-5);
   // A node count that differs from the target's is an error, not a silent mismatch.
   auto fewer = valid.clone();
   fewer.index_put_({0, 3}, false);
@@ -101,13 +103,16 @@ TEST(MatchedSignatureLoss, VanishesOnAScaledCopyAndIgnoresAGlobalScale) {
   const double loss = signature_loss(embedding, target, valid, pointers(h0), LossNorm::Scan).item<double>();
   EXPECT_GT(loss, 1e-3);
   for (double s : {1e-3, 0.5, 7.0, 1e4})
-    EXPECT_NEAR(signature_loss(embedding * s, target, valid, pointers(h0), LossNorm::Scan).item<double>(), loss, 1e-9 * loss) << s;
+    EXPECT_NEAR(signature_loss(embedding * s, target, valid, pointers(h0), LossNorm::Scan).item<double>(), loss,
+                1e-9 * loss)
+        << s;
   // So its gradient has no radial part: shrinking the embedding is not a way down.
   auto z = embedding.clone().requires_grad_(true);
   signature_loss(z, target, valid, pointers(h0), LossNorm::Scan).backward();
   EXPECT_NEAR((z.grad() * embedding).sum().item<double>(), 0.0, 1e-9);
   expect_gradient_matches_finite_differences(
-      [&](const torch::Tensor& x) { return signature_loss(x, target, valid, pointers(h0), LossNorm::Scan); }, embedding, 37, 1e-6);
+      [&](const torch::Tensor& x) { return signature_loss(x, target, valid, pointers(h0), LossNorm::Scan); }, embedding,
+      37, 1e-6);
 }
 
 /// Superlevel H0 lifetimes on a 4 x 4 grid by hand: three peaks in a flat field.
@@ -144,7 +149,8 @@ TEST(AuthorsCodeLoss, TakesTheReleasedTensorsFirstSixteenValues) {
     std::sort(d.begin(), d.end());
     EXPECT_EQ(d[0].second, first);  // self first
     for (int k = 0; k < 16; ++k)
-      EXPECT_DOUBLE_EQ(values[b][k].item<double>(), (features[b][d[std::size_t(k)].second][0] - features[b][first][0]).item<double>());
+      EXPECT_DOUBLE_EQ(values[b][k].item<double>(),
+                       (features[b][d[std::size_t(k)].second][0] - features[b][first][0]).item<double>());
   }
   const auto xyz = torch::randn({1, 40, 3}, torch::kFloat64);
   const auto output = authors_code_output_values(xyz, valid.slice(0, 0, 1));
@@ -202,7 +208,8 @@ TEST(GlidrLoss, MasksEmptyPixelsAndCountsEveryTermOfEveryVariant) {
 }
 
 TEST(GlidrLoss, TopologyNamesRoundTripAndUnknownOnesAreRefused) {
-  for (auto t : {Topology::None, Topology::Paper, Topology::AuthorsCode, Topology::Matched}) EXPECT_EQ(parse_topology(topology_name(t)), t);
+  for (auto t : {Topology::None, Topology::Paper, Topology::AuthorsCode, Topology::Matched})
+    EXPECT_EQ(parse_topology(topology_name(t)), t);
   EXPECT_ERROR_MENTIONS(parse_topology("sparkle"), "unknown topology loss 'sparkle'");
 }
 

@@ -46,7 +46,8 @@ void expect_knn_matches_brute_force(const torch::Tensor& f, const torch::Tensor&
       for (int t = 0; t < k; ++t) {
         const std::int64_t j = index[b][i][t].item<std::int64_t>();
         ASSERT_TRUE(valid[b][j].item<bool>()) << "batch " << b << " node " << i << " neighbour " << t;
-        EXPECT_NEAR(d2[j].item<double>(), all[std::size_t(t)], 1e-4 * (1 + all[std::size_t(t)])) << "batch " << b << " node " << i << " rank " << t;
+        EXPECT_NEAR(d2[j].item<double>(), all[std::size_t(t)], 1e-4 * (1 + all[std::size_t(t)]))
+            << "batch " << b << " node " << i << " rank " << t;
         distinct.insert(j);
       }
       EXPECT_EQ(distinct.size(), std::size_t(k)) << "batch " << b << " node " << i;
@@ -61,7 +62,8 @@ TEST(Knn, MatchesBruteForceAndAvoidsInvalidNodes) {
 TEST(Knn, MatchesBruteForceAcrossManyTiles) {
   // 600 nodes: five 128-row tiles, the last one partial, an odd count for the round schedule.
   torch::manual_seed(11);
-  for (int channels : {3, 40}) expect_knn_matches_brute_force(torch::randn({2, 600, channels}), valid_mask(2, 600, 9), 20);
+  for (int channels : {3, 40})
+    expect_knn_matches_brute_force(torch::randn({2, 600, channels}), valid_mask(2, 600, 9), 20);
   // Spatially coherent features (a smooth curve), as the network's are: the fast path that skips
   // whole chunks of a tile is taken.
   const auto s = torch::linspace(0, 20, 600).view({1, 600, 1});
@@ -77,7 +79,8 @@ TEST(Knn, TiesGoToTheLowerIndexAndFewValidNodesFillWithInvalidOnes) {
   const auto f = base.repeat({1, 4, 1});  // node j = copy j / 150 of point j % 150
   const auto index = knn_indices(f, torch::ones({1, 600}, torch::kBool), 4);
   for (std::int64_t node = 0; node < 600; node += 37)
-    for (std::int64_t t = 0; t < 4; ++t) EXPECT_EQ(index[0][node][t].item<std::int64_t>(), node % 150 + 150 * t) << "node " << node;
+    for (std::int64_t t = 0; t < 4; ++t)
+      EXPECT_EQ(index[0][node][t].item<std::int64_t>(), node % 150 + 150 * t) << "node " << node;
   // Only 3 valid nodes and k = 5: the 3 valid ones first, then invalid ones by index. In 3-d
   // (the k-d tree) and in 4-d (the Gram route).
   auto valid = torch::zeros({1, 300}, torch::kBool);
@@ -143,7 +146,9 @@ TEST(Knn, KdTreeEqualsBruteForceExactly) {
       for (int j = 0; j < n; ++j) {
         if (!valid[std::size_t(j)]) continue;
         float d = 0.f;
-        for (int c = 0; c < dim; ++c) d += (p[std::size_t(i * dim + c)] - p[std::size_t(j * dim + c)]) * (p[std::size_t(i * dim + c)] - p[std::size_t(j * dim + c)]);
+        for (int c = 0; c < dim; ++c)
+          d += (p[std::size_t(i * dim + c)] - p[std::size_t(j * dim + c)]) *
+               (p[std::size_t(i * dim + c)] - p[std::size_t(j * dim + c)]);
         brute.offer(d, j);
       }
       std::vector<std::int32_t> expected;
@@ -189,7 +194,8 @@ void compare_fast_and_reference(bool training) {
   const auto reference = test::naive_edgeconv(*layer, x_ref, valid, index);
   (reference * projection).sum().backward();
 
-  EXPECT_TRUE(torch::allclose(fast.to(torch::kFloat64), reference, 1e-4, 1e-4)) << (fast.to(torch::kFloat64) - reference).abs().max();
+  EXPECT_TRUE(torch::allclose(fast.to(torch::kFloat64), reference, 1e-4, 1e-4))
+      << (fast.to(torch::kFloat64) - reference).abs().max();
   EXPECT_TRUE(torch::allclose(x_fast.grad().to(torch::kFloat64), x_ref.grad(), 1e-3, 1e-4))
       << (x_fast.grad().to(torch::kFloat64) - x_ref.grad()).abs().max();
   EXPECT_TRUE(torch::allclose(grad_w_fast.to(torch::kFloat64), layer->weight.grad().to(torch::kFloat64), 1e-3, 1e-3));
@@ -211,7 +217,8 @@ TEST(EdgeConv, FusedInferencePassEqualsTheNaiveLayer) {
   const auto features = torch::randn({2, 64, 5});
   const auto valid = valid_mask(2, 64, 7);
   const auto fused = layer->forward(features, valid);  // no grad, eval: the fused kernel
-  const auto reference = test::naive_edgeconv(*layer, features.to(torch::kFloat64), valid, knn_indices(features, valid, 6));
+  const auto reference =
+      test::naive_edgeconv(*layer, features.to(torch::kFloat64), valid, knn_indices(features, valid, 6));
   EXPECT_TRUE(torch::allclose(fused.to(torch::kFloat64), reference, 1e-4, 1e-4));
 }
 
@@ -276,8 +283,11 @@ TEST(GlidrNet, InferenceOnTheValidNodesAloneEqualsTheWholeNetwork) {
   net->eval();
   const auto fast = net->forward(xyz, valid), whole = net->forward_all_nodes(xyz, valid);
   const auto kept = valid[0], empty = ~valid[0];
-  for (const auto& [a, b] : {std::pair{fast.xyz, whole.xyz}, {fast.return_logit, whole.return_logit}, {fast.embedding_64, whole.embedding_64},
-                             {fast.embedding_128, whole.embedding_128}, {fast.embedding_512, whole.embedding_512}}) {
+  for (const auto& [a, b] : {std::pair{fast.xyz, whole.xyz},
+                             {fast.return_logit, whole.return_logit},
+                             {fast.embedding_64, whole.embedding_64},
+                             {fast.embedding_128, whole.embedding_128},
+                             {fast.embedding_512, whole.embedding_512}}) {
     EXPECT_TRUE(torch::allclose(a[0].index({kept}), b[0].index({kept}), 1e-5, 1e-6));
     EXPECT_EQ(a[0].index({empty}).abs().max().item<float>(), 0.f);
     EXPECT_TRUE(a[1].equal(b[1]));

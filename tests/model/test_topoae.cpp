@@ -29,7 +29,9 @@ TEST(TopoAe, ScansGoThroughATwoDimensionalCodeToNodeOutputs) {
   EXPECT_EQ(out.code.sizes(), (std::vector<std::int64_t>{3, kTopoAeLatent}));
   EXPECT_EQ(out.code_input.sizes(), (std::vector<std::int64_t>{3, 2048 * 3}));
   EXPECT_FALSE(out.code_input.requires_grad());
-  EXPECT_EQ(out.code_input.index({~valid.view({3, 2048, 1}).expand({3, 2048, 3}).reshape({3, -1})}).abs().max().item<float>(), 0.f);
+  EXPECT_EQ(
+      out.code_input.index({~valid.view({3, 2048, 1}).expand({3, 2048, 3}).reshape({3, -1})}).abs().max().item<float>(),
+      0.f);
   auto residual = topoae_options();
   residual.residual = true;
   EXPECT_ERROR_MENTIONS(TopoAe{residual}, "--residual");
@@ -51,7 +53,8 @@ TEST(TopoAe, TheSignatureLossIsZeroForAnIsometricCodeAndIgnoresTheCodesScale) {
   const double loss = latent_signature_loss(other, input).item<double>();
   EXPECT_GT(loss, 1e-3);
   EXPECT_NEAR(latent_signature_loss(7.0 * other, input).item<double>(), loss, 1e-12 * loss);
-  EXPECT_EQ(latent_signature_loss(other.slice(0, 0, 1), input.slice(0, 0, 1)).item<double>(), 0.0);  // one scan: no edge
+  EXPECT_EQ(latent_signature_loss(other.slice(0, 0, 1), input.slice(0, 0, 1)).item<double>(),
+            0.0);  // one scan: no edge
 }
 
 TEST(TopoAe, TheSignatureLossHasTheGradientOfItsCentralDifferences) {

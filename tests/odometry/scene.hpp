@@ -40,13 +40,14 @@ struct Scene {
   std::vector<Eigen::Vector3d> pillars = [] {  // x, y, radius
     std::vector<Eigen::Vector3d> p;
     for (int i = 0; i < 8; ++i) {
-      for (const double y : {-16.0, -9.0, 6.0, 13.0}) p.emplace_back(-28.0 + 8.0 * i + 0.7 * (i % 3), y, 0.3 + 0.05 * (i % 4));
+      for (const double y : {-16.0, -9.0, 6.0, 13.0})
+        p.emplace_back(-28.0 + 8.0 * i + 0.7 * (i % 3), y, 0.3 + 0.05 * (i % 4));
     }
     return p;
   }();
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> crates = {  // min and max corners
-      {{-14, -15, 0}, {-11, -12, 1.5}},     {{5, 12, 0}, {7, 16, 2.5}},        {{14, -16, 0}, {20, -13, 1.0}},
-      {{-22, 7, 0}, {-17.5, 8.8, 1.5}},     {{-7, 7.5, 0}, {-2.5, 9.3, 1.4}},  {{9, 7, 0}, {13.5, 8.8, 1.6}},
+      {{-14, -15, 0}, {-11, -12, 1.5}},     {{5, 12, 0}, {7, 16, 2.5}},         {{14, -16, 0}, {20, -13, 1.0}},
+      {{-22, 7, 0}, {-17.5, 8.8, 1.5}},     {{-7, 7.5, 0}, {-2.5, 9.3, 1.4}},   {{9, 7, 0}, {13.5, 8.8, 1.6}},
       {{-18, -12, 0}, {-13.5, -10.2, 1.5}}, {{0, -12.5, 0}, {4.5, -10.7, 1.4}}, {{17, -12, 0}, {21.5, -10.2, 1.5}}};
 
   /// Distance along the unit ray o + t d to the first surface.
@@ -58,7 +59,8 @@ struct Scene {
     }
     for (const auto& c : pillars) {  // vertical cylinders
       const double dx = o.x() - c.x(), dy = o.y() - c.y();
-      const double A = d.x() * d.x() + d.y() * d.y(), B = dx * d.x() + dy * d.y(), C = dx * dx + dy * dy - c.z() * c.z();
+      const double A = d.x() * d.x() + d.y() * d.y(), B = dx * d.x() + dy * d.y(),
+                   C = dx * dx + dy * dy - c.z() * c.z();
       const double disc = B * B - A * C;
       if (A > 1e-12 && disc >= 0.0) {
         const double t = (-B - std::sqrt(disc)) / A;
@@ -118,14 +120,13 @@ inline Trajectory drive(int frames) {
   double heading = 0.0;
   for (int i = 0; i < frames; ++i) {
     heading = 0.25 * std::sin(i / 8.0);
-    const Eigen::Matrix3d R = rot(heading, {0, 0, 1}) * rot(0.01 * std::sin(i / 5.0), {0, 1, 0}) *
-                              rot(0.01 * std::cos(i / 6.0), {1, 0, 0});
+    const Eigen::Matrix3d R =
+        rot(heading, {0, 0, 1}) * rot(0.01 * std::sin(i / 5.0), {0, 1, 0}) * rot(0.01 * std::cos(i / 6.0), {1, 0, 0});
     poses.push_back(pose(R, position + Eigen::Vector3d(0, 0, 0.05 * std::sin(i / 4.0))));
     position += 0.6 * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0);
   }
   return poses;
 }
-
 
 /// A sequence folder of the simulated drive: scans, poses.txt (T_world_lidar), identity calib.
 inline std::filesystem::path write_drive(const TempDir& dir, int frames) {
@@ -143,6 +144,5 @@ inline std::filesystem::path write_drive(const TempDir& dir, int frames) {
   data::write_calib(seq / "calib.txt", data::Calibration{});
   return seq;
 }
-
 
 }  // namespace glidr::test

@@ -31,8 +31,8 @@ TEST(Pipeline, TracksASimulatedDriveWithinFiveCentimetres) {
   EXPECT_LT(rpe.trans_rmse_m, 0.03);
   EXPECT_LT(rpe.rot_rmse_deg, 0.2);
   EXPECT_LT(odometry.sigma(), 2.0);  // learned from the motion
-  std::printf("[ simulated drive: ATE %.4f m, RPE %.4f m / %.4f deg, sigma %.3f m ]\n", ate.rmse_m,
-              rpe.trans_rmse_m, rpe.rot_rmse_deg, odometry.sigma());
+  std::printf("[ simulated drive: ATE %.4f m, RPE %.4f m / %.4f deg, sigma %.3f m ]\n", ate.rmse_m, rpe.trans_rmse_m,
+              rpe.rot_rmse_deg, odometry.sigma());
 }
 
 TEST(Pipeline, AFrameWithNoPointIsCountedAndPlacedAtItsConstantVelocityGuess) {
@@ -84,7 +84,8 @@ std::vector<Eigen::Matrix4d> motions(const std::vector<Scan>& scans) {
   OdometryPipeline odometry;
   for (const auto& scan : scans) odometry.register_frame(scan);
   std::vector<Eigen::Matrix4d> deltas;
-  for (std::size_t i = 1; i < scans.size(); ++i) deltas.push_back(se3_inverse(odometry.poses()[i - 1]) * odometry.poses()[i]);
+  for (std::size_t i = 1; i < scans.size(); ++i)
+    deltas.push_back(se3_inverse(odometry.poses()[i - 1]) * odometry.poses()[i]);
   return deltas;
 }
 

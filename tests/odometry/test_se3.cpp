@@ -15,7 +15,8 @@ TEST(Se3, ExpLogRoundTripFromTinyToNearlyHalfTurnAngles) {
   std::normal_distribution<double> normal;
   for (const double angle : {0.0, 1e-9, 1e-6, 1e-3, 0.1, 1.0, 2.0, 3.0, 3.1, kPi - 1e-4, kPi - 1e-7}) {
     for (int k = 0; k < 5; ++k) {
-      const Eigen::Vector3d axis = Eigen::Vector3d{normal(rng), normal(rng), normal(rng)}.normalized();  // braces: in order
+      const Eigen::Vector3d axis =
+          Eigen::Vector3d{normal(rng), normal(rng), normal(rng)}.normalized();  // braces: in order
       Vector6d xi;
       xi << normal(rng), normal(rng), normal(rng), angle * axis;
       const Eigen::Matrix4d T = se3_exp(xi);

@@ -51,7 +51,8 @@ TEST(TrajectoryMetrics, AteIgnoresARigidTransformOfTheEstimate) {
   Trajectory noisy = truth;
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 0.1);
-  for (auto& T : noisy) T.topRightCorner<3, 1>() += Eigen::Vector3d{noise(rng), noise(rng), noise(rng)};  // braces: in order
+  for (auto& T : noisy)
+    T.topRightCorner<3, 1>() += Eigen::Vector3d{noise(rng), noise(rng), noise(rng)};  // braces: in order
   const double ate = absolute_trajectory_error(noisy, truth).rmse_m;
   EXPECT_GT(ate, 0.1);
   EXPECT_LT(ate, 0.2);  // about sqrt(3) * 0.1

@@ -46,7 +46,8 @@ TEST(VoxelHashMap, NearestIsTheBruteForceNearestOverTheNeighbouringVoxels) {
   std::uniform_real_distribution<double> u(-4.0, 4.0);
   VoxelHashMap map(1.0, 20);
   Points3d cloud;
-  for (int i = 0; i < 3000; ++i) cloud.push_back(Eigen::Vector3d{u(rng), u(rng), u(rng)});  // braces: drawn left to right
+  for (int i = 0; i < 3000; ++i)
+    cloud.push_back(Eigen::Vector3d{u(rng), u(rng), u(rng)});  // braces: drawn left to right
   map.add_points(cloud);
   const Points3d stored = map.point_cloud();
   EXPECT_EQ(stored.size(), map.points());
@@ -72,8 +73,14 @@ TEST(VoxelHashMap, NearestIsTheBruteForceNearestOverTheNeighbouringVoxels) {
 
 TEST(VoxelHashMap, CapsPointsPerVoxelAndKeepsThemApart) {
   VoxelHashMap map(1.0, 5);  // spacing sqrt(1/5) = 0.447 m
-  map.add_points({{0.1, 0.1, 0.1}, {0.2, 0.1, 0.1}, {0.9, 0.1, 0.1}, {0.1, 0.9, 0.1}, {0.9, 0.9, 0.1},
-                  {0.1, 0.1, 0.9}, {0.9, 0.9, 0.9}, {0.5, 0.5, 0.5}});
+  map.add_points({{0.1, 0.1, 0.1},
+                  {0.2, 0.1, 0.1},
+                  {0.9, 0.1, 0.1},
+                  {0.1, 0.9, 0.1},
+                  {0.9, 0.9, 0.1},
+                  {0.1, 0.1, 0.9},
+                  {0.9, 0.9, 0.9},
+                  {0.5, 0.5, 0.5}});
   EXPECT_EQ(map.voxels(), 1u);
   // (0.2, 0.1, 0.1) is 0.1 m from the first point; the 7th and 8th find the voxel full.
   EXPECT_EQ(map.points(), 5u);

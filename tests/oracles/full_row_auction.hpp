@@ -12,7 +12,8 @@
 
 namespace glidr::oracles {
 
-inline metrics::EmdResult full_row_auction(const Points3f& a, const Points3f& b, const metrics::EmdOptions& options = {}) {
+inline metrics::EmdResult full_row_auction(const Points3f& a, const Points3f& b,
+                                           const metrics::EmdOptions& options = {}) {
   const std::size_t n = a.size();
   metrics::EmdResult result;
   result.assignment.assign(n, -1);
@@ -39,7 +40,8 @@ inline metrics::EmdResult full_row_auction(const Points3f& a, const Points3f& b,
       const std::int32_t i = unassigned.front();
       unassigned.pop_front();
       row(a[std::size_t(i)]);
-      const std::size_t best = std::size_t(std::max_element(value.begin(), value.end()) - value.begin());  // the first of the best
+      const std::size_t best =
+          std::size_t(std::max_element(value.begin(), value.end()) - value.begin());  // the first of the best
       float second = -std::numeric_limits<float>::infinity();
       for (std::size_t j = 0; j < n; ++j) {
         if (j != best) second = std::max(second, value[j]);

@@ -20,9 +20,11 @@ inline std::vector<double> gudhi_h0_deaths(const float* points, int n, int dim) 
   using SimplexTree = Gudhi::Simplex_tree<>;  // double filtration values
   using Rips = Gudhi::rips_complex::Rips_complex<SimplexTree::Filtration_value>;
   using Field = Gudhi::persistent_cohomology::Field_Zp;
-  std::vector<std::vector<double>> cloud(static_cast<std::size_t>(n), std::vector<double>(static_cast<std::size_t>(dim)));
+  std::vector<std::vector<double>> cloud(static_cast<std::size_t>(n),
+                                         std::vector<double>(static_cast<std::size_t>(dim)));
   for (int i = 0; i < n; ++i)
-    for (int c = 0; c < dim; ++c) cloud[std::size_t(i)][std::size_t(c)] = points[std::size_t(i) * std::size_t(dim) + std::size_t(c)];
+    for (int c = 0; c < dim; ++c)
+      cloud[std::size_t(i)][std::size_t(c)] = points[std::size_t(i) * std::size_t(dim) + std::size_t(c)];
   Rips rips(cloud, std::numeric_limits<double>::infinity(), Gudhi::Euclidean_distance());
   SimplexTree tree;
   rips.create_complex(tree, 1);

@@ -9,19 +9,19 @@
 
 namespace glidr::test {
 
-inline torch::Tensor naive_edgeconv(const model::EdgeConvImpl& layer, const torch::Tensor& features, const torch::Tensor& valid,
-                                    const torch::Tensor& index) {
+inline torch::Tensor naive_edgeconv(const model::EdgeConvImpl& layer, const torch::Tensor& features,
+                                    const torch::Tensor& valid, const torch::Tensor& index) {
   const std::vector<std::int64_t> batch_and_nodes = {0, 1};
   const std::int64_t B = features.size(0), N = features.size(1), C = features.size(2), K = index.size(2);
   const auto dtype = features.dtype();
   const auto batch = torch::arange(B, index.options()).view({B, 1, 1}).expand({B, N, K});
-  const auto f_j = features.index({batch, index});                      // [B, N, K, C]
+  const auto f_j = features.index({batch, index});  // [B, N, K, C]
   const auto f_i = features.unsqueeze(2).expand({B, N, K, C});
-  const auto edges = torch::cat({f_j - f_i, f_i}, -1);                   // [B, N, K, 2C]
-  const auto x = torch::matmul(edges, layer.weight.to(dtype).t());       // [B, N, K, C_out]
+  const auto edges = torch::cat({f_j - f_i, f_i}, -1);              // [B, N, K, 2C]
+  const auto x = torch::matmul(edges, layer.weight.to(dtype).t());  // [B, N, K, C_out]
   torch::Tensor mean, var;
   if (layer.is_training()) {
-    const auto kept = x.index({valid.to(torch::kBool)});                // [valid nodes, K, C_out]
+    const auto kept = x.index({valid.to(torch::kBool)});  // [valid nodes, K, C_out]
     mean = kept.mean(batch_and_nodes);
     var = kept.var(batch_and_nodes, /*unbiased=*/false);
   } else {

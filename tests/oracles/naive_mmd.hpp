@@ -32,7 +32,8 @@ inline double naive_mean_kernel(const Points3f& a, const Points3f& b, double gam
 /// Non-empty a and b.
 inline double naive_mmd_gaussian(const Points3f& a, const Points3f& b, double sigma) {
   const double gamma = 1.0 / (2 * sigma * sigma);
-  const double squared = naive_mean_kernel(a, a, gamma) + naive_mean_kernel(b, b, gamma) - 2 * naive_mean_kernel(a, b, gamma);
+  const double squared =
+      naive_mean_kernel(a, a, gamma) + naive_mean_kernel(b, b, gamma) - 2 * naive_mean_kernel(a, b, gamma);
   return std::sqrt(std::max(0.0, squared));
 }
 

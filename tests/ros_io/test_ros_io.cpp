@@ -22,7 +22,8 @@ namespace {
 using test::TempDir;
 using Field = sensor_msgs::PointField;
 
-const Scan kCloud = {{1.5f, -2.f, 0.25f, 0.5f}, {-40.f, 3.f, -1.75f, 0.f}, {std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f, 1.f}};
+const Scan kCloud = {
+    {1.5f, -2.f, 0.25f, 0.5f}, {-40.f, 3.f, -1.75f, 0.f}, {std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f, 1.f}};
 
 Field field(const std::string& name, std::uint32_t offset, std::uint8_t datatype) {
   Field f;
@@ -46,7 +47,8 @@ sensor_msgs::PointCloud2 padded_cloud(const Scan& four) {
   c.width = 2;
   c.point_step = 32;
   c.row_step = 2 * 32 + 8;
-  c.fields = {field("intensity", 0, Field::UINT16), field("x", 8, Field::FLOAT64), field("y", 16, Field::FLOAT64), field("z", 24, Field::FLOAT64)};
+  c.fields = {field("intensity", 0, Field::UINT16), field("x", 8, Field::FLOAT64), field("y", 16, Field::FLOAT64),
+              field("z", 24, Field::FLOAT64)};
   c.data.assign(2 * c.row_step, 0xAB);
   for (std::size_t i = 0; i < 4; ++i) {
     const std::size_t at = (i / 2) * c.row_step + (i % 2) * c.point_step;
@@ -77,7 +79,8 @@ TEST(PointCloud, ToCloudThenBackIsExactWithLabels) {
 }
 
 TEST(PointCloud, FieldsInAnyOrderTypeAndPaddingRead) {
-  const Scan four = {{1.f, 2.f, 3.f, 7.f}, {4.f, 5.f, 6.f, 300.f}, {-1.f, -2.f, -3.f, 0.f}, {0.5f, 0.25f, 0.125f, 65535.f}};
+  const Scan four = {
+      {1.f, 2.f, 3.f, 7.f}, {4.f, 5.f, 6.f, 300.f}, {-1.f, -2.f, -3.f, 0.f}, {0.5f, 0.25f, 0.125f, 65535.f}};
   const Scan read = from_cloud(padded_cloud(four));
   ASSERT_EQ(read.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) {
@@ -123,14 +126,16 @@ std::filesystem::path real_sequence(const TempDir& dir, std::size_t frames) {
   const auto source = data::open_sequence(test::kitti_frames());
   const auto seq = dir / "seq";
   std::filesystem::create_directories(seq / "velodyne");
-  for (std::size_t i = 0; i < frames; ++i) std::filesystem::copy_file(source.scans[i], seq / "velodyne" / source.scans[i].filename());
+  for (std::size_t i = 0; i < frames; ++i)
+    std::filesystem::copy_file(source.scans[i], seq / "velodyne" / source.scans[i].filename());
   return seq;
 }
 
 TEST(Bag, RealSequenceToBagAndBackIsBitForBit) {
   TempDir dir;
   const auto seq = real_sequence(dir, 3);
-  test::write_bytes(seq / "times.txt", "1317384506.123456\n1317384506.226\n1317384506.329\n");  // epoch stamps, as KITTI raw's
+  test::write_bytes(seq / "times.txt",
+                    "1317384506.123456\n1317384506.226\n1317384506.329\n");  // epoch stamps, as KITTI raw's
   EXPECT_EQ(sequence_to_bag(seq, dir / "scans.bag", {"/points", "lidar"}), 3u);
   BagReader reader(dir / "scans.bag");
   EXPECT_EQ(reader.topic(), "/points");
@@ -142,8 +147,9 @@ TEST(Bag, RealSequenceToBagAndBackIsBitForBit) {
   const auto times = data::read_times(back.times);
   ASSERT_EQ(times.size(), 3u);
   const std::string written = read_file(back.times);
-  EXPECT_EQ(written.substr(0, 17), "1317384506.123456") << written;  // to the us (a double of epoch seconds holds 0.1 us)
-  EXPECT_EQ(written.find('\n'), 20u) << written;                    // with all 9 decimals
+  EXPECT_EQ(written.substr(0, 17), "1317384506.123456")
+      << written;                                 // to the us (a double of epoch seconds holds 0.1 us)
+  EXPECT_EQ(written.find('\n'), 20u) << written;  // with all 9 decimals
   EXPECT_NEAR(times[1], 1317384506.226, 1e-6);
   StampedScan scan;
   BagReader again(dir / "scans.bag", "/points");
@@ -179,7 +185,8 @@ TEST(Bag, BadBagsAreOneLineErrorsNamingTheBag) {
     text.data = "hello";
     bag.write("/chatter", ::ros::Time(1), text);
   }
-  EXPECT_ERROR_MENTIONS(BagReader(dir / "mixed.bag"), "mixed.bag", "several sensor_msgs/PointCloud2 topics (/a, /b)", "--topic");
+  EXPECT_ERROR_MENTIONS(BagReader(dir / "mixed.bag"), "mixed.bag", "several sensor_msgs/PointCloud2 topics (/a, /b)",
+                        "--topic");
   EXPECT_ERROR_MENTIONS(BagReader(dir / "mixed.bag", "/c"), "mixed.bag", "no topic /c", "/chatter (std_msgs/String)");
   EXPECT_ERROR_MENTIONS(BagReader(dir / "mixed.bag", "/chatter"), "topic /chatter holds std_msgs/String");
   EXPECT_EQ(BagReader(dir / "mixed.bag", "/b").size(), 1u);
@@ -293,13 +300,17 @@ TEST(Bag, CompressedChunksAreCheckedAndReadAlike) {
     {
       rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
       bag.setCompression(compression);
-      for (std::size_t i = 0; i < 2; ++i) bag.write("/points", ::ros::Time(1 + i), to_cloud(data::read_bin(scans.scans[i]), std::int64_t(1 + i) * 1000000000, "v"));
+      for (std::size_t i = 0; i < 2; ++i)
+        bag.write("/points", ::ros::Time(1 + i),
+                  to_cloud(data::read_bin(scans.scans[i]), std::int64_t(1 + i) * 1000000000, "v"));
     }
     BagReader reader(path);
     StampedScan scan;
     for (std::size_t i = 0; i < 2; ++i) {
       ASSERT_TRUE(reader.next(scan)) << path;
-      EXPECT_EQ(read_file(scans.scans[i]), std::string(reinterpret_cast<const char*>(scan.points.data()), scan.points.size() * 16)) << path;
+      EXPECT_EQ(read_file(scans.scans[i]),
+                std::string(reinterpret_cast<const char*>(scan.points.data()), scan.points.size() * 16))
+          << path;
     }
     // A compressed chunk that claims more than it unpacks to.
     std::string bytes = read_file(path);
@@ -310,7 +321,8 @@ TEST(Bag, CompressedChunksAreCheckedAndReadAlike) {
     size += 100;
     std::memcpy(bytes.data() + at + 6, &size, 4);
     test::write_bytes(dir / "wrong-size.bag", bytes);
-    EXPECT_ERROR_MENTIONS(BagReader(dir / "wrong-size.bag"), std::string("wrong-size.bag"), std::string("does not decompress to its size"));
+    EXPECT_ERROR_MENTIONS(BagReader(dir / "wrong-size.bag"), std::string("wrong-size.bag"),
+                          std::string("does not decompress to its size"));
   }
 }
 
@@ -334,7 +346,8 @@ TEST(Bag, AFailedConversionLeavesNoBagNorTemporary) {
     bag.write("/p", ::ros::Time(2), partial);
   }
   EXPECT_ERROR_MENTIONS(bag_to_sequence(dir / "partial.bag", dir / "back", {}), "partial.bag", "message 1");
-  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) EXPECT_EQ(entry.path().filename().string().find("back"), std::string::npos);
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_EQ(entry.path().filename().string().find("back"), std::string::npos);
   data::write_times(seq / "times.txt", {0.0, -1.0});
   EXPECT_ERROR_MENTIONS(sequence_to_bag(seq, dir / "out.bag", {}), "times.txt", "no bag stamp");
 }

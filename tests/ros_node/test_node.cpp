@@ -69,7 +69,8 @@ class Child {
   void signal(int sig) { ::kill(-pid_, sig); }
   /// Waits up to `timeout` for the exit; its code, or -2 if it is still running.
   int wait(std::chrono::milliseconds timeout) {
-    for (auto end = std::chrono::steady_clock::now() + timeout; running() && std::chrono::steady_clock::now() < end;) std::this_thread::sleep_for(50ms);
+    for (auto end = std::chrono::steady_clock::now() + timeout; running() && std::chrono::steady_clock::now() < end;)
+      std::this_thread::sleep_for(50ms);
     return running() ? -2 : code_;
   }
 
@@ -82,7 +83,8 @@ class Child {
 /// Polls `done` for up to `timeout`.
 template <class Done>
 bool eventually(Done done, std::chrono::milliseconds timeout) {
-  for (auto end = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < end; std::this_thread::sleep_for(100ms))
+  for (auto end = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < end;
+       std::this_thread::sleep_for(100ms))
     if (done()) return true;
   return done();
 }
@@ -93,12 +95,16 @@ class RosEnvironment {
   RosEnvironment(const RosEnvironment&) = delete;
   explicit RosEnvironment(const TempDir& dir) : dir_(dir), port_(ros_io::free_loopback_port()) {
     std::filesystem::create_directories(dir / "ros_home");
-    env_ = "env ROS_MASTER_URI=http://127.0.0.1:" + std::to_string(port_) + " ROS_IP=127.0.0.1 ROS_HOME=" + (dir / "ros_home").string() + " ";
+    env_ = "env ROS_MASTER_URI=http://127.0.0.1:" + std::to_string(port_) +
+           " ROS_IP=127.0.0.1 ROS_HOME=" + (dir / "ros_home").string() + " ";
   }
   std::string prefix() const { return env_; }
   std::unique_ptr<Child> roscore(const std::string& name) const {
-    auto core = std::make_unique<Child>(env_ + "roscore -p " + std::to_string(port_), dir_ / (name + ".out"), dir_ / (name + ".err"));
-    EXPECT_TRUE(eventually([&] { return std::system((env_ + "rosparam get /run_id >/dev/null 2>&1").c_str()) == 0; }, 20s)) << "roscore did not start";
+    auto core = std::make_unique<Child>(env_ + "roscore -p " + std::to_string(port_), dir_ / (name + ".out"),
+                                        dir_ / (name + ".err"));
+    EXPECT_TRUE(
+        eventually([&] { return std::system((env_ + "rosparam get /run_id >/dev/null 2>&1").c_str()) == 0; }, 20s))
+        << "roscore did not start";
     return core;
   }
   /// Kills the master and rosout as a crash would (SIGKILL: their command lines name their logs
@@ -133,7 +139,8 @@ std::map<std::pair<std::string, std::int64_t>, std::vector<std::uint8_t>> messag
 std::filesystem::path real_bag(const TempDir& dir) {
   const auto source = data::open_sequence(test::kitti_frames());
   std::filesystem::create_directories(dir / "seq" / "velodyne");
-  for (std::size_t i = 0; i < 10; ++i) std::filesystem::copy_file(source.scans[i], dir / "seq" / "velodyne" / source.scans[i].filename());
+  for (std::size_t i = 0; i < 10; ++i)
+    std::filesystem::copy_file(source.scans[i], dir / "seq" / "velodyne" / source.scans[i].filename());
   Scan partial = data::read_bin(source.scans[10]);
   partial.resize(partial.size() * 6 / 10);
   data::write_bin(dir / "seq" / "velodyne" / "000010.bin", partial);
@@ -170,10 +177,14 @@ TEST(RosNode, PublishesWhatAugmentWritesOutlivesTheBagAndTheMasterAndSkipsBadMes
 
   auto core = ros.roscore("roscore");
   const std::string glidr = std::string(GLIDR_BINARY);
-  Child node(ros.prefix() + glidr + " ros input:=/velodyne_points --threads 2 --json", dir / "node.out", dir / "node.err");
-  ASSERT_TRUE(eventually([&] { return read_text(dir / "node.err").find("-> /glidr/static") != std::string::npos; }, 60s)) << read_text(dir / "node.err");
+  Child node(ros.prefix() + glidr + " ros input:=/velodyne_points --threads 2 --json", dir / "node.out",
+             dir / "node.err");
+  ASSERT_TRUE(
+      eventually([&] { return read_text(dir / "node.err").find("-> /glidr/static") != std::string::npos; }, 60s))
+      << read_text(dir / "node.err");
   {
-    Child record(ros.prefix() + "rosbag record -O " + (dir / "rec.bag").string() + " /glidr/static /glidr/mask", dir / "rec.out", dir / "rec.err");
+    Child record(ros.prefix() + "rosbag record -O " + (dir / "rec.bag").string() + " /glidr/static /glidr/mask",
+                 dir / "rec.out", dir / "rec.err");
     std::this_thread::sleep_for(2s);
     ASSERT_EQ(ros.play(bag), 0);
     std::this_thread::sleep_for(1s);
@@ -185,10 +196,12 @@ TEST(RosNode, PublishesWhatAugmentWritesOutlivesTheBagAndTheMasterAndSkipsBadMes
 
   // The master goes away and comes back on the same port: the node waits and registers again.
   ros.kill_master(core);
-  ASSERT_TRUE(eventually([&] { return read_text(dir / "node.err").find("went away") != std::string::npos; }, 10s)) << read_text(dir / "node.err");
+  ASSERT_TRUE(eventually([&] { return read_text(dir / "node.err").find("went away") != std::string::npos; }, 10s))
+      << read_text(dir / "node.err");
   EXPECT_TRUE(node.running());
   core = ros.roscore("roscore-again");
-  ASSERT_TRUE(eventually([&] { return read_text(dir / "node.err").find("is back") != std::string::npos; }, 10s)) << read_text(dir / "node.err");
+  ASSERT_TRUE(eventually([&] { return read_text(dir / "node.err").find("is back") != std::string::npos; }, 10s))
+      << read_text(dir / "node.err");
   {
     // Bad messages first (a cloud without z, an empty one, NaN only, a partial message), then good ones.
     const Scan nan_only(100, {NAN, NAN, NAN, 0.f});
@@ -204,7 +217,8 @@ TEST(RosNode, PublishesWhatAugmentWritesOutlivesTheBagAndTheMasterAndSkipsBadMes
     bad.close();
   }
   {
-    Child record(ros.prefix() + "rosbag record -O " + (dir / "rec2.bag").string() + " /glidr/static /glidr/mask", dir / "rec2.out", dir / "rec2.err");
+    Child record(ros.prefix() + "rosbag record -O " + (dir / "rec2.bag").string() + " /glidr/static /glidr/mask",
+                 dir / "rec2.out", dir / "rec2.err");
     std::this_thread::sleep_for(2s);
     ASSERT_EQ(ros.play(dir / "bad.bag"), 0);
     ASSERT_EQ(ros.play(bag), 0);
@@ -218,11 +232,12 @@ TEST(RosNode, PublishesWhatAugmentWritesOutlivesTheBagAndTheMasterAndSkipsBadMes
   ASSERT_EQ(node.wait(20s), 0) << read_text(dir / "node.err");
   const auto report = nlohmann::json::parse(read_text(dir / "node.out"));
   EXPECT_EQ(report["reconnects"], 1);
-  EXPECT_GE(report["by_elevation"].get<int>(), 1);  // the partial scan, at least once
+  EXPECT_GE(report["by_elevation"].get<int>(), 1);                        // the partial scan, at least once
   EXPECT_EQ(report["skipped"]["unreadable clouds"], 2) << report.dump();  // no z; the partial message
   EXPECT_EQ(report["skipped"]["empty clouds"], 1) << report.dump();
   EXPECT_EQ(report["skipped"]["clouds without a finite point"], 1) << report.dump();
-  EXPECT_EQ(report["received"].get<int>(), report["processed"].get<int>() + report["dropped"].get<int>() + 4 + report["pending"].get<int>())
+  EXPECT_EQ(report["received"].get<int>(),
+            report["processed"].get<int>() + report["dropped"].get<int>() + 4 + report["pending"].get<int>())
       << report.dump();
   const std::string err = read_text(dir / "node.err");
   EXPECT_EQ(err.find("skipping empty clouds"), err.rfind("skipping empty clouds"));  // logged once a kind
@@ -232,15 +247,19 @@ TEST(RosNode, TheLaunchFileStartsTheNodeWithItsParameters) {
   TempDir dir;
   const RosEnvironment ros(dir);
   auto core = ros.roscore("roscore");
-  Child launch(ros.prefix() + "ROS_PACKAGE_PATH=" + GLIDR_ROS_PACKAGE_PATH + " roslaunch glidr glidr.launch input:=/points slam_points:=hybrid",
+  Child launch(ros.prefix() + "ROS_PACKAGE_PATH=" + GLIDR_ROS_PACKAGE_PATH +
+                   " roslaunch glidr glidr.launch input:=/points slam_points:=hybrid",
                dir / "launch.out", dir / "launch.err");
   // output="screen": the node's stderr is roslaunch's.
-  ASSERT_TRUE(eventually([&] { return read_text(dir / "launch.err").find("/points -> /glidr/static") != std::string::npos; }, 60s))
+  ASSERT_TRUE(eventually(
+      [&] { return read_text(dir / "launch.err").find("/points -> /glidr/static") != std::string::npos; }, 60s))
       << read_text(dir / "launch.out") << read_text(dir / "launch.err");
-  EXPECT_NE(read_text(dir / "launch.err").find("-> /glidr/static (hybrid)"), std::string::npos) << read_text(dir / "launch.err");  // the node took it
+  EXPECT_NE(read_text(dir / "launch.err").find("-> /glidr/static (hybrid)"), std::string::npos)
+      << read_text(dir / "launch.err");  // the node took it
   launch.signal(SIGINT);
   EXPECT_EQ(launch.wait(30s), 0);
-  EXPECT_NE(read_text(dir / "launch.err").find("scans received"), std::string::npos) << read_text(dir / "launch.err");  // its shutdown report
+  EXPECT_NE(read_text(dir / "launch.err").find("scans received"), std::string::npos)
+      << read_text(dir / "launch.err");  // its shutdown report
 }
 
 TEST(RosNode, NoMasterOrOneThatStaysAwayIsOneLineAndExitOne) {
@@ -259,7 +278,9 @@ TEST(RosNode, NoMasterOrOneThatStaysAwayIsOneLineAndExitOne) {
   EXPECT_EQ(bad_param.exit_code, 1) << bad_param.err;
   EXPECT_NE(bad_param.err.find("slam_points"), std::string::npos) << bad_param.err;
   Child node(ros.prefix() + glidr + " ros --master-timeout 2", dir / "node.out", dir / "node.err");
-  ASSERT_TRUE(eventually([&] { return read_text(dir / "node.err").find("-> /glidr/static") != std::string::npos; }, 60s)) << read_text(dir / "node.err");
+  ASSERT_TRUE(
+      eventually([&] { return read_text(dir / "node.err").find("-> /glidr/static") != std::string::npos; }, 60s))
+      << read_text(dir / "node.err");
   ros.kill_master(core);
   EXPECT_EQ(node.wait(20s), 1);
   const std::string err = read_text(dir / "node.err");

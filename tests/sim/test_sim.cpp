@@ -13,9 +13,9 @@
 #include "data/sequence.hpp"
 #include "sim/ego.hpp"
 #include "sim/path.hpp"
-#include "sim/town.hpp"
 #include "sim/raycaster.hpp"
 #include "sim/simulate.hpp"
+#include "sim/town.hpp"
 #include "test_util.hpp"
 
 namespace glidr::sim {
@@ -57,7 +57,8 @@ TEST(Sim, TheSimSensorProfileProjectsBeamBIntoRowB) {
   std::size_t i = 0;
   for (int b = 0; b < lidar.beams; ++b) {
     for (int c = 0; c < lidar.columns; c += 37, ++i) {
-      ASSERT_EQ(image.point_index[std::size_t(b) * 1024 + std::size_t(c)], std::int32_t(i)) << "beam " << b << " column " << c;
+      ASSERT_EQ(image.point_index[std::size_t(b) * 1024 + std::size_t(c)], std::int32_t(i))
+          << "beam " << b << " column " << c;
     }
   }
 }
@@ -133,7 +134,7 @@ TEST(Sim, StaticScansHoldNoMovableObjectAndEqualDynamicElsewhere) {
       ASSERT_EQ(frame.dynamic_intensity[ray], frame.static_intensity[ray]);
     }
   }
-  EXPECT_GT(movable_rays, 500u);        // the town has vehicles and people in view
+  EXPECT_GT(movable_rays, 500u);          // the town has vehicles and people in view
   EXPECT_GT(revealed, movable_rays / 2);  // and the static scan sees what they hid
 }
 
@@ -197,13 +198,14 @@ TEST(Sim, PosesMapStaticPointsOfTwoFramesOntoTheSameSurfaces) {
       const bool structure = semantic == sk::kBuilding || semantic == sk::kFence || semantic == sk::kPole ||
                              semantic == sk::kTrunk || semantic == sk::kVegetation;
       const auto& p = scan[i];
-      if (structure && std::hypot(p.x, p.y) < 30) points.push_back((T_world_lidar * Eigen::Vector4d(p.x, p.y, p.z, 1)).head<3>());
+      if (structure && std::hypot(p.x, p.y) < 30)
+        points.push_back((T_world_lidar * Eigen::Vector4d(p.x, p.y, p.z, 1)).head<3>());
     }
     return points;
   };
   const auto first = world(0, poses[0]);
   const double with_poses = test::fraction_within(first, world(5, poses[5]), 0.25);
-  const double without = test::fraction_within(first, world(5, poses[0]), 0.25);  // frame 5 left where frame 0 was
+  const double without = test::fraction_within(first, world(5, poses[0]), 0.25);     // frame 5 left where frame 0 was
   EXPECT_GT((poses[5].block<3, 1>(0, 3) - poses[0].block<3, 1>(0, 3)).norm(), 2.0);  // the ego moved
   std::printf("structure points within 25 cm of frame 0's: %.3f with poses, %.3f without\n", with_poses, without);
   EXPECT_GT(with_poses, 0.9);
@@ -221,8 +223,9 @@ ScanStats stats_of(const Scan& scan, const std::vector<std::uint32_t>& labels) {
     share[data::semantic_id(labels[i])] += 1.0 / double(scan.size());
   }
   std::sort(ranges.begin(), ranges.end());
-  return {ranges[ranges.size() / 2], ranges[ranges.size() * 9 / 10], share[sk::kRoad] + share[sk::kParking] + share[sk::kLaneMarking],
-          share[sk::kBuilding], share[sk::kVegetation] + share[sk::kTrunk]};
+  return {ranges[ranges.size() / 2], ranges[ranges.size() * 9 / 10],
+          share[sk::kRoad] + share[sk::kParking] + share[sk::kLaneMarking], share[sk::kBuilding],
+          share[sk::kVegetation] + share[sk::kTrunk]};
 }
 
 TEST(Sim, ScansArePlausibleNextToTheRealKittiScans) {
@@ -236,8 +239,11 @@ TEST(Sim, ScansArePlausibleNextToTheRealKittiScans) {
   ScanStats sim{0, 0, 0, 0, 0};
   for (std::size_t f = 0; f < seq.frames(); ++f) {
     const auto s = stats_of(data::read_bin(seq.scans[f]), data::read_labels(seq.labels[f]));
-    for (auto [total, one] : {std::pair{&sim.median_range, s.median_range}, {&sim.p90_range, s.p90_range}, {&sim.road, s.road},
-                              {&sim.building, s.building}, {&sim.vegetation, s.vegetation}}) {
+    for (auto [total, one] : {std::pair{&sim.median_range, s.median_range},
+                              {&sim.p90_range, s.p90_range},
+                              {&sim.road, s.road},
+                              {&sim.building, s.building},
+                              {&sim.vegetation, s.vegetation}}) {
       *total += one / double(seq.frames());
     }
   }
@@ -258,10 +264,13 @@ TEST(Sim, HeadingsTurnContinuouslyThroughACorner) {
   const Path corner = Path({{0, 0}, {40, 0}, {40, 40}}).smoothed(1.f, 6.f);
   double largest = 0;
   for (float s = 0.f; s + 0.1f < corner.length(); s += 0.1f) {
-    largest = std::max(largest, double(std::fabs(std::remainder(corner.heading_at(s + 0.1f) - corner.heading_at(s), 2.f * float(M_PI)))));
+    largest = std::max(
+        largest,
+        double(std::fabs(std::remainder(corner.heading_at(s + 0.1f) - corner.heading_at(s), 2.f * float(M_PI)))));
   }
   EXPECT_LT(largest * 180 / M_PI, 1.5);
-  EXPECT_NEAR(std::remainder(corner.heading_at(corner.length()) - corner.heading_at(0), 2.f * float(M_PI)), M_PI / 2, 1e-3);
+  EXPECT_NEAR(std::remainder(corner.heading_at(corner.length()) - corner.heading_at(0), 2.f * float(M_PI)), M_PI / 2,
+              1e-3);
 }
 
 TEST(Sim, RoadsAreCrownedAndUndulateAsTheOptionsSay) {
@@ -276,7 +285,8 @@ TEST(Sim, RoadsAreCrownedAndUndulateAsTheOptionsSay) {
   for (float x = town.north_south[0].offset + 15.f; x < town.north_south[1].offset - 15.f; x += 0.25f) {
     const Eigen::Vector2f p = street.at(x);
     undulation.push_back(town.ground_height(p) - o.camber * o.road_half_width);
-    steepest = std::max(steepest, double(std::fabs(town.ground_height(p + Eigen::Vector2f(0.05f, 0.03f)) - town.ground_height(p))));
+    steepest = std::max(
+        steepest, double(std::fabs(town.ground_height(p + Eigen::Vector2f(0.05f, 0.03f)) - town.ground_height(p))));
   }
   double square = 0;
   for (double u : undulation) square += u * u / double(undulation.size());
@@ -302,7 +312,8 @@ TEST(Sim, RaysMeetTheGroundWhereItsHeightSays) {
       const std::size_t ray = std::size_t(beam * lidar.columns + column);
       const std::uint16_t semantic = data::semantic_id(frame.static_label[ray]);
       if (semantic != sk::kRoad && semantic != sk::kParking) continue;
-      const Eigen::Vector3f p = T.block<3, 1>(0, 3).cast<float>() + frame.static_range[ray] * lidar.direction(beam, column);
+      const Eigen::Vector3f p =
+          T.block<3, 1>(0, 3).cast<float>() + frame.static_range[ray] * lidar.direction(beam, column);
       // Within the mesh's linear interpolation of the height over its 0.5 m cells (1 cm at the crown).
       ASSERT_NEAR(p.z(), town.ground_height(p.head<2>()), 0.02f) << "beam " << beam << " column " << column;
       ++checked;
@@ -317,7 +328,8 @@ TEST(Sim, TheEgoVehicleRestsOnTheRoadAndPitchesWithIt) {
   std::vector<double> pitch, height;
   for (const auto& T : ego.T_world_lidar) {
     const Eigen::Vector3d up = T.block<3, 1>(0, 2), origin = T.block<3, 1>(0, 3);
-    EXPECT_NEAR((T.block<3, 3>(0, 0).transpose() * T.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((T.block<3, 3>(0, 0).transpose() * T.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity()).norm(), 0.0,
+                1e-9);
     EXPECT_GT(up.z(), std::cos(5.0 * M_PI / 180));  // tilted by the road's camber and undulation (median 1.6 deg)
     // The LiDAR 1.73 m above the ground under it, give or take the bump the wheels bridge.
     height.push_back(origin.z() - town.ground_height(origin.head<2>().cast<float>()));
@@ -339,7 +351,8 @@ TEST(Sim, SameSeedSameBytesOtherSeedOtherBytes) {
     options.sequences = 1;
     options.frames = 3;
     simulate(options);
-    return read_file(dir / name / "sequences/00/velodyne/000002.bin") + read_file(dir / name / "sequences/00/static/labels/000002.label") +
+    return read_file(dir / name / "sequences/00/velodyne/000002.bin") +
+           read_file(dir / name / "sequences/00/static/labels/000002.label") +
            read_file(dir / name / "sequences/00/poses.txt") + read_file(dir / name / "pairs/train/static/0.npy");
   };
   const std::string a = run("a", 3), b = run("b", 3), c = run("c", 4);

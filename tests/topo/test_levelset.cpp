@@ -14,7 +14,8 @@ namespace {
 
 /// (birth value, death value) of every pair, death NaN for the essential ones, zero-length pairs
 /// dropped, sorted: the diagram as a multiset.
-std::multiset<std::pair<double, double>> diagram(const std::vector<LevelSetPair>& pairs, const std::vector<float>& values) {
+std::multiset<std::pair<double, double>> diagram(const std::vector<LevelSetPair>& pairs,
+                                                 const std::vector<float>& values) {
   std::multiset<std::pair<double, double>> out;
   for (const auto& p : pairs) {
     const double birth = values[std::size_t(p.birth)];
@@ -27,11 +28,13 @@ std::multiset<std::pair<double, double>> diagram(const std::vector<LevelSetPair>
 /// The oracle: after each vertex enters (in decreasing value, ties by index), the components of
 /// the vertices in so far by breadth-first search, each named by its highest vertex. A component
 /// name that disappears when vertex v enters died at v.
-std::vector<LevelSetPair> naive_superlevel_h0(const std::vector<float>& values, const std::vector<std::pair<int, int>>& edges) {
+std::vector<LevelSetPair> naive_superlevel_h0(const std::vector<float>& values,
+                                              const std::vector<std::pair<int, int>>& edges) {
   const int n = int(values.size());
   std::vector<int> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return values[std::size_t(a)] > values[std::size_t(b)]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return values[std::size_t(a)] > values[std::size_t(b)]; });
   std::vector<int> rank(static_cast<std::size_t>(n));
   for (int r = 0; r < n; ++r) rank[std::size_t(order[std::size_t(r)])] = r;
   auto components = [&](int entered) {  // vertex -> name of its component, over order[0..entered]
@@ -52,7 +55,8 @@ std::vector<LevelSetPair> naive_superlevel_h0(const std::vector<float>& values, 
           queue.push_back(w);
         }
       }
-      const int eldest = *std::min_element(members.begin(), members.end(), [&](int a, int b) { return rank[std::size_t(a)] < rank[std::size_t(b)]; });
+      const int eldest = *std::min_element(members.begin(), members.end(),
+                                           [&](int a, int b) { return rank[std::size_t(a)] < rank[std::size_t(b)]; });
       for (int m : members) name[m] = eldest;
     }
     return name;

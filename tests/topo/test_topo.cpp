@@ -24,7 +24,8 @@ void expect_matches_gudhi(const std::vector<float>& points, int n, int dim) {
   ASSERT_EQ(theirs.size(), std::size_t(n - 1));
   for (std::size_t k = 0; k < theirs.size(); ++k) {
     EXPECT_EQ(ours.pairs[k].birth, 0.f);
-    ASSERT_NEAR(ours.pairs[k].death, theirs[k], 1e-5 * theirs[k] + 1e-7) << "death " << k << " of " << n << " in " << dim << "-d";
+    ASSERT_NEAR(ours.pairs[k].death, theirs[k], 1e-5 * theirs[k] + 1e-7)
+        << "death " << k << " of " << n << " in " << dim << "-d";
   }
 }
 

@@ -7,8 +7,8 @@
 
 #include "test_util.hpp"
 #include "train/clutter.hpp"
-#include "train/trainer.hpp"
 #include "train/train_fixtures.hpp"
+#include "train/trainer.hpp"
 
 namespace glidr::train {
 namespace {
@@ -48,9 +48,10 @@ Frames wall_frames(int batch) {
   return {input, target, valid, valid.clone()};
 }
 
-std::int64_t clutter(Frames& f, const std::vector<std::int64_t>& frames, int epoch, double per_frame = 12, double poles = 0.5) {
-  return add_static_clutter(f.input, f.target, f.input_valid, f.target_valid, torch::tensor(frames), epoch, kScale, kHeight, kWidth,
-                            {per_frame, 3, poles});
+std::int64_t clutter(Frames& f, const std::vector<std::int64_t>& frames, int epoch, double per_frame = 12,
+                     double poles = 0.5) {
+  return add_static_clutter(f.input, f.target, f.input_valid, f.target_valid, torch::tensor(frames), epoch, kScale,
+                            kHeight, kWidth, {per_frame, 3, poles});
 }
 
 TEST(StaticClutter, MovesOnlyStaticReturnsCloserAlongTheirRaysInInputAndTargetAlike) {
@@ -64,9 +65,11 @@ TEST(StaticClutter, MovesOnlyStaticReturnsCloserAlongTheirRaysInInputAndTargetAl
   EXPECT_TRUE(torch::equal(f.input.index({changed}), f.target.index({changed})));
   EXPECT_TRUE(torch::equal((f.input != before.input).any(2), changed));
   EXPECT_FALSE(changed.slice(1, 0, kWidth / 2).any().item<bool>());
-  for (int row = 10; row <= 13; ++row) EXPECT_FALSE(changed.slice(1, row * kWidth + 40, row * kWidth + 48).any().item<bool>()) << row;
+  for (int row = 10; row <= 13; ++row)
+    EXPECT_FALSE(changed.slice(1, row * kWidth + 40, row * kWidth + 48).any().item<bool>()) << row;
   // Along the same ray, at least the margin in front of the wall and in the structures' distances.
-  const auto old_xyz = before.target.index({changed}) * kScale, new_xyz = f.target.index({changed}) * kScale;  // [M, 3] metres
+  const auto old_xyz = before.target.index({changed}) * kScale,
+             new_xyz = f.target.index({changed}) * kScale;  // [M, 3] metres
   const auto old_range = old_xyz.norm(2, 1), new_range = new_xyz.norm(2, 1);
   EXPECT_LT((old_xyz / old_range.unsqueeze(1) - new_xyz / new_range.unsqueeze(1)).abs().max().item<float>(), 1e-5f);
   EXPECT_TRUE((new_range <= old_range - kClutterMargin + 1e-4).all().item<bool>());
@@ -130,12 +133,12 @@ TEST(StaticClutter, EachFramesStructuresDependOnSeedEpochAndFrameAloneNotOnItsBa
   EXPECT_EQ(clutter(none, {10, 11, 12, 13}, 2, 0), 0);
   EXPECT_TRUE(torch::equal(none.target, wall_frames(4).target));
   auto wrong = torch::zeros({4, 100, 3});
-  EXPECT_ERROR_MENTIONS(add_static_clutter(wrong, wrong, none.input_valid, none.target_valid, torch::tensor({0, 1, 2, 3}), 0, kScale,
-                                           kHeight, kWidth, {1, 0, 0.5}),
+  EXPECT_ERROR_MENTIONS(add_static_clutter(wrong, wrong, none.input_valid, none.target_valid,
+                                           torch::tensor({0, 1, 2, 3}), 0, kScale, kHeight, kWidth, {1, 0, 0.5}),
                         "static clutter", "[B, 2048, 3]");
   auto masks = torch::ones({4, 100}, torch::kBool);
-  EXPECT_ERROR_MENTIONS(add_static_clutter(none.input, none.target, masks, masks, torch::tensor({0, 1, 2, 3}), 0, kScale, kHeight, kWidth,
-                                           {1, 0, 0.5}),
+  EXPECT_ERROR_MENTIONS(add_static_clutter(none.input, none.target, masks, masks, torch::tensor({0, 1, 2, 3}), 0,
+                                           kScale, kHeight, kWidth, {1, 0, 0.5}),
                         "static clutter", "[B, 2048] masks");
 }
 
@@ -151,7 +154,8 @@ TEST(StaticClutter, ARunWithClutterResumesToTheUninterruptedModel) {
   config.epochs = 2;
   const auto resumed = train(config, true);
   EXPECT_EQ(resumed.history[1].train.total, straight.history[1].train.total);
-  EXPECT_EQ(TrainOptions::from_json(model::read_checkpoint_meta(dir / "run/last.pt").config, "last.pt").static_clutter, 6);
+  EXPECT_EQ(TrainOptions::from_json(model::read_checkpoint_meta(dir / "run/last.pt").config, "last.pt").static_clutter,
+            6);
   // The clutter is in the training loss: the same run without it trains to other losses.
   config.static_clutter = 0;
   config.out = dir / "plain";
@@ -173,7 +177,8 @@ TEST(Init, AFineTuneStartsFromTheCheckpointsWeightsAndRefusesAnotherNetwork) {
   tune.seed = 8;  // another seed would start another network without --init
   train(tune, false);
   auto net = model::load_generator(dir / "tune/last.pt");
-  for (const auto& p : net.module()->named_parameters()) EXPECT_TRUE(torch::equal(p.value(), start.at(p.key()))) << p.key();
+  for (const auto& p : net.module()->named_parameters())
+    EXPECT_TRUE(torch::equal(p.value(), start.at(p.key()))) << p.key();
   EXPECT_EQ(TrainOptions::from_json(model::read_checkpoint_meta(dir / "tune/last.pt").config, "last.pt").init,
             std::filesystem::absolute(tune.init));
   // A checkpoint of another network, or none: one line naming it, and no run folder.
@@ -192,11 +197,12 @@ TEST(Init, AFineTuneStartsFromTheCheckpointsWeightsAndRefusesAnotherNetwork) {
 TEST(Init, TheCommandRefusesInitWithResumeAndABadClutterRate) {
   test::TempDir dir;
   const std::vector<std::pair<std::string, std::string>> cases = {{"--static-clutter -1", "static_clutter must be"},
-                                                                   {"--static-clutter nan", "static_clutter must be"},
-                                                                   {"--clutter-poles 1.5", "clutter_poles must be"},
-                                                                   {"--init x.pt --resume", "--resume continues one"}};
+                                                                  {"--static-clutter nan", "static_clutter must be"},
+                                                                  {"--clutter-poles 1.5", "clutter_poles must be"},
+                                                                  {"--init x.pt --resume", "--resume continues one"}};
   for (const auto& [bad, message] : cases) {
-    const auto run = test::run_glidr("train --data " + (dir / "data").string() + " --out " + (dir / "run").string() + " " + bad, dir);
+    const auto run = test::run_glidr(
+        "train --data " + (dir / "data").string() + " --out " + (dir / "run").string() + " " + bad, dir);
     EXPECT_NE(run.exit_code, 0) << bad;
     EXPECT_NE(run.err.find(message), std::string::npos) << bad << ": " << run.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "run")) << bad;

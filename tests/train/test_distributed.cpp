@@ -34,8 +34,25 @@ class Distributed : public ::testing::Test {
     ASSERT_GE(load_pairs(split_dir(dir_ / "data", "train"), 16, 128).frames(), 9);
   }
   std::vector<std::string> args(const std::string& out, int epochs) const {
-    return {"train", "--data", (dir_ / "data").string(), "--out", (dir_ / out).string(), "--epochs", std::to_string(epochs),
-            "--batch", "8", "--max-train", "9", "--max-val", "3", "--k", "6", "--threads", "1", "--seed", "7"};
+    return {"train",
+            "--data",
+            (dir_ / "data").string(),
+            "--out",
+            (dir_ / out).string(),
+            "--epochs",
+            std::to_string(epochs),
+            "--batch",
+            "8",
+            "--max-train",
+            "9",
+            "--max-val",
+            "3",
+            "--k",
+            "6",
+            "--threads",
+            "1",
+            "--seed",
+            "7"};
   }
   std::string command(const std::string& out, int epochs, const std::string& extra = "") const {
     std::string line;
@@ -56,7 +73,8 @@ double relative_difference(const torch::Tensor& a, const torch::Tensor& b) {
 /// Each parameter's gradient of one training step's loss on frames `index` of `data`: in one
 /// process, or (world 2) on this rank's part, summed over the ranks as the trainer sums them.
 std::vector<torch::Tensor> step_gradients(model::Generator& net, const PairTensors& data, const torch::Tensor& index,
-                                          const TrainOptions& config, const std::shared_ptr<const model::Collective>& group) {
+                                          const TrainOptions& config,
+                                          const std::shared_ptr<const model::Collective>& group) {
   net.set_collective(group);
   net.module()->train();
   net.module()->zero_grad();
@@ -102,7 +120,8 @@ TEST(DistributedStep, TheRanksGradientsSumToTheWholeBatchsIncludingAnEmptyPart) 
       second.join();
       ASSERT_EQ(g0.size(), reference.size());
       for (std::size_t i = 0; i < reference.size(); ++i) {
-        EXPECT_TRUE(torch::equal(g0[i], g1[i])) << whole.module()->named_parameters()[i].key() << ": the ranks' sums differ";
+        EXPECT_TRUE(torch::equal(g0[i], g1[i]))
+            << whole.module()->named_parameters()[i].key() << ": the ranks' sums differ";
         EXPECT_LE(relative_difference(g0[i], reference[i]), 1e-5) << whole.module()->named_parameters()[i].key();
       }
     }
@@ -121,7 +140,8 @@ std::map<std::string, std::vector<double>> losses(const std::filesystem::path& c
   for (std::string row; std::getline(in, row);) {
     std::stringstream cells(row);
     std::string cell;
-    for (std::size_t i = 0; i < names.size() && std::getline(cells, cell, ','); ++i) columns[names[i]].push_back(std::stod(cell));
+    for (std::size_t i = 0; i < names.size() && std::getline(cells, cell, ','); ++i)
+      columns[names[i]].push_back(std::stod(cell));
   }
   return columns;
 }
@@ -173,7 +193,8 @@ TEST_F(Distributed, TwoRanksOfBatch4TrainTheModelOfOneProcessOfBatch8AndResumeEx
   for (const char* column : {"train_total", "train_l1", "train_return", "val_total", "val_l1", "val_return"}) {
     ASSERT_EQ(l2.at(column).size(), 2u) << column;
     const double tolerance = std::string(column).rfind("val_", 0) == 0 ? 1e-4 : 1e-3;
-    for (std::size_t e = 0; e < 2; ++e) EXPECT_NEAR(l2.at(column)[e], l1.at(column)[e], tolerance * std::abs(l1.at(column)[e])) << column;
+    for (std::size_t e = 0; e < 2; ++e)
+      EXPECT_NEAR(l2.at(column)[e], l1.at(column)[e], tolerance * std::abs(l1.at(column)[e])) << column;
   }
   std::ifstream config(dir_ / "two/config.json");
   EXPECT_EQ(nlohmann::json::parse(config).at("world_size"), 2);
@@ -194,7 +215,8 @@ std::vector<pid_t> children_of(pid_t parent) {
 }
 
 /// Starts `glidr ARGS` with `environment` added, its stderr into `err`; returns its pid.
-pid_t start_glidr(const std::vector<std::string>& args, const std::vector<std::string>& environment, const std::filesystem::path& err) {
+pid_t start_glidr(const std::vector<std::string>& args, const std::vector<std::string>& environment,
+                  const std::filesystem::path& err) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setenv("GLIDR_PROGRESS_SECONDS", "0", 1);
@@ -220,7 +242,8 @@ int wait_at_most(pid_t pid, std::chrono::seconds limit) {
   const auto deadline = Clock::now() + limit;
   int status = 0;
   while (Clock::now() < deadline) {
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (::waitpid(pid, &status, WNOHANG) == pid)
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   ::kill(pid, SIGKILL);
@@ -275,8 +298,9 @@ TEST_F(Distributed, AHungRankMakesTheOtherExitWithinTheTimeout) {
   for (int r = 0; r < 2; ++r) {
     auto a = args("hung", 3);
     a.insert(a.end(), {"--dist-timeout", "5"});
-    pids.push_back(start_glidr(a, {"WORLD_SIZE=2", "RANK=" + std::to_string(r), "MASTER_ADDR=127.0.0.1", "MASTER_PORT=" + port},
-                               dir_ / ("hung-" + std::to_string(r) + ".err")));
+    pids.push_back(
+        start_glidr(a, {"WORLD_SIZE=2", "RANK=" + std::to_string(r), "MASTER_ADDR=127.0.0.1", "MASTER_PORT=" + port},
+                    dir_ / ("hung-" + std::to_string(r) + ".err")));
   }
   const auto give_up = Clock::now() + std::chrono::seconds(120);
   while (slurp(dir_ / "hung-1.err").find("rank 1/2 train epoch 1/3  1/") == std::string::npos && Clock::now() < give_up)

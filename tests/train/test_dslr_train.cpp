@@ -55,16 +55,33 @@ TEST(DslrTrain, StagesTrainTheirModulesAndTheBestCheckpointIsTheLastStages) {
     if (name.rfind("encoder_dynamic.", 0) == 0) continue;
     EXPECT_TRUE(torch::equal(tensor, three_epochs.at(name))) << name;
   }
-  EXPECT_FALSE(torch::equal(four_epochs.at("encoder_dynamic.layers.0.weight"), three_epochs.at("encoder_dynamic.layers.0.weight")));
-  EXPECT_FALSE(torch::equal(four_epochs.at("encoder_dynamic.layers.0.weight"), four_epochs.at("encoder_static.layers.0.weight")));
+  EXPECT_FALSE(torch::equal(four_epochs.at("encoder_dynamic.layers.0.weight"),
+                            three_epochs.at("encoder_dynamic.layers.0.weight")));
+  EXPECT_FALSE(torch::equal(four_epochs.at("encoder_dynamic.layers.0.weight"),
+                            four_epochs.at("encoder_static.layers.0.weight")));
 }
 
 TEST(DslrTrain, RunsKilledAtTheStageBoundaryAndInsideAStageResumeToTheUninterruptedModel) {
   test::TempDir dir;
   tiny_config(dir);  // the data set
   auto args = [&](const std::string& out) {
-    return std::vector<std::string>{"train", "--data", (dir / "data").string(), "--out", (dir / out).string(), "--arch", "dslr",
-                                    "--epochs", "4", "--stage-epochs", "1,1,2", "--batch", "3", "--threads", "2", "--seed", "7"};
+    return std::vector<std::string>{"train",
+                                    "--data",
+                                    (dir / "data").string(),
+                                    "--out",
+                                    (dir / out).string(),
+                                    "--arch",
+                                    "dslr",
+                                    "--epochs",
+                                    "4",
+                                    "--stage-epochs",
+                                    "1,1,2",
+                                    "--batch",
+                                    "3",
+                                    "--threads",
+                                    "2",
+                                    "--seed",
+                                    "7"};
   };
   auto command = [&](const std::string& out) {
     std::string line;
@@ -91,7 +108,8 @@ TEST(DslrTrain, RunsKilledAtTheStageBoundaryAndInsideAStageResumeToTheUninterrup
   std::ifstream straight_csv(dir / "straight/losses.csv"), killed_csv(dir / "killed/losses.csv");
   std::string a, b;
   int rows = 0;
-  while (std::getline(straight_csv, a) && std::getline(killed_csv, b)) {  // the loss columns, after epoch, lr, seconds, scans/s
+  while (std::getline(straight_csv, a) &&
+         std::getline(killed_csv, b)) {  // the loss columns, after epoch, lr, seconds, scans/s
     auto losses = [](const std::string& row) {
       std::string rest = row;
       for (int i = 0; i < 4; ++i) rest = rest.substr(rest.find(',') + 1);

@@ -64,8 +64,10 @@ TEST(Recipe, TheDefaultIsTheShippedModelsAndPaperIsThePapers) {
 TEST(Recipe, GlidrTrainStartsFromTheShippedRecipeAndTheFlagsGivenOverrideIt) {
   test::TempDir dir;
   (void)tiny_config(dir);  // the data set
-  std::ofstream(dir / "mine.json") << R"({"about": "a test", "train": {"net": {"k": 6}, "loss": {"topology": "matched"}}})";
-  const std::string common = "train --data " + (dir / "data").string() + " --epochs 1 --max-train 4 --max-val 2 --threads 2 --out ";
+  std::ofstream(dir / "mine.json")
+      << R"({"about": "a test", "train": {"net": {"k": 6}, "loss": {"topology": "matched"}}})";
+  const std::string common =
+      "train --data " + (dir / "data").string() + " --epochs 1 --max-train 4 --max-val 2 --threads 2 --out ";
   const auto config = [&](const std::string& run) {
     std::ifstream in(dir / run / "config.json");
     return json::parse(in);
@@ -83,13 +85,17 @@ TEST(Recipe, GlidrTrainStartsFromTheShippedRecipeAndTheFlagsGivenOverrideIt) {
   EXPECT_EQ(config("paper").at("loss").at("topology"), "paper");
   EXPECT_EQ(config("paper").at("net").at("residual"), false);
   EXPECT_EQ(config("paper").at("net").at("k"), 6);
-  ASSERT_EQ(test::run_glidr(common + (dir / "mine").string() + " --recipe " + (dir / "mine.json").string() + " --topo none", dir).exit_code, 0);
+  ASSERT_EQ(test::run_glidr(
+                common + (dir / "mine").string() + " --recipe " + (dir / "mine.json").string() + " --topo none", dir)
+                .exit_code,
+            0);
   EXPECT_EQ(config("mine").at("recipe"), (dir / "mine.json").string());
   EXPECT_EQ(config("mine").at("loss").at("topology"), "none");  // the flag over the file
   EXPECT_EQ(config("mine").at("net").at("k"), 6);
   EXPECT_EQ(config("mine").at("epochs"), 1);
   // A resumed run without --epochs keeps its own.
-  const auto resumed = test::run_glidr("train --data " + (dir / "data").string() + " --out " + (dir / "mine").string() + " --resume --json", dir);
+  const auto resumed = test::run_glidr(
+      "train --data " + (dir / "data").string() + " --out " + (dir / "mine").string() + " --resume --json", dir);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.out.find("\"epochs\":1"), std::string::npos) << resumed.out;
 }
@@ -105,13 +111,16 @@ TEST(Recipe, BadRecipesFailNamingTheFileAndTheProblem) {
   EXPECT_ERROR_MENTIONS(read_recipe(write("cut.json", "{\"train\": {\"epochs\": ")), "cut.json", "not a JSON recipe");
   EXPECT_ERROR_MENTIONS(read_recipe(write("list.json", "[1, 2]")), "list.json", "\"train\" object");
   EXPECT_ERROR_MENTIONS(read_recipe(write("extra.json", "{\"train\": {}, \"notes\": 1}")), "extra.json", "\"notes\"");
-  EXPECT_ERROR_MENTIONS(read_recipe(write("depth.json", "{\"train\": {\"net\": {\"depth\": 3}}}")), "depth.json", "train/net/depth");
-  EXPECT_ERROR_MENTIONS(read_recipe(write("flat.json", "{\"train\": {\"net\": 3}}")), "flat.json", "train/net must be an object");
+  EXPECT_ERROR_MENTIONS(read_recipe(write("depth.json", "{\"train\": {\"net\": {\"depth\": 3}}}")), "depth.json",
+                        "train/net/depth");
+  EXPECT_ERROR_MENTIONS(read_recipe(write("flat.json", "{\"train\": {\"net\": 3}}")), "flat.json",
+                        "train/net must be an object");
   EXPECT_ERROR_MENTIONS(read_recipe(write("data.json", "{\"train\": {\"data\": \"/x\"}}")), "data.json", "train/data");
   const auto negative = read_recipe(write("negative.json", "{\"train\": {\"epochs\": -3}}"));
   EXPECT_ERROR_MENTIONS(recipe_options(negative), "negative.json", "epochs must be");
-  EXPECT_ERROR_MENTIONS(recipe_options(read_recipe(write("topo.json", "{\"train\": {\"loss\": {\"topology\": \"sparkle\"}}}"))),
-                        "topo.json");
+  EXPECT_ERROR_MENTIONS(
+      recipe_options(read_recipe(write("topo.json", "{\"train\": {\"loss\": {\"topology\": \"sparkle\"}}}"))),
+      "topo.json");
 }
 
 }  // namespace

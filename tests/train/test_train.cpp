@@ -10,8 +10,8 @@
 #include "test_util.hpp"
 #include "train/diagnose.hpp"
 #include "train/pair_tensors.hpp"
-#include "train/trainer.hpp"
 #include "train/train_fixtures.hpp"
+#include "train/trainer.hpp"
 
 namespace glidr::train {
 namespace {
@@ -76,7 +76,8 @@ TEST(Train, ResumingAMatchedRunWithAutomaticWeightsGivesTheSameModel) {
   config.bn_calibration = 4;  // and BatchNorm recalibrated before each validation
   expect_resuming_gives_the_uninterrupted_model(config, dir);
   // The weights computed at initialisation are the run's: resuming does not compute them again.
-  const auto saved = TrainOptions::from_json(model::read_checkpoint_meta(dir / "interrupted/last.pt").config, "last.pt");
+  const auto saved =
+      TrainOptions::from_json(model::read_checkpoint_meta(dir / "interrupted/last.pt").config, "last.pt");
   const auto first = TrainOptions::from_json(model::read_checkpoint_meta(dir / "run/last.pt").config, "last.pt");
   EXPECT_GT(saved.loss.lambda_out, 0);
   EXPECT_EQ(saved.loss.lambda_out, first.loss.lambda_out);
@@ -90,7 +91,8 @@ TEST(Train, ATopologicalAutoencoderWithAutomaticWeightResumesToTheSameModel) {
   config.loss.topology = model::Topology::None;
   config.lambda_auto = 1.0;  // the signature loss's gradient as large as L1's at initialisation
   expect_resuming_gives_the_uninterrupted_model(config, dir);
-  const auto saved = TrainOptions::from_json(model::read_checkpoint_meta(dir / "interrupted/last.pt").config, "last.pt");
+  const auto saved =
+      TrainOptions::from_json(model::read_checkpoint_meta(dir / "interrupted/last.pt").config, "last.pt");
   EXPECT_GT(saved.loss.lambda_latent, 0);
   EXPECT_NE(saved.loss.lambda_latent, 1.0);
   const auto history = model::read_checkpoint_meta(dir / "interrupted/last.pt").config.at("history");
@@ -166,7 +168,7 @@ TEST(Train, DiagnoseReportsTheTrainingFramesItRecalibratedOver) {
   const auto all = diagnose(options);
   EXPECT_GT(all.calibration_frames, 2);
   EXPECT_LT(all.calibration_frames, 1000000);
-  EXPECT_EQ(all.val_l1, two.val_l1);                 // the saved statistics: the same model
+  EXPECT_EQ(all.val_l1, two.val_l1);                        // the saved statistics: the same model
   EXPECT_NE(all.val_l1_calibrated, two.val_l1_calibrated);  // other frames, other statistics
 }
 
@@ -222,8 +224,21 @@ TEST(Train, AKilledRunResumesToTheCheckpointOfAnUninterruptedOne) {
   test::TempDir dir;
   tiny_config(dir);  // the data set
   auto args = [&](const std::string& out) {
-    return std::vector<std::string>{"train", "--data", (dir / "data").string(), "--out", (dir / out).string(), "--epochs", "3",
-                                    "--batch", "2", "--k", "6", "--threads", "2", "--seed", "7"};
+    return std::vector<std::string>{"train",
+                                    "--data",
+                                    (dir / "data").string(),
+                                    "--out",
+                                    (dir / out).string(),
+                                    "--epochs",
+                                    "3",
+                                    "--batch",
+                                    "2",
+                                    "--k",
+                                    "6",
+                                    "--threads",
+                                    "2",
+                                    "--seed",
+                                    "7"};
   };
   auto command = [&](const std::string& out) {
     std::string line;
@@ -241,7 +256,8 @@ TEST(Train, AKilledRunResumesToTheCheckpointOfAnUninterruptedOne) {
   const auto reference = weights(dir / "straight/last.pt"), after = weights(dir / "killed/last.pt");
   ASSERT_EQ(after.size(), reference.size());
   for (const auto& [name, tensor] : reference) EXPECT_TRUE(torch::equal(tensor, after.at(name))) << name;
-  EXPECT_EQ(model::read_checkpoint_meta(dir / "killed/last.pt").rng_state, model::read_checkpoint_meta(dir / "straight/last.pt").rng_state);
+  EXPECT_EQ(model::read_checkpoint_meta(dir / "killed/last.pt").rng_state,
+            model::read_checkpoint_meta(dir / "straight/last.pt").rng_state);
   // Every epoch's losses, without its timing columns (seconds, scans_per_s).
   auto losses = [](const std::filesystem::path& p) {
     std::ifstream in(p);
