@@ -8,16 +8,12 @@
 import argparse
 import array
 import json
+import sys
 from collections import Counter
 from pathlib import Path
 
-NAMES = {0: "unlabeled", 1: "outlier", 10: "car", 11: "bicycle", 13: "bus", 15: "motorcycle", 16: "on-rails",
-         18: "truck", 20: "other-vehicle", 30: "person", 31: "bicyclist", 32: "motorcyclist", 40: "road",
-         44: "parking", 48: "sidewalk", 49: "other-ground", 50: "building", 51: "fence", 52: "other-structure",
-         60: "lane-marking", 70: "vegetation", 71: "trunk", 72: "terrain", 80: "pole", 81: "traffic-sign",
-         99: "other-object", 252: "moving-car", 253: "moving-bicyclist", 254: "moving-person",
-         255: "moving-motorcyclist", 256: "moving-on-rails", 257: "moving-bus", 258: "moving-truck",
-         259: "moving-other-vehicle"}
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from experiment_tables import SEMANTIC_NAMES as NAMES  # noqa: E402
 
 
 def main():

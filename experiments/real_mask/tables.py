@@ -11,16 +11,8 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-from experiment_tables import cell_rng  # noqa: E402
+from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng  # noqa: E402
 
-NAMES = {0: "unlabeled", 1: "outlier", 10: "car", 11: "bicycle", 13: "bus", 15: "motorcycle", 16: "on-rails",
-         18: "truck", 20: "other-vehicle", 30: "person", 31: "bicyclist", 32: "motorcyclist", 40: "road",
-         44: "parking", 48: "sidewalk", 49: "other-ground", 50: "building", 51: "fence", 52: "other-structure",
-         60: "lane-marking", 70: "vegetation", 71: "trunk", 72: "terrain", 80: "pole", 81: "traffic-sign",
-         99: "other-object", 252: "moving-car", 253: "moving-bicyclist", 254: "moving-person",
-         255: "moving-motorcyclist", 256: "moving-on-rails", 257: "moving-bus", 258: "moving-truck",
-         259: "moving-other-vehicle"}
-MOVABLE = {10, 11, 13, 15, 16, 18, 20, 30, 31, 32, *range(252, 260)}  # data/semantic_kitti.cpp
 CANDIDATES = ["none", "vote-0.15", "vote-0.2", "vote-0.25", "vote-0.3", "vote-0.4"]  # what the protocol chooses among
 OTHERS = {"previous-vote-0.4": "the previous rule (commit d273272: a non-vehicle majority keeps its points' labels; 0.4 m), "
           "chosen on frames 0-2",
