@@ -16,13 +16,16 @@ namespace glidr::cli {
 
 void register_augment(CLI::App& app) {
   auto* cmd = app.add_subcommand("augment", "Augmented static scan and static/dynamic mask from a sparse dynamic scan");
-  struct Flags {
-    std::string model, in, out, topic, slam_points = "masked", mask_support = "input", mask_objects = "vote";
+  auto run = std::make_shared<augment::RunOptions>();
+  auto options = std::make_shared<augment::AugmentOptions>();
+  struct Flags {  // the names of the libraries' defaults
+    std::string model, in, out, topic, slam_points, mask_support, mask_objects;
     bool json = false;
   };
   auto flags = std::make_shared<Flags>();
-  auto run = std::make_shared<augment::RunOptions>();
-  auto options = std::make_shared<augment::AugmentOptions>();
+  flags->slam_points = augment::slam_points_name(run->slam_points);
+  flags->mask_support = mask::input_support_name(options->mask.input_support);
+  flags->mask_objects = mask::object_rule_name(options->mask.objects.rule);
   auto image = std::make_shared<ImageFlags>();
   image->sensor = options->image.sensor.name;  // the library's default: hdl64-rings
   cmd->add_option(

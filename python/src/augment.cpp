@@ -106,8 +106,10 @@ void bind_augment(py::module_& m) {
 
   py::class_<augment::Augmenter>(m, "Augmenter",
                                  "GLiDR at inference: a raw scan in, the augmented static scan and the mask out.")
-      .def(py::init(&make_augmenter), py::arg("model") = py::none(), py::arg("threads") = 0, py::arg("tau") = 1.0f,
-           py::arg("sensor") = "hdl64-rings", py::arg("mask_support") = "input", py::arg("mask_objects") = "vote",
+      .def(py::init(&make_augmenter), py::arg("model") = py::none(), py::arg("threads") = 0,
+           py::arg("tau") = mask::MaskOptions{}.tau, py::arg("sensor") = augment::AugmentOptions{}.image.sensor.name,
+           py::arg("mask_support") = mask::input_support_name(mask::MaskOptions{}.input_support),
+           py::arg("mask_objects") = mask::object_rule_name(mask::ObjectVoteOptions{}.rule),
            py::arg("mask_voxel") = mask::ObjectVoteOptions{}.voxel,
            "model: a checkpoint or an ensemble manifest (.json; default: $GLIDR_MODEL, else the shipped "
            "models/glidr-sparse-town/model.pt); threads: 0 for all "

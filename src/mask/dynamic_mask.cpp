@@ -16,6 +16,8 @@ bool input_support_from_name(const std::string& name) {
   throw Error("mask support: '" + name + "' is not one of input, none");
 }
 
+std::string input_support_name(bool input_support) { return input_support ? "input" : "none"; }
+
 PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& image,
                                     const std::vector<std::int32_t>* lasers) {
   const int full_height = image.height > 0 ? image.height : image.sensor.beams;

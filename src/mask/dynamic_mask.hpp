@@ -47,6 +47,8 @@ struct MaskOptions {
 /// MaskOptions::input_support by its name on the command line and in Python: "input" (true) or
 /// "none" (false); any other name throws naming it.
 bool input_support_from_name(const std::string& name);
+/// The name of MaskOptions::input_support: "input" or "none".
+std::string input_support_name(bool input_support);
 
 /// The augmented static scan as the network's image: a node image whose `valid` nodes hold a
 /// static point, and (optional) the nodes the network says have no static return at all (sky,

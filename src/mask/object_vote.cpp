@@ -34,6 +34,10 @@ ObjectRule object_rule_from_name(const std::string& name) {
   throw Error("mask objects: '" + name + "' is not one of vote, shape, none");
 }
 
+std::string object_rule_name(ObjectRule rule) {
+  return rule == ObjectRule::None ? "none" : rule == ObjectRule::Vote ? "vote" : "shape";
+}
+
 float object_voxel(float metres, const std::string& what) {
   if (!(std::isfinite(metres) && metres >= 0.05f && metres <= 5.f)) {
     throw Error(what + ": the object voxel must be between 0.05 and 5 metres, not " + std::to_string(metres));

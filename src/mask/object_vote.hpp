@@ -44,6 +44,8 @@ struct ObjectVoteOptions {
 /// ObjectRule by its name on the command line and in Python: "none", "vote" or "shape"; any other
 /// name throws naming it.
 ObjectRule object_rule_from_name(const std::string& name);
+/// The name of an ObjectRule, as object_rule_from_name reads it.
+std::string object_rule_name(ObjectRule rule);
 /// ObjectVoteOptions::voxel checked: a finite number of metres in [0.05, 5]; throws naming `what`.
 float object_voxel(float metres, const std::string& what);
 

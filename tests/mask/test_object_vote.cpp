@@ -205,6 +205,9 @@ TEST(VoteObjects, RejectsBadInput) {
   EXPECT_EQ(object_rule_from_name("vote"), ObjectRule::Vote);
   EXPECT_EQ(object_rule_from_name("shape"), ObjectRule::Shape);
   EXPECT_EQ(object_rule_from_name("none"), ObjectRule::None);
+  for (auto rule : {ObjectRule::None, ObjectRule::Vote, ObjectRule::Shape})
+    EXPECT_EQ(object_rule_from_name(object_rule_name(rule)), rule);
+  for (bool support : {false, true}) EXPECT_EQ(input_support_from_name(input_support_name(support)), support);
   for (float bad : {0.f, 0.04f, 5.5f, -1.f, NAN, INFINITY}) EXPECT_THROW(object_voxel(bad, "voxel"), Error) << bad;
   EXPECT_EQ(object_voxel(0.2f, "voxel"), 0.2f);
 }

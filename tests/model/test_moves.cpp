@@ -69,6 +69,7 @@ TEST(Moves, TheTripletLossIsTheNaiveCosineMarginLossWithItsGradient) {
 }
 
 TEST(Moves, ADiscriminatorStepLowersItsLossAndLeavesTheEncoderAlone) {
+  torch::manual_seed(8);  // the network's initial weights
   Moves net(moves_options());
   net->train();
   const auto [input, target] = scans(4);
