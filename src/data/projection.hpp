@@ -5,14 +5,43 @@
 // so row 0 is the top beam and column 0 looks backwards (-x), the image centre forwards (+x).
 // The nearest point wins a pixel. Non-finite points, points at the origin and points outside the
 // vertical field of view are dropped and counted, never projected silently.
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "core/math.hpp"
 #include "core/node_image.hpp"
 #include "data/kitti.hpp"
 
 namespace glidr::data {
+
+// The projection's formulas, one home for every module (in the caller's precision, T float or
+// double). project() below runs the same formulas in a vectorised loop of its own.
+
+/// A point's azimuth, radians in (-pi, pi]: 0 straight ahead (+x), positive to the left (+y).
+template <class T>
+T azimuth(T x, T y) {
+  return std::atan2(y, x);
+}
+
+/// A point's column as a fraction of the turn, in [0, 1]: 0.5 (1 - azimuth / pi); the image
+/// column is this times the width.
+template <class T>
+T column_fraction(T x, T y) {
+  return T(0.5) * (T(1) - azimuth(x, y) / T(kPi));
+}
+
+/// A point's row by elevation as a fraction of the field of view from its top edge, in [0, 1)
+/// inside it: 1 - (asin(z / range) - fov_down) / fov, the angles in radians; range > 0.
+template <class T>
+T row_fraction_by_elevation(T z, T range, T fov_down, T fov) {
+  return T(1) - (std::asin(z / range) - fov_down) / fov;
+}
+
+/// The row of laser `laser` of `beams` (rows from the point order) in an image `height` high:
+/// floor((laser + 1/2) height / beams), so that a laser lands on its own row at any height.
+inline double laser_row(int laser, int beams, int height) { return std::floor((laser + 0.5) * height / beams); }
 
 /// A spinning LiDAR's vertical geometry and default image width.
 struct SensorProfile {

@@ -42,11 +42,11 @@ PixelCoordinates sparse_coordinates(const Scan& scan, const data::ImageOptions& 
     // its row's index (laser b in row floor((b + 1/2) H / beams)), so that the nearest row of a
     // sampled laser is its own at any stride.
     const double full_v = !image.sensor.rows_from_scan_order
-                              ? (1.0 - (std::asin(double(p.z) / range) - fov_down) / fov) * full_height
-                              : std::floor((laser[i] + 0.5) * full_height / image.sensor.beams);
+                              ? data::row_fraction_by_elevation(double(p.z), range, fov_down, fov) * full_height
+                              : data::laser_row(laser[i], image.sensor.beams, full_height);
     const double v = full_v / image.beam_stride;
     if (v < 0 || v >= rows) continue;
-    c.u[i] = float(0.5 * (1.0 - std::atan2(double(p.y), double(p.x)) / kPi) * full_width / image.col_stride);
+    c.u[i] = float(data::column_fraction(double(p.x), double(p.y)) * full_width / image.col_stride);
     c.v[i] = float(v);
   }
   return c;

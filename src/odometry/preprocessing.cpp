@@ -5,7 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/error.hpp"
-#include "core/math.hpp"
+#include "data/projection.hpp"
 #include "odometry/se3.hpp"
 #include "odometry/voxel_hash_map.hpp"
 
@@ -48,7 +48,7 @@ Points3d voxel_downsample(const Points3d& points, double voxel_size) {
 std::vector<double> azimuth_timestamps(const Points3d& points) {
   std::vector<double> times;
   times.reserve(points.size());
-  for (const Eigen::Vector3d& p : points) times.push_back(0.5 * (1.0 - std::atan2(p.y(), p.x()) / kPi));
+  for (const Eigen::Vector3d& p : points) times.push_back(data::column_fraction(p.x(), p.y()));
   return times;
 }
 

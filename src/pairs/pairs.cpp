@@ -58,9 +58,9 @@ Pixel pixel_of(const PointXYZI& p, const PairOptions& o) {
   if (!(r > 0)) return {};
   const float down = float(o.sensor.fov_down_deg * kPi / 180),
               fov = float((o.sensor.fov_up_deg - o.sensor.fov_down_deg) * kPi / 180);
-  const float v = (1.f - (std::asin(p.z / r) - down) / fov) * float(o.sensor.beams);
+  const float v = data::row_fraction_by_elevation(p.z, r, down, fov) * float(o.sensor.beams);
   if (!(v >= 0 && v < float(o.sensor.beams))) return {};
-  const float u = 0.5f * (1.f - std::atan2(p.y, p.x) / float(kPi)) * float(o.occlusion_width);
+  const float u = data::column_fraction(p.x, p.y) * float(o.occlusion_width);
   return {int(v), std::clamp(int(u), 0, o.occlusion_width - 1), r};
 }
 
@@ -99,7 +99,7 @@ void moved_objects(const Scan& scan, const std::vector<std::uint32_t>& labels,
 }  // namespace
 
 int sector_of(float x, float y, int sectors) {
-  const float a = std::atan2(y, x) + float(kPi);  // [0, 2 pi]
+  const float a = data::azimuth(x, y) + float(kPi);  // [0, 2 pi]
   return std::min(sectors - 1, int(a * float(sectors) / float(2 * kPi)));
 }
 

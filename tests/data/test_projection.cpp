@@ -37,6 +37,28 @@ PointXYZI point_at(const SensorProfile& s, int h, int w, int row, int col, doubl
           float(r * std::sin(pitch)), 0.25f};
 }
 
+TEST(ProjectionFormulas, HandComputedColumnsRowsAndLasers) {
+  // Column: straight ahead is the image's centre, left (+y) a quarter in, behind the edges.
+  EXPECT_DOUBLE_EQ(column_fraction(1.0, 0.0), 0.5);
+  EXPECT_DOUBLE_EQ(column_fraction(0.0, 1.0), 0.25);
+  EXPECT_DOUBLE_EQ(column_fraction(0.0, -1.0), 0.75);
+  EXPECT_NEAR(column_fraction(-1.0, 1e-9), 0.0, 1e-9);
+  EXPECT_NEAR(column_fraction(-1.0, -1e-9), 1.0, 1e-9);
+  EXPECT_FLOAT_EQ(column_fraction(1.f, 0.f), 0.5f);
+  EXPECT_DOUBLE_EQ(azimuth(0.0, 2.0), kPi / 2);
+  // Row by elevation: the field of view's top edge is 0, its bottom edge 1, linear in the angle.
+  const double up = 3.0 * kPi / 180, down = -25.0 * kPi / 180, fov = up - down;
+  EXPECT_NEAR(row_fraction_by_elevation(std::sin(up), 1.0, down, fov), 0.0, 1e-12);
+  EXPECT_NEAR(row_fraction_by_elevation(2 * std::sin(down), 2.0, down, fov), 1.0, 1e-12);
+  EXPECT_NEAR(row_fraction_by_elevation(0.0, 5.0, down, fov), 3.0 / 28.0, 1e-12);
+  // Laser rows: 64 lasers on 16 rows, four to a row, the first and last at the image's edges.
+  EXPECT_EQ(laser_row(0, 64, 16), 0);
+  EXPECT_EQ(laser_row(3, 64, 16), 0);
+  EXPECT_EQ(laser_row(4, 64, 16), 1);
+  EXPECT_EQ(laser_row(63, 64, 16), 15);
+  EXPECT_EQ(laser_row(63, 64, 64), 63);
+}
+
 TEST(Projection, PixelCentresLandInTheirPixel) {
   const auto sensor = sensor_profile("hdl64");
   Scan scan;
