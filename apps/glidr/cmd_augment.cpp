@@ -56,7 +56,7 @@ void register_augment(CLI::App& app) {
          "--mask-objects", flags->mask_objects,
          "vote: each object of the non-ground points (voxel-connected) is dynamic as a whole if most of its "
          "points are and it is shaped like a road vehicle, else static; shape: every object shaped like a road "
-         "vehicle is dynamic (no network; a baseline); none: each point's own test")
+         "vehicle and a metre tall is dynamic (no network; a baseline); none: each point's own test")
       ->capture_default_str();
   cmd->add_option("--mask-voxel", options->mask.objects.voxel,
                   "Metres: the voxels that join an object's points (for 64 beams; sparser scans need more)")

@@ -120,7 +120,8 @@ void bind_augment(py::module_& m) {
            "of the non-ground "
            "points is dynamic as a whole if most of its points are and it is shaped like a road vehicle, else static), "
            "shape (every "
-           "object shaped like a road vehicle is dynamic: no network, a baseline) or none; mask_voxel: metres, the "
+           "object shaped like a road vehicle and a metre tall is dynamic: no network, a baseline) or none; "
+           "mask_voxel: metres, the "
            "voxels that join "
            "an object's points (for 64 beams).")
       .def_property_readonly("height", &augment::Augmenter::height)

@@ -159,7 +159,8 @@ void vote_objects(const Scan& scan, std::vector<std::uint32_t>& labels, const st
     if (s.dynamic + s.static_ == 0) continue;
     const Eigen::Vector2d extent = high[o] - low[o];  // minor axis first (Eigen sorts eigenvalues up)
     const bool vehicle = candidate(s) && extent.x() <= options.max_width && extent.y() <= options.max_length &&
-                         s.top - s.ground <= options.max_height;
+                         s.top - s.ground <= options.max_height &&
+                         (options.rule != ObjectRule::Shape || s.top - s.ground >= options.shape_min_height);
     verdict[o] = vehicle ? kDynamicLabel : kStaticLabel;
   }
   for (std::size_t i = 0; i < scan.size(); ++i) {

@@ -33,6 +33,10 @@ struct ObjectVoteOptions {
       3.5f;  // metres: road vehicles are at most 2.55 m wide; their mirrors and a lorry seen at an angle need more
   float max_length = 20.0f;  // metres: an articulated bus is 18.75 m
   float max_height = 4.5f;   // metres above the local ground: road vehicles are at most 4 m high
+  /// ObjectRule::Shape only, which has no votes to go by: metres above the local ground that an
+  /// object's top must reach (a pedestrian or a car is a metre tall or more; kerbs, low bushes
+  /// and bollards are not). The vote does without it: its 0.15 m voxels split a far car's rings.
+  float shape_min_height = 1.0f;
   /// The ground left out of the objects: each cell's own lowest point (no neighbourhood), so that
   /// a cambered or sloping road, whose points the mask's wider ground test can leave above its
   /// neighbourhood's lowest point, does not join the objects on it into one; a cell whose lowest

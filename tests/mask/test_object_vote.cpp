@@ -95,8 +95,9 @@ TEST(VoteObjects, AVehicleShapedMajorityTakesItsObjectAndEveryOtherObjectIsStati
   part(-12.f, -4.f, 3.f, 9.f, ground + 0.4f, ground + 2.5f);      // 3: a hedge 8 x 6 m, 80 % dynamic
   part(-15.f, 15.f, -12.f, -11.8f, ground + 0.4f, ground + 4.f);  // 4: a wall, 20 % dynamic
   part(14.f, 14.4f, 4.f, 4.4f, ground + 0.4f, ground + 1.8f);     // 5: a pedestrian, 55 % dynamic
+  part(-3.f, -2.f, 6.f, 7.f, ground + 0.4f, ground + 0.8f);       // 6: a low bush, 10 % dynamic
   first.push_back(scan.size());
-  const std::vector<double> called = {0.0, 0.6, 0.3, 0.8, 0.2, 0.55};
+  const std::vector<double> called = {0.0, 0.6, 0.3, 0.8, 0.2, 0.55, 0.1};
   std::vector<std::uint32_t> labels(scan.size(), kStaticLabel), before;
   for (std::size_t p = 0; p < called.size(); ++p) {
     const std::size_t n = first[p + 1] - first[p], dynamic = std::size_t(std::lround(called[p] * double(n)));
@@ -116,7 +117,9 @@ TEST(VoteObjects, AVehicleShapedMajorityTakesItsObjectAndEveryOtherObjectIsStati
   EXPECT_EQ(count(3, kStaticLabel), size(3));  // mostly dynamic, but too wide for a vehicle
   EXPECT_EQ(count(4, kStaticLabel), size(4));
   EXPECT_EQ(count(5, kDynamicLabel), size(5));
-  // By shape alone every vehicle-shaped object is dynamic, whatever its votes; the rest static.
+  EXPECT_EQ(count(6, kStaticLabel), size(6));
+  // By shape alone every vehicle-shaped object a metre tall or more is dynamic, whatever its
+  // votes; the rest static.
   ObjectVoteOptions by_shape;
   by_shape.rule = ObjectRule::Shape;
   labels = before;
@@ -127,6 +130,11 @@ TEST(VoteObjects, AVehicleShapedMajorityTakesItsObjectAndEveryOtherObjectIsStati
   EXPECT_EQ(count(3, kStaticLabel), size(3));
   EXPECT_EQ(count(4, kStaticLabel), size(4));
   EXPECT_EQ(count(5, kDynamicLabel), size(5));
+  EXPECT_EQ(count(6, kStaticLabel), size(6));  // too low for a pedestrian or a car
+  by_shape.shape_min_height = 0.f;
+  labels = before;
+  vote_objects(scan, labels, {}, by_shape);
+  EXPECT_EQ(count(6, kDynamicLabel), size(6));
   // No rule leaves every label as it was.
   ObjectVoteOptions none;
   none.rule = ObjectRule::None;
