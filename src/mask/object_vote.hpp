@@ -6,8 +6,9 @@
 // into objects by voxel connectivity (two points are connected when their voxels of side `voxel`
 // touch, faces, edges or corners), and each object with labelled points is dynamic as a whole
 // when the majority of them is and its footprint fits a road vehicle (width and length along the
-// principal axes of its x-y points, height above the local ground, limits from road-vehicle
-// dimensions, not fitted to data); otherwise it is static as a whole. Real facades, hedges and
+// principal axes of its x-y points, height above its ground; limits from road-vehicle dimensions,
+// checked on the real traffic drive's lorry and tanker, not fitted to the labelled frames);
+// otherwise it is static as a whole. Real facades, hedges and
 // fences that the simulator-trained network does not reproduce are called dynamic over metres;
 // they are not shaped like vehicles, and a mover is.
 #include <cstdint>
