@@ -166,25 +166,24 @@ void register_train(CLI::App& app) {
     }
     train::TrainOptions c;
     try {  // with the flags: their errors name config.json's keys
-      // The autoencoder baselines reconstruct a scan from its code: no offsets, no GLiDR topology
-      // terms (a recipe's are dropped; the flags are refused).
-      const std::string arch = train::recipe_options(recipe, overrides).net.arch;
-      if (model::decodes_a_code(train::recipe_options(recipe, overrides).net)) {
-        if (topo->count() && flags->topo != "none")
-          throw CLI::ValidationError("--topo", "--arch " + arch + " has no GLiDR topology terms");
-        if (residual->count())
-          throw CLI::ValidationError("--residual",
-                                     "--arch " + arch + " reconstructs a scan from its code, not offsets");
-        if (flags->nproc > 1) throw CLI::ValidationError("--nproc", "--arch " + arch + " trains in one process");
-        overrides["net"]["residual"] = false;
-        overrides["loss"]["topology"] = "none";
-      }
       c = train::recipe_options(recipe, overrides);
     } catch (const Error& e) {
       const std::string message = e.what();
       for (const auto& [flag, key] : given_keys)
         if (message.find(key + " must be") != std::string::npos) throw CLI::ValidationError(flag, message);
       throw CLI::ValidationError(message);
+    }
+    // The autoencoder baselines reconstruct a scan from its code: no offsets, no GLiDR topology
+    // terms (a recipe's are dropped; the flags are refused).
+    if (model::decodes_a_code(c.net)) {
+      const std::string arch = "--arch " + c.net.arch;
+      if (topo->count() && flags->topo != "none")
+        throw CLI::ValidationError("--topo", arch + " has no GLiDR topology terms");
+      if (residual->count())
+        throw CLI::ValidationError("--residual", arch + " reconstructs a scan from its code, not offsets");
+      if (flags->nproc > 1) throw CLI::ValidationError("--nproc", arch + " trains in one process");
+      c.net.residual = false;
+      c.loss.topology = model::Topology::None;
     }
     if (c.net.arch == "dslr" || c.net.arch == "moves") {  // the released code's optimisers
       for (const auto* o : {lr, weight_decay, min_lr})

@@ -20,6 +20,30 @@ bool in_reach(const PointXYZI& p) {
 
 /// A cell's two signed indices packed into 64 bits (as unsigned: no shift of a negative value).
 std::uint64_t cell_key(int cx, int cy) { return (std::uint64_t(std::uint32_t(cx)) << 32) | std::uint32_t(cy); }
+int cell_x(std::uint64_t key) { return int(std::int32_t(std::uint32_t(key >> 32))); }
+int cell_y(std::uint64_t key) { return int(std::int32_t(std::uint32_t(key & 0xFFFFFFFFu))); }
+
+/// The cells' lowest points with reflections set aside: a cell's lowest point more than `max_drop`
+/// under the median of its (at least three) occupied neighbours' is not the ground, and the cell
+/// takes that median.
+std::unordered_map<std::uint64_t, float> set_aside_reflections(const std::unordered_map<std::uint64_t, float>& lowest,
+                                                               float max_drop) {
+  std::unordered_map<std::uint64_t, float> kept = lowest;
+  std::vector<float> around;
+  for (auto& [key, z] : kept) {
+    around.clear();
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy) {
+        const auto it = (dx || dy) ? lowest.find(cell_key(cell_x(key) + dx, cell_y(key) + dy)) : lowest.end();
+        if (it != lowest.end()) around.push_back(it->second);
+      }
+    if (around.size() < 3) continue;
+    std::nth_element(around.begin(), around.begin() + std::ptrdiff_t(around.size() / 2), around.end());
+    const float median = around[around.size() / 2];
+    if (z < median - max_drop) z = median;
+  }
+  return kept;
+}
 
 }  // namespace
 
@@ -35,35 +59,18 @@ std::vector<float> local_ground_heights(const Scan& scan, const GroundOptions& o
     auto [it, inserted] = lowest.try_emplace(keys[i], p.z);
     if (!inserted) it->second = std::min(it->second, p.z);
   }
-  const auto cell_x = [](std::uint64_t key) { return int(std::int32_t(std::uint32_t(key >> 32))); };
-  const auto cell_y = [](std::uint64_t key) { return int(std::int32_t(std::uint32_t(key & 0xFFFFFFFFu))); };
-  // A cell's lowest point more than max_drop under the median of its (at least three) occupied
-  // neighbours' is a reflection, not the ground: the cell takes that median.
-  std::unordered_map<std::uint64_t, float> despiked = lowest;
-  std::vector<float> around;
-  for (auto& [key, z] : despiked) {
-    around.clear();
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy) {
-        const auto it = (dx || dy) ? lowest.find(cell_key(cell_x(key) + dx, cell_y(key) + dy)) : lowest.end();
-        if (it != lowest.end()) around.push_back(it->second);
-      }
-    if (around.size() < 3) continue;
-    std::nth_element(around.begin(), around.begin() + std::ptrdiff_t(around.size() / 2), around.end());
-    const float median = around[around.size() / 2];
-    if (z < median - options.max_drop) z = median;
-  }
+  if (std::isfinite(options.max_drop)) lowest = set_aside_reflections(lowest, options.max_drop);
   // The local ground height of every occupied cell: the lowest z in its neighbourhood.
   std::unordered_map<std::uint64_t, float> local;
   local.reserve(lowest.size());
   const int r = options.radius_cells;
-  for (const auto& [key, z] : despiked) {
+  for (const auto& [key, z] : lowest) {
     const int cx = cell_x(key), cy = cell_y(key);
     float low = z;
     for (int dx = -r; dx <= r; ++dx) {
       for (int dy = -r; dy <= r; ++dy) {
-        const auto it = despiked.find(cell_key(cx + dx, cy + dy));
-        if (it != despiked.end()) low = std::min(low, it->second);
+        const auto it = lowest.find(cell_key(cx + dx, cy + dy));
+        if (it != lowest.end()) low = std::min(low, it->second);
       }
     }
     local.emplace(key, low);

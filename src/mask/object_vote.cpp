@@ -124,8 +124,8 @@ void vote_objects(const Scan& scan, std::vector<std::uint32_t>& labels, const st
     o.top = std::max(o.top, scan[i].z);
     if (std::isfinite(ground_height[i])) grounds[std::size_t(ids[i])].push_back(ground_height[i]);
   }
-  // An object's ground is the median of its points' local ground heights, not their lowest: a
-  // shiny tanker's reflections put points metres under the road in a cell or two.
+  // An object's ground is the median of its points' local ground heights, not their lowest: one
+  // low cell under a long object does not make the whole of it tall.
   for (std::size_t o = 0; o < stats.size(); ++o) {
     auto& g = grounds[o];
     if (g.empty()) continue;
