@@ -13,10 +13,11 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng  # noqa: E402
 
-CANDIDATES = ["none", "vote-0.15", "vote-0.2", "vote-0.25", "vote-0.3", "vote-0.4"]  # what the protocol chooses among
+CANDIDATES = ["none", "previous-vote-0.4", "vote-0.15", "vote-0.2", "vote-0.25", "vote-0.3", "vote-0.4"]  # what the protocol chooses among
 OTHERS = {"previous-vote-0.4": "the previous rule (commit d273272: a non-vehicle majority keeps its points' labels; 0.4 m), "
           "chosen on frames 0-2",
           "shape-0.2": "no network: every vehicle-shaped object dynamic (a label-free baseline)"}
+SETTINGS = CANDIDATES + [name for name in OTHERS if name not in CANDIDATES]
 RESAMPLES = 10000
 
 
@@ -49,7 +50,7 @@ def bootstrap(a, b, key):
 
 
 def main():
-    results = {name: load(name) for name in CANDIDATES + list(OTHERS)}
+    results = {name: load(name) for name in SETTINGS}
     frames = sorted(results["none"])
     rows = {name: [counts(results[name][f]) for f in frames] for name in results}
     print("# The mask on real frames under the protocol\n")
@@ -60,7 +61,10 @@ def main():
     print("loop closure), so the seven are not seven independent streets.\n")
     print("## Leave one frame out\n")
     print("For each frame, the setting with the best pooled IoU on the other six (of " + ", ".join(f"`{c}`" for c in CANDIDATES))
-    print("), and its figures on the frame left out. The pooled row adds the seven held-out frames' counts.\n")
+    print("), and its figures on the frame left out. The pooled row adds the seven held-out frames' counts.")
+    print("The candidates hold out the voxel and the choice between the previous rule and the new one;")
+    print("the new rule's majority share (0.5) and leaving out a ground-clearance test were tried on all")
+    print("seven frames while it was written (experiments/real_mask/README.md), so those are not held out.\n")
     print("| held-out frame | chosen on the other six | precision | recall | IoU | previous rule's IoU |")
     print("|---|---|---|---|---|---|")
     held_out = []
@@ -77,7 +81,7 @@ def main():
     print("## Every setting on all seven frames (not held out: for reference)\n")
     print("| setting | precision | recall | IoU | " + " | ".join(f"IoU {f}" for f in frames) + " |")
     print("|---|---|---|---|" + "---|" * len(frames))
-    for name in CANDIDATES + list(OTHERS):
+    for name in SETTINGS:
         p, r, iou = scores(rows[name])
         per_frame = " | ".join(f"{scores([x])[2]:.3f}" for x in rows[name])
         print(f"| `{name}` | {p:.3f} | {r:.3f} | {iou:.3f} | {per_frame} |")
@@ -90,7 +94,7 @@ def main():
     print("row re-votes `none`'s per-point labels with commit d273272's object vote, which glidr no longer has.\n")
     print("| setting | precision | recall | IoU |")
     print("|---|---|---|---|")
-    for name in CANDIDATES + list(OTHERS):
+    for name in SETTINGS:
         m = load(f"town-seed7-{name}")
         print(f"| `{name}` | {m['precision']:.3f} | {m['recall']:.3f} | {m['iou']:.3f} |")
     print()
