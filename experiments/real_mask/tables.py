@@ -11,7 +11,9 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng  # noqa: E402
+from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng, load_tables  # noqa: E402
+
+scores = load_tables("mask_support").pooled  # (precision, recall, IoU) of (TP, FP, FN) rows, pooled
 
 CANDIDATES = ["none", "previous-vote-0.4", "vote-0.15", "vote-0.2", "vote-0.25", "vote-0.3", "vote-0.4"]  # what the protocol chooses among
 OTHERS = {"previous-vote-0.4": "the previous rule (commit d273272: a non-vehicle majority keeps its points' labels; 0.4 m), "
@@ -32,11 +34,6 @@ def counts(frame):
     fn = sum(n - d for c, (n, d) in frame.items() if int(c) in MOVABLE)
     fp = sum(d for c, (n, d) in frame.items() if int(c) not in MOVABLE)
     return tp, fp, fn
-
-
-def scores(rows):
-    tp, fp, fn = (sum(r[i] for r in rows) for i in range(3))
-    return (tp / (tp + fp) if tp + fp else 0.0, tp / (tp + fn) if tp + fn else 0.0, tp / (tp + fp + fn) if tp + fp + fn else 0.0)
 
 
 def bootstrap(a, b, key):
