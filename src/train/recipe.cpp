@@ -38,7 +38,7 @@ std::vector<std::string> recipe_names() {
 }
 
 Recipe read_recipe(const std::string& name_or_file) {
-  const bool file = name_or_file.size() > 5 && name_or_file.compare(name_or_file.size() - 5, 5, ".json") == 0;
+  const bool file = std::filesystem::path(name_or_file).extension() == ".json";
   if (!file) {
     const auto names = recipe_names();
     if (std::find(names.begin(), names.end(), name_or_file) == names.end()) {
