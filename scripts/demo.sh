@@ -33,10 +33,13 @@ echo "== glidr eval: the shipped models on the simulated test split, 16 x 128 sp
 echo
 echo "== glidr augment ($model): the simulated test sequence (simulator sensor profile), then the real KITTI frames"
 "$glidr" augment --model "$model" --in "$out/town-tiny/sequences/02" --sensor sim-hdl64 --out "$out/augment-town" --png
-"$glidr" augment --model "$model" --in "$sample" --out "$out/augment-kitti" --png
+"$glidr" augment --model "$model" --in "$sample" --out "$out/augment-kitti" --png --npy
+"$glidr" view --in "$out/augment-town" --out "$out/augment-town/view.html"
+"$glidr" view --in "$out/augment-kitti" --out "$out/augment-kitti/view.html"
 echo
 echo "== glidr slam-eval: odometry on the test sequence, dense static / dynamic / segmented-out / both models"
 "$glidr" slam-eval --data "$out/town-tiny" --sequences 02 --model "glidr=$model,graph=$graph_model" --png "$out/slam"
 echo
 echo "Pictures: $out/town-tiny/preview/*.png (bird's-eye views by class); $out/augment-*/png/*.png"
-echo "(input, augmented static scan, mask: dynamic blue, static red); $out/slam/slam-02.png (trajectories)."
+echo "(input, augmented static scan, mask: dynamic blue, static red); $out/slam/slam-02.png (trajectories);"
+echo "$out/augment-*/view.html: the same in 3D, in a browser (orbit, zoom, frames, mask or height colours)."

@@ -25,6 +25,7 @@ packages=(
   libbz2-dev                                                  # bag_check: bz2 chunks (lz4 through roslz4)
   liblzf-dev                                                  # PCD tests: an independent LZF compressor
   python3-pil                                                 # experiments/camera_mask: the mask in camera frames
+  chromium                                                    # glidr view's test: the page rendered headless
 )
 
 missing=()

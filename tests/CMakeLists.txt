@@ -31,7 +31,8 @@ if(GLIDR_WITH_TORCH)
   target_precompile_headers(test_train PRIVATE <torch/torch.h>)
   add_dependencies(test_train glidr)
 endif()
-glidr_test(cli SOURCES cli/test_cli.cpp cli/test_bad_input.cpp cli/test_golden.cpp cli/test_odometry_cli.cpp DEPS glidr_data glidr_ros_io)
+glidr_test(cli SOURCES cli/test_cli.cpp cli/test_bad_input.cpp cli/test_golden.cpp cli/test_odometry_cli.cpp cli/test_view_cli.cpp
+           DEPS glidr_data glidr_ros_io PNG::PNG)  # libpng: the viewer test reads Chromium's screenshots
 add_dependencies(test_cli glidr)
 if(GLIDR_WITH_TORCH)
   target_compile_definitions(test_cli PRIVATE GLIDR_HAS_TORCH)  # glidr has train, augment, eval, slam-eval
@@ -43,6 +44,7 @@ glidr_test(odometry
   DEPS glidr_odometry)
 glidr_test(metrics SOURCES metrics/test_metrics.cpp DEPS glidr_metrics glidr_data)
 glidr_test(mask SOURCES mask/test_mask.cpp mask/test_object_vote.cpp DEPS glidr_mask)
+glidr_test(view SOURCES view/test_view.cpp DEPS glidr_view)
 if(GLIDR_WITH_TORCH)
   # The live node against a real roscore, rosbag play and rosbag record (loopback only).
   glidr_test(ros_node SOURCES ros_node/test_node.cpp DEPS glidr_ros_io glidr_data)

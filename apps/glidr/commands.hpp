@@ -18,5 +18,6 @@ void register_eval(CLI::App& app);       // GLIDR_HAS_TORCH builds only
 void register_slam_eval(CLI::App& app);  // GLIDR_HAS_TORCH builds only
 void register_ros(CLI::App& app);        // GLIDR_HAS_TORCH builds only
 void register_odometry(CLI::App& app);
+void register_view(CLI::App& app);
 
 }  // namespace glidr::cli

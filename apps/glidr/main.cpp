@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   glidr::cli::register_ros(app);
 #endif
   glidr::cli::register_odometry(app);
+  glidr::cli::register_view(app);
   glidr::cli::register_bench(app);
   // A bad $GLIDR_PROGRESS_SECONDS fails once the command line is read, before any command runs
   // (so --help still answers).

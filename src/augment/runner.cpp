@@ -143,13 +143,22 @@ class Outputs {
     if (ros_io::is_bag(options_.in)) stamps_.push_back(frame.scan.stamp_ns);
   }
 
-  /// A bag is put in place; a folder made from a bag gets the messages' stamps as times.txt.
+  /// A bag is put in place; a folder made from a bag gets the messages' stamps as times.txt, and
+  /// every folder its augment.json: the input and what velodyne/ holds, which `glidr view` reads.
+  /// The input is relative to the folder where it sits beside the folder or in it (so that the two
+  /// move together), else absolute.
   void finish() {
     if (bag_) {
       bag_->commit();
-    } else if (!stamps_.empty()) {
-      ros_io::write_stamps(options_.out / "times.txt", stamps_);
+      return;
     }
+    if (!stamps_.empty()) ros_io::write_stamps(options_.out / "times.txt", stamps_);
+    const fs::path in = fs::absolute(options_.in);
+    const fs::path relative = in.lexically_normal().lexically_relative(fs::absolute(options_.out).lexically_normal());
+    const bool near = !relative.empty() && relative.string().rfind("../..", 0) != 0;
+    const nlohmann::json manifest = {{"in", (near ? relative : in).string()},
+                                     {"slam_points", slam_points_name(options_.slam_points)}};
+    write_text_atomically(options_.out / "augment.json", manifest.dump(2) + "\n");
   }
 
  private:

@@ -8,8 +8,8 @@
 // Raw scans may come as a .bin or .pcd, a sequence folder of either, or a bag; a frame of a run
 // whose lasers its point order does not give (a partial scan) is projected by elevation with a
 // warning, a lone scan refused. Output folder: velodyne/*.bin (the augmented static scans, or the SLAM input chosen),
-// labels/
-// *.label (the mask of every input point), and on request ply/, npy/ ([3, h, w] augmented images) and png/ (bird's-eye
+// labels/*.label (the mask of every input point), augment.json (the input, relative to the folder, and what
+// velodyne/ holds), and on request ply/, npy/ ([3, h, w] augmented images) and png/ (bird's-eye
 // views: input, augmented, mask). Range-image input writes augmented.npy [N, 3, h, w] and mask.npy [N, h, w] (the
 // .label encoding per pixel of the network's image, 0 where the input had no return).
 #include <nlohmann/json.hpp>
