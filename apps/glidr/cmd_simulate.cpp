@@ -17,12 +17,15 @@ void register_simulate(CLI::App& app) {
     std::uint64_t seed = 0;
     int sequences = -1, frames = -1;
     float noise = 0.02f, dropout = 0.01f, max_range = 120.f;
+    double traffic = 1.0;
     bool preview = false;
   };
   auto flags = std::make_shared<Flags>();
-  cmd->add_option("--preset", flags->preset,
-                  "town-tiny (seconds), town (training scale), town-leafy (town with real streets' share of vegetation "
-                  "and parked vehicles) or town-leafy-parked (town-leafy with town's parked vehicles)")
+  cmd->add_option(
+         "--preset", flags->preset,
+         "town-tiny (seconds), town (training scale), town-leafy (town with real streets' share of vegetation "
+         "and parked vehicles), town-leafy-parked (town-leafy with town's parked vehicles) or town-busy (town in dense "
+         "traffic, the ego in a queue beside lorries and buses at its speed)")
       ->capture_default_str();
   cmd->add_option("--out", flags->out, "Output folder (layout: README, data formats)")->required();
   cmd->add_option("--seed", flags->seed, "Seed: the same seed gives the same bytes")->capture_default_str();
@@ -36,6 +39,9 @@ void register_simulate(CLI::App& app) {
   cmd->add_option("--noise", flags->noise, "Range noise sigma, metres")->capture_default_str();
   cmd->add_option("--dropout", flags->dropout, "Probability that a ray returns nothing")->capture_default_str();
   cmd->add_option("--max-range", flags->max_range, "Maximum range, metres")->capture_default_str();
+  cmd->add_option("--traffic", flags->traffic,
+                  "The preset's moving agents and the traffic driving with the ego, times this (0 to 3)")
+      ->capture_default_str();
   cmd->add_flag("--preview", flags->preview, "Write bird's-eye PNGs coloured by class into OUT/preview");
   cmd->callback([=] {
     sim::SimulateOptions options;
@@ -48,7 +54,8 @@ void register_simulate(CLI::App& app) {
       options.lidar.dropout = flags->dropout;
       options.lidar.max_range = flags->max_range;
       options.lidar.validate();
-      sim::make_preset(flags->preset, 0);
+      sim::Preset preset = sim::make_preset(flags->preset, 0);
+      sim::scale_traffic(preset, flags->traffic);
     } catch (const Error& e) {
       throw CLI::ValidationError(e.what());
     }
@@ -58,6 +65,7 @@ void register_simulate(CLI::App& app) {
     options.sequences = flags->sequences;
     options.frames = flags->frames;
     options.preview = flags->preview;
+    options.traffic = flags->traffic;
     const auto summary = sim::simulate(options);
     nlohmann::json out = {{"out", flags->out},
                           {"frames", summary.frames},

@@ -14,12 +14,15 @@
 #       only, moving-out among them: slam-eval gained it after the realisations above were run)
 #   KERNEL=1000 MODELS=none OUT=experiments/slam/kernel-1000 experiments/slam/realisations.sh   (the
 #       reference rows with the odometry's robust kernel all but off: what it does with the movers)
+#   PRESET=town-busy SEEDS="1 2 3" OUT=experiments/slam/busy experiments/slam/realisations.sh   (the
+#       towns in dense traffic, the ego in a queue beside a platoon of lorries and buses)
 #
 # Environment: GLIDR (the binary), SEEDS (default 1 2 3 4 5), MODELS (NAME=CKPT,...; default the
 # shipped default model; none: no model), OUT (default experiments/slam/realisations), TOWN1
 # (seed 1's town when it is already simulated, default /work/data/town-main: `glidr simulate
 # --preset town --seed 1`, kept), SCRATCH (where the other seeds' SLAM sequences are simulated,
-# 10 GB each, deleted after their run), KERNEL (slam-eval --kernel-scale-factor, default 1).
+# 10 GB each, deleted after their run), KERNEL (slam-eval --kernel-scale-factor, default 1), PRESET (the
+# simulator's preset, default town; TOWN1 is used for town only).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -30,6 +33,7 @@ TOWN1="${TOWN1:-/work/data/town-main}"
 SCRATCH="${SCRATCH:-/work/data}"
 
 OUT="${OUT:-$here/realisations}"
+PRESET="${PRESET:-town}"
 
 specs=() model=()
 [ "$MODELS" = none ] || { IFS=, read -r -a specs <<<"$MODELS"; model=(--model "$MODELS"); }
@@ -44,12 +48,13 @@ for seed in $SEEDS; do
   fi
   mkdir -p "$out/png"
   echo "kernel-scale-factor $kernel" >"$out/odometry.txt"
-  data="$SCRATCH/town-slam-seed$seed" simulated=1
-  if [ "$seed" = 1 ] && [ -f "$TOWN1/dataset.json" ]; then
+  echo "preset $PRESET seed $seed" >"$out/simulator.txt"
+  data="$SCRATCH/$PRESET-slam-seed$seed" simulated=1
+  if [ "$PRESET" = town ] && [ "$seed" = 1 ] && [ -f "$TOWN1/dataset.json" ]; then
     data="$TOWN1" simulated=0
   elif [ ! -f "$data/dataset.json" ]; then
     echo "realisations: simulating seed $seed's SLAM sequences into $data" >&2
-    "$GLIDR" simulate --preset town --split slam --seed "$seed" --out "$data" >/dev/null
+    "$GLIDR" simulate --preset "$PRESET" --split slam --seed "$seed" --out "$data" >/dev/null
   fi
   : >"$out/models.txt"
   for spec in "${specs[@]+"${specs[@]}"}"; do

@@ -35,12 +35,12 @@ bool is_moving(std::uint16_t semantic);
 
 /// Named ids the rest of the code refers to.
 namespace semantic {
-inline constexpr std::uint16_t kUnlabeled = 0, kCar = 10, kBicycle = 11, kTruck = 18, kOtherVehicle = 20, kPerson = 30,
-                               kBicyclist = 31, kRoad = 40, kParking = 44, kSidewalk = 48, kOtherGround = 49,
-                               kBuilding = 50, kFence = 51, kOtherStructure = 52, kLaneMarking = 60, kVegetation = 70,
-                               kTrunk = 71, kTerrain = 72, kPole = 80, kTrafficSign = 81, kOtherObject = 99,
-                               kMovingCar = 252, kMovingBicyclist = 253, kMovingPerson = 254, kMovingTruck = 258,
-                               kMovingOtherVehicle = 259;
+inline constexpr std::uint16_t kUnlabeled = 0, kCar = 10, kBicycle = 11, kBus = 13, kTruck = 18, kOtherVehicle = 20,
+                               kPerson = 30, kBicyclist = 31, kRoad = 40, kParking = 44, kSidewalk = 48,
+                               kOtherGround = 49, kBuilding = 50, kFence = 51, kOtherStructure = 52, kLaneMarking = 60,
+                               kVegetation = 70, kTrunk = 71, kTerrain = 72, kPole = 80, kTrafficSign = 81,
+                               kOtherObject = 99, kMovingCar = 252, kMovingBicyclist = 253, kMovingPerson = 254,
+                               kMovingBus = 257, kMovingTruck = 258, kMovingOtherVehicle = 259;
 }  // namespace semantic
 
 }  // namespace glidr::data

@@ -3,6 +3,9 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "core/error.hpp"
 
 namespace glidr::sim {
 namespace {
@@ -49,7 +52,7 @@ EgoDrive drive(const Town& town, int frames, float mount_height, std::mt19937_64
   std::uniform_real_distribution<float> wait_time(2.f, 4.f);
 
   EgoDrive out;
-  float s = std::min(15.f, route.length()), v = 0.5f * options.cruise_speed,
+  float s = std::min(options.start, route.length()), v = 0.5f * options.cruise_speed,
         waiting = 0.f;  // start between intersections
   std::size_t next_stop = 0;
   const int substeps = 10;
@@ -58,6 +61,7 @@ EgoDrive drive(const Town& town, int frames, float mount_height, std::mt19937_64
     const Eigen::Vector2f p = route.point_at(s);
     const float yaw = route.heading_at(s);
     out.T_world_lidar.push_back(on_the_ground(town, p, yaw, mount_height, options));
+    out.arc.push_back(s);
     out.times.push_back(frame * options.frame_period);
     out.speeds.push_back(v);
     for (int k = 0; k < substeps; ++k) {
@@ -86,7 +90,67 @@ EgoDrive drive(const Town& town, int frames, float mount_height, std::mt19937_64
       s = std::min(route.length(), s + v * dt);
     }
   }
+  out.route = route;
   return out;
+}
+
+void add_ego_traffic(Town& town, const EgoDrive& ego, const EgoTraffic& traffic, std::mt19937_64& rng) {
+  for (int count : {traffic.ahead, traffic.behind, traffic.alongside})
+    if (count < 0 || count > 6)
+      throw Error("simulate: " + std::to_string(count) + " vehicles in a lane beside the ego (0 to 6 fit)");
+  if (traffic.ahead + traffic.behind + traffic.alongside == 0) return;  // draws nothing: other towns unchanged
+  std::uint16_t next_instance = 1;
+  for (const Agent& a : town.agents) next_instance = std::max<std::uint16_t>(next_instance, a.instance + 1);
+  std::uniform_real_distribution<float> unit(0.f, 1.f);
+  const auto between = [&](float lo, float hi) { return lo + (hi - lo) * unit(rng); };
+  const float pi = 3.14159265f;
+  // A slow surge about a place beside the ego: `amplitude` metres, `period` seconds.
+  struct Surge {
+    float amplitude, period, phase;
+  };
+  const auto surge = [&](float amplitude_lo, float amplitude_hi, float period_lo, float period_hi) {
+    const float amplitude = between(amplitude_lo, amplitude_hi), period = between(period_lo, period_hi);
+    return Surge{amplitude, period, between(0.f, 2 * pi)};
+  };
+  // One vehicle `gap` metres ahead of the ego (negative: behind), `lateral` to its left.
+  const auto follow = [&](AgentKind kind, float gap, float lateral, const Surge& wave) {
+    Agent agent;
+    agent.kind = kind;
+    agent.moving = true;
+    agent.instance = next_instance++;
+    agent.route = ego.route;
+    agent.lateral = lateral;
+    agent.frame_period = ego.times.size() > 1 ? ego.times[1] - ego.times[0] : 0.1;
+    for (std::size_t f = 0; f < ego.arc.size(); ++f) {
+      const float t = float(f * agent.frame_period);
+      const float s =
+          ego.arc[f] + gap + wave.amplitude * (std::sin(2 * pi * t / wave.period + wave.phase) - std::sin(wave.phase));
+      agent.arc_at_frame.push_back(std::clamp(s, 0.f, ego.route.length()));
+    }
+    town.agents.push_back(std::move(agent));
+  };
+  // In the ego's lane, a queue: a car or van every 7.5-10 m (centre to centre) ahead and behind,
+  // each surging by its own half metre to a metre and a half.
+  for (const float direction : {1.f, -1.f}) {
+    float gap = 0;
+    for (int k = 0; k < (direction > 0 ? traffic.ahead : traffic.behind); ++k) {
+      const AgentKind kind = unit(rng) < 0.7f ? AgentKind::Car : AgentKind::Van;  // draws in a fixed order
+      gap += direction * between(7.5f, 10.f);
+      follow(kind, gap, 0, surge(0.5f, 1.5f, 8.f, 20.f));
+    }
+  }
+  // In the lane to the right, a platoon of lorries, buses and vans 13-17 m apart, the first beside
+  // the ego, the others alternately ahead and behind, which overtakes the ego and falls back
+  // (a surge of 6-12 m over 30-60 s).
+  const Surge platoon = traffic.alongside > 0 ? surge(6.f, 12.f, 30.f, 60.f) : Surge{0, 1, 0};
+  float front = between(-4.f, 4.f), back = front;
+  for (int k = 0; k < traffic.alongside; ++k) {
+    const float draw = unit(rng);
+    const AgentKind kind = draw < 0.4f ? AgentKind::Truck : draw < 0.7f ? AgentKind::Bus : AgentKind::Van;
+    const float spacing = between(13.f, 17.f);
+    const float at = k == 0 ? front : k % 2 ? (front += spacing) : (back -= spacing);
+    follow(kind, at, -traffic.lane_width, platoon);
+  }
 }
 
 }  // namespace glidr::sim

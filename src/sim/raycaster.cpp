@@ -96,8 +96,8 @@ struct RayCaster::Impl {
       if (mesh.size() > 0) add_static(mesh, semantic);
     rtcCommitScene(static_scene);
 
-    for (AgentKind kind :
-         {AgentKind::Car, AgentKind::Van, AgentKind::Truck, AgentKind::Cyclist, AgentKind::Pedestrian}) {
+    for (AgentKind kind : {AgentKind::Car, AgentKind::Van, AgentKind::Truck, AgentKind::Cyclist, AgentKind::Pedestrian,
+                           AgentKind::Bus}) {
       RTCScene prototype = rtcNewScene(device);
       RTCGeometry g = triangle_geometry(device, agent_mesh(kind));
       rtcAttachGeometry(prototype, g);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "core/atomic_file.hpp"
@@ -159,15 +160,47 @@ Preset make_preset(const std::string& name, std::uint64_t seed) {
     add("val", 300);
     add("test", 300);
     for (int k = 0; k < 4; ++k) add("slam", 1000);
+  } else if (name == "town-busy") {
+    TownOptions& t = preset.town;
+    t.blocks_x = t.blocks_y = 4;
+    t.road_half_width = 9.3f;  // two 3.55 m lanes and the parking band
+    t.lanes_per_direction = 2;
+    t.moving_cars = 70;
+    t.moving_trucks = 20;
+    t.buses = 8;
+    t.cyclists = 12;
+    t.pedestrians = 140;
+    const float lane_width = (t.road_half_width - 2.2f) / float(t.lanes_per_direction);
+    preset.drive.lane_offset = -0.5f * lane_width;  // the inner lane
+    preset.drive.start = 45.f;                      // room on the route for the traffic behind
+    preset.ego_traffic = {1, 1, 2, lane_width};
+    for (int k = 0; k < 8; ++k) add("train", 400);
+    add("val", 300);
+    add("test", 300);
+    for (int k = 0; k < 4; ++k) add("slam", 1000);
   } else {
-    throw Error("unknown preset '" + name + "' (known: town-tiny, town, town-leafy, town-leafy-parked)");
+    throw Error("unknown preset '" + name + "' (known: town-tiny, town, town-leafy, town-leafy-parked, town-busy)");
   }
   return preset;
+}
+
+void scale_traffic(Preset& preset, double traffic) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", traffic);
+  if (!std::isfinite(traffic) || traffic < 0 || traffic > 3)
+    throw Error(std::string("simulate: --traffic ") + text +
+                " must be between 0 and 3 (the preset's traffic times it)");
+  const auto scaled = [&](int& count) { count = int(std::lround(count * traffic)); };
+  TownOptions& t = preset.town;
+  for (int* count : {&t.moving_cars, &t.moving_trucks, &t.buses, &t.cyclists, &t.pedestrians}) scaled(*count);
+  EgoTraffic& e = preset.ego_traffic;
+  for (int* count : {&e.ahead, &e.behind, &e.alongside}) scaled(*count);
 }
 
 SimulateSummary simulate(const SimulateOptions& options) {
   options.lidar.validate();
   Preset preset = make_preset(options.preset, options.seed);
+  scale_traffic(preset, options.traffic);
   if (options.sequences == 0 || options.frames == 0) throw Error("simulate: --sequences and --frames must be positive");
   if (options.pair_col_stride < 1 || options.pair_chunk < 1)
     throw Error("simulate: pair stride and chunk must be positive");
@@ -205,9 +238,10 @@ SimulateSummary simulate(const SimulateOptions& options) {
     }
     if (options.preview) make_dirs(options.out / "preview");
 
-    const Town town = generate_town(preset.town, plan.town_seed);
+    Town town = generate_town(preset.town, plan.town_seed);
     std::mt19937_64 rng(derive_seed(plan.town_seed, 7));
-    const EgoDrive ego = drive(town, plan.frames, options.lidar.mount_height, rng);
+    const EgoDrive ego = drive(town, plan.frames, options.lidar.mount_height, rng, preset.drive);
+    add_ego_traffic(town, ego, preset.ego_traffic, rng);
     RayCaster caster(town);
     PairWriter pairs(pair_dir, options.lidar, options.pair_col_stride);
     FramePair frame;
@@ -246,6 +280,7 @@ SimulateSummary simulate(const SimulateOptions& options) {
 
   nlohmann::json manifest = {{"preset", preset.name},
                              {"seed", options.seed},
+                             {"traffic", options.traffic},
                              {"sensor",
                               {{"name", options.lidar.name},
                                {"beams", options.lidar.beams},

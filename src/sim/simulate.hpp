@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/ego.hpp"
 #include "sim/lidar.hpp"
 #include "sim/town.hpp"
 
@@ -36,13 +37,22 @@ struct SequencePlan {
 struct Preset {
   std::string name;
   TownOptions town;
+  DriveOptions drive;
+  EgoTraffic ego_traffic;  // vehicles that drive with the ego (town-busy)
   std::vector<SequencePlan> sequences;
 };
 
 /// "town-tiny": three small sequences (train 24, val 8, test 16 frames) for tests and the demo.
 /// "town": training scale: 8 x 400 training frames, 300 validation, 300 test, and four SLAM
 /// sequences of 1000 frames. Every sequence has its own town (seed derived from `seed`).
+/// "town-busy": `town`'s sequences in dense traffic: two lanes each way, three times the moving
+/// vehicles (buses among them) and four times the pedestrians, and the ego inside a queue (two
+/// vehicles ahead, two behind) beside lorries, buses and vans in the next lane at its speed.
 Preset make_preset(const std::string& name, std::uint64_t seed);
+
+/// Scales the preset's moving agents and the traffic driving with the ego by `traffic`, rounded;
+/// throws Error where it is not a number from 0 to 3.
+void scale_traffic(Preset& preset, double traffic);
 
 struct SimulateOptions {
   std::string preset = "town-tiny";
@@ -53,6 +63,8 @@ struct SimulateOptions {
   int sequences = -1;               // keep only the first N sequences of the preset (after `splits`)
   int frames = -1;                  // frames per sequence instead of the preset's
   bool preview = false;
+  /// Scales the preset's moving agents and the traffic driving with the ego (0 to 3; 0: none).
+  double traffic = 1.0;
   int pair_col_stride = 8;  // pairs keep every 8th column: 64 x 1024 -> 64 x 128 (the paper's dense)
   int pair_chunk = 250;     // frames per pair file
 };

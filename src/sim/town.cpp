@@ -21,6 +21,8 @@ std::uint16_t Agent::semantic() const {
       return moving ? sk::kMovingBicyclist : sk::kBicyclist;
     case AgentKind::Pedestrian:
       return moving ? sk::kMovingPerson : sk::kPerson;
+    case AgentKind::Bus:
+      return moving ? sk::kMovingBus : sk::kBus;
   }
   return sk::kUnlabeled;
 }
@@ -31,9 +33,16 @@ void Agent::pose_at(double t, Eigen::Vector2f& where, float& heading) const {
     heading = yaw;
     return;
   }
-  const float s = float(start + speed * t);
+  float s = float(start + speed * t);
+  if (!arc_at_frame.empty()) {
+    const double f = std::clamp(t / frame_period, 0.0, double(arc_at_frame.size() - 1));
+    const auto i = std::size_t(f);
+    const float w = float(f - double(i));
+    s = i + 1 < arc_at_frame.size() ? (1 - w) * arc_at_frame[i] + w * arc_at_frame[i + 1] : arc_at_frame[i];
+  }
   where = route.point_at(s);
   heading = route.heading_at(s);
+  if (lateral != 0.f) where += lateral * Eigen::Vector2f(-std::sin(heading), std::cos(heading));
 }
 
 Eigen::Vector2f Street::at(float t) const {
@@ -157,6 +166,9 @@ Mesh agent_mesh(AgentKind kind) {
       break;
     case AgentKind::Pedestrian:
       mesh = cylinder(o, 0.25f, 0.f, 1.75f, 8);
+      break;
+    case AgentKind::Bus:
+      mesh = box(o, 0, 11.5f, 2.55f, 0.35f, 3.1f);
       break;
   }
   return mesh;

@@ -29,6 +29,8 @@ struct TownOptions {
   float park_probability = 0.2f;     // a block is a park (trees, no buildings)
   float parked_probability = 0.45f;  // a kerbside parking slot holds a vehicle
   int moving_cars = 14, moving_trucks = 4, cyclists = 5, pedestrians = 20;
+  int buses = 0;                    // moving buses, in the lanes with the trucks
+  int lanes_per_direction = 1;      // lanes between the centre line and the parking band, each (hw - 2.2) / lanes wide
   float camber = 0.02f;             // the road's cross slope: its crown is camber x road_half_width high
   float road_roughness = 0.06f;     // rms height of the road's undulation, metres
   float terrain_roughness = 0.15f;  // rms height of the undulation off the road, metres
@@ -48,7 +50,7 @@ struct GroundWave {
   float wavenumber = 1.f, phase = 0.f, amplitude = 0.f;  // rad/m, rad, metres (rms 1 over the waves)
 };
 
-enum class AgentKind { Car, Van, Truck, Cyclist, Pedestrian };
+enum class AgentKind { Car, Van, Truck, Cyclist, Pedestrian, Bus };
 
 /// A movable object: parked (fixed pose) or moving along `route` at `speed` from `start`.
 struct Agent {
@@ -60,6 +62,11 @@ struct Agent {
   Path route;         // moving: the lane or sidewalk path
   float start = 0.f;  // arc length at t = 0
   float speed = 0.f;  // m/s
+  /// Driving with the ego (sim/ego.hpp, ego_traffic): its arc length along `route` at each frame,
+  /// `frame_period` seconds apart (linear between them), in place of start + speed t.
+  std::vector<float> arc_at_frame;
+  double frame_period = 0.1;
+  float lateral = 0.f;  // metres to the left of `route`
 
   /// SemanticKITTI class: plain ids when parked, moving-* ids when moving.
   std::uint16_t semantic() const;

@@ -236,9 +236,18 @@ void add_moving_agents(Town& town, std::mt19937_64& rng, std::uint16_t& next_ins
     agent.speed = uniform(rng, speed_lo, speed_hi);
     town.agents.push_back(std::move(agent));
   };
-  for (int k = 0; k < o.moving_cars; ++k) spawn(AgentKind::Car, -0.5f * (hw - 2.2f), 6.f, 11.f);
-  for (int k = 0; k < o.moving_trucks; ++k)
-    spawn(chance(rng, 0.5f) ? AgentKind::Truck : AgentKind::Van, -0.5f * (hw - 2.2f), 5.f, 9.f);
+  // The middle of a lane right of the centre line (one of several: drawn, else no draw).
+  const float lane_width = (hw - 2.2f) / float(o.lanes_per_direction);
+  auto lane = [&] {
+    const int k = o.lanes_per_direction > 1 ? std::uniform_int_distribution<int>(0, o.lanes_per_direction - 1)(rng) : 0;
+    return -(0.5f + float(k)) * lane_width;
+  };
+  for (int k = 0; k < o.moving_cars; ++k) spawn(AgentKind::Car, lane(), 6.f, 11.f);
+  for (int k = 0; k < o.moving_trucks; ++k) {
+    const AgentKind kind = chance(rng, 0.5f) ? AgentKind::Truck : AgentKind::Van;  // drawn before the lane
+    spawn(kind, lane(), 5.f, 9.f);
+  }
+  for (int k = 0; k < o.buses; ++k) spawn(AgentKind::Bus, lane(), 5.f, 8.f);
   for (int k = 0; k < o.cyclists; ++k) spawn(AgentKind::Cyclist, -(hw - 2.7f), 3.f, 6.f);
   for (int k = 0; k < o.pedestrians; ++k)
     spawn(AgentKind::Pedestrian, (chance(rng, 0.5f) ? 1.f : -1.f) * (hw + 0.5f * sw), 0.9f, 1.6f);

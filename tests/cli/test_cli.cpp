@@ -132,6 +132,10 @@ TEST(Cli, SimulateWritesTheLayoutAndRefusesBadParameters) {
   expect_one_line_error(glidr("simulate --sensor custom:0:2:-20:1024 --out " + (dir / "x").string(), dir), 2,
                         "at least one beam");
   expect_one_line_error(glidr("simulate --max-range -5 --out " + (dir / "x").string(), dir), 2, "max range");
+  expect_one_line_error(glidr("simulate --preset town-busy --traffic 4 --out " + (dir / "x").string(), dir), 2,
+                        "--traffic 4 must be between 0 and 3");
+  expect_one_line_error(glidr("simulate --preset town-busy --traffic nan --out " + (dir / "x").string(), dir), 2,
+                        "--traffic");
   expect_one_line_error(glidr("simulate --frames 2 --out /proc/glidr-cannot-write", dir), 1, "glidr-cannot-write");
   EXPECT_FALSE(std::filesystem::exists(dir / "x"));
 }

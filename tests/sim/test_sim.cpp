@@ -366,6 +366,100 @@ TEST(Sim, SameSeedSameBytesOtherSeedOtherBytes) {
   EXPECT_EQ(fnv1a, 6803740427419981742ull) << "seed 3's scans, labels, poses and pair changed";
 }
 
+/// The share of a sequence's non-ground points (road, parking, sidewalk, other ground, lane
+/// marking, terrain and unlabelled left out) that are moving objects, over its frames.
+double moving_share(const std::filesystem::path& sequence) {
+  const data::SequenceFiles files = data::open_sequence(sequence);
+  double moving = 0, above_ground = 0;
+  for (const auto& path : files.labels) {
+    for (std::uint32_t label : data::read_labels(path)) {
+      const std::uint16_t c = data::semantic_id(label);
+      if (c == sk::kUnlabeled || c == sk::kRoad || c == sk::kParking || c == sk::kSidewalk || c == sk::kOtherGround ||
+          c == sk::kLaneMarking || c == sk::kTerrain)
+        continue;
+      above_ground += 1;
+      moving += data::is_moving(c);
+    }
+  }
+  return moving / std::max(above_ground, 1.0);
+}
+
+TEST(Sim, TheBusyTownDrivesTheEgoInTrafficThatMovesWithIt) {
+  test::TempDir dir;
+  std::map<std::string, double> share;
+  for (const std::string preset : {"town", "town-busy"}) {
+    SimulateOptions options;
+    options.preset = preset;
+    options.out = dir / preset;
+    options.seed = 5;
+    options.splits = {"slam"};
+    options.sequences = 1;
+    options.frames = 30;
+    simulate(options);
+    share[preset] = moving_share(dir / preset / "sequences/10");
+  }
+  EXPECT_GE(share["town-busy"], 0.2) << "moving objects' share of the non-ground points";
+  // The same bytes from every compiler (as for town-tiny, SameSeedSameBytesOtherSeedOtherBytes).
+  std::uint64_t fnv1a = 14695981039346656037ull;
+  for (const char* file : {"velodyne/000029.bin", "labels/000029.label", "poses.txt"})
+    for (unsigned char byte : read_file(dir / "town-busy/sequences/10" / file))
+      fnv1a = (fnv1a ^ byte) * 1099511628211ull;
+  EXPECT_EQ(fnv1a, 15220960191423818181ull) << "seed 5's busy scan, labels and poses changed";
+  EXPECT_GT(share["town-busy"], 3 * share["town"]) << share["town"];
+  // The traffic keeps its place by the ego, within its surge (the queue in the ego's lane 1.5 m,
+  // the platoon in the next lane 12 m), while the ego drives at up to 9 m/s and stops.
+  Preset preset = make_preset("town-busy", 5);
+  Town town = generate_town(preset.town, preset.sequences[0].town_seed);
+  std::mt19937_64 rng(11);
+  const EgoDrive ego = drive(town, 200, 1.73f, rng, preset.drive);
+  const std::size_t before = town.agents.size();
+  add_ego_traffic(town, ego, preset.ego_traffic, rng);
+  ASSERT_EQ(town.agents.size(), before + 4u);  // 1 ahead, 1 behind, 2 alongside
+  EXPECT_GT(ego.arc.back() - ego.arc.front(), 100.f);
+  int buses_or_lorries = 0;
+  for (std::size_t a = before; a < town.agents.size(); ++a) {
+    const Agent& agent = town.agents[a];
+    EXPECT_TRUE(agent.moving);
+    buses_or_lorries += agent.kind == AgentKind::Bus || agent.kind == AgentKind::Truck;
+    const float gap = agent.arc_at_frame[0] - ego.arc[0];
+    const float reach = agent.lateral == 0.f ? 3.f : 24.f;  // the queue's surge, the platoon's (twice each amplitude)
+    EXPECT_TRUE(agent.lateral == 0.f || std::abs(agent.lateral + 3.55f) < 1e-3f) << agent.lateral;
+    for (std::size_t f = 0; f < ego.times.size(); ++f) {
+      EXPECT_NEAR(agent.arc_at_frame[f] - ego.arc[f], gap, reach) << "follower " << a - before << " frame " << f;
+      Eigen::Vector2f where;
+      float heading;
+      agent.pose_at(ego.times[f], where, heading);
+      const double apart = (where.cast<double>() - ego.T_world_lidar[f].block<2, 1>(0, 3)).norm();
+      EXPECT_LE(apart, std::abs(gap) + reach + std::abs(agent.lateral) + 0.1) << "follower " << a - before;
+      EXPECT_GE(apart, 3.0) << "follower " << a - before << " on the ego";
+    }
+  }
+  EXPECT_GE(buses_or_lorries, 1);
+  // Other towns draw no traffic beside the ego, so their bytes are those of before.
+  Preset quiet = make_preset("town", 5);
+  const std::size_t agents = town.agents.size();
+  add_ego_traffic(town, ego, quiet.ego_traffic, rng);
+  EXPECT_EQ(town.agents.size(), agents);
+  EXPECT_ERROR_MENTIONS(add_ego_traffic(town, ego, EgoTraffic{7, 0, 0}, rng), "7 vehicles", "0 to 6 fit");
+}
+
+TEST(Sim, ImpossibleTrafficIsRefusedBeforeAnythingIsWritten) {
+  test::TempDir dir;
+  SimulateOptions options;
+  options.preset = "town-busy";
+  options.out = dir / "busy";
+  for (double traffic : {-1.0, 3.5, std::numeric_limits<double>::quiet_NaN()}) {
+    options.traffic = traffic;
+    EXPECT_ERROR_MENTIONS(simulate(options), "--traffic", "between 0 and 3");
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "busy"));
+  options.traffic = 0;  // no traffic at all is a town of parked cars
+  options.sequences = 1;
+  options.frames = 2;
+  simulate(options);
+  EXPECT_EQ(moving_share(dir / "busy" / "sequences/00"), 0.0);
+}
+
 TEST(Sim, BadParametersAreRefused) {
   EXPECT_ERROR_MENTIONS(make_preset("city-huge", 0), "unknown preset 'city-huge'");
   EXPECT_ERROR_MENTIONS(lidar_model("hdl32"), "unknown sensor 'hdl32'");
