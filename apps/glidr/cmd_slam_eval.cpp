@@ -74,12 +74,17 @@ void register_slam_eval(CLI::App& app) {
          "--kernel-scale-factor", options->odometry.kernel_scale_factor,
          "Odometry's Geman-McClure kernel scale, times sigma (large: plain least squares within the 3 sigma gate)")
       ->capture_default_str();
+  cmd->add_option("--guard-margin", options->odometry.guard_margin,
+                  "The guarded input: how much larger a share of the static points its masked registration must fit "
+                  "to overrule the registration of every input point")
+      ->capture_default_str();
   cmd->add_option("--ground", flags->ground, "With --data: remove (every method's scans lose their ground) or keep")
       ->capture_default_str()
       ->check(CLI::IsMember({"remove", "keep"}))
       ->excludes(real);
   cmd->add_option("--slam-points", flags->slam_points,
-                  "The SLAM inputs of each model, comma separated (output, masked, hybrid)")
+                  "The SLAM inputs of each model, comma separated (output, masked, hybrid, guarded: every input point, "
+                  "the masked points' registration taken where the static world fits it clearly better)")
       ->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->callback([=] {
@@ -87,9 +92,11 @@ void register_slam_eval(CLI::App& app) {
     try {
       options->odometry.validate();
     } catch (const Error& e) {
-      throw CLI::ValidationError("--kernel-scale-factor", e.what());
+      const bool guard = std::string(e.what()).find("guard_margin") != std::string::npos;
+      throw CLI::ValidationError(guard ? "--guard-margin" : "--kernel-scale-factor", e.what());
     }
     kitti->odometry.kernel_scale_factor = options->odometry.kernel_scale_factor;
+    kitti->odometry.guard_margin = options->odometry.guard_margin;
     if (!flags->json.empty()) check_output_target(flags->json);
     options->remove_ground = flags->ground == "remove";
     std::vector<augment::SlamPoints> inputs;
@@ -106,7 +113,8 @@ void register_slam_eval(CLI::App& app) {
     try {
       specs = eval::parse_model_list(models);
     } catch (const Error& e) {
-      throw CLI::ValidationError(e.what());
+      const bool guard = std::string(e.what()).find("guard_margin") != std::string::npos;
+      throw CLI::ValidationError(guard ? "--guard-margin" : "--kernel-scale-factor", e.what());
     }
     eval::SlamResult result;
     std::vector<std::string> methods;

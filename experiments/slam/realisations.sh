@@ -22,7 +22,8 @@
 # (seed 1's town when it is already simulated, default /work/data/town-main: `glidr simulate
 # --preset town --seed 1`, kept), SCRATCH (where the other seeds' SLAM sequences are simulated,
 # 10 GB each, deleted after their run), KERNEL (slam-eval --kernel-scale-factor, default 1), PRESET (the
-# simulator's preset, default town; TOWN1 is used for town only).
+# simulator's preset, default town; TOWN1 is used for town only), SLAM_POINTS (slam-eval --slam-points;
+# default its own), SEQUENCES (default 10,11,12,13).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -34,6 +35,9 @@ SCRATCH="${SCRATCH:-/work/data}"
 
 OUT="${OUT:-$here/realisations}"
 PRESET="${PRESET:-town}"
+SEQUENCES="${SEQUENCES:-10,11,12,13}"
+inputs=()
+[ -z "${SLAM_POINTS:-}" ] || inputs=(--slam-points "$SLAM_POINTS")
 
 specs=() model=()
 [ "$MODELS" = none ] || { IFS=, read -r -a specs <<<"$MODELS"; model=(--model "$MODELS"); }
@@ -60,7 +64,8 @@ for seed in $SEEDS; do
   for spec in "${specs[@]+"${specs[@]}"}"; do
     echo "${spec%%=*} $(sha256sum "${spec#*=}" | cut -d' ' -f1)" >>"$out/models.txt"
   done
-  "$GLIDR" slam-eval --data "$data" --sequences 10,11,12,13 --max-frames 0 --kernel-scale-factor "$kernel" "${model[@]+"${model[@]}"}" \
+  "$GLIDR" slam-eval --data "$data" --sequences "$SEQUENCES" --max-frames 0 --kernel-scale-factor "$kernel" \
+    "${model[@]+"${model[@]}"}" "${inputs[@]+"${inputs[@]}"}" \
     --png "$out/png" --json "$out/sim.json.part" >"$out/sim.md"
   mv "$out/sim.json.part" "$out/sim.json"
   [ "$simulated" = 0 ] || rm -rf "$data"

@@ -8,7 +8,8 @@ SlamPoints parse_slam_points(const std::string& name) {
   if (name == "output") return SlamPoints::Output;
   if (name == "masked") return SlamPoints::Masked;
   if (name == "hybrid") return SlamPoints::Hybrid;
-  throw Error("unknown SLAM input '" + name + "' (known: output, masked, hybrid)");
+  if (name == "guarded") return SlamPoints::Guarded;
+  throw Error("unknown SLAM input '" + name + "' (known: output, masked, hybrid, guarded)");
 }
 
 std::string slam_points_name(SlamPoints which) {
@@ -19,12 +20,16 @@ std::string slam_points_name(SlamPoints which) {
       return "masked";
     case SlamPoints::Hybrid:
       return "hybrid";
+    case SlamPoints::Guarded:
+      return "guarded";
   }
   return "output";
 }
 
 Scan slam_points(const Augmented& a, SlamPoints which) {
   if (which == SlamPoints::Output) return a.points;
+  if (which == SlamPoints::Guarded)
+    throw Error("the guarded SLAM input is a registration of the input and masked points, not a point set");
   Scan points;
   for (std::size_t p = 0; p < a.input.valid.size(); ++p) {
     if (!a.input.valid[p]) continue;
@@ -35,6 +40,16 @@ Scan slam_points(const Augmented& a, SlamPoints which) {
       points.push_back({in[0], in[1], in[2], a.input_intensity[p]});
     else if (which == SlamPoints::Hybrid && a.output.valid[p])
       points.push_back({out[0], out[1], out[2], a.input_intensity[p]});
+  }
+  return points;
+}
+
+Scan input_points(const Augmented& a) {
+  Scan points;
+  for (std::size_t p = 0; p < a.input.valid.size(); ++p) {
+    if (!a.input.valid[p]) continue;
+    const float* in = a.input.xyz.data() + 3 * p;
+    points.push_back({in[0], in[1], in[2], a.input_intensity[p]});
   }
   return points;
 }

@@ -79,9 +79,15 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
     }
   }
   std::vector<odometry::RigidityMeter> rigidity(bases.size());  // deskewing happens inside the odometry
-  auto run = [&](std::size_t base, const Scan& scan, std::size_t frame) {
+  auto run = [&](std::size_t base, const Scan& scan, std::size_t frame, const Scan* static_scan = nullptr) {
     const auto points = odometry::to_points(scan);
-    for (std::size_t s = 0; s < settings; ++s) pipelines[base * settings + s].register_frame(points);
+    const auto static_points = static_scan ? odometry::to_points(*static_scan) : Points3d{};
+    for (std::size_t s = 0; s < settings; ++s) {
+      if (static_scan)
+        pipelines[base * settings + s].register_frame(points, static_points);
+      else
+        pipelines[base * settings + s].register_frame(points);
+    }
     if (base == 0 && dense_reference) truth.push_back(pipelines[0].poses().back());  // dense comes first
     if (frame >= options.judge_from) rigidity[base].add(points, truth[frame]);
   };
@@ -104,8 +110,8 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
     if (!why.empty())
       std::fprintf(stderr, "slam-eval: warning: %s: projected by elevation (%s)\n", name.c_str(), why.c_str());
     std::size_t base = 2;
-    for (const auto& points : naming(name, [&] { return models.slam_inputs(scan, options.slam_points); }))
-      run(base++, points, i);
+    for (const auto& input : naming(name, [&] { return models.slam_inputs(scan, options.slam_points); }))
+      run(base++, input.points, i, input.guarded ? &input.static_points : nullptr);
     progress.update(i + 1);
   }
   progress.finish();

@@ -74,11 +74,18 @@ SlamModels::SlamModels(const std::vector<ModelSpec>& specs, int threads, const s
   sparse_ = models_.empty() ? data::ImageOptions::sparse(sensor) : models_[0]->image_options();
 }
 
-std::vector<Scan> SlamModels::slam_inputs(const Scan& scan, const std::vector<augment::SlamPoints>& inputs) {
-  std::vector<Scan> out;
+std::vector<SlamModels::Frame> SlamModels::slam_inputs(const Scan& scan,
+                                                       const std::vector<augment::SlamPoints>& inputs) {
+  std::vector<Frame> out;
   for (const auto& model : models_) {
     const auto augmented = model->raw_scan(scan, augment::RowFallback::ByElevation);  // a partial scan by elevation
-    for (auto input : inputs) out.push_back(augment::slam_points(augmented, input));
+    for (auto input : inputs) {
+      if (input == augment::SlamPoints::Guarded)
+        out.push_back(
+            {augment::input_points(augmented), augment::slam_points(augmented, augment::SlamPoints::Masked), true});
+      else
+        out.push_back({augment::slam_points(augmented, input), {}, false});
+    }
   }
   return out;
 }
@@ -107,9 +114,15 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     truth.resize(frames);
     std::vector<odometry::OdometryPipeline> pipelines(names.size(), odometry::OdometryPipeline(options.odometry));
     std::vector<odometry::RigidityMeter> rigidity(names.size());
-    auto run = [&](std::size_t method, const Scan& points, std::size_t frame) {
-      const auto kept = odometry::to_points(options.remove_ground ? without_ground(points) : points);
-      pipelines[method].register_frame(kept);
+    const auto cut = [&](const Scan& points) {
+      return odometry::to_points(options.remove_ground ? without_ground(points) : points);
+    };
+    auto run = [&](std::size_t method, const Scan& points, std::size_t frame, const Scan* static_points = nullptr) {
+      const auto kept = cut(points);
+      if (static_points)
+        pipelines[method].register_frame(kept, cut(*static_points));
+      else
+        pipelines[method].register_frame(kept);
       rigidity[method].add(kept, truth[frame]);
     };
     Progress progress("slam-eval " + id, frames);
@@ -129,7 +142,8 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
       run(2, segmented, i);
       run(3, moving_out, i);
       std::size_t method = 4;
-      for (const auto& points : models.slam_inputs(scan, options.slam_points)) run(method++, points, i);
+      for (const auto& input : models.slam_inputs(scan, options.slam_points))
+        run(method++, input.points, i, input.guarded ? &input.static_points : nullptr);
       progress.update(i + 1);
     }
     progress.finish();

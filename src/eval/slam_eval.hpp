@@ -55,8 +55,14 @@ class SlamModels {
   SlamModels(const std::vector<ModelSpec>& specs, int threads, const std::string& sensor);
   /// What every sparse method sees: the first model's input image (16 x 128 without models).
   const data::ImageOptions& sparse() const { return sparse_; }
+  /// What one SLAM input gives the odometry for a frame: its points, and for the guarded input
+  /// (every input point) the masked ones beside them.
+  struct Frame {
+    Scan points, static_points;
+    bool guarded = false;
+  };
   /// Each model's augmented `scan` as each of `inputs`: model-major, as model_input_names().
-  std::vector<Scan> slam_inputs(const Scan& scan, const std::vector<augment::SlamPoints>& inputs);
+  std::vector<Frame> slam_inputs(const Scan& scan, const std::vector<augment::SlamPoints>& inputs);
 
  private:
   std::vector<std::unique_ptr<augment::Augmenter>> models_;

@@ -22,6 +22,7 @@ void OdometryOptions::validate() const {
   require(std::isfinite(min_motion_th) && min_motion_th >= 0.0, "min_motion_th", "must be a finite number >= 0");
   require(std::isfinite(kernel_scale_factor) && kernel_scale_factor > 0.0, "kernel_scale_factor",
           "must be a finite number > 0");
+  require(std::isfinite(guard_margin) && guard_margin >= 0.0, "guard_margin", "must be a finite number >= 0 (m)");
   require(registration.max_iterations >= 1, "registration.max_iterations", "must be at least 1");
   require(registration.convergence_criterion > 0.0, "registration.convergence_criterion", "must be positive");
 }
@@ -29,38 +30,95 @@ void OdometryOptions::validate() const {
 OdometryPipeline::OdometryPipeline(const OdometryOptions& config)
     : config_((config.validate(), config)),
       map_(config.voxel_size, config.max_points_per_voxel),
+      static_map_(config.voxel_size, config.max_points_per_voxel),
       threshold_(config.initial_threshold, config.min_motion_th, config.max_range) {}
 
-FrameResult OdometryPipeline::register_frame(const Points3d& frame, const std::vector<double>* timestamps) {
+OdometryPipeline::Prepared OdometryPipeline::prepare(const Points3d& frame,
+                                                     const std::vector<double>* timestamps) const {
   Points3d points;
   if (config_.deskew && !poses_.empty()) {
     points = deskew(frame, timestamps ? *timestamps : azimuth_timestamps(frame), T_prev_cur_);
   }
   const Points3d& sensor_points = points.empty() ? frame : points;
-  const Points3d map_frame =
+  Prepared out;
+  out.map_frame =
       voxel_downsample(range_filter(sensor_points, config_.min_range, config_.max_range), 0.5 * config_.voxel_size);
-  const Points3d source = voxel_downsample(map_frame, 1.5 * config_.voxel_size);
+  out.source = voxel_downsample(out.map_frame, 1.5 * config_.voxel_size);
+  return out;
+}
 
+Eigen::Matrix4d OdometryPipeline::guess() const {
   const Eigen::Matrix4d T_world_prev = poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
-  const Eigen::Matrix4d guess = T_world_prev * T_prev_cur_;
-  FrameResult result;
-  result.sigma = threshold_.sigma();
-  result.source_points = source.size();
-  if (source.empty()) ++empty_frames_;
-  const RegistrationResult icp = align_points_to_map(source, map_, guess, 3.0 * result.sigma,
-                                                     config_.kernel_scale_factor * result.sigma, config_.registration);
-  Eigen::Matrix4d pose = icp.T_world_lidar;
-  // Keep R exactly orthonormal over thousands of chained products.
-  pose.topLeftCorner<3, 3>() = Eigen::Quaterniond(pose.topLeftCorner<3, 3>()).normalized().toRotationMatrix();
-  result.T_world_lidar = pose;
-  result.iterations = icp.iterations;
-  result.correspondences = icp.correspondences;
+  return T_world_prev * T_prev_cur_;
+}
 
+RegistrationResult OdometryPipeline::align(const Points3d& source, const VoxelHashMap& map,
+                                           const Eigen::Matrix4d& guess) const {
+  const double sigma = threshold_.sigma();
+  RegistrationResult icp =
+      align_points_to_map(source, map, guess, 3.0 * sigma, config_.kernel_scale_factor * sigma, config_.registration);
+  // Keep R exactly orthonormal over thousands of chained products.
+  Eigen::Matrix4d& pose = icp.T_world_lidar;
+  pose.topLeftCorner<3, 3>() = Eigen::Quaterniond(pose.topLeftCorner<3, 3>()).normalized().toRotationMatrix();
+  return icp;
+}
+
+void OdometryPipeline::advance(const Eigen::Matrix4d& guess, const Eigen::Matrix4d& pose) {
   if (!poses_.empty()) threshold_.update(se3_inverse(guess) * pose);
-  map_.add_points(transform_points(map_frame, pose));
   map_.remove_far_from(pose.topRightCorner<3, 1>(), config_.max_range);
+  static_map_.remove_far_from(pose.topRightCorner<3, 1>(), config_.max_range);
+  const Eigen::Matrix4d T_world_prev = poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
   T_prev_cur_ = se3_inverse(T_world_prev) * pose;
   poses_.push_back(pose);
+}
+
+FrameResult OdometryPipeline::register_frame(const Points3d& frame, const std::vector<double>* timestamps) {
+  const Prepared prepared = prepare(frame, timestamps);
+  const Eigen::Matrix4d from = guess();
+  FrameResult result;
+  result.sigma = threshold_.sigma();
+  result.source_points = prepared.source.size();
+  if (prepared.source.empty()) ++empty_frames_;
+  const RegistrationResult icp = align(prepared.source, map_, from);
+  result.T_world_lidar = icp.T_world_lidar;
+  result.iterations = icp.iterations;
+  result.correspondences = icp.correspondences;
+  map_.add_points(transform_points(prepared.map_frame, icp.T_world_lidar));
+  advance(from, icp.T_world_lidar);
+  return result;
+}
+
+namespace {
+
+/// How far `pose` lies from `previous`, metres.
+double travelled(const Eigen::Matrix4d& previous, const Eigen::Matrix4d& pose) {
+  return (pose.topRightCorner<3, 1>() - previous.topRightCorner<3, 1>()).norm();
+}
+
+}  // namespace
+
+FrameResult OdometryPipeline::register_frame(const Points3d& frame, const Points3d& static_points) {
+  const Prepared all = prepare(frame, nullptr), still = prepare(static_points, nullptr);
+  const Eigen::Matrix4d from = guess();
+  FrameResult result;
+  result.sigma = threshold_.sigma();
+  result.source_points = all.source.size();
+  if (all.source.empty()) ++empty_frames_;
+  const RegistrationResult icp = align(all.source, map_, from);
+  const RegistrationResult icp_static = align(still.source, static_map_, from);
+  const Eigen::Matrix4d previous = poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
+  result.motion_all_m = travelled(previous, icp.T_world_lidar);
+  result.motion_static_m = travelled(previous, icp_static.T_world_lidar);
+  result.overruled = !static_map_.empty() && !still.source.empty() &&
+                     result.motion_static_m - result.motion_all_m > config_.guard_margin;
+  const RegistrationResult& kept = result.overruled ? icp_static : icp;
+  result.T_world_lidar = kept.T_world_lidar;
+  result.iterations = kept.iterations;
+  result.correspondences = kept.correspondences;
+  overruled_frames_ += result.overruled;
+  map_.add_points(transform_points(result.overruled ? still.map_frame : all.map_frame, kept.T_world_lidar));
+  static_map_.add_points(transform_points(still.map_frame, kept.T_world_lidar));
+  advance(from, kept.T_world_lidar);
   return result;
 }
 

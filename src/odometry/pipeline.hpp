@@ -7,6 +7,17 @@
 //   5. update sigma with guess^-1 * pose, insert the 0.5 v frame into the map in world frame and
 //      drop the voxels farther than max_range from the sensor.
 // The world frame is the sensor frame of the first frame.
+//
+// Guarded by a mask (register_frame with the static points): the frame is registered twice from
+// the same guess, all its points against the map of all points (exactly as without a mask) and
+// the points a mask calls static against a map of static points. Traffic that moves with the
+// sensor holds the registration of all points back (towards no motion relative to it), and a
+// static world that leaves the motion unconstrained lets the registration fall short of it
+// (towards the guess, from rest: no motion); either way a registration errs short. So the first
+// is kept unless the static points' registration travels farther from the previous pose, by more
+// than `guard_margin` metres; then that one is taken, and only the static points join the maps.
+// Where the mask is wrong about a parked car, or the static points alone leave the motion
+// unconstrained, the registration is the raw scan's.
 #include <Eigen/Core>
 #include <vector>
 
@@ -30,6 +41,7 @@ struct OdometryOptions {
   double min_motion_th = 0.1;        // deviations up to this (m) do not update sigma
   double kernel_scale_factor = 1.0;  // Geman-McClure k = factor * sigma (older KISS-ICP: 1/3)
   bool deskew = false;               // constant-velocity motion compensation
+  double guard_margin = 0.05;        // guarded registration: how much farther (m) the static points' must travel
   RegistrationOptions registration;  // 500 iterations, |dx| < 1e-4
 
   /// Throws Error naming the first field out of range.
@@ -43,6 +55,10 @@ struct FrameResult {
   std::size_t source_points = 0;    // after the 1.5 v downsample
   std::size_t correspondences = 0;  // in the last ICP step
   double sigma = 0.0;               // the threshold the frame was registered with, m
+  // Guarded registration: how far (m) the registration of all points and that of the static
+  // points travelled from the previous pose, and whether the static points' was taken.
+  double motion_all_m = 0.0, motion_static_m = 0.0;
+  bool overruled = false;
 };
 
 class OdometryPipeline {
@@ -53,6 +69,9 @@ class OdometryPipeline {
   /// point's time in [0, 1] of the sweep; null reads them from the azimuth (KITTI).
   FrameResult register_frame(const Points3d& frame, const std::vector<double>* timestamps = nullptr);
   FrameResult register_frame(const Scan& scan) { return register_frame(to_points(scan)); }
+  /// Guarded by a mask (above): `frame` is every point, `static_points` those the mask calls
+  /// static (sensor frame; deskewed by their azimuth). Use one pipeline for guarded frames only.
+  FrameResult register_frame(const Points3d& frame, const Points3d& static_points);
 
   /// T_world_lidar of every frame so far.
   const std::vector<Eigen::Matrix4d>& poses() const { return poses_; }
@@ -62,14 +81,29 @@ class OdometryPipeline {
   const VoxelHashMap& local_map() const { return map_; }
   const OdometryOptions& config() const { return config_; }
   double sigma() const { return threshold_.sigma(); }
+  /// Guarded frames whose static points' registration was taken.
+  std::size_t overruled_frames() const { return overruled_frames_; }
 
  private:
+  /// A frame deskewed, range-filtered and downsampled: the points for the map (0.5 v) and the
+  /// registration source (1.5 v), sensor frame.
+  struct Prepared {
+    Points3d map_frame, source;
+  };
+  Prepared prepare(const Points3d& frame, const std::vector<double>* timestamps) const;
+  /// Registers `source` to `map` from `guess` with the current threshold (a rotation kept
+  /// exactly orthonormal).
+  RegistrationResult align(const Points3d& source, const VoxelHashMap& map, const Eigen::Matrix4d& guess) const;
+  /// Ends a frame registered at `pose` from `guess`: sigma updated, the pose and motion kept.
+  void advance(const Eigen::Matrix4d& guess, const Eigen::Matrix4d& pose);
+  Eigen::Matrix4d guess() const;
+
   OdometryOptions config_;
-  VoxelHashMap map_;
+  VoxelHashMap map_, static_map_;  // static_map_: guarded frames' static points
   AdaptiveThreshold threshold_;
   std::vector<Eigen::Matrix4d> poses_;
   Eigen::Matrix4d T_prev_cur_ = Eigen::Matrix4d::Identity();  // the last frame-to-frame motion
-  std::size_t empty_frames_ = 0;
+  std::size_t empty_frames_ = 0, overruled_frames_ = 0;
 };
 
 }  // namespace glidr::odometry

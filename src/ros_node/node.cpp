@@ -257,11 +257,16 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
                    a.by_elevation.c_str());
     }
     const auto stamp = std::int64_t(cloud->header.stamp.toNSec());  // exact: the outputs carry the input's stamp
-    const Scan points = augment::slam_points(a, which);
+    // Guarded: the masked points are published, and the odometry registers them with the input.
+    const bool guarded = which == augment::SlamPoints::Guarded;
+    const Scan points = augment::slam_points(a, guarded ? augment::SlamPoints::Masked : which);
     connections.statics.publish(ros_io::to_cloud(points, stamp, cloud->header.frame_id));
     connections.mask.publish(ros_io::to_cloud(scan, stamp, cloud->header.frame_id, &a.mask.labels));
     if (with_odometry) {
-      pipeline.register_frame(points);
+      if (guarded)
+        pipeline.register_frame(odometry::to_points(augment::input_points(a)), odometry::to_points(points));
+      else
+        pipeline.register_frame(points);
       const auto o = odometry_message(pipeline.poses().back(), cloud->header, options.odom_frame);
       connections.odometry.publish(o);
       connections.tf->sendTransform(transform_message(o));

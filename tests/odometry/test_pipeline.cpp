@@ -64,6 +64,105 @@ TEST(Pipeline, AFrameWithNoPointIsCountedAndPlacedAtItsConstantVelocityGuess) {
   std::printf("[ two empty frames: ATE %.4f m ]\n", ate.rmse_m);
 }
 
+// ---- Guarded by a mask ------------------------------------------------------------------------
+
+/// The hall's sweep with traffic that moves with the sensor: boxes fixed in the sensor frame (a
+/// lorry along each side, a van ahead), ray-cast with the hall, the nearest surface winning;
+/// `moving` marks the points on them (the oracle mask).
+Scan scan_in_traffic(const Scene& scene, const Eigen::Matrix4d& T_world_lidar, std::mt19937& rng,
+                     std::vector<bool>& moving) {
+  const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> traffic = {
+      {{-6, -5.5, -1.6}, {6, -3, 1.6}}, {{-5, 3, -1.6}, {7, 5.5, 1.6}}, {{6, -1.2, -1.6}, {11, 1.2, 1.0}}};
+  const auto box_range = [&](const Eigen::Vector3d& d) {
+    double best = 1e9;
+    for (const auto& [lo, hi] : traffic) {
+      double t0 = 0.0, t1 = 1e9;
+      for (int a = 0; a < 3; ++a) {
+        if (std::abs(d[a]) < 1e-12) {
+          if (0.0 < lo[a] || 0.0 > hi[a]) t0 = 1e9;
+          continue;
+        }
+        const double ta = lo[a] / d[a], tb = hi[a] / d[a];
+        t0 = std::max(t0, std::min(ta, tb));
+        t1 = std::min(t1, std::max(ta, tb));
+      }
+      if (t0 < t1 && t0 > 0.0) best = std::min(best, t0);
+    }
+    return best;
+  };
+  std::normal_distribution<double> noise(0.0, 0.01);
+  const Eigen::Matrix3d R = T_world_lidar.topLeftCorner<3, 3>();
+  const Eigen::Vector3d o = T_world_lidar.topRightCorner<3, 1>();
+  Scan points;
+  moving.clear();
+  for (int beam = 0; beam < 64; beam += 2) {
+    const double elevation = (2.0 - 26.8 * beam / 63.0) * kDeg;
+    for (int col = 0; col < 1024; col += 2) {
+      const double azimuth = test::kPi - 2.0 * test::kPi * col / 1024.0;
+      const Eigen::Vector3d d(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
+                              std::sin(elevation));
+      const double hall = scene.cast(o, R * d), box = box_range(d), range = std::min(hall, box);
+      if (range > 100.0) continue;
+      const Eigen::Vector3d p = (range + noise(rng)) * d;
+      points.push_back({float(p.x()), float(p.y()), float(p.z()), 0.5f});
+      moving.push_back(box < hall);
+    }
+  }
+  return points;
+}
+
+TEST(Pipeline, GuardedByAnExactMaskItIsTheRawRegistrationWhereNothingMoves) {
+  // Every point static: the masked registration is the raw one, never overrules, and the poses
+  // are those of the unguarded pipeline, bit for bit.
+  const Scene scene;
+  const Trajectory truth = drive(20);
+  std::mt19937 rng(3);
+  OdometryPipeline plain, guarded;
+  for (const auto& T : truth) {
+    const Points3d points = to_points(scene.scan(T, rng));
+    plain.register_frame(points);
+    EXPECT_FALSE(guarded.register_frame(points, points).overruled);
+  }
+  EXPECT_EQ(guarded.overruled_frames(), 0u);
+  for (std::size_t i = 0; i < truth.size(); ++i) EXPECT_EQ(plain.poses()[i], guarded.poses()[i]) << "frame " << i;
+}
+
+TEST(Pipeline, GuardedByTheMaskItTracksTheHallThroughTrafficThatMovesWithIt) {
+  const Scene scene;
+  const Trajectory truth = drive(40);
+  const Trajectory gt = relative_to_first(truth);
+  std::mt19937 rng(5);
+  OdometryPipeline plain, masked, guarded;
+  std::size_t points_total = 0, points_moving = 0;
+  for (const auto& T : truth) {
+    std::vector<bool> moving;
+    const Scan scan = scan_in_traffic(scene, T, rng, moving);
+    Points3d all, still;
+    for (std::size_t p = 0; p < scan.size(); ++p) {
+      all.emplace_back(scan[p].x, scan[p].y, scan[p].z);
+      if (!moving[p]) still.push_back(all.back());
+      points_total += 1;
+      points_moving += moving[p];
+    }
+    plain.register_frame(all);
+    masked.register_frame(still);
+    guarded.register_frame(all, still);
+  }
+  const double share = double(points_moving) / double(points_total);
+  const double ate_plain = absolute_trajectory_error(plain.poses(), gt).rmse_m,
+               ate_masked = absolute_trajectory_error(masked.poses(), gt).rmse_m,
+               ate_guarded = absolute_trajectory_error(guarded.poses(), gt).rmse_m;
+  std::printf(
+      "[ traffic %.0f %% of the points: ATE raw %.3f m, masked %.3f m, guarded %.3f m (%zu frames overruled) ]\n",
+      100 * share, ate_plain, ate_masked, ate_guarded, guarded.overruled_frames());
+  EXPECT_GT(share, 0.2);
+  EXPECT_GT(ate_plain, 1.0);  // the traffic holds the raw registration back
+  EXPECT_LT(ate_masked, 0.5 * ate_plain);
+  EXPECT_LT(ate_guarded, 0.5 * ate_plain);  // the masked points' registration, where they travel farther
+  EXPECT_LT(ate_guarded, ate_masked + 0.05);
+  EXPECT_GT(guarded.overruled_frames(), 10u);
+}
+
 // ---- The real KITTI frames --------------------------------------------------------------------
 
 /// The three real KITTI 00 scans, optionally thinned to every `beam_stride`-th beam through the
