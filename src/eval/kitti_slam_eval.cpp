@@ -120,7 +120,8 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
   SlamResult result;
   for (std::size_t m = 0; m < names.size(); ++m) {
     result[id][names[m]] = {odometry::score_trajectory(from(pipelines[m].poses(), options.judge_from), judged),
-                            rigidity[m / settings].rigidity_m(), pipelines[m].empty_frames()};
+                            rigidity[m / settings].rigidity_m(), pipelines[m].empty_frames(),
+                            pipelines[m].overruled_frames()};
   }
   if (!options.png_dir.empty()) {
     const std::string title =

@@ -149,7 +149,7 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     progress.finish();
     for (std::size_t m = 0; m < names.size(); ++m)
       result[id][names[m]] = {odometry::score_trajectory(pipelines[m].poses(), truth), rigidity[m].rigidity_m(),
-                              pipelines[m].empty_frames()};
+                              pipelines[m].empty_frames(), pipelines[m].overruled_frames()};
     if (!options.png_dir.empty()) {
       write_trajectories_png(options.png_dir / ("slam-" + id + ".png"),
                              "Simulated sequence " + id + ", aligned to the ground truth", result[id], names, truth);
@@ -191,7 +191,8 @@ nlohmann::json to_json(const SlamResult& result) {
           {"kitti_t_err_pct", segments ? nlohmann::json(s.kitti.t_err_pct) : nlohmann::json(nullptr)},
           {"kitti_r_err_deg_per_100m", segments ? nlohmann::json(s.kitti.r_err_deg_per_100m) : nlohmann::json(nullptr)},
           {"rigidity", score.rigidity_m},
-          {"empty_frames", score.empty_frames}};
+          {"empty_frames", score.empty_frames},
+          {"overruled_frames", score.overruled_frames}};
     }
   }
   return j;
@@ -227,6 +228,16 @@ std::string to_markdown(const SlamResult& result, const std::vector<std::string>
   }
   if (!empty.empty())
     empty = "\nFrames with no point to register, each placed at its constant-velocity guess: " + empty + ".\n";
+  // The guarded inputs: how often the masked points' registration was taken.
+  std::string overruled;
+  for (const auto& name : methods) {
+    if (name.find("/guarded") == std::string::npos) continue;
+    for (const auto& [id, scores] : result) {
+      const SlamScore& s = scores.at(name);
+      overruled += (overruled.empty() ? "" : ", ") + name + " " + id + ": " + std::to_string(s.overruled_frames);
+    }
+  }
+  if (!overruled.empty()) empty += "\nGuarded frames registered by their masked points: " + overruled + ".\n";
   return table("ATE (m)", [](const SlamScore& s) { return format(s.trajectory.ate.rmse_m); }) + "\n" +
          table("Distance travelled (m) against the reference's, and the RMS position gap to it (m), unaligned",
                [](const SlamScore& s) {

@@ -44,8 +44,9 @@ struct SlamEvalOptions {
 
 struct SlamScore {
   odometry::TrajectoryScore trajectory;
-  double rigidity_m = 0;         // of the points given to the odometry, under the true motion
-  std::size_t empty_frames = 0;  // of all frames given: none left to register (OdometryPipeline::empty_frames)
+  double rigidity_m = 0;             // of the points given to the odometry, under the true motion
+  std::size_t empty_frames = 0;      // of all frames given: none left to register (OdometryPipeline::empty_frames)
+  std::size_t overruled_frames = 0;  // the guarded input's frames registered by their masked points
 };
 
 /// The augmentation models of a SLAM comparison (shared by the simulated and the real one).
