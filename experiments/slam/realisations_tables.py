@@ -19,7 +19,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "topology"))
-from tables import mean_difference, mean_std  # noqa: E402
+from tables import bootstrap, mean_difference, mean_std, sig  # noqa: E402
 
 BASELINES = ["dense-static", "dynamic", "segmented-out", "moving-out"]  # moving-out: slam-eval since 8323849+
 FIGURES = [("ate_m", "mean ATE (m)"), ("rpe_trans_m", "mean RPE translation (m a frame)"), ("kitti_t_err_pct", "mean KITTI drift (%)"),
@@ -85,6 +85,21 @@ def main():
                 cells += ["-", "-"] if base == name else [mean_difference(a, b, rng), f"{sum(x < y for x, y in zip(a, b))} of {n}"]
             print(f"| {name} | " + " | ".join(cells) + " |")
         print()
+    # The ratio of mean ATEs to the dynamic scans' (the busy town's bar: at most 0.8), with its
+    # bootstrap interval over the units; its own draws, after every table above.
+    ratio_rng = random.Random(5)
+    dynamic = units(runs, "dynamic", "ate_m")
+    print(f"## Mean ATE against the dynamic scans', over the {n} (town, sequence) units\n")
+    print("| input | mean ATE / dynamic's | 95 % bootstrap interval |")
+    print("|---|---|---|")
+    for name in inputs:
+        if name == "dynamic":
+            continue
+        a = units(runs, name, "ate_m")
+        ratio = lambda idx: statistics.fmean(a[i] for i in idx) / statistics.fmean(dynamic[i] for i in idx)
+        lo, hi = bootstrap(ratio, n, ratio_rng)
+        print(f"| {name} | {sig(ratio(range(n)), 3)} | [{sig(lo, 3)}, {sig(hi, 3)}] |")
+    print()
     if some:
         print(f"Left out, not measured in every unit: {', '.join(sorted(some))}.")
 
