@@ -20,10 +20,17 @@ void register_pairs(CLI::App& app) {
   cmd->add_option("--window", o->window, "Frames that keep one source-to-target choice")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the target draw among valid sectors")->capture_default_str();
   cmd->add_option("--split", o->split, "Split folder for the pair arrays (default: the authors' KITTI split)");
+  auto sensor = std::make_shared<std::string>("hdl64");
+  cmd->add_option("--sensor", *sensor,
+                  "The images' rows: hdl64 (by elevation) or hdl64-rings (by laser, from the scans' point order, as "
+                  "glidr augment's default)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"hdl64", "hdl64-rings"}));
   cmd->callback([=] {
     if (o->pair.sectors < 2) throw CLI::ValidationError("--sectors", "at least 2");
     if (o->window < 1) throw CLI::ValidationError("--window", "must be positive");
     pairs::GenerateOptions options = *o;
+    options.pair.sensor = data::sensor_profile(*sensor);
     options.in = *in;
     options.out = *out;
     pairs::generate_pairs(options, [](const pairs::FrameReport& r) {

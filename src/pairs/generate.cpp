@@ -19,7 +19,9 @@ void make_dirs(const std::filesystem::path& dir) {
 /// Accumulates (N, 3, H, W) range images of both copies and writes them in chunks.
 class PairImages {
  public:
-  PairImages(std::filesystem::path dir, int first_index, int col_stride) : dir_(std::move(dir)), index_(first_index) {
+  PairImages(std::filesystem::path dir, int first_index, int col_stride, const data::SensorProfile& sensor)
+      : dir_(std::move(dir)), index_(first_index) {
+    options_.sensor = sensor;
     options_.col_stride = col_stride;
   }
   void add(const PairFrame& frame) {
@@ -89,7 +91,7 @@ GenerateSummary generate_pairs(const GenerateOptions& o, const std::function<voi
   } catch (const std::exception&) {
     fail(seq_dir, "sequence ids must be numbers (KITTI: 00-21)");
   }
-  PairImages images(pair_dir, 100 * sequence_number, o.pair_col_stride);
+  PairImages images(pair_dir, 100 * sequence_number, o.pair_col_stride, o.pair.sensor);
   Progress progress("pairs " + o.sequence, seq.frames());
   std::optional<SectorChoice> window_choice;
   bool any_movable = false;
@@ -97,9 +99,13 @@ GenerateSummary generate_pairs(const GenerateOptions& o, const std::function<voi
     const auto scan = data::read_bin(seq.scans[f]);
     const auto labels = data::read_labels(seq.labels[f], (long long)scan.size());
     const int window = int(f) / o.window;
-    if (int(f) % o.window == 0) window_choice = choose_sectors(scan, labels, o.pair, window_seed(o.seed, window));
+    if (int(f) % o.window == 0)
+      window_choice =
+          naming(seq.scans[f], [&] { return choose_sectors(scan, labels, o.pair, window_seed(o.seed, window)); });
     // Contiguity: within a window the first frame's choice holds (no valid choice: nothing moves).
-    const PairFrame frame = make_pair(scan, labels, o.pair, window_choice ? window_choice : SectorChoice{}, 0);
+    const PairFrame frame = naming(seq.scans[f], [&] {
+      return make_pair(scan, labels, o.pair, window_choice ? window_choice : SectorChoice{}, 0);
+    });
     const std::string name = seq.scans[f].stem().string();
     data::write_bin(out_seq / "velodyne" / (name + ".bin"), frame.dynamic_points);
     data::write_labels(out_seq / "labels" / (name + ".label"), frame.dynamic_labels);

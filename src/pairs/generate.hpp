@@ -4,7 +4,8 @@
 // Output (DIR = out): DIR/sequences/XX/{velodyne,labels}/ the dynamic copies,
 // DIR/sequences/XX/static/{velodyne,labels}/ the static copies (the simulator's layout), and
 // DIR/pairs/SPLIT/{dynamic,static}/K.npy range-image pairs, float32 (N, 3, 64, 1024 / 8) through
-// the HDL-64E projection, K = 100 * sequence number + chunk.
+// the sensor's projection (PairOptions::sensor: hdl64, rows by elevation, or hdl64-rings, rows by
+// laser from the scans' point order, which the copies keep), K = 100 * sequence number + chunk.
 #include <filesystem>
 #include <functional>
 #include <string>

@@ -25,7 +25,10 @@ namespace glidr::pairs {
 struct PairOptions {
   int sectors = 8;
   int min_road_points = 200;
-  data::SensorProfile sensor = data::sensor_profile("hdl64");  // the occlusion image
+  /// The occlusion image's rows, and the pair images': by elevation (hdl64) or by laser
+  /// (hdl64-rings: from the scan's point order, carried by every moved point; the dynamic copy is
+  /// stored laser by laser, as the scan was). A scan whose lasers its order does not give is refused.
+  data::SensorProfile sensor = data::sensor_profile("hdl64");
   int occlusion_width = 1024;
   int occlusion_spread = 1;  // "nearby pixel": columns on each side an inserted point also hides
 };

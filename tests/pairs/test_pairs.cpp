@@ -1,10 +1,12 @@
 // Paired-scan generation on the real SemanticKITTI frames and on simulated sequences.
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <unordered_map>
 
 #include "data/kitti.hpp"
 #include "data/npy.hpp"
+#include "data/scan_order.hpp"
 #include "data/semantic_kitti.hpp"
 #include "data/sequence.hpp"
 #include "pairs/generate.hpp"
@@ -87,6 +89,59 @@ TEST(Pairs, RealFramesGiveCleanStaticCopiesAndObjectsMovedIntoTheTarget) {
     }
     EXPECT_GT(pair.points_occluded, 0u);
     EXPECT_EQ(pair.dynamic_points.size() + pair.points_occluded, pair.static_points.size() + pair.points_moved);
+  }
+}
+
+/// The bits of a point's coordinates, to find it again in a copy.
+std::uint64_t key(const PointXYZI& p) {
+  std::uint32_t x, y, z;
+  std::memcpy(&x, &p.x, 4);
+  std::memcpy(&y, &p.y, 4);
+  std::memcpy(&z, &p.z, 4);
+  return (std::uint64_t(x) * 1000003u ^ std::uint64_t(y)) * 1000033u ^ std::uint64_t(z);
+}
+
+TEST(Pairs, ByLaserEveryPointKeepsTheLaserThatMeasuredItAndTheCopyIsStoredLaserByLaser) {
+  PairOptions options;
+  options.sensor = data::sensor_profile("hdl64-rings");
+  for (int f = 0; f < 3; ++f) {
+    const Frame frame = real_frame(f);
+    const auto lasers = data::scan_order_rows(frame.scan, 64);  // of the raw scan, as it was stored
+    const PairFrame pair = make_pair(frame.scan, frame.labels, options, std::nullopt, 0);
+    ASSERT_GE(pair.choice.target, 0) << "frame " << f;
+    // What each copy's point was measured by: a static point is the raw one, a moved one the raw
+    // one rotated by the sectors' angle (found by its coordinates' bits).
+    const float angle = float(2 * kPi * (pair.choice.target - pair.choice.source) / 8);
+    std::unordered_map<std::uint64_t, std::int32_t> measured_by;
+    for (std::size_t i = 0; i < frame.scan.size(); ++i) {
+      const auto& p = frame.scan[i];
+      measured_by[key(p)] = lasers[i];
+      if (data::is_movable(data::semantic_id(frame.labels[i]))) {
+        const float c = std::cos(angle), s = std::sin(angle);
+        measured_by[key({c * p.x - s * p.y, s * p.x + c * p.y, p.z, p.intensity})] = lasers[i];
+      }
+    }
+    // The dynamic copy, read as augment reads a raw scan, gives every point back its laser.
+    const auto found = data::scan_order_rows(pair.dynamic_points, 64);
+    std::size_t same = 0, moved_same = 0, moved = 0;
+    for (std::size_t i = 0; i < pair.dynamic_points.size(); ++i) {
+      const auto it = measured_by.find(key(pair.dynamic_points[i]));
+      ASSERT_NE(it, measured_by.end());
+      same += found[i] == it->second;
+      if (data::is_movable(data::semantic_id(pair.dynamic_labels[i]))) {
+        ++moved;
+        moved_same += found[i] == it->second;
+      }
+    }
+    EXPECT_GT(moved, 100u);
+    EXPECT_GE(double(same), 0.999 * double(pair.dynamic_points.size())) << "frame " << f;
+    EXPECT_GE(double(moved_same), 0.99 * double(moved)) << "frame " << f;
+    // And the static copy is the raw scan's static points in their stored order.
+    std::vector<PointXYZI> expected;
+    for (std::size_t i = 0; i < frame.scan.size(); ++i)
+      if (!data::is_movable(data::semantic_id(frame.labels[i]))) expected.push_back(frame.scan[i]);
+    ASSERT_EQ(pair.static_points.size(), expected.size());
+    for (std::size_t i = 0; i < expected.size(); ++i) ASSERT_EQ(key(pair.static_points[i]), key(expected[i]));
   }
 }
 
