@@ -23,6 +23,7 @@ void OdometryOptions::validate() const {
   require(std::isfinite(kernel_scale_factor) && kernel_scale_factor > 0.0, "kernel_scale_factor",
           "must be a finite number > 0");
   require(std::isfinite(guard_margin) && guard_margin >= 0.0, "guard_margin", "must be a finite number >= 0 (m)");
+  require(std::isfinite(guard_max_gain) && guard_max_gain >= 0.0, "guard_max_gain", "must be a finite number >= 0 (m)");
   require(registration.max_iterations >= 1, "registration.max_iterations", "must be at least 1");
   require(registration.convergence_criterion > 0.0, "registration.convergence_criterion", "must be positive");
 }
@@ -109,8 +110,12 @@ FrameResult OdometryPipeline::register_frame(const Points3d& frame, const Points
   const Eigen::Matrix4d previous = poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
   result.motion_all_m = travelled(previous, icp.T_world_lidar);
   result.motion_static_m = travelled(previous, icp_static.T_world_lidar);
+  // Taken only as far as a vehicle accelerates: a static registration that slides along an
+  // unconstrained road travels farther every frame, and the guess would follow it away.
+  const double guess_step = travelled(previous, from);
   result.overruled = !static_map_.empty() && !still.source.empty() &&
-                     result.motion_static_m - result.motion_all_m > config_.guard_margin;
+                     result.motion_static_m - result.motion_all_m > config_.guard_margin &&
+                     result.motion_static_m <= guess_step + config_.guard_max_gain;
   const RegistrationResult& kept = result.overruled ? icp_static : icp;
   result.T_world_lidar = kept.T_world_lidar;
   result.iterations = kept.iterations;

@@ -15,7 +15,10 @@
 // static world that leaves the motion unconstrained lets the registration fall short of it
 // (towards the guess, from rest: no motion); either way a registration errs short. So the first
 // is kept unless the static points' registration travels farther from the previous pose, by more
-// than `guard_margin` metres; then that one is taken, and only the static points join the maps.
+// than `guard_margin` metres, and beyond the constant-velocity guess's step by no more than
+// `guard_max_gain` (5 m/s^2 at 10 Hz: a static registration that slides along a road it leaves
+// unconstrained would otherwise travel farther every frame, and the guess run away after it);
+// then that one is taken, and only the static points join the maps.
 // Where the mask is wrong about a parked car, or the static points alone leave the motion
 // unconstrained, the registration is the raw scan's.
 #include <Eigen/Core>
@@ -42,6 +45,7 @@ struct OdometryOptions {
   double kernel_scale_factor = 1.0;  // Geman-McClure k = factor * sigma (older KISS-ICP: 1/3)
   bool deskew = false;               // constant-velocity motion compensation
   double guard_margin = 0.05;        // guarded registration: how much farther (m) the static points' must travel
+  double guard_max_gain = 0.05;      // ... and at most this much (m) beyond the constant-velocity guess's step
   RegistrationOptions registration;  // 500 iterations, |dx| < 1e-4
 
   /// Throws Error naming the first field out of range.

@@ -114,6 +114,11 @@ TEST(View, ARealSequenceRendersAndBadInputsAreOneLineErrors) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(nlohmann::json::parse(run.out)["frames"], 5);
   EXPECT_NE(rendered_body(dir, page, "frame=4").find("data-frame=\"000040\""), std::string::npos);
+  // No labels: coloured by height, in none of the mask's colours, and the points drawn.
+  const Picture height = screenshot(dir, page, "frame=4&ui=0");
+  ASSERT_EQ(height.width, 800);
+  EXPECT_GT(800 * 600 - pixels_near(height, {255, 255, 255}), 2000);
+  EXPECT_EQ(pixels_near(height, {20, 60, 230}) + pixels_near(height, {220, 40, 40}), 0);
   const auto one_line = [](const test::GlidrRun& r, int code, const std::string& what) {
     EXPECT_EQ(r.exit_code, code) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

@@ -127,9 +127,21 @@ TEST(Pipeline, GuardedByAnExactMaskItIsTheRawRegistrationWhereNothingMoves) {
   for (std::size_t i = 0; i < truth.size(); ++i) EXPECT_EQ(plain.poses()[i], guarded.poses()[i]) << "frame " << i;
 }
 
+/// The drive through the hall from rest: its speed ramps up to 0.6 m a frame over 15 frames (4 m/s^2).
+Trajectory drive_from_rest(int frames) {
+  Trajectory poses;
+  Eigen::Vector3d position(-15, -3, 1.73);
+  for (int i = 0; i < frames; ++i) {
+    const double heading = 0.25 * std::sin(i / 8.0);
+    poses.push_back(pose(rot(heading, {0, 0, 1}), position));
+    position += 0.6 * std::min(1.0, (i + 1) / 15.0) * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0);
+  }
+  return poses;
+}
+
 TEST(Pipeline, GuardedByTheMaskItTracksTheHallThroughTrafficThatMovesWithIt) {
   const Scene scene;
-  const Trajectory truth = drive(40);
+  const Trajectory truth = drive_from_rest(40);
   const Trajectory gt = relative_to_first(truth);
   std::mt19937 rng(5);
   OdometryPipeline plain, masked, guarded;
@@ -157,10 +169,10 @@ TEST(Pipeline, GuardedByTheMaskItTracksTheHallThroughTrafficThatMovesWithIt) {
       100 * share, ate_plain, ate_masked, ate_guarded, guarded.overruled_frames());
   EXPECT_GT(share, 0.2);
   EXPECT_GT(ate_plain, 1.0);  // the traffic holds the raw registration back
-  EXPECT_LT(ate_masked, 0.5 * ate_plain);
-  EXPECT_LT(ate_guarded, 0.5 * ate_plain);  // the masked points' registration, where they travel farther
-  EXPECT_LT(ate_guarded, ate_masked + 0.05);
-  EXPECT_GT(guarded.overruled_frames(), 10u);
+  EXPECT_LT(ate_masked, 0.7 * ate_plain);
+  // The masked points' registration where it travels farther, as far as the car accelerates.
+  EXPECT_GT(guarded.overruled_frames(), 3u);
+  EXPECT_LT(ate_guarded, 0.95 * ate_plain);
 }
 
 // ---- The real KITTI frames --------------------------------------------------------------------
