@@ -19,8 +19,7 @@ void register_ros(CLI::App& app) {
   cmd->add_option("--model", options->model,
                   "Checkpoint or ensemble manifest (default: the parameter ~model, else the shipped model)");
   cmd->add_option("--slam-points", options->slam_points,
-                  "What /glidr/static holds: masked, output or hybrid, or guarded (the masked points, which --odometry "
-                  "registers with the input guarded by them) (default: ~slam_points, else masked)");
+                  "What /glidr/static holds: masked, output or hybrid (default: ~slam_points, else masked)");
   cmd->add_flag(
       "--odometry", options->odometry,
       "Also run odometry on /glidr/static: nav_msgs/Odometry on /glidr/odometry and TF odom -> frame (or ~odometry)");

@@ -75,16 +75,16 @@ void register_slam_eval(CLI::App& app) {
          "Odometry's Geman-McClure kernel scale, times sigma (large: plain least squares within the 3 sigma gate)")
       ->capture_default_str();
   cmd->add_option("--guard-margin", options->odometry.guard_margin,
-                  "The guarded input: how much larger a share of the static points its masked registration must fit "
-                  "to overrule the registration of every input point")
+                  "The guarded input: how much farther (m) the masked points' registration must travel to overrule "
+                  "that of every input point")
       ->capture_default_str();
   cmd->add_option("--ground", flags->ground, "With --data: remove (every method's scans lose their ground) or keep")
       ->capture_default_str()
       ->check(CLI::IsMember({"remove", "keep"}))
       ->excludes(real);
   cmd->add_option("--slam-points", flags->slam_points,
-                  "The SLAM inputs of each model, comma separated (output, masked, hybrid, guarded: every input point, "
-                  "the masked points' registration taken where the static world fits it clearly better)")
+                  "The SLAM inputs of each model, comma separated (output, masked, hybrid, and the experimental "
+                  "guarded: every input point, the masked points' registration taken where it travels farther)")
       ->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->callback([=] {

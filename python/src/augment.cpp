@@ -15,7 +15,7 @@ namespace {
 
 /// What augment() returns; arrays made once, owning their memory.
 struct AugmentResult {
-  py::array_t<float> points, intensity, masked_points, hybrid_points, input_points, input_image, output_image;
+  py::array_t<float> points, intensity, masked_points, hybrid_points, input_image, output_image;
   py::array_t<std::uint8_t> mask, empty;
   py::array_t<std::uint32_t> labels;
   double infer_ms = 0;
@@ -32,7 +32,6 @@ AugmentResult to_result(const augment::Augmented& a) {
   AugmentResult r;
   r.masked_points = xyzi(augment::slam_points(a, augment::SlamPoints::Masked));
   r.hybrid_points = xyzi(augment::slam_points(a, augment::SlamPoints::Hybrid));
-  r.input_points = xyzi(augment::input_points(a));
   const auto n = py::ssize_t(a.points.size());
   std::vector<float> xyz, intensity;
   for (const auto& p : a.points) {
@@ -95,9 +94,6 @@ void bind_augment(py::module_& m) {
                     "`glidr augment` writes by default).")
       .def_readonly("hybrid_points", &AugmentResult::hybrid_points,
                     "float32 (K, 4): the masked points and the network's where the input is dynamic.")
-      .def_readonly("input_points", &AugmentResult::input_points,
-                    "float32 (K, 4): every point of the sparse input, with reflectance (with masked_points, what "
-                    "Odometry.register_frame's guarded registration takes).")
       .def_readonly("mask", &AugmentResult::mask, "uint8 (N,): 1 where the input point is dynamic.")
       .def_readonly("labels", &AugmentResult::labels,
                     "uint32 (N,): the mask in the .label encoding (9 static, 251 dynamic, 0 unlabelled).")

@@ -35,21 +35,12 @@ void bind_odometry(py::module_& m) {
            py::arg("deskew") = false, "Ranges in metres; voxel_size defaults to max_range / 100, as `glidr odometry`.")
       .def(
           "register_frame",
-          [](odometry::OdometryPipeline& self, const FloatArray& points,
-             std::optional<FloatArray> static_points) -> Eigen::Matrix4d {
+          [](odometry::OdometryPipeline& self, const FloatArray& points) -> Eigen::Matrix4d {
             const Scan scan = to_scan(points, "register_frame points");
-            if (!static_points) {
-              py::gil_scoped_release release;
-              return self.register_frame(scan).T_world_lidar;
-            }
-            const Scan still = to_scan(*static_points, "register_frame static_points");
             py::gil_scoped_release release;
-            return self.register_frame(odometry::to_points(scan), odometry::to_points(still)).T_world_lidar;
+            return self.register_frame(scan).T_world_lidar;
           },
-          py::arg("points"), py::arg("static_points") = py::none(),
-          "Registers the next scan (N, 3|4), LiDAR frame; returns its pose T_world_lidar (4, 4). With "
-          "static_points (the points a mask calls static, e.g. AugmentResult.masked_points beside input_points), "
-          "the guarded registration of `glidr slam-eval --slam-points guarded`.")
+          py::arg("points"), "Registers the next scan (N, 3|4), LiDAR frame; returns its pose T_world_lidar (4, 4).")
       .def_property_readonly(
           "poses", [](const odometry::OdometryPipeline& self) { return from_poses(self.poses()); },
           "float64 (F, 4, 4): T_world_lidar of every frame so far.");

@@ -234,19 +234,6 @@ def test_odometry_equals_the_command_to_1e9(tmp_path):
     assert np.abs(poses - command).max() < 1e-9
 
 
-def test_guarded_odometry_with_every_point_static_is_the_plain_odometry():
-    plain, guarded = glidr.Odometry(), glidr.Odometry()
-    augmenter = glidr.Augmenter(threads=2)
-    for scan in sorted((FRAMES / "velodyne").glob("*.bin"))[:6]:
-        result = augmenter.augment(glidr.read_bin(scan))
-        assert result.input_points.shape[1] == 4 and len(result.masked_points) <= len(result.input_points)
-        plain.register_frame(result.input_points)
-        guarded.register_frame(result.input_points, static_points=result.input_points)
-    assert np.array_equal(plain.poses, guarded.poses)
-    with pytest.raises(ValueError, match="static_points"):
-        guarded.register_frame(result.input_points, static_points=np.zeros((5, 2), np.float32))
-
-
 def test_ground_truth_is_in_the_lidar_frame():
     truth = glidr.ground_truth(FRAMES)
     camera = glidr.read_poses(FRAMES / "poses.txt")

@@ -276,8 +276,8 @@ RunTotals run(Augmenter& augmenter, const RunOptions& options) {
     fail(options.out, "range images (.npy) augment into a folder, not a bag");
   if (options.slam_points == SlamPoints::Guarded)
     fail(options.out,
-         "--slam-points guarded is a registration, not points to write (glidr slam-eval, glidr ros "
-         "--odometry); write masked, output or hybrid");
+         "--slam-points guarded is a registration, not points to write (glidr slam-eval); write masked, "
+         "output or hybrid");
   if (to_bag) check_output_target(options.out);
   std::optional<OutputFolder> out;
   if (!to_bag) out.emplace(options.out);

@@ -5,9 +5,9 @@
 //           the dynamic ones go;
 //   hybrid  the masked points, plus the network's points only where the input point is dynamic:
 //           the static structure the objects hid;
-//   guarded not a point set but a registration (odometry/pipeline.hpp): every input point,
-//           registered as the raw scan is unless the masked points' own registration fits the
-//           static world clearly better (traffic moving with the sensor).
+//   guarded not a point set but a registration (odometry/pipeline.hpp), slam-eval's only, an
+//           experiment: every input point, registered as the raw scan is unless the masked
+//           points' own registration travels farther (traffic moving with the sensor).
 // All on the network's input image (the sparse scan odometry would otherwise see), each input
 // node labelled by the same mask as the raw points (mask/dynamic_mask.hpp) at its own pixel.
 #include <string>

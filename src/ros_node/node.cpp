@@ -164,6 +164,10 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
   augment::SlamPoints which;
   try {
     which = augment::parse_slam_points(slam_points);
+    if (which == augment::SlamPoints::Guarded)
+      throw Error(
+          "guarded is an experimental registration of slam-eval only (it can run away: "
+          "experiments/slam/busy-capped)");
   } catch (const Error& e) {
     throw Error("the parameter ~slam_points: " + std::string(e.what()));
   }
@@ -257,16 +261,11 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
                    a.by_elevation.c_str());
     }
     const auto stamp = std::int64_t(cloud->header.stamp.toNSec());  // exact: the outputs carry the input's stamp
-    // Guarded: the masked points are published, and the odometry registers them with the input.
-    const bool guarded = which == augment::SlamPoints::Guarded;
-    const Scan points = augment::slam_points(a, guarded ? augment::SlamPoints::Masked : which);
+    const Scan points = augment::slam_points(a, which);
     connections.statics.publish(ros_io::to_cloud(points, stamp, cloud->header.frame_id));
     connections.mask.publish(ros_io::to_cloud(scan, stamp, cloud->header.frame_id, &a.mask.labels));
     if (with_odometry) {
-      if (guarded)
-        pipeline.register_frame(odometry::to_points(augment::input_points(a)), odometry::to_points(points));
-      else
-        pipeline.register_frame(points);
+      pipeline.register_frame(points);
       const auto o = odometry_message(pipeline.poses().back(), cloud->header, options.odom_frame);
       connections.odometry.publish(o);
       connections.tf->sendTransform(transform_message(o));
