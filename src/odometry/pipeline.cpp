@@ -73,17 +73,22 @@ void OdometryPipeline::advance(const Eigen::Matrix4d& guess, const Eigen::Matrix
   poses_.push_back(pose);
 }
 
-FrameResult OdometryPipeline::register_frame(const Points3d& frame, const std::vector<double>* timestamps) {
-  const Prepared prepared = prepare(frame, timestamps);
-  const Eigen::Matrix4d from = guess();
+FrameResult OdometryPipeline::frame_result(const Points3d& source, const RegistrationResult& icp) {
   FrameResult result;
   result.sigma = threshold_.sigma();
-  result.source_points = prepared.source.size();
-  if (prepared.source.empty()) ++empty_frames_;
-  const RegistrationResult icp = align(prepared.source, map_, from);
+  result.source_points = source.size();
+  if (source.empty()) ++empty_frames_;
   result.T_world_lidar = icp.T_world_lidar;
   result.iterations = icp.iterations;
   result.correspondences = icp.correspondences;
+  return result;
+}
+
+FrameResult OdometryPipeline::register_frame(const Points3d& frame, const std::vector<double>* timestamps) {
+  const Prepared prepared = prepare(frame, timestamps);
+  const Eigen::Matrix4d from = guess();
+  const RegistrationResult icp = align(prepared.source, map_, from);
+  const FrameResult result = frame_result(prepared.source, icp);
   map_.add_points(transform_points(prepared.map_frame, icp.T_world_lidar));
   advance(from, icp.T_world_lidar);
   return result;
@@ -101,27 +106,24 @@ double travelled(const Eigen::Matrix4d& previous, const Eigen::Matrix4d& pose) {
 FrameResult OdometryPipeline::register_frame(const Points3d& frame, const Points3d& static_points) {
   const Prepared all = prepare(frame, nullptr), still = prepare(static_points, nullptr);
   const Eigen::Matrix4d from = guess();
-  FrameResult result;
-  result.sigma = threshold_.sigma();
-  result.source_points = all.source.size();
-  if (all.source.empty()) ++empty_frames_;
   const RegistrationResult icp = align(all.source, map_, from);
   const RegistrationResult icp_static = align(still.source, static_map_, from);
   const Eigen::Matrix4d previous = poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
-  result.motion_all_m = travelled(previous, icp.T_world_lidar);
-  result.motion_static_m = travelled(previous, icp_static.T_world_lidar);
+  const double motion_all = travelled(previous, icp.T_world_lidar),
+               motion_static = travelled(previous, icp_static.T_world_lidar);
   // Taken only as far as a vehicle accelerates: a static registration that slides along an
   // unconstrained road travels farther every frame, and the guess would follow it away.
   const double guess_step = travelled(previous, from);
-  result.overruled = !static_map_.empty() && !still.source.empty() &&
-                     result.motion_static_m - result.motion_all_m > config_.guard_margin &&
-                     result.motion_static_m <= guess_step + config_.guard_max_gain;
-  const RegistrationResult& kept = result.overruled ? icp_static : icp;
-  result.T_world_lidar = kept.T_world_lidar;
-  result.iterations = kept.iterations;
-  result.correspondences = kept.correspondences;
-  overruled_frames_ += result.overruled;
-  map_.add_points(transform_points(result.overruled ? still.map_frame : all.map_frame, kept.T_world_lidar));
+  const bool overruled = !static_map_.empty() && !still.source.empty() &&
+                         motion_static - motion_all > config_.guard_margin &&
+                         motion_static <= guess_step + config_.guard_max_gain;
+  const RegistrationResult& kept = overruled ? icp_static : icp;
+  FrameResult result = frame_result(all.source, kept);
+  result.motion_all_m = motion_all;
+  result.motion_static_m = motion_static;
+  result.overruled = overruled;
+  overruled_frames_ += overruled;
+  map_.add_points(transform_points(overruled ? still.map_frame : all.map_frame, kept.T_world_lidar));
   static_map_.add_points(transform_points(still.map_frame, kept.T_world_lidar));
   advance(from, kept.T_world_lidar);
   return result;

@@ -98,6 +98,8 @@ class OdometryPipeline {
   /// Registers `source` to `map` from `guess` with the current threshold (a rotation kept
   /// exactly orthonormal).
   RegistrationResult align(const Points3d& source, const VoxelHashMap& map, const Eigen::Matrix4d& guess) const;
+  /// A frame's figures: its registration source (counted when empty) and the registration kept.
+  FrameResult frame_result(const Points3d& source, const RegistrationResult& icp);
   /// Ends a frame registered at `pose` from `guess`: sigma updated, the pose and motion kept.
   void advance(const Eigen::Matrix4d& guess, const Eigen::Matrix4d& pose);
   Eigen::Matrix4d guess() const;
