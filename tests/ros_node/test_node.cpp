@@ -272,6 +272,10 @@ TEST(RosNode, NoMasterOrOneThatStaysAwayIsOneLineAndExitOne) {
   EXPECT_EQ(std::count(none.err.begin(), none.err.end(), '\n'), 1) << none.err;
   const auto bad_flag = test::run_glidr("ros --slam-points everything", dir, ros.prefix());
   EXPECT_EQ(bad_flag.exit_code, 2) << bad_flag.err;
+  const auto guarded = test::run_glidr("ros --slam-points guarded", dir, ros.prefix());
+  EXPECT_EQ(guarded.exit_code, 2) << guarded.err;
+  EXPECT_NE(guarded.err.find("experimental"), std::string::npos) << guarded.err;
+  EXPECT_EQ(std::count(guarded.err.begin(), guarded.err.end(), '\n'), 1) << guarded.err;
   auto core = ros.roscore("roscore");
   // A private parameter given as _name:=value stays on the server: this node gets a name of its own.
   const auto bad_param = test::run_glidr("ros __name:=bad _slam_points:=everything", dir, ros.prefix());
