@@ -103,6 +103,16 @@ class Frames {
   std::size_t count_ = 0, index_ = 0;
 };
 
+/// The first `lines` lines of `text`.
+std::string first_lines(const std::string& text, std::size_t lines) {
+  std::size_t at = 0;
+  for (std::size_t n = 0; n < lines && at < text.size(); ++n) {
+    const std::size_t end = text.find('\n', at);
+    at = end == std::string::npos ? text.size() : end + 1;
+  }
+  return text.substr(0, at);
+}
+
 /// Where a run's frames go: an output folder (velodyne/*.bin, labels/*.label and, on request,
 /// ply/, npy/ and png/) or a bag (/glidr/static and /glidr/mask, a message each per frame).
 class Outputs {
@@ -112,8 +122,12 @@ class Outputs {
       bag_.emplace(options.out);
       return;
     }
+    // calib.txt as it is; poses.txt and times.txt (a line a scan) cut to the frames augmented.
     for (const auto& extra : frames.extras()) {
-      if (!extra.empty()) write_text_atomically(options.out / extra.filename(), read_file(extra));
+      if (extra.empty()) continue;
+      std::string text = read_file(extra);
+      if (extra.filename() != "calib.txt") text = first_lines(text, frames.size());
+      write_text_atomically(options.out / extra.filename(), text);
     }
   }
 

@@ -97,6 +97,14 @@ TEST(AugmentBag, ABagToAFolderHasItsStampsAndAFailedRunWritesNoBag) {
   run(augmenter, options);
   EXPECT_EQ(data::read_times(dir / "folder" / "times.txt").back(), 1.03);
   EXPECT_EQ(data::open_sequence(dir / "folder").frames(), 11u);
+  // A sequence augmented in part is a sequence again: its times cut to the frames augmented.
+  options.in = seq;
+  options.out = dir / "part";
+  options.max_frames = 4;
+  run(augmenter, options);
+  EXPECT_EQ(data::read_times(dir / "part" / "times.txt"), (std::vector<double>{0, 0.1, 0.2, 0.3}));
+  EXPECT_EQ(data::open_sequence(dir / "part").frames(), 4u);
+  options.max_frames = 11;
   // An empty scan in the middle: the run fails naming its message, and no bag is left.
   data::write_bin(seq / "velodyne" / "000005.bin", {});
   ros_io::sequence_to_bag(seq, dir / "bad.bag", {});
