@@ -142,8 +142,8 @@ Scene load_scene(const fs::path& in, const Options& options) {
   if (options.every == 0) throw Error("view: every must be at least 1 (every K-th frame)");
   const bool augmented = is_augmented_folder(in);
   const std::vector<FrameFiles> shown = list_frames(in);
-  // An augmented folder's frames are its input's, found by stem, with the input's poses (augment
-  // copies poses.txt whole, also when it augments only the first frames).
+  // An augmented folder's frames are its input's, found by stem, each with the input's pose at
+  // its index there.
   fs::path input;
   std::vector<FrameFiles> inputs;
   std::map<std::string, std::size_t> input_index;
