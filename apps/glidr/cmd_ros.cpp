@@ -38,8 +38,7 @@ void register_ros(CLI::App& app) {
   cmd->callback([=] {
     if (!options->slam_points.empty()) {
       try {
-        if (augment::parse_slam_points(options->slam_points) == augment::SlamPoints::Guarded)
-          throw Error("guarded is an experimental registration of slam-eval only (it can run away)");
+        augment::parse_point_set(options->slam_points);
       } catch (const Error& e) {
         throw CLI::ValidationError("--slam-points", e.what());
       }

@@ -113,8 +113,7 @@ void register_slam_eval(CLI::App& app) {
     try {
       specs = eval::parse_model_list(models);
     } catch (const Error& e) {
-      const bool guard = std::string(e.what()).find("guard_margin") != std::string::npos;
-      throw CLI::ValidationError(guard ? "--guard-margin" : "--kernel-scale-factor", e.what());
+      throw CLI::ValidationError(e.what());
     }
     eval::SlamResult result;
     std::vector<std::string> methods;

@@ -57,8 +57,7 @@ class Frames {
       count_ = scans_.size();
     } else {
       scans_ = {options.in};
-      const auto sibling = options.in.parent_path().parent_path() / "labels" / (options.in.stem().string() + ".label");
-      if (fs::is_regular_file(sibling, ec)) labels_ = {sibling};
+      if (const auto sibling = data::sibling_labels(options.in); !sibling.empty()) labels_ = {sibling};
       count_ = 1;
     }
     if (options.max_frames > 0) count_ = std::min(count_, options.max_frames);

@@ -12,6 +12,15 @@ SlamPoints parse_slam_points(const std::string& name) {
   throw Error("unknown SLAM input '" + name + "' (known: output, masked, hybrid, guarded)");
 }
 
+SlamPoints parse_point_set(const std::string& name) {
+  const SlamPoints which = parse_slam_points(name);
+  if (which == SlamPoints::Guarded)
+    throw Error(
+        "guarded is an experimental registration of glidr slam-eval only, not points to publish (it can "
+        "run away: experiments/guarded)");
+  return which;
+}
+
 std::string slam_points_name(SlamPoints which) {
   switch (which) {
     case SlamPoints::Output:

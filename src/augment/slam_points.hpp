@@ -19,6 +19,9 @@ namespace glidr::augment {
 enum class SlamPoints { Output, Masked, Hybrid, Guarded };
 /// Throws Error for a name other than output, masked, hybrid and guarded.
 SlamPoints parse_slam_points(const std::string& name);
+/// The same for what publishes or writes points (glidr ros): guarded, slam-eval's experiment, is
+/// refused too.
+SlamPoints parse_point_set(const std::string& name);
 std::string slam_points_name(SlamPoints which);
 
 /// The points of `which`; throws Error for Guarded (a registration: input_points and the masked

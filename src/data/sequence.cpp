@@ -54,4 +54,10 @@ SequenceFiles open_sequence(const std::filesystem::path& dir, const std::filesys
   return seq;
 }
 
+std::filesystem::path sibling_labels(const std::filesystem::path& scan) {
+  const auto labels = scan.parent_path().parent_path() / "labels" / (scan.stem().string() + ".label");
+  std::error_code ec;
+  return std::filesystem::is_regular_file(labels, ec) ? labels : std::filesystem::path();
+}
+
 }  // namespace glidr::data

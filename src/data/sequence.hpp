@@ -25,6 +25,9 @@ struct SequenceFiles {
 /// scans (a count mismatch or a different stem).
 SequenceFiles open_sequence(const std::filesystem::path& dir, const std::filesystem::path& scan_subdir = "velodyne");
 
+/// A lone scan's labels: SEQ/velodyne/X.bin's SEQ/labels/X.label, or empty where there is none.
+std::filesystem::path sibling_labels(const std::filesystem::path& scan);
+
 /// True when `dir` looks like a sequence folder (has a velodyne/ subfolder).
 bool is_sequence_dir(const std::filesystem::path& dir);
 

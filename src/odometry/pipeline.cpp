@@ -48,10 +48,11 @@ OdometryPipeline::Prepared OdometryPipeline::prepare(const Points3d& frame,
   return out;
 }
 
-Eigen::Matrix4d OdometryPipeline::guess() const {
-  const Eigen::Matrix4d T_world_prev = poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
-  return T_world_prev * T_prev_cur_;
+Eigen::Matrix4d OdometryPipeline::previous_pose() const {
+  return poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
 }
+
+Eigen::Matrix4d OdometryPipeline::guess() const { return previous_pose() * T_prev_cur_; }
 
 RegistrationResult OdometryPipeline::align(const Points3d& source, const VoxelHashMap& map,
                                            const Eigen::Matrix4d& guess) const {
@@ -68,8 +69,7 @@ void OdometryPipeline::advance(const Eigen::Matrix4d& guess, const Eigen::Matrix
   if (!poses_.empty()) threshold_.update(se3_inverse(guess) * pose);
   map_.remove_far_from(pose.topRightCorner<3, 1>(), config_.max_range);
   static_map_.remove_far_from(pose.topRightCorner<3, 1>(), config_.max_range);
-  const Eigen::Matrix4d T_world_prev = poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
-  T_prev_cur_ = se3_inverse(T_world_prev) * pose;
+  T_prev_cur_ = se3_inverse(previous_pose()) * pose;
   poses_.push_back(pose);
 }
 
@@ -108,7 +108,7 @@ FrameResult OdometryPipeline::register_frame(const Points3d& frame, const Points
   const Eigen::Matrix4d from = guess();
   const RegistrationResult icp = align(all.source, map_, from);
   const RegistrationResult icp_static = align(still.source, static_map_, from);
-  const Eigen::Matrix4d previous = poses_.empty() ? Eigen::Matrix4d::Identity() : poses_.back();
+  const Eigen::Matrix4d previous = previous_pose();
   const double motion_all = travelled(previous, icp.T_world_lidar),
                motion_static = travelled(previous, icp_static.T_world_lidar);
   // Taken only as far as a vehicle accelerates: a static registration that slides along an

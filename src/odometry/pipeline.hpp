@@ -18,9 +18,10 @@
 // than `guard_margin` metres, and beyond the constant-velocity guess's step by no more than
 // `guard_max_gain` (5 m/s^2 at 10 Hz: a static registration that slides along a road it leaves
 // unconstrained would otherwise travel farther every frame, and the guess run away after it);
-// then that one is taken, and only the static points join the maps.
-// Where the mask is wrong about a parked car, or the static points alone leave the motion
-// unconstrained, the registration is the raw scan's.
+// then that one is taken, and only the static points join the maps. Where the mask is wrong about
+// a parked car the registration stays the raw scan's; where the static points leave the motion
+// along the road unconstrained their registration can still slide farther every frame, and the
+// guard follows it away (an experiment: experiments/guarded).
 #include <Eigen/Core>
 #include <vector>
 
@@ -102,7 +103,8 @@ class OdometryPipeline {
   FrameResult frame_result(const Points3d& source, const RegistrationResult& icp);
   /// Ends a frame registered at `pose` from `guess`: sigma updated, the pose and motion kept.
   void advance(const Eigen::Matrix4d& guess, const Eigen::Matrix4d& pose);
-  Eigen::Matrix4d guess() const;
+  Eigen::Matrix4d guess() const;          // the constant-velocity guess
+  Eigen::Matrix4d previous_pose() const;  // T_world_lidar of the last frame, the identity before any
 
   OdometryOptions config_;
   VoxelHashMap map_, static_map_;  // static_map_: guarded frames' static points

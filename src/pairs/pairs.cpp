@@ -205,8 +205,8 @@ PairFrame make_pair(const Scan& scan, const std::vector<std::uint32_t>& labels, 
   PairFrame frame;
   frame.movable_objects = int(a.objects.size());
   const std::optional<SectorChoice> choice = given ? given : choose(a, scan, labels, o, seed);
-  frame.static_points = a.static_points;
-  frame.static_labels = a.static_labels;
+  frame.static_points = std::move(a.static_points);
+  frame.static_labels = std::move(a.static_labels);
   if (!choice || choice->target < 0) {
     frame.dynamic_points = frame.static_points;
     frame.dynamic_labels = frame.static_labels;
@@ -219,9 +219,9 @@ PairFrame make_pair(const Scan& scan, const std::vector<std::uint32_t>& labels, 
   // Occlusion: a static point behind an inserted point's pixel (or a neighbouring column) is
   // hidden from the sensor. Only the target sector and its neighbours can hold such points.
   const auto occluder = nearest_range(moved.points, moved.lasers, o, o.occlusion_spread);
-  std::vector<char> kept(a.static_points.size(), 1);
-  for (std::size_t i = 0; i < a.static_points.size(); ++i) {
-    const auto& p = a.static_points[i];
+  std::vector<char> kept(frame.static_points.size(), 1);
+  for (std::size_t i = 0; i < frame.static_points.size(); ++i) {
+    const auto& p = frame.static_points[i];
     const int sector = sector_of(p.x, p.y, o.sectors);
     const int distance =
         std::min((sector - choice->target + o.sectors) % o.sectors, (choice->target - sector + o.sectors) % o.sectors);
@@ -233,10 +233,10 @@ PairFrame make_pair(const Scan& scan, const std::vector<std::uint32_t>& labels, 
       kept[i] = 0;
     }
   }
-  frame.dynamic_points.reserve(a.static_points.size() + moved.points.size());
+  frame.dynamic_points.reserve(frame.static_points.size() + moved.points.size());
   const auto emit_static = [&](std::size_t i) {
-    frame.dynamic_points.push_back(a.static_points[i]);
-    frame.dynamic_labels.push_back(a.static_labels[i]);
+    frame.dynamic_points.push_back(frame.static_points[i]);
+    frame.dynamic_labels.push_back(frame.static_labels[i]);
   };
   const auto emit_moved = [&](std::size_t m) {
     frame.dynamic_points.push_back(moved.points[m]);
@@ -254,10 +254,10 @@ PairFrame make_pair(const Scan& scan, const std::vector<std::uint32_t>& labels, 
   // counting as the start.
   const int beams = o.sensor.beams;
   std::vector<double> run_start(std::size_t(beams), std::nan(""));
-  for (std::size_t i = 0; i < a.static_points.size(); ++i) {
+  for (std::size_t i = 0; i < frame.static_points.size(); ++i) {
     const std::int32_t b = a.static_lasers[i];
     if (b >= 0 && std::isnan(run_start[std::size_t(b)]))
-      run_start[std::size_t(b)] = data::azimuth(a.static_points[i].x, a.static_points[i].y);
+      run_start[std::size_t(b)] = data::azimuth(frame.static_points[i].x, frame.static_points[i].y);
   }
   const auto along_run = [&](const PointXYZI& p, std::int32_t b) {
     const double start = std::isnan(run_start[std::size_t(b)]) ? -kPi : run_start[std::size_t(b)];
@@ -287,9 +287,9 @@ PairFrame make_pair(const Scan& scan, const std::vector<std::uint32_t>& labels, 
     for (auto& n = next[std::size_t(b)]; n < q.size() && along_run(moved.points[q[n]], b) < before; ++n)
       emit_moved(q[n]);
   };
-  for (std::size_t i = 0; i < a.static_points.size(); ++i) {
+  for (std::size_t i = 0; i < frame.static_points.size(); ++i) {
     const std::int32_t b = a.static_lasers[i];
-    if (b >= laser) flush_until(b, along_run(a.static_points[i], b));
+    if (b >= laser) flush_until(b, along_run(frame.static_points[i], b));
     if (kept[i]) emit_static(i);
   }
   flush_until(beams, 0);

@@ -163,11 +163,7 @@ NodeReport run(const NodeOptions& options, const std::vector<std::string>& ros_a
   if (!with_odometry) private_nh.param<bool>("odometry", with_odometry, false);
   augment::SlamPoints which;
   try {
-    which = augment::parse_slam_points(slam_points);
-    if (which == augment::SlamPoints::Guarded)
-      throw Error(
-          "guarded is an experimental registration of slam-eval only (it can run away: "
-          "experiments/slam/busy-capped)");
+    which = augment::parse_point_set(slam_points);
   } catch (const Error& e) {
     throw Error("the parameter ~slam_points: " + std::string(e.what()));
   }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/math.hpp"
 
 namespace glidr::sim {
 namespace {
@@ -103,7 +104,7 @@ void add_ego_traffic(Town& town, const EgoDrive& ego, const EgoTraffic& traffic,
   for (const Agent& a : town.agents) next_instance = std::max<std::uint16_t>(next_instance, a.instance + 1);
   std::uniform_real_distribution<float> unit(0.f, 1.f);
   const auto between = [&](float lo, float hi) { return lo + (hi - lo) * unit(rng); };
-  const float pi = 3.14159265f;
+  const float pi = float(kPi);
   // A slow surge about a place beside the ego: `amplitude` metres, `period` seconds.
   struct Surge {
     float amplitude, period, phase;

@@ -46,8 +46,8 @@ struct Preset {
 /// "town": training scale: 8 x 400 training frames, 300 validation, 300 test, and four SLAM
 /// sequences of 1000 frames. Every sequence has its own town (seed derived from `seed`).
 /// "town-busy": `town`'s sequences in dense traffic: two lanes each way, three times the moving
-/// vehicles (buses among them) and four times the pedestrians, and the ego inside a queue (two
-/// vehicles ahead, two behind) beside lorries, buses and vans in the next lane at its speed.
+/// vehicles (buses among them) and four times the pedestrians, and the ego inside a queue (a
+/// vehicle ahead, one behind) beside two lorries, buses or vans in the next lane at its speed.
 Preset make_preset(const std::string& name, std::uint64_t seed);
 
 /// Scales the preset's moving agents and the traffic driving with the ego by `traffic`, rounded;

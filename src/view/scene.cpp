@@ -40,8 +40,7 @@ std::vector<FrameFiles> list_frames(const fs::path& in) {
   if (!fs::exists(in, ec)) fail_io(in, "no such file or folder");
   if (!data::is_scan_extension(in.extension()))
     fail(in, "not a scan (.bin or .pcd), a sequence folder (holding velodyne/) or an augmented folder");
-  const fs::path labels = in.parent_path().parent_path() / "labels" / (in.stem().string() + ".label");
-  frames.push_back({in.stem().string(), in, fs::exists(labels, ec) ? labels : fs::path()});
+  frames.push_back({in.stem().string(), in, data::sibling_labels(in)});
   return frames;
 }
 
