@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "core/error.hpp"
+#include "model/network.hpp"
 #include "train/distributed.hpp"
 #include "train/recipe.hpp"
 #include "train/trainer.hpp"
@@ -44,15 +45,15 @@ void register_train(CLI::App& app) {
                   "Input image rows (16 sparse, 64 dense; default: the recipe's)");
   cmd->add_option("--width", config->net.width, "Input image columns")->capture_default_str();
   cmd->add_option("--arch", config->net.arch,
-                  "glidr, cnn (the ConvNets baseline), dslr (DSLR, trained in its three stages), moves (MOVES, a "
-                  "latent-pair GAN with "
-                  "a triplet loss) or topoae (a topological autoencoder); default: the recipe's");
+                  "A registered network: glidr, cnn (the ConvNets baseline), dslr (DSLR, trained in its three "
+                  "stages), moves (MOVES, a latent-pair GAN with a triplet loss) or topoae (a topological "
+                  "autoencoder); default: the recipe's");
   auto* stage_epochs =
       cmd->add_option("--stage-epochs", config->stage_epochs,
-                      "--arch dslr: epochs of its stages 1,2,3 (autoencoder, joint discriminator, adversarial), "
-                      "summing to --epochs (default: a sixth for stage 2, the rest halved)")
+                      "An architecture in stages: the epochs of each, summing to --epochs (dslr: stages 1,2,3, "
+                      "autoencoder, joint discriminator, adversarial; default: a sixth for stage 2, the rest halved)")
           ->delimiter(',')
-          ->expected(3);
+          ->expected(1, 16);
   cmd->add_option("--k", config->net.k, "Neighbours per node")->capture_default_str();
   cmd->add_option("--scale", config->net.scale, "Metres per normalised unit")->capture_default_str();
   auto* residual =
@@ -173,10 +174,11 @@ void register_train(CLI::App& app) {
         if (message.find(key + " must be") != std::string::npos) throw CLI::ValidationError(flag, message);
       throw CLI::ValidationError(message);
     }
+    const model::Architecture* architecture = &model::architecture(c.net.arch);  // known: the recipe's check
+    const std::string arch = "--arch " + c.net.arch;
     // The autoencoder baselines reconstruct a scan from its code: no offsets, no GLiDR topology
     // terms (a recipe's are dropped; the flags are refused).
-    if (model::decodes_a_code(c.net)) {
-      const std::string arch = "--arch " + c.net.arch;
+    if (architecture->decodes_a_code) {
       if (topo->count() && flags->topo != "none")
         throw CLI::ValidationError("--topo", arch + " has no GLiDR topology terms");
       if (residual->count())
@@ -185,16 +187,19 @@ void register_train(CLI::App& app) {
       c.net.residual = false;
       c.loss.topology = model::Topology::None;
     }
-    if (c.net.arch == "dslr" || c.net.arch == "moves") {  // the released code's optimisers
+    if (architecture->own_adam) {  // the released code's optimisers
       for (const auto* o : {lr, weight_decay, min_lr})
         if (o->count())
-          throw CLI::ValidationError(
-              o->get_name(), "does not apply to --arch " + c.net.arch + " (it uses the released code's Adam settings)");
+          throw CLI::ValidationError(o->get_name(),
+                                     "does not apply to " + arch + " (it uses the released code's Adam settings)");
     }
-    if (c.net.arch == "dslr") {  // its stages
-      if (c.stage_epochs.empty() && !flags->resume) c.stage_epochs = train::dslr_default_stages(c.epochs);
+    if (architecture->stages > 1) {  // its stages
+      if (stage_epochs->count() && int(c.stage_epochs.size()) != architecture->stages)
+        throw CLI::ValidationError("--stage-epochs", arch + " trains in " + std::to_string(architecture->stages) +
+                                                         " stages: give the epochs of each");
+      if (c.stage_epochs.empty() && !flags->resume) c.stage_epochs = architecture->stage_epochs(c.epochs);
     } else if (stage_epochs->count()) {
-      throw CLI::ValidationError("--stage-epochs", "is for --arch dslr only");
+      throw CLI::ValidationError("--stage-epochs", "is for an architecture in stages, not " + arch);
     }
     if (init->count() && flags->resume) throw CLI::ValidationError("--init", "starts a run; --resume continues one");
     if (flags->resume && !epochs->count()) c.epochs = 0;  // the saved run's
@@ -203,7 +208,7 @@ void register_train(CLI::App& app) {
     c.threads = config->threads;
     const bool any_topology = (c.loss.topology != model::Topology::None &&
                                (c.loss.lambda_out > 0 || c.loss.lambda_128 > 0 || c.loss.lambda_512 > 0)) ||
-                              (c.net.arch == "topoae" && c.loss.lambda_latent > 0);
+                              (architecture->latent_term && c.loss.lambda_latent > 0);
     if (c.lambda_auto > 0 && !any_topology)
       throw CLI::ValidationError("--lambda-auto", "needs a topology term (--topo, a lambda > 0)");
     if (c.epochs < 1 && !flags->resume) throw CLI::ValidationError("--epochs", "must be positive");

@@ -31,18 +31,23 @@ std::pair<torch::Tensor, torch::Tensor> sample_input(const model::NetOptions& op
   auto image = data::ImageOptions::sparse("hdl64-rings");
   image.beam_stride = image.sensor.beams / options.height;
   image.col_stride = image.sensor.columns / options.width;
-  const auto nodes = data::to_node_image(data::project_image(data::read_bin(kitti_sample_scan()), nullptr, image).image);
-  auto xyz = torch::from_blob(const_cast<float*>(nodes.xyz.data()), {1, nodes.nodes(), 3}, torch::kFloat32).clone() / options.scale;
-  auto valid = torch::from_blob(const_cast<std::uint8_t*>(nodes.valid.data()), {1, nodes.nodes()}, torch::kUInt8).to(torch::kBool);
+  const auto nodes =
+      data::to_node_image(data::project_image(data::read_bin(kitti_sample_scan()), nullptr, image).image);
+  auto xyz = torch::from_blob(const_cast<float*>(nodes.xyz.data()), {1, nodes.nodes(), 3}, torch::kFloat32).clone() /
+             options.scale;
+  auto valid = torch::from_blob(const_cast<std::uint8_t*>(nodes.valid.data()), {1, nodes.nodes()}, torch::kUInt8)
+                   .to(torch::kBool);
   return {xyz, valid};
 }
 
-torch::Tensor every_pixel_valid(const torch::Tensor& input, const torch::Tensor& valid, const model::NetOptions& options) {
+torch::Tensor every_pixel_valid(const torch::Tensor& input, const torch::Tensor& valid,
+                                const model::NetOptions& options) {
   auto generator = at::detail::createCPUGenerator(1);  // its own: the global seed stays as it was
   const auto kept = valid[0].nonzero().squeeze(1), empty = (~valid[0]).nonzero().squeeze(1);
   const auto source = kept.index({torch::randint(kept.size(0), {empty.size(0)}, generator, torch::kLong)});
   auto full = input.clone();
-  full[0].index_put_({empty}, input[0].index({source}) + (torch::rand({empty.size(0), 3}, generator) - 0.5) * 0.5 / options.scale);
+  full[0].index_put_(
+      {empty}, input[0].index({source}) + (torch::rand({empty.size(0), 3}, generator) - 0.5) * 0.5 / options.scale);
   return full;
 }
 
@@ -65,8 +70,12 @@ double sgemm_ms(double flops, int repeats) {
   const int m = int(std::cbrt(flops / 2));
   std::vector<float> a(std::size_t(m) * m, 1.f), b(std::size_t(m) * m, 0.5f), c(std::size_t(m) * m);
   openblas_set_num_threads(2);
-  const double ms = median_ms([&] { cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, m, m, m, 1.f, a.data(), m, b.data(), m, 0.f, c.data(), m); },
-                              repeats);
+  const double ms = median_ms(
+      [&] {
+        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, m, m, m, 1.f, a.data(), m, b.data(), m, 0.f, c.data(),
+                    m);
+      },
+      repeats);
   openblas_set_num_threads(1);
   return ms;
 }
@@ -89,7 +98,8 @@ Workload infer_workload(model::Generator& net, bool all_valid) {
 
 Workload train_workload(model::Generator& net, model::Topology topology, int scans) {
   auto [input, valid] = sample_input(net.options());
-  auto adam = std::make_shared<torch::optim::Adam>(net.module()->parameters(), torch::optim::AdamOptions(1e-3).weight_decay(1e-4));
+  auto adam = std::make_shared<torch::optim::Adam>(net.module()->parameters(),
+                                                   torch::optim::AdamOptions(1e-3).weight_decay(1e-4));
   const auto batch = input.repeat({scans, 1, 1}) + 0.001 * torch::randn({scans, input.size(1), 3});
   const auto batch_valid = valid.repeat({scans, 1});
   auto target = std::make_shared<model::LossTarget>(model::LossTarget{batch, batch_valid, batch_valid, {}, {}, {}});
@@ -115,7 +125,8 @@ Workload dslr_train_workload(int scans) {
   model::NetOptions options;
   options.arch = "dslr";
   const auto [input, valid] = sample_input(options);
-  model::LossTarget target{input.repeat({scans, 1, 1}), valid.repeat({scans, 1}), valid.repeat({scans, 1}), {}, {}, valid.repeat({scans, 1})};
+  model::LossTarget target{input.repeat({scans, 1, 1}), valid.repeat({scans, 1}), valid.repeat({scans, 1}), {}, {},
+                           valid.repeat({scans, 1})};
   const auto dynamic = target.xyz + 0.01 * torch::randn_like(target.xyz);
   // One network in each stage, with that stage's optimiser as the trainer builds it.
   struct Step {
@@ -127,7 +138,10 @@ Workload dslr_train_workload(int scans) {
   for (auto [stage, lr] : {std::pair{2, 6e-4}, {3, 1e-3}}) {
     model::Dslr net(options);
     net->begin_stage(stage);
-    steps.push_back({net, std::make_shared<torch::optim::Adam>(net->stage_parameters(stage), torch::optim::AdamOptions(lr).betas({0.1, 0.999})), stage});
+    steps.push_back({net,
+                     std::make_shared<torch::optim::Adam>(net->stage_parameters(stage),
+                                                          torch::optim::AdamOptions(lr).betas({0.1, 0.999})),
+                     stage});
   }
   Workload w{[steps, dynamic, target]() mutable {
                for (auto& step : steps) {
@@ -205,8 +219,8 @@ nlohmann::json model_figures(int repeats) {
     const int infer_repeats = 3 * repeats;  // ~50 ms each: a steadier median for little time
     const auto infer = infer_workload(net, false);
     figures["infer_ms"] = median_ms(infer.run, infer_repeats);
-    figures["infer_gflop"] = infer.facts["gflop"];               // all 2,048 nodes
-    figures["infer_valid_nodes"] = infer.facts["valid_nodes"];   // the ones inference runs
+    figures["infer_gflop"] = infer.facts["gflop"];              // all 2,048 nodes
+    figures["infer_valid_nodes"] = infer.facts["valid_nodes"];  // the ones inference runs
     const double floor = sgemm_ms(infer.facts["gflop"].get<double>() * 1e9, infer_repeats);
     figures["infer_floor_ratio"] = figures["infer_ms"].get<double>() / floor;
     const double all_valid = median_ms(infer_workload(net, true).run, infer_repeats);
@@ -216,7 +230,8 @@ nlohmann::json model_figures(int repeats) {
     figures["blas_core"] = openblas_get_corename();
   }
   {  // The same network behind the whole augmentation path.
-    const auto checkpoint = std::filesystem::temp_directory_path() / ("glidr-bench-" + std::to_string(::getpid()) + ".pt");
+    const auto checkpoint =
+        std::filesystem::temp_directory_path() / ("glidr-bench-" + std::to_string(::getpid()) + ".pt");
     model::CheckpointMeta meta;
     meta.config = {{"net", model::to_json(options)}};
     model::save_checkpoint(checkpoint, net, nullptr, meta);
@@ -227,7 +242,8 @@ nlohmann::json model_figures(int repeats) {
   // What a user calls, glidr.Augmenter().augment(points): the shipped default model (random weights
   // cost more outside the network, 1-4 ms, for reasons not yet understood).
   std::cerr << "bench: py_augment_overhead_ms ...\n";
-  figures["py_augment_overhead_ms"] = python_overhead_ms(augment::default_model(), 4 * repeats);  // a small difference of noisy times
+  figures["py_augment_overhead_ms"] =
+      python_overhead_ms(augment::default_model(), 4 * repeats);  // a small difference of noisy times
   std::cerr << "bench: emd_ms ...\n";
   const auto emd = emd_workload();
   figures["emd_ms"] = median_ms(emd.run, std::max(3, repeats / 2));
@@ -248,7 +264,8 @@ nlohmann::json model_figures(int repeats) {
   {
     std::cerr << "bench: train_dslr_scans_per_s ...\n";
     const auto train = dslr_train_workload(8);
-    figures["train_dslr_scans_per_s"] = train.facts["scans"].get<double>() / (median_ms(train.run, std::max(5, repeats / 2)) / 1000.0);
+    figures["train_dslr_scans_per_s"] =
+        train.facts["scans"].get<double>() / (median_ms(train.run, std::max(5, repeats / 2)) / 1000.0);
   }
   {  // The dense setting (issue 20): 64 x 128, 8,192 nodes, a fresh network of the same seed.
     torch::manual_seed(0);

@@ -7,8 +7,8 @@
 
 #include "bench/figures/workloads.hpp"
 #include "data/projection.hpp"
-#include "model/glidr_net.hpp"
 #include "model/loss.hpp"
+#include "model/network.hpp"
 
 namespace glidr::bench {
 

@@ -2,6 +2,8 @@
 
 #include <optional>
 
+#include "model/edgeconv.hpp"
+
 namespace glidr::model {
 
 BatchNormImpl::BatchNormImpl(const BatchNormOptions& o) : options(o) {
@@ -55,9 +57,9 @@ struct Layer {
   double momentum;
 };
 
-std::vector<Layer> batchnorm_layers(Generator& net) {
+std::vector<Layer> batchnorm_layers(torch::nn::Module& network) {
   std::vector<Layer> layers;
-  for (const auto& m : net.module()->modules(/*include_self=*/false)) {
+  for (const auto& m : network.modules(/*include_self=*/false)) {
     if (auto* e = m->as<EdgeConvImpl>()) {
       layers.push_back({[e](double v) { e->options.momentum(v); }, e->options.momentum()});
     } else if (auto* b = m->as<BatchNormImpl>()) {
@@ -69,9 +71,9 @@ std::vector<Layer> batchnorm_layers(Generator& net) {
 
 }  // namespace
 
-ParameterGroups parameter_groups(Generator& net) {
+ParameterGroups parameter_groups(torch::nn::Module& network) {
   ParameterGroups groups;
-  for (const auto& m : net.module()->modules(/*include_self=*/false)) {
+  for (const auto& m : network.modules(/*include_self=*/false)) {
     const bool is_batchnorm = m->as<BatchNormImpl>() != nullptr;
     for (const auto& p : m->named_parameters(/*recurse=*/false)) {
       const bool edge_affine = m->as<EdgeConvImpl>() && (p.key() == "gamma" || p.key() == "beta");
@@ -81,11 +83,11 @@ ParameterGroups parameter_groups(Generator& net) {
   return groups;
 }
 
-void recalibrate_batchnorm(Generator& net, int batches, const std::function<void(int)>& forward) {
-  auto layers = batchnorm_layers(net);
+void recalibrate_batchnorm(torch::nn::Module& network, int batches, const std::function<void(int)>& forward) {
+  auto layers = batchnorm_layers(network);
   {
     torch::NoGradGuard no_grad;
-    net.module()->train();
+    network.train();
     // Momentum 1 / (t + 1) at batch t makes the running value the mean of the t + 1 batches.
     for (int t = 0; t < batches; ++t) {
       for (auto& l : layers) l.set_momentum(1.0 / double(t + 1));
@@ -93,7 +95,7 @@ void recalibrate_batchnorm(Generator& net, int batches, const std::function<void
     }
   }
   for (auto& l : layers) l.set_momentum(l.momentum);
-  net.module()->eval();
+  network.eval();
 }
 
 }  // namespace glidr::model

@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "model/collective.hpp"
-#include "model/glidr_net.hpp"
 
 namespace glidr::model {
 
@@ -43,12 +42,13 @@ struct ParameterGroups {
   std::vector<torch::Tensor> decayed;    // weights and biases
   std::vector<torch::Tensor> batchnorm;  // BatchNorm scale (gamma) and shift (beta)
 };
-ParameterGroups parameter_groups(Generator& net);
+/// The parameters of `network` (every module under it) by group.
+ParameterGroups parameter_groups(torch::nn::Module& network);
 
 /// Recomputes every BatchNorm's running mean and variance as the plain average over `batches`
 /// training-mode forward passes, `forward(t)` running batch t (no gradient is recorded), instead
 /// of the momentum average that lags behind the weights during training. The network is left in
 /// evaluation mode with its momenta as they were.
-void recalibrate_batchnorm(Generator& net, int batches, const std::function<void(int)>& forward);
+void recalibrate_batchnorm(torch::nn::Module& network, int batches, const std::function<void(int)>& forward);
 
 }  // namespace glidr::model

@@ -1,5 +1,6 @@
 #include "model/checkpoint.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -139,9 +140,9 @@ NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem:
   NetOptions o;
   try {
     o.arch = j.at("arch").get<std::string>();
-    if (o.arch != "glidr" && o.arch != "cnn" && o.arch != "dslr" && o.arch != "moves" && o.arch != "topoae") {
-      throw Error("arch must be glidr, cnn, dslr, moves or topoae");
-    }
+    const auto& known = architectures();
+    if (std::none_of(known.begin(), known.end(), [&](const Architecture& a) { return o.arch == a.name; }))
+      throw Error("arch must be one of " + architecture_names());
     auto widths = [&](const char* key, std::size_t lo, std::size_t hi) {
       const auto& list = j.at(key);
       if (!list.is_array() || list.size() < lo || list.size() > hi)

@@ -10,7 +10,7 @@
 #include <limits>
 #include <string>
 
-#include "model/glidr_net.hpp"
+#include "model/network.hpp"
 
 namespace glidr::model {
 

@@ -1,9 +1,11 @@
 #include "model/dslr.hpp"
 
+#include <algorithm>
 #include <array>
 
 #include "core/error.hpp"
 #include "model/batchnorm.hpp"
+#include "model/network.hpp"
 
 namespace glidr::model {
 namespace {
@@ -53,7 +55,34 @@ void dcgan_init(torch::nn::Module& module) {
   }
 }
 
-int output_channels(const NetOptions& o) { return o.return_head ? 4 : 3; }
+class DslrNetwork : public Network {
+ public:
+  explicit DslrNetwork(const NetOptions& options) : Network(options), net_(options) {}
+  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
+  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
+  void begin_stage(int stage) override { net_->begin_stage(stage); }
+  StageOptimisers optimisers(int stage, const AdamSettings& /*run*/) override {
+    struct Settings {
+      double lr, beta1, weight_decay;
+    };
+    constexpr Settings kStages[3] = {{1e-3, 0.9, 0}, {6e-4, 0.1, 1e-5}, {1e-3, 0.1, 1e-5}};
+    if (stage < 1 || stage > 3) throw Error("DSLR has training stages 1 to 3, not " + std::to_string(stage));
+    const Settings& s = kStages[stage - 1];
+    StageOptimisers out;
+    out.network = std::make_unique<torch::optim::Adam>(
+        net_->stage_parameters(stage),
+        torch::optim::AdamOptions(s.lr).betas({s.beta1, 0.999}).weight_decay(s.weight_decay));
+    out.scheduled = false;
+    return out;
+  }
+  LossTerms training_loss(const torch::Tensor& input, const LossTarget& target, const LossOptions& loss,
+                          int stage) override {
+    return dslr_loss(net_, input, target, stage, loss);
+  }
+
+ private:
+  Dslr net_;
+};
 
 }  // namespace
 
@@ -75,7 +104,7 @@ DslrEncoderImpl::DslrEncoderImpl(const NetOptions& o) : options_(o) {
 }
 
 torch::Tensor DslrEncoderImpl::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
-  return layers_->forward(node_image(xyz, valid, options_)).flatten(1);
+  return layers_->forward(nodes_as_image(xyz, valid, options_)).flatten(1);
 }
 
 DslrDecoderImpl::DslrDecoderImpl(const NetOptions& o) : options_(o) {
@@ -222,6 +251,22 @@ LossTerms dslr_loss(Dslr& net, const torch::Tensor& input, const LossTarget& tar
     terms.adversarial = adversarial.item<double>();
   }
   return terms;
+}
+
+std::vector<int> dslr_stage_epochs(int epochs) {
+  const int second = std::max(1, epochs / 6), first = std::max(1, (epochs - second) / 2);
+  return {first, second, epochs - first - second};
+}
+
+Architecture dslr_architecture() {
+  Architecture a;
+  a.name = "dslr";
+  a.make = [](const NetOptions& options) -> std::unique_ptr<Network> { return std::make_unique<DslrNetwork>(options); };
+  a.decodes_a_code = true;
+  a.own_adam = true;
+  a.stages = 3;
+  a.stage_epochs = dslr_stage_epochs;
+  return a;
 }
 
 }  // namespace glidr::model

@@ -28,8 +28,8 @@
 
 #include <vector>
 
-#include "model/glidr_net.hpp"
 #include "model/loss.hpp"
+#include "model/net_io.hpp"
 
 namespace glidr::model {
 
@@ -73,7 +73,7 @@ TORCH_MODULE(LatentDiscriminator);
 class DslrImpl : public torch::nn::Module {
  public:
   explicit DslrImpl(const NetOptions& options);
-  /// Same interface as GlidrNet: the dynamic scan's nodes xyz [B, N, 3] (normalised), valid
+  /// The dynamic scan's nodes xyz [B, N, 3] (normalised), valid
   /// [B, N], through E_d (E_s before stage 3) and G.
   NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid);
 
@@ -108,5 +108,16 @@ struct DslrLossOptions {
 /// return terms; terms.adversarial holds L_D (stage 2) or the generator's BCE (stage 3).
 LossTerms dslr_loss(Dslr& net, const torch::Tensor& input, const LossTarget& target, int stage, const LossOptions& loss,
                     const DslrLossOptions& options = {});
+
+/// The epochs of DSLR's three stages in a run of `epochs` that does not give them: a sixth (at
+/// least one) for the joint discriminator stage, the rest halved between the autoencoder and the
+/// adversarial stage (6: 2, 1, 3).
+std::vector<int> dslr_stage_epochs(int epochs);
+
+struct Architecture;
+/// `dslr`: three stages (dslr_loss), each with the released code's Adam: stage 1 (autoencoder.py)
+/// lr 1e-3, betas 0.9 / 0.999, no decay; 2 (discriminator.py) 6e-4, 0.1 / 0.999, 1e-5; 3
+/// (adversarial_training.py) 1e-3, 0.1 / 0.999, 1e-5, over the stage's modules, at a constant rate.
+Architecture dslr_architecture();
 
 }  // namespace glidr::model

@@ -4,10 +4,8 @@
 
 #include "core/error.hpp"
 #include "model/batchnorm.hpp"
-#include "model/dslr.hpp"
 #include "model/edge_ops.hpp"
-#include "model/moves.hpp"
-#include "model/topoae.hpp"
+#include "model/network.hpp"
 
 namespace glidr::model {
 namespace {
@@ -39,31 +37,16 @@ void add_node_block(torch::nn::Sequential& seq, int in, int out) {
   seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
 }
 
-void add_conv_block(torch::nn::Sequential& seq, int in, int out, std::vector<std::int64_t> stride) {
-  seq->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)));
-  seq->push_back(BatchNorm(BatchNormOptions(out)));
-  seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
-}
+/// GlidrNet behind the Network interface: the default loss, optimisers and single stage.
+class GlidrNetwork : public Network {
+ public:
+  explicit GlidrNetwork(const NetOptions& options) : Network(options), net_(options) {}
+  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
+  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
 
-void add_deconv_block(torch::nn::Sequential& seq, int in, int out, std::vector<std::int64_t> stride) {
-  const std::vector<std::int64_t> output_padding = {stride[0] - 1, stride[1] - 1};
-  seq->push_back(torch::nn::ConvTranspose2d(torch::nn::ConvTranspose2dOptions(in, out, 3)
-                                                .stride(stride)
-                                                .padding(1)
-                                                .output_padding(output_padding)
-                                                .bias(false)));
-  seq->push_back(BatchNorm(BatchNormOptions(out)));
-  seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
-}
-
-int output_channels(const NetOptions& o) { return o.return_head ? 4 : 3; }
-
-/// The decoder's [B, N, 3 or 4] into x, y, z (plus the input, when residual) and the return logit.
-void split_outputs(const torch::Tensor& y, const torch::Tensor& xyz, const NetOptions& o, NetOutput& out) {
-  out.xyz = y.slice(2, 0, 3);
-  if (o.residual) out.xyz = out.xyz + xyz;
-  if (o.return_head) out.return_logit = y.select(2, 3);
-}
+ private:
+  GlidrNet net_;
+};
 
 }  // namespace
 
@@ -132,80 +115,17 @@ NetOutput GlidrNetImpl::forward_all_nodes(const torch::Tensor& xyz, const torch:
     if (l == 1) out.embedding_128 = features;
     if (l == 3) out.embedding_512 = features;
   }
-  split_outputs(decoder_->forward(features), xyz, options, out);  // [B, N, 3 or 4]
+  split_node_outputs(decoder_->forward(features), xyz, options, out);  // [B, N, 3 or 4]
   return out;
 }
 
-RangeCnnImpl::RangeCnnImpl(const NetOptions& o) : options(o) {
-  if (o.height % 4 != 0 || o.width % 8 != 0) throw Error("the CNN needs an image height divisible by 4 and width by 8");
-  encoder_ = torch::nn::Sequential();
-  add_conv_block(encoder_, 3, 32, {1, 1});
-  add_conv_block(encoder_, 32, 64, {1, 2});
-  add_conv_block(encoder_, 64, 128, {2, 2});
-  add_conv_block(encoder_, 128, 256, {2, 2});
-  decoder_ = torch::nn::Sequential();
-  add_deconv_block(decoder_, 256, 128, {2, 2});
-  add_deconv_block(decoder_, 128, 64, {2, 2});
-  add_deconv_block(decoder_, 64, 32, {1, 2});
-  decoder_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(32, output_channels(o), 3).padding(1)));
-  register_module("encoder", encoder_);
-  register_module("decoder", decoder_);
-}
-
-torch::Tensor node_image(const torch::Tensor& xyz, const torch::Tensor& valid, const NetOptions& o) {
-  const auto zeroed = xyz * valid.unsqueeze(-1).to(xyz.dtype());
-  return zeroed.view({xyz.size(0), o.height, o.width, 3}).permute({0, 3, 1, 2}).contiguous();
-}
-
-void split_image_outputs(const torch::Tensor& y, const torch::Tensor& xyz, const NetOptions& o, NetOutput& out) {
-  split_outputs(y.permute({0, 2, 3, 1}).reshape({y.size(0), o.height * o.width, y.size(1)}), xyz, o, out);
-}
-
-NetOutput RangeCnnImpl::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
-  NetOutput out;
-  split_image_outputs(decoder_->forward(encoder_->forward(node_image(xyz, valid, options))), xyz, options, out);
-  return out;
-}
-
-bool decodes_a_code(const NetOptions& o) { return o.arch == "dslr" || o.arch == "moves" || o.arch == "topoae"; }
-
-Generator::Generator(const NetOptions& options) : options_(options) {
-  if (options.arch == "glidr")
-    glidr_ = GlidrNet(options);
-  else if (options.arch == "cnn")
-    cnn_ = RangeCnn(options);
-  else if (options.arch == "dslr")
-    dslr_ = std::make_shared<DslrImpl>(options);
-  else if (options.arch == "topoae")
-    topoae_ = std::make_shared<TopoAeImpl>(options);
-  else if (options.arch == "moves")
-    moves_ = std::make_shared<MovesImpl>(options);
-  else
-    throw Error("unknown architecture '" + options.arch + "' (known: glidr, cnn, dslr, moves, topoae)");
-}
-
-NetOutput Generator::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
-  if (glidr_) return glidr_->forward(xyz, valid);
-  if (dslr_) return dslr_->forward(xyz, valid);
-  if (topoae_) return topoae_->forward(xyz, valid);
-  if (moves_) return moves_->forward(xyz, valid);
-  return cnn_->forward(xyz, valid);
-}
-
-void Generator::set_collective(std::shared_ptr<const Collective> collective) {
-  if (!collective) collective = Collective::one_process();
-  for (const auto& m : module()->modules(/*include_self=*/false)) {
-    if (auto* e = m->as<EdgeConvImpl>()) e->collective = collective;
-    if (auto* b = m->as<BatchNormImpl>()) b->collective = collective;
-  }
-}
-
-std::shared_ptr<torch::nn::Module> Generator::module() const {
-  if (glidr_) return glidr_.ptr();
-  if (dslr_) return dslr_;
-  if (topoae_) return topoae_;
-  if (moves_) return moves_;
-  return cnn_.ptr();
+Architecture glidr_architecture() {
+  Architecture a;
+  a.name = "glidr";
+  a.make = [](const NetOptions& options) -> std::unique_ptr<Network> {
+    return std::make_unique<GlidrNetwork>(options);
+  };
+  return a;
 }
 
 }  // namespace glidr::model

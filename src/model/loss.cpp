@@ -288,8 +288,6 @@ LossTensors loss_tensors(const NetOutput& output, const LossTarget& target, cons
       break;
     }
   }
-  if (output.code.defined() && options.lambda_latent > 0)
-    t.topo_latent = latent_signature_loss(output.code, output.code_input);
   if (batch != local_scans) {  // the topology terms are means over the scans: this part's share of the whole's
     for (auto* term : {&t.topo_out, &t.topo_128, &t.topo_512})
       if (term->defined()) *term = *term * (local_scans / batch);

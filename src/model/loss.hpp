@@ -30,7 +30,7 @@
 #include <string>
 #include <vector>
 
-#include "model/glidr_net.hpp"
+#include "model/net_io.hpp"
 #include "topo/persistence_h0.hpp"
 
 namespace glidr::model {

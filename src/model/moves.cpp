@@ -1,6 +1,7 @@
 #include "model/moves.hpp"
 
 #include "core/error.hpp"
+#include "model/network.hpp"
 
 namespace glidr::model {
 
@@ -80,6 +81,49 @@ LossTerms moves_generator_loss(Moves& net, const torch::Tensor& input, const Los
   terms.adversarial = adversarial.item<double>();
   terms.contrastive = contrastive.item<double>();
   return terms;
+}
+
+namespace {
+
+std::unique_ptr<torch::optim::Adam> moves_adam(const std::vector<torch::Tensor>& parameters) {
+  return std::make_unique<torch::optim::Adam>(parameters, torch::optim::AdamOptions(1e-4).betas({0.5, 0.999}));
+}
+
+class MovesNetwork : public Network {
+ public:
+  explicit MovesNetwork(const NetOptions& options) : Network(options), net_(options) {}
+  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
+  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
+  StageOptimisers optimisers(int /*stage*/, const AdamSettings& /*run*/) override {
+    StageOptimisers out;
+    out.network = moves_adam(net_->generator_parameters());
+    out.critic = moves_adam(net_->discriminator->parameters());
+    out.scheduled = false;
+    return out;
+  }
+  LossTerms training_loss(const torch::Tensor& input, const LossTarget& target, const LossOptions& loss,
+                          int /*stage*/) override {
+    return moves_generator_loss(net_, input, target, loss);
+  }
+  LossTerms critic_loss(const torch::Tensor& input, const LossTarget& target) override {
+    return moves_discriminator_loss(net_, input, target);
+  }
+
+ private:
+  Moves net_;
+};
+
+}  // namespace
+
+Architecture moves_architecture() {
+  Architecture a;
+  a.name = "moves";
+  a.make = [](const NetOptions& options) -> std::unique_ptr<Network> {
+    return std::make_unique<MovesNetwork>(options);
+  };
+  a.decodes_a_code = true;
+  a.own_adam = true;
+  return a;
 }
 
 }  // namespace glidr::model

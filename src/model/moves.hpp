@@ -25,7 +25,7 @@ namespace glidr::model {
 class MovesImpl : public torch::nn::Module {
  public:
   explicit MovesImpl(const NetOptions& options);
-  /// Same interface as GlidrNet: the dynamic scan through E and G.
+  /// The dynamic scan's nodes xyz [B, N, 3] (normalised), valid [B, N], through E and G.
   NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid);
 
   NetOptions options;
@@ -51,6 +51,11 @@ LossTerms moves_discriminator_loss(Moves& net, const torch::Tensor& input, const
 /// `loss` (L1 and the return head) and the triplet term (terms.contrastive).
 LossTerms moves_generator_loss(Moves& net, const torch::Tensor& input, const LossTarget& target,
                                const LossOptions& loss, const MovesLossOptions& options = {});
+
+struct Architecture;
+/// `moves`: one stage, a discriminator step (the critic) then the generator's on every batch, each
+/// with MOVES' Adam (MOVES.py: lr 1e-4, betas 0.5 / 0.999, a constant rate).
+Architecture moves_architecture();
 
 /// The triplet margin loss with distance 1 - cosine similarity of codes [B, L], mean over B.
 torch::Tensor cosine_triplet_loss(const torch::Tensor& anchor, const torch::Tensor& positive,

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "model/batchnorm.hpp"
+#include "model/network.hpp"
 
 namespace glidr::model {
 namespace {
@@ -49,15 +50,50 @@ TopoAeImpl::TopoAeImpl(const NetOptions& o) : options(o) {
 }
 
 NetOutput TopoAeImpl::forward(const torch::Tensor& xyz, const torch::Tensor& valid) {
+  return forward_coded(xyz, valid).output;
+}
+
+TopoAeImpl::Coded TopoAeImpl::forward_coded(const torch::Tensor& xyz, const torch::Tensor& valid) {
   const std::int64_t B = xyz.size(0), N = xyz.size(1);
-  NetOutput out;
-  out.code_input = (xyz * valid.unsqueeze(-1).to(xyz.dtype())).reshape({B, 3 * N});
-  out.code = encoder_->forward(out.code_input);
+  Coded out;
+  const auto input = (xyz * valid.unsqueeze(-1).to(xyz.dtype())).reshape({B, 3 * N});
+  out.code = encoder_->forward(input);
   const auto y = decoder_->forward(out.code).view({B, N, -1});  // [B, N, 3 or 4], node-major
-  out.xyz = y.slice(2, 0, 3);
-  if (options.return_head) out.return_logit = y.select(2, 3);
-  out.code_input = out.code_input.detach();
+  out.output.xyz = y.slice(2, 0, 3);
+  if (options.return_head) out.output.return_logit = y.select(2, 3);
+  out.input = input.detach();
   return out;
+}
+
+namespace {
+
+class TopoAeNetwork : public Network {
+ public:
+  explicit TopoAeNetwork(const NetOptions& options) : Network(options), net_(options) {}
+  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
+  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
+  LossTensors loss_tensors(const torch::Tensor& input, const LossTarget& target, const LossOptions& loss) override {
+    const auto coded = net_->forward_coded(input, target.input_valid);
+    auto t = model::loss_tensors(coded.output, target, loss);
+    if (loss.lambda_latent > 0) t.topo_latent = latent_signature_loss(coded.code, coded.input);
+    return t;
+  }
+
+ private:
+  TopoAe net_;
+};
+
+}  // namespace
+
+Architecture topoae_architecture() {
+  Architecture a;
+  a.name = "topoae";
+  a.make = [](const NetOptions& options) -> std::unique_ptr<Network> {
+    return std::make_unique<TopoAeNetwork>(options);
+  };
+  a.decodes_a_code = true;
+  a.latent_term = true;
+  return a;
 }
 
 }  // namespace glidr::model

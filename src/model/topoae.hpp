@@ -16,7 +16,7 @@
 // scale; with the 1/2 factors of the paper's equation, which the released code leaves out.
 #include <torch/torch.h>
 
-#include "model/glidr_net.hpp"
+#include "model/net_io.hpp"
 
 namespace glidr::model {
 
@@ -25,9 +25,18 @@ constexpr int kTopoAeLatent = 2;  // DeepAE_64_128's code
 class TopoAeImpl : public torch::nn::Module {
  public:
   explicit TopoAeImpl(const NetOptions& options);
-  /// Same interface as GlidrNet; out.code [B, 2] and out.code_input [B, 3 N] (the flattened input,
-  /// zero at empty pixels) for the signature loss.
+  /// The dynamic scan's nodes xyz [B, N, 3] (normalised), valid [B, N], through the encoder and
+  /// the decoder.
   NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid);
+
+  /// forward's output with what the signature loss compares: the input as the encoder reads it
+  /// and its code.
+  struct Coded {
+    NetOutput output;
+    torch::Tensor input;  // [B, 3 N]: the flattened input, zero at empty pixels, detached
+    torch::Tensor code;   // [B, 2]
+  };
+  Coded forward_coded(const torch::Tensor& xyz, const torch::Tensor& valid);
 
   NetOptions options;
 
@@ -35,5 +44,10 @@ class TopoAeImpl : public torch::nn::Module {
   torch::nn::Sequential encoder_{nullptr}, decoder_{nullptr};
 };
 TORCH_MODULE(TopoAe);
+
+struct Architecture;
+/// `topoae`: the reconstruction loss plus lambda_latent times latent_signature_loss (model/loss.hpp)
+/// between forward_coded's input and code; one stage, the run's optimiser.
+Architecture topoae_architecture();
 
 }  // namespace glidr::model

@@ -36,7 +36,7 @@ Batch rank_batch(const PairTensors& data, const torch::Tensor& index, float scal
 }
 
 model::LossTerms batch_loss(model::Generator& net, const Batch& b, const model::LossOptions& loss) {
-  return model::glidr_loss(net.forward(b.input, b.target.input_valid), b.target, loss);
+  return model::weighted_terms(net.network().loss_tensors(b.input, b.target, loss), loss);
 }
 
 void LossSums::add(const model::LossTerms& t) { add(term_values(t)); }
@@ -77,7 +77,7 @@ void calibrate(model::Generator& net, const PairTensors& train_set, std::int64_t
   // Frames spread evenly over the set (consecutive frames of one sequence would all share a town).
   const auto spread = (torch::arange(frames, torch::kInt64) * train_set.frames()).div(frames, "floor");
   const int batches = int((frames + config.batch - 1) / config.batch);
-  model::recalibrate_batchnorm(net, batches, [&](int t) {
+  model::recalibrate_batchnorm(*net.module(), batches, [&](int t) {
     const auto index =
         spread.slice(0, std::int64_t(t) * config.batch, std::min(frames, std::int64_t(t + 1) * config.batch));
     const Batch b = rank_batch(train_set, index, config.net.scale, group);

@@ -7,8 +7,8 @@
 #include <torch/torch.h>
 
 #include "model/collective.hpp"
-#include "model/glidr_net.hpp"
 #include "model/loss.hpp"
+#include "model/network.hpp"
 #include "train/pair_tensors.hpp"
 #include "train/train_config.hpp"
 
@@ -27,7 +27,7 @@ torch::Tensor rank_frames(const torch::Tensor& index, const model::Collective& g
 /// the loss; in one process, make_batch.
 Batch rank_batch(const PairTensors& data, const torch::Tensor& index, float scale, const model::Collective& group);
 
-/// The network on the batch's input nodes, and its loss.
+/// The network on the batch's input nodes, and its loss (Network::loss_tensors, weighted).
 model::LossTerms batch_loss(model::Generator& net, const Batch& b, const model::LossOptions& loss);
 
 /// Running means of the loss terms over batches.

@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "model/batchnorm.hpp"
 #include "model/checkpoint.hpp"
+#include "model/edgeconv.hpp"
 #include "model/threads.hpp"
 #include "train/batches.hpp"
 

@@ -133,8 +133,7 @@ TrainOptions TrainOptions::from_json(const json& j, const std::filesystem::path&
     c.world_size = j.contains("world_size") ? int(bounded_int(j, "world_size", 1, 4096)) : 1;
     if (j.contains("stage_epochs")) {
       const auto& stages = j.at("stage_epochs");
-      if (!stages.is_array() || (!stages.empty() && stages.size() != 3))
-        throw Error("stage_epochs must list three stages");
+      if (!stages.is_array() || stages.size() > 16) throw Error("stage_epochs must list at most 16 stages");
       for (std::size_t i = 0; i < stages.size(); ++i) {
         const nlohmann::json one = {{"stage_epochs", stages[i]}};
         c.stage_epochs.push_back(int(bounded_int(one, "stage_epochs", 1, 1 << 20)));

@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "model/glidr_net.hpp"
 #include "model/loss.hpp"
+#include "model/net_io.hpp"
 
 namespace glidr::train {
 
@@ -35,7 +35,7 @@ struct TrainOptions {
   double clutter_poles = 0.5;  // --clutter-poles: the share of poles among them (the rest bushes)
   /// --init: the checkpoint whose weights the run starts from (a fine-tune; empty: a fresh network).
   std::filesystem::path init;
-  /// --arch dslr: the epochs of its three stages (model/dslr.hpp), summing to `epochs`.
+  /// An architecture of stages (model/network.hpp; dslr's three): the epochs of each, summing to `epochs`.
   std::vector<int> stage_epochs;
   /// The ranks that trained it (the latest session's, for a resumed run): --batch is their sum.
   int world_size = 1;
@@ -43,7 +43,7 @@ struct TrainOptions {
   model::LossOptions loss;
 
   nlohmann::json to_json() const;
-  /// The DSLR stage (1-3) of `epoch` (0-based); 0 for the other networks.
+  /// The training stage (1, 2, ...) of `epoch` (0-based) by stage_epochs; 0 without stages.
   int stage_of(int epoch) const;
   /// Bounds-checked; fails with one line naming `source`. Configs from before the topology
   /// variants (a boolean "topology") read as `paper` or `none`, without calibration.

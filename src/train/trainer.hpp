@@ -1,8 +1,10 @@
 #pragma once
-// `glidr train`: Adam with weight decay (not on BatchNorm's scale and shift) and cosine
-// annealing; optionally (--bn-calibration) BatchNorm's running statistics recomputed over training
-// frames before each validation; validation every epoch; atomic checkpoints (every epoch, and the
-// best by validation L1); resumable with identical results.
+// `glidr train`, for any registered network (model/network.hpp), which gives its loss, its
+// training stages and each stage's optimisers (GLiDR's: Adam with weight decay, not on
+// BatchNorm's scale and shift, and cosine annealing); optionally (--bn-calibration) BatchNorm's
+// running statistics recomputed over training frames before each validation; validation every
+// epoch; atomic checkpoints (every epoch, and the best by validation L1); resumable with
+// identical results.
 //
 // Run folder: config.json, losses.csv (one row per epoch), losses.png, last.pt, best.pt.
 #include <filesystem>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "model/collective.hpp"
+#include "model/network.hpp"
 #include "train/train_config.hpp"
 
 namespace glidr::train {
@@ -35,11 +38,6 @@ struct TrainResult {
 /// writes the run folder; after each epoch the ranks check that their weights and data order
 /// still agree.
 TrainResult train(TrainOptions config, bool resume, const std::shared_ptr<const model::Collective>& group = nullptr);
-
-/// DSLR's stage epochs for a run of `epochs` when --stage-epochs does not say: a sixth (at least
-/// one) for the joint discriminator stage, the rest halved between the autoencoder and the
-/// adversarial stage (6: 2, 1, 3).
-std::vector<int> dslr_default_stages(int epochs);
 
 /// The cosine-annealed learning rate of `epoch` (0-based) of `epochs`.
 double cosine_lr(double lr, double min_lr, int epoch, int epochs);

@@ -3,7 +3,8 @@
 #include <torch/torch.h>
 
 #include "model/batchnorm.hpp"
-#include "model/glidr_net.hpp"
+#include "model/edgeconv.hpp"
+#include "model/network.hpp"
 #include "test_util.hpp"
 
 namespace glidr::model {
@@ -23,7 +24,7 @@ NetOptions small_net(const std::string& arch = "glidr") {
 TEST(BatchNorm, ScaleAndShiftFormTheirOwnParameterGroup) {
   for (const std::string arch : {"glidr", "cnn"}) {
     Generator net(small_net(arch));
-    const auto groups = parameter_groups(net);
+    const auto groups = parameter_groups(*net.module());
     std::set<const void*> batchnorm;
     for (const auto& p : groups.batchnorm) batchnorm.insert(p.data_ptr());
     // Independently of how the layers are written: a BatchNorm parameter is a 1-d parameter of a
@@ -56,7 +57,7 @@ TEST(BatchNorm, CalibrationAveragesTheBatchesStatistics) {
   const std::vector<torch::Tensor> batches = {torch::randn({2, 256, 3}), torch::randn({2, 256, 3}) * 2 + 1};
   const auto valid = torch::ones({2, 256}, torch::kBool);
   auto run = [&](const std::vector<int>& which) {
-    recalibrate_batchnorm(net, int(which.size()),
+    recalibrate_batchnorm(*net.module(), int(which.size()),
                           [&](int t) { net.forward(batches[std::size_t(which[std::size_t(t)])], valid); });
     return statistics(net);
   };

@@ -119,13 +119,14 @@ TEST(Dslr, EachStageTrainsItsOwnModulesAndStageThreeStartsEdFromEs) {
 TEST(Dslr, TheStageBufferTravelsWithTheCheckpoint) {
   test::TempDir dir;
   Generator net(dslr_options());
-  net.dslr()->begin_stage(3);
+  net.network().begin_stage(3);
   CheckpointMeta meta;
   meta.config = {{"net", to_json(net.options())}};
   save_checkpoint(dir / "dslr.pt", net, nullptr, meta);
   auto loaded = load_generator(dir / "dslr.pt");
-  ASSERT_TRUE(loaded.dslr());
-  EXPECT_EQ(loaded.dslr()->stage(), 3);
+  const auto dslr = std::dynamic_pointer_cast<DslrImpl>(loaded.module());
+  ASSERT_TRUE(dslr);
+  EXPECT_EQ(dslr->stage(), 3);
   const auto s = random_scans(1, dslr_options());
   torch::NoGradGuard no_grad;
   net.module()->eval();

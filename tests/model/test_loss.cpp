@@ -8,6 +8,7 @@
 
 #include "model/glidr_net.hpp"
 #include "model/loss.hpp"
+#include "model/network.hpp"
 #include "test_util.hpp"
 #include "topo/persistence_h0.hpp"
 

@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "model/loss.hpp"
+#include "model/network.hpp"
 #include "model/topoae.hpp"
 #include "test_util.hpp"
 
@@ -23,19 +24,19 @@ TEST(TopoAe, ScansGoThroughATwoDimensionalCodeToNodeOutputs) {
   TopoAe net(topoae_options());
   const auto xyz = torch::randn({3, 2048, 3});
   const auto valid = torch::rand({3, 2048}) > 0.2;
-  const auto out = net->forward(xyz, valid);
-  EXPECT_EQ(out.xyz.sizes(), (std::vector<std::int64_t>{3, 2048, 3}));
-  EXPECT_EQ(out.return_logit.sizes(), (std::vector<std::int64_t>{3, 2048}));
-  EXPECT_EQ(out.code.sizes(), (std::vector<std::int64_t>{3, kTopoAeLatent}));
-  EXPECT_EQ(out.code_input.sizes(), (std::vector<std::int64_t>{3, 2048 * 3}));
-  EXPECT_FALSE(out.code_input.requires_grad());
+  const auto coded = net->forward_coded(xyz, valid);
+  EXPECT_EQ(coded.output.xyz.sizes(), (std::vector<std::int64_t>{3, 2048, 3}));
+  EXPECT_EQ(coded.output.return_logit.sizes(), (std::vector<std::int64_t>{3, 2048}));
+  EXPECT_EQ(coded.code.sizes(), (std::vector<std::int64_t>{3, kTopoAeLatent}));
+  EXPECT_EQ(coded.input.sizes(), (std::vector<std::int64_t>{3, 2048 * 3}));
+  EXPECT_FALSE(coded.input.requires_grad());
   EXPECT_EQ(
-      out.code_input.index({~valid.view({3, 2048, 1}).expand({3, 2048, 3}).reshape({3, -1})}).abs().max().item<float>(),
+      coded.input.index({~valid.view({3, 2048, 1}).expand({3, 2048, 3}).reshape({3, -1})}).abs().max().item<float>(),
       0.f);
+  EXPECT_TRUE(torch::equal(net->forward(xyz, valid).xyz, coded.output.xyz));
   auto residual = topoae_options();
   residual.residual = true;
   EXPECT_ERROR_MENTIONS(TopoAe{residual}, "--residual");
-  EXPECT_EQ(Generator(topoae_options()).forward(xyz, valid).code.size(1), kTopoAeLatent);
 }
 
 /// Inputs [B, D] that are 2-d points `code` [B, 2] placed isometrically in D dimensions.
@@ -75,21 +76,31 @@ TEST(TopoAe, TheSignatureLossHasTheGradientOfItsCentralDifferences) {
   }
 }
 
-TEST(TopoAe, TheLossAddsTheLatentTermWithItsWeight) {
+TEST(TopoAe, ItsLossIsTheReconstructionPlusTheWeightedLatentTerm) {
   torch::manual_seed(4);
-  TopoAe net(topoae_options());
+  Generator net(topoae_options());
   const auto xyz = torch::randn({4, 2048, 3});
   const auto valid = torch::ones({4, 2048}, torch::kBool);
-  const auto out = net->forward(xyz, valid);
   LossTarget target{xyz, valid, valid, {}, {}, {}};
   LossOptions options;
   options.topology = Topology::None;
-  options.lambda_latent = 0;
-  const auto without = glidr_loss(out, target, options);
   options.lambda_latent = 2.5;
-  const auto with = glidr_loss(out, target, options);
-  EXPECT_GT(with.topo_latent, 0);
-  EXPECT_NEAR(with.total.item<double>(), without.total.item<double>() + 2.5 * with.topo_latent, 1e-3);
+  auto& network = net.network();
+  const auto with = network.training_loss(xyz, target, options, 0);
+  // The oracle: the reconstruction of the plain GLiDR loss, and the signature loss of the code
+  // against the input as the encoder reads it, from the module itself.
+  const auto module = std::dynamic_pointer_cast<TopoAeImpl>(net.module());
+  ASSERT_TRUE(module);
+  const auto coded = module->forward_coded(xyz, valid);
+  const auto reconstruction = glidr_loss(coded.output, target, options);
+  const double latent = latent_signature_loss(coded.code, coded.input).item<double>();
+  EXPECT_GT(latent, 0);
+  EXPECT_NEAR(with.topo_latent, latent, 1e-6 * latent);
+  EXPECT_NEAR(with.total.item<double>(), reconstruction.total.item<double>() + 2.5 * latent, 1e-3);
+  options.lambda_latent = 0;
+  const auto without = network.training_loss(xyz, target, options, 0);
+  EXPECT_EQ(without.topo_latent, 0);
+  EXPECT_NEAR(without.total.item<double>(), reconstruction.total.item<double>(), 1e-4);
 }
 
 }  // namespace

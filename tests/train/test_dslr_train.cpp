@@ -22,9 +22,9 @@ TrainOptions dslr_config(const test::TempDir& dir) {
 }
 
 TEST(DslrTrain, DefaultStagesGiveASixthToTheDiscriminatorAndHalveTheRest) {
-  EXPECT_EQ(dslr_default_stages(6), (std::vector<int>{2, 1, 3}));
-  EXPECT_EQ(dslr_default_stages(3), (std::vector<int>{1, 1, 1}));
-  EXPECT_EQ(dslr_default_stages(12), (std::vector<int>{5, 2, 5}));
+  EXPECT_EQ(model::dslr_stage_epochs(6), (std::vector<int>{2, 1, 3}));
+  EXPECT_EQ(model::dslr_stage_epochs(3), (std::vector<int>{1, 1, 1}));
+  EXPECT_EQ(model::dslr_stage_epochs(12), (std::vector<int>{5, 2, 5}));
   TrainOptions c;
   c.stage_epochs = {2, 1, 3};
   EXPECT_EQ(c.stage_of(0), 1);
@@ -127,7 +127,7 @@ TEST(DslrTrain, RefusesStagesThatDoNotFitTheRun) {
   config.stage_epochs = {1, 1, 1};
   EXPECT_ERROR_MENTIONS(train(config, false), "1,1,1", "do not sum to --epochs 4");
   config.stage_epochs = {1, 1};
-  EXPECT_ERROR_MENTIONS(train(config, false), "three stages");
+  EXPECT_ERROR_MENTIONS(train(config, false), "--arch dslr needs the epochs of its 3 stages");
   config.stage_epochs = {1, 1, 2};
   config.loss.topology = model::Topology::Paper;
   EXPECT_ERROR_MENTIONS(train(config, false), "no topology terms");
@@ -141,7 +141,7 @@ TEST(DslrTrain, RefusesStagesThatDoNotFitTheRun) {
   train(config, false);
   TrainOptions shorter = config;
   shorter.epochs = 2;  // resuming to fewer epochs than stages 1 and 2 need
-  EXPECT_ERROR_MENTIONS(train(shorter, true), "leaves DSLR's stage 3 no epoch");
+  EXPECT_ERROR_MENTIONS(train(shorter, true), "leaves --arch dslr's stage 3 no epoch");
 }
 
 }  // namespace

@@ -1,0 +1,149 @@
+// The one interface of every network (model/network.hpp): each registered architecture is built
+// by its name, runs a scan, trains through the interface alone (its stages, its optimisers, a
+// critic where it has one) and comes back from its checkpoint; the rules it declares hold for
+// what it does.
+#include <torch/torch.h>
+
+#include <numeric>
+
+#include "core/error.hpp"
+#include "model/checkpoint.hpp"
+#include "model/network.hpp"
+#include "test_util.hpp"
+
+namespace glidr::model {
+namespace {
+
+NetOptions options_of(const Architecture& a) {
+  NetOptions o;
+  o.arch = a.name;
+  o.widths = {16, 32, 32, 64};
+  o.decoder = {32, 16};
+  o.k = 8;
+  return o;  // 16 x 128 nodes: every architecture's image
+}
+
+struct Scans {
+  torch::Tensor input;
+  LossTarget target;
+};
+
+Scans random_scans(std::int64_t B, const NetOptions& o) {
+  const std::int64_t N = std::int64_t(o.height) * o.width;
+  Scans s;
+  s.target.xyz = 0.3 * torch::randn({B, N, 3});
+  s.input = s.target.xyz + 0.05 * torch::randn({B, N, 3});
+  s.target.static_valid = torch::rand({B, N}) > 0.2;
+  s.target.input_valid = torch::rand({B, N}) > 0.1;
+  s.target.both_valid = s.target.static_valid & s.target.input_valid;
+  return s;
+}
+
+double sum_of(const std::vector<torch::Tensor>& tensors) {
+  double sum = 0;
+  for (const auto& t : tensors) sum += t.sum().item<double>();
+  return sum;
+}
+
+TEST(Network, TheRegistryNamesEveryArchitectureAndRefusesOthers) {
+  EXPECT_EQ(architecture_names(), "glidr, cnn, dslr, moves, topoae");
+  for (const auto& a : architectures()) EXPECT_EQ(&architecture(a.name), &a);
+  EXPECT_ERROR_MENTIONS(architecture("transformer"), "unknown architecture 'transformer'",
+                        "glidr, cnn, dslr, moves, topoae");
+}
+
+TEST(Network, EveryArchitectureRunsAScanAndTrainsThroughTheInterfaceAlone) {
+  for (const auto& a : architectures()) {
+    SCOPED_TRACE(a.name);
+    torch::manual_seed(1);
+    const NetOptions o = options_of(a);
+    Generator net(o);
+    EXPECT_EQ(net.options().arch, a.name);
+    auto& network = net.network();
+    const auto s = random_scans(4, o);
+    net.module()->train();
+    const auto out = net.forward(s.input, s.target.input_valid);
+    EXPECT_EQ(out.xyz.sizes(), (std::vector<std::int64_t>{4, 2048, 3}));
+    EXPECT_EQ(out.return_logit.sizes(), (std::vector<std::int64_t>{4, 2048}));
+
+    // Every stage: its optimisers are the run's where the architecture follows the run, its
+    // release's otherwise; a step on its loss moves what its optimiser holds.
+    const AdamSettings run{0.0123, 0};
+    for (int stage = a.stages == 1 ? 0 : 1; stage <= (a.stages == 1 ? 0 : a.stages); ++stage) {
+      SCOPED_TRACE(stage);
+      network.begin_stage(stage);
+      auto optimisers = network.optimisers(stage, run);
+      ASSERT_TRUE(optimisers.network);
+      const double lr = static_cast<torch::optim::AdamOptions&>(optimisers.network->param_groups()[0].options()).lr();
+      EXPECT_EQ(lr == run.lr, !a.own_adam);
+      EXPECT_EQ(optimisers.scheduled, !a.own_adam);
+      if (optimisers.critic) {
+        const auto critic = network.critic_loss(s.input, s.target);
+        ASSERT_TRUE(std::isfinite(critic.total.item<double>()));
+        optimisers.critic->zero_grad();
+        critic.total.backward();
+        optimisers.critic->step();
+      } else {
+        EXPECT_ERROR_MENTIONS(network.critic_loss(s.input, s.target), "has no critic");
+      }
+      const auto terms = network.training_loss(s.input, s.target, LossOptions{Topology::None}, stage);
+      ASSERT_TRUE(std::isfinite(terms.total.item<double>()));
+      EXPECT_GT(terms.l1, 0);
+      std::vector<torch::Tensor> held;
+      for (const auto& group : optimisers.network->param_groups())
+        for (const auto& p : group.params()) held.push_back(p);
+      const double before = sum_of(held);
+      optimisers.network->zero_grad();
+      terms.total.backward();
+      optimisers.network->step();
+      EXPECT_NE(sum_of(held), before);
+    }
+    EXPECT_ANY_THROW(network.begin_stage(a.stages == 1 ? 1 : a.stages + 1));
+
+    // The validation terms are the loss's own: finite, and the L1 of forward's output.
+    torch::NoGradGuard no_grad;
+    net.module()->eval();
+    const auto t = network.loss_tensors(s.input, s.target, LossOptions{Topology::None});
+    const auto plain = model::loss_tensors(net.forward(s.input, s.target.input_valid), s.target, {Topology::None});
+    EXPECT_NEAR(t.l1.item<double>(), plain.l1.item<double>(), 1e-4 * plain.l1.item<double>());
+    EXPECT_EQ(t.topo_latent.defined(), a.latent_term);
+  }
+}
+
+TEST(Network, EveryArchitectureComesBackFromItsCheckpoint) {
+  test::TempDir dir;
+  for (const auto& a : architectures()) {
+    SCOPED_TRACE(a.name);
+    torch::manual_seed(2);
+    Generator net(options_of(a));
+    net.network().begin_stage(a.stages == 1 ? 0 : a.stages);
+    CheckpointMeta meta;
+    meta.config = {{"net", to_json(net.options())}};
+    const auto path = dir / (std::string(a.name) + ".pt");
+    save_checkpoint(path, net, nullptr, meta);
+    auto loaded = load_generator(path);
+    EXPECT_EQ(loaded.options().arch, a.name);
+    const auto s = random_scans(2, net.options());
+    torch::NoGradGuard no_grad;
+    net.module()->eval();
+    EXPECT_TRUE(torch::equal(net.forward(s.input, s.target.input_valid).xyz,
+                             loaded.forward(s.input, s.target.input_valid).xyz));
+  }
+}
+
+TEST(Network, AnArchitectureInStagesSplitsEveryRunIntoThemAndTheOthersHaveNone) {
+  for (const auto& a : architectures()) {
+    SCOPED_TRACE(a.name);
+    EXPECT_EQ(a.stages > 1, a.stage_epochs != nullptr);
+    if (!a.stage_epochs) continue;
+    for (int epochs : {3, 6, 7, 20}) {
+      const auto split = a.stage_epochs(epochs);
+      EXPECT_EQ(int(split.size()), a.stages);
+      EXPECT_EQ(std::accumulate(split.begin(), split.end(), 0), epochs);
+      for (int e : split) EXPECT_GE(e, 1);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace glidr::model
