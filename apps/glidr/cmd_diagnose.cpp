@@ -1,5 +1,5 @@
-// glidr diagnose: BatchNorm norms, embedding ranks and validation L1 before and after BatchNorm
-// recalibration, of a trained checkpoint.
+// glidr diagnose: BatchNorm norms, embedding ranks, validation L1 before and after BatchNorm
+// recalibration, and whether the outputs follow their scans, of a trained checkpoint.
 #include <iostream>
 
 #include "commands.hpp"
@@ -10,7 +10,8 @@ namespace glidr::cli {
 void register_diagnose(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "diagnose",
-      "Diagnostics of a trained model: BatchNorm norms, embedding ranks, val L1 before/after BN recalibration");
+      "Diagnostics of a trained model: BatchNorm norms, embedding ranks, val L1 before/after BN recalibration, "
+      "output spread across scans against the targets' (a collapse), the mean scan's and the identity's L1");
   auto options = std::make_shared<train::DiagnoseOptions>();
   auto json = std::make_shared<bool>(false);
   cmd->add_option("--model", options->checkpoint, "Checkpoint")->required();
@@ -36,6 +37,14 @@ void register_diagnose(CLI::App& app) {
     std::printf(
         "val L1 %.4g (saved statistics), %.4g (recalibrated over %lld training frames), %lld validation frames\n",
         d.val_l1, d.val_l1_calibrated, (long long)d.calibration_frames, (long long)d.val_frames);
+    const auto& o = d.outputs;
+    std::printf(
+        "outputs vary %.3g m from scan to scan (targets %.3g m); val L1 against the mean scan's %.4g and the "
+        "identity's %.4g\n",
+        o.output_spread, o.target_spread, o.mean_scan_l1, o.identity_l1);
+    if (o.false_returns >= 0)
+      std::printf("return head: %.1f %% of the nodes without a static return called one, %.1f %% with one missed\n",
+                  100 * o.false_returns, 100 * o.missed_returns);
     for (const auto& b : d.batchnorm)
       std::printf("%-12s %4d channels  |gamma| %.4g  |beta| %.4g\n", b.layer.c_str(), b.channels, b.scale_norm,
                   b.shift_norm);

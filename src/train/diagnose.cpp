@@ -44,7 +44,68 @@ std::vector<BatchNormStats> batchnorm_stats(model::Generator& net) {
   return stats;
 }
 
+/// The mean over `data`'s batches of the L1 (as the loss counts it) of the outputs `xyz_of(batch)`.
+template <typename Outputs>
+double mean_l1(const PairTensors& data, const TrainOptions& config, Outputs xyz_of) {
+  model::LossOptions l1_only;
+  l1_only.topology = model::Topology::None;
+  l1_only.lambda_return = 0;
+  double sum = 0;
+  int batches = 0;
+  for (std::int64_t start = 0; start < data.frames(); start += config.batch, ++batches) {
+    const Batch b =
+        make_batch(data, torch::arange(start, std::min(data.frames(), start + config.batch)), config.net.scale);
+    model::NetOutput out;
+    out.xyz = xyz_of(b);
+    sum += model::loss_tensors(out, b.target, l1_only).l1.item<double>();
+  }
+  return batches ? sum / batches : 0.0;
+}
+
+OutputStats output_stats(model::Generator& net, const PairTensors& val_set, const PairTensors& train_set,
+                         const TrainOptions& config) {
+  torch::NoGradGuard no_grad;
+  net.module()->eval();
+  std::vector<torch::Tensor> xyz, logits;
+  for (std::int64_t start = 0; start < val_set.frames(); start += config.batch) {
+    const Batch b =
+        make_batch(val_set, torch::arange(start, std::min(val_set.frames(), start + config.batch)), config.net.scale);
+    const auto out = net.forward(b.input, b.target.input_valid);
+    xyz.push_back(out.xyz);
+    if (out.return_logit.defined()) logits.push_back(out.return_logit);
+  }
+  OutputStats s;
+  if (xyz.empty()) return s;
+  const auto both = val_set.both_valid.to(torch::kBool);
+  s.output_spread = config.net.scale * node_spread(torch::cat(xyz), both);
+  s.target_spread = node_spread(val_set.static_xyz, both);  // the pair files are in metres
+  // The best constant scan for L1 is each node's median; its mean is the one a collapse to the
+  // training set's average gives.
+  const auto w = train_set.static_valid.to(torch::kFloat32).unsqueeze(-1);
+  const auto mean_scan = ((train_set.static_xyz * w).sum(0) / w.sum(0).clamp_min(1)) / config.net.scale;  // [N, 3]
+  s.mean_scan_l1 = mean_l1(val_set, config, [&](const Batch& b) { return mean_scan.expand_as(b.target.xyz); });
+  s.identity_l1 = mean_l1(val_set, config, [](const Batch& b) { return b.input; });
+  if (!logits.empty()) {
+    const auto called = torch::cat(logits) >= 0, input = val_set.input_valid.to(torch::kBool);
+    const auto no_return = input & ~both;
+    s.false_returns = (called & no_return).sum().item<double>() / std::max(1.0, no_return.sum().item<double>());
+    s.missed_returns = (~called & both).sum().item<double>() / std::max(1.0, both.sum().item<double>());
+  }
+  return s;
+}
+
 }  // namespace
+
+double node_spread(const torch::Tensor& xyz, const torch::Tensor& valid) {
+  const auto w = valid.to(torch::kDouble).unsqueeze(-1);  // [B, N, 1]
+  const auto x = xyz.to(torch::kDouble);
+  const auto count = w.sum(0).clamp_min(1);  // [N, 1]
+  const auto mean = (x * w).sum(0) / count;
+  const auto variance = ((x - mean) * w).pow(2).sum(0).sum(1) / count.squeeze(1);  // [N]
+  const auto kept = valid.sum(0) >= 2;
+  if (!kept.any().item<bool>()) return 0.0;
+  return variance.index({kept}).sqrt().mean().item<double>();
+}
 
 double effective_rank(const std::vector<float>& features, std::int64_t rows, std::int64_t channels) {
   if (std::int64_t(features.size()) != rows * channels) throw Error("effective_rank: the matrix size does not match");
@@ -86,6 +147,7 @@ Diagnosis diagnose(const DiagnoseOptions& options) {
   d.val_l1 = saved.means().l1;
   const PairTensors train_set =
       load_pairs(split_dir(config.data, "train"), config.net.height, config.net.width, config.max_train_frames);
+  d.outputs = output_stats(net, val_set, train_set, config);
   d.calibration_frames = std::min(options.calibration_frames, train_set.frames());  // calibrate() takes no more
   calibrate(net, train_set, options.calibration_frames, config);
   const LossSums calibrated = evaluate(net, val_set, config);
@@ -104,9 +166,17 @@ nlohmann::json to_json(const Diagnosis& d) {
                           {"nodes", e.nodes},
                           {"effective_rank", e.effective_rank},
                           {"rms_spread", e.rms_spread}});
-  return {{"batchnorm", layers},        {"embeddings", embeddings},
-          {"val_l1", d.val_l1},         {"val_l1_calibrated", d.val_l1_calibrated},
-          {"val_frames", d.val_frames}, {"calibration_frames", d.calibration_frames}};
+  const auto& o = d.outputs;
+  const nlohmann::json outputs = {{"output_spread", o.output_spread}, {"target_spread", o.target_spread},
+                                  {"mean_scan_l1", o.mean_scan_l1},   {"identity_l1", o.identity_l1},
+                                  {"false_returns", o.false_returns}, {"missed_returns", o.missed_returns}};
+  return {{"batchnorm", layers},
+          {"embeddings", embeddings},
+          {"outputs", outputs},
+          {"val_l1", d.val_l1},
+          {"val_l1_calibrated", d.val_l1_calibrated},
+          {"val_frames", d.val_frames},
+          {"calibration_frames", d.calibration_frames}};
 }
 
 }  // namespace glidr::train

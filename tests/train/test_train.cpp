@@ -2,6 +2,7 @@
 // identical results, and bad runs.
 #include <torch/torch.h>
 
+#include <array>
 #include <limits>
 
 #include "data/npy.hpp"
@@ -170,6 +171,46 @@ TEST(Train, DiagnoseReportsTheTrainingFramesItRecalibratedOver) {
   EXPECT_LT(all.calibration_frames, 1000000);
   EXPECT_EQ(all.val_l1, two.val_l1);                        // the saved statistics: the same model
   EXPECT_NE(all.val_l1_calibrated, two.val_l1_calibrated);  // other frames, other statistics
+  // What the outputs do: a spread of each, the two reference L1s, the return head's two rates.
+  const auto& o = two.outputs;
+  EXPECT_GT(o.target_spread, 0);
+  EXPECT_GT(o.output_spread, 0);
+  EXPECT_GT(o.identity_l1, 0);
+  EXPECT_GT(o.mean_scan_l1, o.identity_l1);  // a dynamic scan is closer to its static twin than the mean
+  for (double rate : {o.false_returns, o.missed_returns}) {
+    EXPECT_GE(rate, 0);
+    EXPECT_LE(rate, 1);
+  }
+}
+
+TEST(Train, NodeSpreadIsEachNodesRmsDistanceFromItsMeanOverTheScansWithAReturn) {
+  torch::manual_seed(9);
+  const std::int64_t B = 5, N = 40;
+  const auto xyz = torch::randn({B, N, 3}) * 3 + 1;
+  auto valid = torch::rand({B, N}) > 0.4;
+  valid.index_put_({torch::indexing::Slice(), 0}, false);   // a node no scan has: left out
+  valid.index_put_({torch::indexing::Slice(1), 1}, false);  // a node one scan has: left out
+  double sum = 0;
+  int nodes = 0;
+  for (std::int64_t n = 0; n < N; ++n) {  // the oracle: loops over each node's scans
+    std::vector<std::array<double, 3>> points;
+    for (std::int64_t b = 0; b < B; ++b)
+      if (valid[b][n].item<bool>())
+        points.push_back({xyz[b][n][0].item<double>(), xyz[b][n][1].item<double>(), xyz[b][n][2].item<double>()});
+    if (points.size() < 2) continue;
+    std::array<double, 3> mean{};
+    for (const auto& p : points)
+      for (int c = 0; c < 3; ++c) mean[c] += p[c] / double(points.size());
+    double squared = 0;
+    for (const auto& p : points)
+      for (int c = 0; c < 3; ++c) squared += (p[c] - mean[c]) * (p[c] - mean[c]) / double(points.size());
+    sum += std::sqrt(squared);
+    ++nodes;
+  }
+  ASSERT_GT(nodes, 10);
+  EXPECT_NEAR(node_spread(xyz, valid), sum / nodes, 1e-5);
+  EXPECT_EQ(node_spread(xyz[0].unsqueeze(0).expand({B, N, 3}), valid), 0.0);  // the same scan every time
+  EXPECT_EQ(node_spread(xyz, torch::zeros({B, N}, torch::kBool)), 0.0);
 }
 
 TEST(Train, TheBestCheckpointIsChosenOnValidationL1Alone) {
