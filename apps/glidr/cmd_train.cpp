@@ -58,6 +58,10 @@ void register_train(CLI::App& app) {
   cmd->add_option("--scale", config->net.scale, "Metres per normalised unit")->capture_default_str();
   auto* residual =
       cmd->add_flag("--residual", config->net.residual, "Predict offsets from the input (not in the paper)");
+  cmd->add_option("--coordinates", config->net.coordinates,
+                  "How the network writes a point: xyz, or polar (its horizontal range and height, its azimuth its "
+                  "column's, as DSLR's release writes a range image; not with --residual)")
+      ->check(CLI::IsMember({"xyz", "polar"}));
   auto* topo = cmd->add_option("--topo", flags->topo,
                                "Topology loss: paper, authors-code, matched or none (default: the recipe's)");
   cmd->add_flag("--no-topo", flags->no_topo, "L1 only: the 'Graph' ablation (--topo none)");
@@ -135,6 +139,7 @@ void register_train(CLI::App& app) {
                                                               {"--k", "/net/k"},
                                                               {"--scale", "/net/scale"},
                                                               {"--residual", "/net/residual"},
+                                                              {"--coordinates", "/net/coordinates"},
                                                               {"--lambda-out", "/loss/lambda_out"},
                                                               {"--lambda-128", "/loss/lambda_128"},
                                                               {"--lambda-512", "/loss/lambda_512"},
@@ -187,6 +192,10 @@ void register_train(CLI::App& app) {
       c.net.residual = false;
       c.loss.topology = model::Topology::None;
     }
+    if (c.net.coordinates == "polar" && c.net.residual)
+      throw CLI::ValidationError("--coordinates",
+                                 "polar writes points, not offsets from the input: not with " +
+                                     std::string(residual->count() ? "--residual" : "the recipe's residual offsets"));
     if (architecture->own_adam) {  // the released code's optimisers
       for (const auto* o : {lr, weight_decay, min_lr})
         if (o->count())

@@ -117,9 +117,9 @@ void load_state(torch::serialize::InputArchive& archive, const CheckpointMeta& m
 }  // namespace
 
 nlohmann::json to_json(const NetOptions& o) {
-  return {{"arch", o.arch},     {"widths", o.widths},     {"decoder", o.decoder},
-          {"k", o.k},           {"residual", o.residual}, {"return_head", o.return_head},
-          {"height", o.height}, {"width", o.width},       {"scale", o.scale}};
+  return {{"arch", o.arch},         {"widths", o.widths},           {"decoder", o.decoder}, {"k", o.k},
+          {"residual", o.residual}, {"return_head", o.return_head}, {"height", o.height},   {"width", o.width},
+          {"scale", o.scale},       {"coordinates", o.coordinates}};
 }
 
 long long bounded_int(const nlohmann::json& j, const char* key, long long lo, long long hi) {
@@ -160,6 +160,8 @@ NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem:
     o.width = int(bounded_int(j, "width", 1, 8192));
     if (o.height * o.width > (1 << 20)) throw Error("height x width is more than 2^20 nodes");
     o.scale = float(bounded_number(j, "scale", 1e-3, 1e6));
+    o.coordinates = j.value("coordinates", "xyz");  // checkpoints before polar outputs wrote x, y, z
+    if (o.coordinates != "xyz" && o.coordinates != "polar") throw Error("coordinates must be xyz or polar");
   } catch (const std::exception& e) {
     fail(source, std::string("bad network options (") + e.what() + ")");
   }

@@ -18,10 +18,14 @@
 // (1 x 4) to a 160-d code; the decoder mirrors it with transposed convolutions, BatchNorm and
 // ReLU. Differences from the code, for our data: each layer halves the image's height and width
 // until they reach 1 and 4 (the code's kernels are tuned to its 40 x 256 crop), 4 x 4 kernels
-// throughout; the decoder writes x, y, z (and the return logit), not the code's (depth, height)
-// with a fixed azimuth per column, which at our 128 columns (2.8 deg each) would misplace a point
-// at 20 m by up to 0.5 m; no tanh (our coordinates are not bounded to [-1, 1]); empty pixels are
-// zeros (the code fills them by max-pooling before training). The discriminator is the code's:
+// throughout; the decoder writes x, y, z (and the return logit) by default, or with
+// NetOptions::coordinates "polar" the code's (depth, height) with its column's azimuth, plus an
+// offset within the column that the code does not have (at our 128 columns, 2.8 deg each, a fixed
+// azimuth would misplace a point at 20 m by up to 0.5 m); no tanh (our coordinates are not bounded
+// to [-1, 1]); empty pixels are zeros (the code fills them by max-pooling before training).
+// `glidr diagnose` showed the x, y, z decoder collapsing to near the mean training scan (its
+// validation L1 221.4 against the mean scan's 222.7 and the identity's 97.4, its outputs moving
+// 1.7 m from scan to scan where the targets move 5.9 m; experiments/baselines/diagnosis/). The discriminator is the code's:
 // Linear 320-160-80-40-20-1 with sigmoids between, the last sigmoid folded into the loss's
 // BCE-with-logits.
 #include <torch/torch.h>

@@ -19,6 +19,9 @@ struct NetOptions {
   bool return_head = true;
   int height = 16, width = 128;  // the input range image (N = height * width nodes)
   float scale = 50.f;            // metres per unit of the normalised coordinates
+  /// How the network writes a node's point: "xyz", or "polar" as DSLR's release writes a range
+  /// image: the point's horizontal range and height, its azimuth its column's (split_node_outputs).
+  std::string coordinates = "xyz";
 };
 
 /// A network's outputs, in normalised units (metres / scale).
@@ -34,7 +37,11 @@ struct NetOutput {
 int output_channels(const NetOptions& options);
 
 /// Node outputs y [B, N, 3 or 4] into out.xyz (plus `xyz` [B, N, 3] when options.residual) and
-/// out.return_logit.
+/// out.return_logit. With polar coordinates, y's first three channels are the horizontal range d,
+/// the height z and an azimuth offset a, and the point is d (cos phi, sin phi) at height z, phi
+/// the centre of its column's azimuth (node p's column p % width, phi = pi (1 - 2 (column + 1/2)
+/// / width): data/projection.hpp's column_fraction inverted) plus pi / width tanh(a), within the
+/// column.
 void split_node_outputs(const torch::Tensor& y, const torch::Tensor& xyz, const NetOptions& options, NetOutput& out);
 
 /// The range-image networks' input: xyz [B, N, 3] (zero where `valid` [B, N] is false) as an

@@ -59,8 +59,7 @@ TopoAeImpl::Coded TopoAeImpl::forward_coded(const torch::Tensor& xyz, const torc
   const auto input = (xyz * valid.unsqueeze(-1).to(xyz.dtype())).reshape({B, 3 * N});
   out.code = encoder_->forward(input);
   const auto y = decoder_->forward(out.code).view({B, N, -1});  // [B, N, 3 or 4], node-major
-  out.output.xyz = y.slice(2, 0, 3);
-  if (options.return_head) out.output.return_logit = y.select(2, 3);
+  split_node_outputs(y, xyz, options, out.output);
   out.input = input.detach();
   return out;
 }

@@ -151,6 +151,8 @@ TrainOptions run_options(TrainOptions config, bool resume, const model::Collecti
                 " is the global batch and must divide by the world size " + std::to_string(world));
   }
   config.world_size = world;
+  if (config.net.coordinates == "polar" && config.net.residual)
+    throw Error("train: --coordinates polar writes points, not offsets from the input: it takes no --residual");
   check_architecture_rules(config, world, resume);
   return config;
 }

@@ -1,9 +1,10 @@
 // The one interface of every network (model/network.hpp): each registered architecture is built
 // by its name, runs a scan, trains through the interface alone (its stages, its optimisers, a
 // critic where it has one) and comes back from its checkpoint; the rules it declares hold for
-// what it does.
+// what it does; polar outputs land in their own columns.
 #include <torch/torch.h>
 
+#include <cmath>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -13,6 +14,8 @@
 
 namespace glidr::model {
 namespace {
+
+constexpr double kTestPi = 3.14159265358979323846;
 
 NetOptions options_of(const Architecture& a) {
   NetOptions o;
@@ -143,6 +146,50 @@ TEST(Network, AnArchitectureInStagesSplitsEveryRunIntoThemAndTheOthersHaveNone) 
       for (int e : split) EXPECT_GE(e, 1);
     }
   }
+}
+
+TEST(NetIo, PolarOutputsPutEachPointInItsOwnColumnAtItsRangeAndHeight) {
+  torch::manual_seed(6);
+  NetOptions o;
+  o.coordinates = "polar";
+  o.height = 4;
+  o.width = 32;
+  const std::int64_t N = o.height * o.width;
+  const auto y = torch::cat(
+      {torch::rand({2, N, 1}) * 3 + 0.1, torch::randn({2, N, 1}), torch::randn({2, N, 1}), torch::randn({2, N, 1})}, 2);
+  NetOutput out;
+  split_node_outputs(y, torch::Tensor(), o, out);
+  ASSERT_EQ(out.xyz.sizes(), (std::vector<std::int64_t>{2, N, 3}));
+  EXPECT_TRUE(torch::equal(out.return_logit, y.select(2, 3)));
+  for (std::int64_t b = 0; b < 2; ++b) {
+    for (std::int64_t p = 0; p < N; ++p) {
+      const double x = out.xyz[b][p][0].item<double>(), yy = out.xyz[b][p][1].item<double>();
+      // The projection's own column (data/projection.cpp): u = W / 2 - atan2(y, x) W / (2 pi).
+      const double u = 0.5 * o.width - std::atan2(yy, x) * o.width / (2 * kTestPi);
+      EXPECT_EQ(std::int64_t(std::floor(u)), p % o.width) << p;
+      EXPECT_NEAR(std::hypot(x, yy), y[b][p][0].item<double>(), 1e-5);
+      EXPECT_EQ(out.xyz[b][p][2].item<float>(), y[b][p][1].item<float>());
+    }
+  }
+  // No offset: the column's centre.
+  auto centred = y.clone();
+  centred.select(2, 2).zero_();
+  split_node_outputs(centred, torch::Tensor(), o, out);
+  const double u = 0.5 * o.width - std::atan2(out.xyz[0][5][1].item<double>(), out.xyz[0][5][0].item<double>()) *
+                                       o.width / (2 * kTestPi);
+  EXPECT_NEAR(u, 5.5, 1e-4);
+}
+
+TEST(NetIo, PolarCoordinatesTravelInTheOptions) {
+  NetOptions o;
+  o.coordinates = "polar";
+  EXPECT_EQ(net_options_from_json(to_json(o), "polar.pt").coordinates, "polar");
+  auto old = to_json(NetOptions{});
+  old.erase("coordinates");
+  EXPECT_EQ(net_options_from_json(old, "old.pt").coordinates, "xyz");
+  auto bad = to_json(o);
+  bad["coordinates"] = "spherical";
+  EXPECT_ERROR_MENTIONS(net_options_from_json(bad, "bad.pt"), "bad.pt", "coordinates must be xyz or polar");
 }
 
 }  // namespace
