@@ -55,11 +55,9 @@ void dcgan_init(torch::nn::Module& module) {
   }
 }
 
-class DslrNetwork : public Network {
+class DslrNetwork : public ModuleNetwork<Dslr> {
  public:
-  explicit DslrNetwork(const NetOptions& options) : Network(options), net_(options) {}
-  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
-  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
+  using ModuleNetwork::ModuleNetwork;
   void begin_stage(int stage) override { net_->begin_stage(stage); }
   StageOptimisers optimisers(int stage, const AdamSettings& /*run*/) override {
     struct Settings {
@@ -79,9 +77,6 @@ class DslrNetwork : public Network {
                           int stage) override {
     return dslr_loss(net_, input, target, stage, loss);
   }
-
- private:
-  Dslr net_;
 };
 
 }  // namespace

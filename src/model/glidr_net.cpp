@@ -37,17 +37,6 @@ void add_node_block(torch::nn::Sequential& seq, int in, int out) {
   seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
 }
 
-/// GlidrNet behind the Network interface: the default loss, optimisers and single stage.
-class GlidrNetwork : public Network {
- public:
-  explicit GlidrNetwork(const NetOptions& options) : Network(options), net_(options) {}
-  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
-  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
-
- private:
-  GlidrNet net_;
-};
-
 }  // namespace
 
 GlidrNetImpl::GlidrNetImpl(const NetOptions& o) : options(o) {
@@ -123,7 +112,7 @@ Architecture glidr_architecture() {
   Architecture a;
   a.name = "glidr";
   a.make = [](const NetOptions& options) -> std::unique_ptr<Network> {
-    return std::make_unique<GlidrNetwork>(options);
+    return std::make_unique<ModuleNetwork<GlidrNet>>(options);
   };
   return a;
 }

@@ -89,11 +89,9 @@ std::unique_ptr<torch::optim::Adam> moves_adam(const std::vector<torch::Tensor>&
   return std::make_unique<torch::optim::Adam>(parameters, torch::optim::AdamOptions(1e-4).betas({0.5, 0.999}));
 }
 
-class MovesNetwork : public Network {
+class MovesNetwork : public ModuleNetwork<Moves> {
  public:
-  explicit MovesNetwork(const NetOptions& options) : Network(options), net_(options) {}
-  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
-  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
+  using ModuleNetwork::ModuleNetwork;
   StageOptimisers optimisers(int /*stage*/, const AdamSettings& /*run*/) override {
     StageOptimisers out;
     out.network = moves_adam(net_->generator_parameters());
@@ -108,9 +106,6 @@ class MovesNetwork : public Network {
   LossTerms critic_loss(const torch::Tensor& input, const LossTarget& target) override {
     return moves_discriminator_loss(net_, input, target);
   }
-
- private:
-  Moves net_;
 };
 
 }  // namespace

@@ -68,6 +68,19 @@ class Network {
   NetOptions options_;
 };
 
+/// A Network over a module holder (TORCH_MODULE) whose module's forward(xyz, valid) gives the
+/// outputs: the defaults but for what a subclass overrides.
+template <typename Holder>
+class ModuleNetwork : public Network {
+ public:
+  explicit ModuleNetwork(const NetOptions& options) : Network(options), net_(options) {}
+  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
+  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
+
+ protected:
+  Holder net_;
+};
+
 /// A registered architecture: its name, how to build it, and the training rules the trainer and
 /// the command line check before a run.
 struct Architecture {

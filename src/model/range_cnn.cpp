@@ -24,16 +24,6 @@ void add_deconv_block(torch::nn::Sequential& seq, int in, int out, std::vector<s
   seq->push_back(torch::nn::LeakyReLU(torch::nn::LeakyReLUOptions().negative_slope(0.2)));
 }
 
-class RangeCnnNetwork : public Network {
- public:
-  explicit RangeCnnNetwork(const NetOptions& options) : Network(options), net_(options) {}
-  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
-  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
-
- private:
-  RangeCnn net_;
-};
-
 }  // namespace
 
 RangeCnnImpl::RangeCnnImpl(const NetOptions& o) : options(o) {
@@ -62,7 +52,7 @@ Architecture range_cnn_architecture() {
   Architecture a;
   a.name = "cnn";
   a.make = [](const NetOptions& options) -> std::unique_ptr<Network> {
-    return std::make_unique<RangeCnnNetwork>(options);
+    return std::make_unique<ModuleNetwork<RangeCnn>>(options);
   };
   return a;
 }

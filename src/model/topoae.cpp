@@ -66,20 +66,15 @@ TopoAeImpl::Coded TopoAeImpl::forward_coded(const torch::Tensor& xyz, const torc
 
 namespace {
 
-class TopoAeNetwork : public Network {
+class TopoAeNetwork : public ModuleNetwork<TopoAe> {
  public:
-  explicit TopoAeNetwork(const NetOptions& options) : Network(options), net_(options) {}
-  NetOutput forward(const torch::Tensor& xyz, const torch::Tensor& valid) override { return net_->forward(xyz, valid); }
-  std::shared_ptr<torch::nn::Module> module() const override { return net_.ptr(); }
+  using ModuleNetwork::ModuleNetwork;
   LossTensors loss_tensors(const torch::Tensor& input, const LossTarget& target, const LossOptions& loss) override {
     const auto coded = net_->forward_coded(input, target.input_valid);
     auto t = model::loss_tensors(coded.output, target, loss);
     if (loss.lambda_latent > 0) t.topo_latent = latent_signature_loss(coded.code, coded.input);
     return t;
   }
-
- private:
-  TopoAe net_;
 };
 
 }  // namespace
