@@ -74,6 +74,9 @@ void register_train(CLI::App& app) {
   cmd->add_option("--lambda-latent", config->loss.lambda_latent,
                   "--arch topoae: weight of the signature loss between inputs and codes")
       ->capture_default_str();
+  cmd->add_option("--adversarial-scale", config->loss.adversarial_scale,
+                  "--arch dslr, moves: the adversarial terms' weight times the network's own (DSLR 10, MOVES 1)")
+      ->capture_default_str();
   cmd->add_option("--lambda-auto", config->lambda_auto,
                   "Set each topology weight to F x |grad L1| / |grad term| at initialisation (the lambdas then only "
                   "switch terms on or off)");
@@ -145,6 +148,7 @@ void register_train(CLI::App& app) {
                                                               {"--lambda-512", "/loss/lambda_512"},
                                                               {"--lambda-return", "/loss/lambda_return"},
                                                               {"--lambda-latent", "/loss/lambda_latent"},
+                                                              {"--adversarial-scale", "/loss/adversarial_scale"},
                                                               {"--lambda-auto", "/lambda_auto"},
                                                               {"--bn-calibration", "/bn_calibration"},
                                                               {"--static-clutter", "/static_clutter"},

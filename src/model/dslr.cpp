@@ -242,7 +242,7 @@ LossTerms dslr_loss(Dslr& net, const torch::Tensor& input, const LossTarget& tar
   }
   LossTerms terms = weighted_terms(rec, reconstruction);
   if (adversarial.defined()) {
-    terms.total = terms.total + options.lambda_adv * adversarial;
+    terms.total = terms.total + loss.adversarial_scale * options.lambda_adv * adversarial;
     terms.adversarial = adversarial.item<double>();
   }
   return terms;

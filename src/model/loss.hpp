@@ -51,6 +51,9 @@ struct LossOptions {
   double lambda_out = 1.0, lambda_128 = 1.0, lambda_512 = 1.0;
   double lambda_return = 1.0;  // the return head's BCE, when the network has one
   double lambda_latent = 1.0;  // TopoAE's signature loss between inputs and codes (model/topoae.hpp)
+  /// The adversarial terms' weight, times each network's own (DSLR's 10, MOVES' 1): 1/128 gives
+  /// DSLR's stage 3 the weight of its release, which divides a mean BCE by its batch of 128.
+  double adversarial_scale = 1.0;
   LossNorm norm = LossNorm::Scan;
 };
 

@@ -77,7 +77,7 @@ LossTerms moves_generator_loss(Moves& net, const torch::Tensor& input, const Los
   const auto adversarial = (probability(net, c.dynamic_code, c.other_static) - 1).pow(2).mean();
   const auto contrastive = cosine_triplet_loss(c.static_code, c.other_static, c.dynamic_code, options.margin);
   LossTerms terms = weighted_terms(rec, reconstruction);
-  terms.total = terms.total + adversarial + options.lambda_contrastive * contrastive;
+  terms.total = terms.total + loss.adversarial_scale * adversarial + options.lambda_contrastive * contrastive;
   terms.adversarial = adversarial.item<double>();
   terms.contrastive = contrastive.item<double>();
   return terms;

@@ -99,6 +99,7 @@ json TrainOptions::to_json() const {
             {"lambda_512", loss.lambda_512},
             {"lambda_return", loss.lambda_return},
             {"lambda_latent", loss.lambda_latent},
+            {"adversarial_scale", loss.adversarial_scale},
             {"norm", model::loss_norm_name(loss.norm)}}}};
 }
 
@@ -150,6 +151,7 @@ TrainOptions TrainOptions::from_json(const json& j, const std::filesystem::path&
     c.loss.lambda_512 = bounded_number(l, "lambda_512", 0, 1e6);
     c.loss.lambda_return = l.contains("lambda_return") ? bounded_number(l, "lambda_return", 0, 1e6) : 1.0;
     c.loss.lambda_latent = l.contains("lambda_latent") ? bounded_number(l, "lambda_latent", 0, 1e6) : 1.0;
+    c.loss.adversarial_scale = l.contains("adversarial_scale") ? bounded_number(l, "adversarial_scale", 0, 1e6) : 1.0;
     c.loss.norm = model::parse_loss_norm(l.at("norm").get<std::string>());
     if (!j.contains("net")) throw Error("no network options");
   } catch (const std::exception& e) {

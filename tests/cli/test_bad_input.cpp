@@ -356,6 +356,8 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"polar outputs with offsets", "train --data IN/empty-dir --out OUT/run --coordinates polar --residual", 2,
        "--coordinates"},
       {"unknown coordinates", "train --data IN/empty-dir --out OUT/run --coordinates spherical", 2, "--coordinates"},
+      {"a negative adversarial scale", "train --data IN/empty-dir --out OUT/run --arch dslr --adversarial-scale -1", 2,
+       "--adversarial-scale"},
       {"stage epochs without DSLR", "train --data IN/empty-dir --out OUT/run --stage-epochs 1,1,1", 2,
        "--stage-epochs"},
       {"two stage epochs", "train --data IN/empty-dir --out OUT/run --arch dslr --stage-epochs 1,1", 2,

@@ -211,5 +211,25 @@ TEST(Dslr, DiscriminatorStepsLowerItsLossAndEncoderStepsFoolIt) {
   EXPECT_LT(g_after, g_before - 0.05) << "the dynamic encoder's BCE against 'static'";
 }
 
+TEST(Dslr, TheAdversarialScaleWeighsTheAdversarialTermAlone) {
+  const auto o = dslr_options();
+  const auto s = random_scans(4, o);
+  Dslr net(o);
+  torch::NoGradGuard no_grad;
+  for (int stage : {2, 3}) {
+    net->begin_stage(stage);
+    net->eval();  // the same statistics for every evaluation
+    LossOptions loss;
+    loss.adversarial_scale = 0;
+    const auto none = dslr_loss(net, s.input, s.target, stage, loss);
+    loss.adversarial_scale = 0.25;
+    const auto quarter = dslr_loss(net, s.input, s.target, stage, loss);
+    EXPECT_EQ(quarter.adversarial, none.adversarial) << stage;
+    EXPECT_EQ(quarter.l1, none.l1) << stage;
+    EXPECT_NEAR(quarter.total.item<double>() - none.total.item<double>(), 0.25 * 10.0 * none.adversarial, 1e-3)
+        << stage;  // DSLR's own weight, 10, times the scale
+  }
+}
+
 }  // namespace
 }  // namespace glidr::model

@@ -87,6 +87,16 @@ TEST(Moves, ADiscriminatorStepLowersItsLossAndLeavesTheEncoderAlone) {
   EXPECT_GT(g.contrastive, 0);
   EXPECT_GT(g.adversarial, 0);
   for (const auto& p : net->generator_parameters()) EXPECT_TRUE(p.grad().defined());
+  // The adversarial scale weighs the generator's adversarial term alone (MOVES' own weight is 1).
+  torch::NoGradGuard no_grad;
+  net->eval();
+  LossOptions scaled;
+  scaled.adversarial_scale = 0;
+  const auto none = moves_generator_loss(net, input, target, scaled);
+  scaled.adversarial_scale = 3;
+  const auto three = moves_generator_loss(net, input, target, scaled);
+  EXPECT_EQ(three.adversarial, none.adversarial);
+  EXPECT_NEAR(three.total.item<double>() - none.total.item<double>(), 3 * none.adversarial, 1e-4);
 }
 
 }  // namespace
