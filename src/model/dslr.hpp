@@ -25,7 +25,10 @@
 // to [-1, 1]); empty pixels are zeros (the code fills them by max-pooling before training).
 // `glidr diagnose` showed the x, y, z decoder collapsing to near the mean training scan (its
 // validation L1 221.4 against the mean scan's 222.7 and the identity's 97.4, its outputs moving
-// 1.7 m from scan to scan where the targets move 5.9 m; experiments/baselines/diagnosis/). The discriminator is the
+// 1.7 m from scan to scan where the targets move 5.9 m), and the return head (ours, not the
+// code's) undoing stage 3: it learns "a return everywhere" from stages 1 and 2, whose scans
+// reconstruct themselves, and its cross-entropy against the static target then drives E_d
+// (experiments/baselines/diagnosis/: train DSLR with --coordinates polar --no-return-head). The discriminator is the
 // code's: Linear 320-160-80-40-20-1 with sigmoids between, the last sigmoid folded into the loss's BCE-with-logits.
 #include <torch/torch.h>
 

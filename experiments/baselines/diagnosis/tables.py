@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Issue 39's diagnosis table from the committed runs: every RUN/ folder here holds a run's
+config.json, losses.csv and diag.json (glidr diagnose --json of its best.pt, or last.pt for the
+runs as committed before). Prints markdown: per run the validation L1 at the end of each stage, the
+diagnosis of its checkpoint, and the reference rows (the identity and the mean training scan);
+then the test-split metrics of eval/*.json.
+
+    python3 experiments/baselines/diagnosis/tables.py > experiments/baselines/diagnosis/TABLES.md
+"""
+import csv
+import json
+import pathlib
+
+here = pathlib.Path(__file__).resolve().parent
+
+
+def stage_ends(config, rows):
+    """The validation L1 at the last epoch of each training stage (one stage: the last epoch)."""
+    ends, total = [], 0
+    for epochs in config.get("stage_epochs") or [len(rows)]:
+        total += epochs
+        ends.append(float(rows[min(total, len(rows)) - 1]["val_l1"]))
+    return ends
+
+
+def main():
+    runs = sorted(p for p in here.iterdir() if (p / "diag.json").is_file())
+    print("# Issue 39: why the baselines collapse (diagnosis)\n")
+    print("Rebuilt by `tables.py` from the run folders here. 1,200 training frames of `town-main`")
+    print("(the shipped GLiDR's town: `glidr simulate --preset town --seed 1`), 150 validation frames,")
+    print("batch 8, seed 0. L1: validation L1 per scan (normalised units, as `losses.csv`). Spread: how")
+    print("far a node's output moves from scan to scan (m; `train::node_spread`), against the targets'.")
+    print("False returns: the share of input nodes with no static return that the return head calls one.\n")
+    print("| run | arch | coordinates | epochs (stages) | val L1 at each stage's end | best val L1 | output spread / target spread (m) | false returns | mean-scan L1 | identity L1 |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for run in runs:
+        config = json.loads((run / "config.json").read_text())
+        rows = list(csv.DictReader((run / "losses.csv").open()))
+        diag = json.loads((run / "diag.json").read_text())
+        o = diag["outputs"]
+        stages = config.get("stage_epochs") or []
+        epochs = f"{config['epochs']}" + (f" ({','.join(map(str, stages))})" if stages else "")
+        ends = " / ".join(f"{v:.1f}" for v in stage_ends(config, rows))
+        best = min(float(r["val_l1"]) for r in rows)
+        false = "-" if o["false_returns"] < 0 else f"{o['false_returns']:.2f}"
+        print(f"| {run.name} | {config['net']['arch']} | {config['net'].get('coordinates', 'xyz')} | {epochs} | "
+              f"{ends} | {best:.1f} | {o['output_spread']:.2f} / {o['target_spread']:.2f} | {false} | "
+              f"{o['mean_scan_l1']:.1f} | {o['identity_l1']:.1f} |")
+
+
+def eval_table():
+    """Test-split metrics of the same checkpoints (eval/*.json, `glidr eval --per-scan`): CD, EMD,
+    RMSE and mask IoU, and CD as a multiple of the shipped GLiDR's with a paired bootstrap over the
+    300 test scans (2,000 resamples, seed 0; one training seed: the interval covers the scans, not
+    the training)."""
+    import random
+    methods = {}
+    for f in sorted((here / "eval").glob("*.json")):
+        for name, m in json.loads(f.read_text())["sparse"]["methods"].items():
+            methods.setdefault(name, m)
+    glidr = [s["cd"] for s in methods["glidr"]["per_scan"]]
+    rng = random.Random(0)
+    n = len(glidr)
+    draws = [[rng.randrange(n) for _ in range(n)] for _ in range(2000)]
+    print("\n## On the test split (300 frames of town-main's sequence 09)\n")
+    print("| method | CD | x GLiDR's CD [95 % paired bootstrap] | EMD | RMSE | mask IoU |")
+    print("|---|---|---|---|---|---|")
+    order = ["identity", "glidr"] + sorted(k for k in methods if k not in ("identity", "glidr"))
+    for name in order:
+        m = methods[name]
+        cd = [s["cd"] for s in m["per_scan"]]
+        ratios = sorted(sum(cd[i] for i in d) / sum(glidr[i] for i in d) for d in draws)
+        ratio = sum(cd) / sum(glidr)
+        iou = m.get("mask_iou", 0)
+        print(f"| {name} | {m['cd']:.0f} | {ratio:.2f} [{ratios[49]:.2f}, {ratios[1949]:.2f}] | {m['emd']:.0f} | "
+              f"{m['rmse']:.2f} | {iou:.3f} |")
+
+
+if __name__ == "__main__":
+    main()
+    eval_table()
