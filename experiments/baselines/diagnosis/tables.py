@@ -26,13 +26,13 @@ def stage_ends(config, rows):
 def main():
     runs = sorted(p for p in here.iterdir() if (p / "diag.json").is_file())
     print("# Issue 39: why the baselines collapse (diagnosis)\n")
-    print("Rebuilt by `tables.py` from the run folders here. 1,200 training frames of `town-main`")
+    print("Rebuilt by `tables.py` from the run folders here. Training frames of `town-main`")
     print("(the shipped GLiDR's town: `glidr simulate --preset town --seed 1`), 150 validation frames,")
     print("batch 8, seed 0. L1: validation L1 per scan (normalised units, as `losses.csv`). Spread: how")
     print("far a node's output moves from scan to scan (m; `train::node_spread`), against the targets'.")
     print("False returns: the share of input nodes with no static return that the return head calls one.\n")
-    print("| run | arch | coordinates | epochs (stages) | val L1 at each stage's end | best val L1 | output spread / target spread (m) | false returns | mean-scan L1 | identity L1 |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| run | arch | coordinates | frames | epochs (stages) | val L1 at each stage's end | lowest val L1 (best.pt: the last stage's) | output spread / target spread (m) | false returns | mean-scan L1 | identity L1 |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for run in runs:
         config = json.loads((run / "config.json").read_text())
         rows = list(csv.DictReader((run / "losses.csv").open()))
@@ -43,7 +43,8 @@ def main():
         ends = " / ".join(f"{v:.1f}" for v in stage_ends(config, rows))
         best = min(float(r["val_l1"]) for r in rows)
         false = "-" if o["false_returns"] < 0 else f"{o['false_returns']:.2f}"
-        print(f"| {run.name} | {config['net']['arch']} | {config['net'].get('coordinates', 'xyz')} | {epochs} | "
+        frames = config.get("max_train_frames", 3200)  # the shipped GLiDR's note: 3,200
+        print(f"| {run.name} | {config['net']['arch']} | {config['net'].get('coordinates', 'xyz')} | {frames} | {epochs} | "
               f"{ends} | {best:.1f} | {o['output_spread']:.2f} / {o['target_spread']:.2f} | {false} | "
               f"{o['mean_scan_l1']:.1f} | {o['identity_l1']:.1f} |")
 
