@@ -183,11 +183,11 @@ void register_train(CLI::App& app) {
         if (message.find(key + " must be") != std::string::npos) throw CLI::ValidationError(flag, message);
       throw CLI::ValidationError(message);
     }
-    const model::Architecture* architecture = &model::architecture(c.net.arch);  // known: the recipe's check
+    const model::Architecture& architecture = model::architecture(c.net.arch);  // known: the recipe's check
     const std::string arch = "--arch " + c.net.arch;
     // The autoencoder baselines reconstruct a scan from its code: no offsets, no GLiDR topology
     // terms (a recipe's are dropped; the flags are refused).
-    if (architecture->decodes_a_code) {
+    if (architecture.decodes_a_code) {
       if (topo->count() && flags->topo != "none")
         throw CLI::ValidationError("--topo", arch + " has no GLiDR topology terms");
       if (residual->count())
@@ -200,17 +200,17 @@ void register_train(CLI::App& app) {
       throw CLI::ValidationError("--coordinates",
                                  "polar writes points, not offsets from the input: not with " +
                                      std::string(residual->count() ? "--residual" : "the recipe's residual offsets"));
-    if (architecture->own_adam) {  // the released code's optimisers
+    if (architecture.own_adam) {  // the released code's optimisers
       for (const auto* o : {lr, weight_decay, min_lr})
         if (o->count())
           throw CLI::ValidationError(o->get_name(),
                                      "does not apply to " + arch + " (it uses the released code's Adam settings)");
     }
-    if (architecture->stages > 1) {  // its stages
-      if (stage_epochs->count() && int(c.stage_epochs.size()) != architecture->stages)
-        throw CLI::ValidationError("--stage-epochs", arch + " trains in " + std::to_string(architecture->stages) +
+    if (architecture.stages > 1) {  // its stages
+      if (stage_epochs->count() && int(c.stage_epochs.size()) != architecture.stages)
+        throw CLI::ValidationError("--stage-epochs", arch + " trains in " + std::to_string(architecture.stages) +
                                                          " stages: give the epochs of each");
-      if (c.stage_epochs.empty() && !flags->resume) c.stage_epochs = architecture->stage_epochs(c.epochs);
+      if (c.stage_epochs.empty() && !flags->resume) c.stage_epochs = architecture.stage_epochs(c.epochs);
     } else if (stage_epochs->count()) {
       throw CLI::ValidationError("--stage-epochs", "is for an architecture in stages, not " + arch);
     }
@@ -221,7 +221,7 @@ void register_train(CLI::App& app) {
     c.threads = config->threads;
     const bool any_topology = (c.loss.topology != model::Topology::None &&
                                (c.loss.lambda_out > 0 || c.loss.lambda_128 > 0 || c.loss.lambda_512 > 0)) ||
-                              (architecture->latent_term && c.loss.lambda_latent > 0);
+                              (architecture.latent_term && c.loss.lambda_latent > 0);
     if (c.lambda_auto > 0 && !any_topology)
       throw CLI::ValidationError("--lambda-auto", "needs a topology term (--topo, a lambda > 0)");
     if (c.epochs < 1 && !flags->resume) throw CLI::ValidationError("--epochs", "must be positive");

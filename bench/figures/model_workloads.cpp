@@ -17,7 +17,6 @@
 #include "data/projection.hpp"
 #include "metrics/emd.hpp"
 #include "model/checkpoint.hpp"
-#include "model/dslr.hpp"
 #include "model/threads.hpp"
 #include "topo/persistence_h0.hpp"
 
@@ -128,25 +127,22 @@ Workload dslr_train_workload(int scans) {
   model::LossTarget target{input.repeat({scans, 1, 1}), valid.repeat({scans, 1}), valid.repeat({scans, 1}), {}, {},
                            valid.repeat({scans, 1})};
   const auto dynamic = target.xyz + 0.01 * torch::randn_like(target.xyz);
-  // One network in each stage, with that stage's optimiser as the trainer builds it.
+  // One network in each stage, with that stage's optimiser as the trainer builds it (model::Network).
   struct Step {
-    model::Dslr net;
+    model::Generator net;
     std::shared_ptr<torch::optim::Adam> adam;
     int stage;
   };
   std::vector<Step> steps;
-  for (auto [stage, lr] : {std::pair{2, 6e-4}, {3, 1e-3}}) {
-    model::Dslr net(options);
-    net->begin_stage(stage);
-    steps.push_back({net,
-                     std::make_shared<torch::optim::Adam>(net->stage_parameters(stage),
-                                                          torch::optim::AdamOptions(lr).betas({0.1, 0.999})),
-                     stage});
+  for (int stage : {2, 3}) {
+    model::Generator net(options);
+    net.network().begin_stage(stage);
+    steps.push_back({net, std::shared_ptr<torch::optim::Adam>(net.network().optimisers(stage, {}).network), stage});
   }
   Workload w{[steps, dynamic, target]() mutable {
                for (auto& step : steps) {
-                 step.net->train();
-                 const auto terms = model::dslr_loss(step.net, dynamic, target, step.stage, model::LossOptions{});
+                 step.net.module()->train();
+                 const auto terms = step.net.network().training_loss(dynamic, target, model::LossOptions{}, step.stage);
                  step.adam->zero_grad();
                  terms.total.backward();
                  step.adam->step();

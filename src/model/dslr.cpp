@@ -256,7 +256,7 @@ std::vector<int> dslr_stage_epochs(int epochs) {
 Architecture dslr_architecture() {
   Architecture a;
   a.name = "dslr";
-  a.make = [](const NetOptions& options) -> std::unique_ptr<Network> { return std::make_unique<DslrNetwork>(options); };
+  a.make = make_network<DslrNetwork>;
   a.decodes_a_code = true;
   a.own_adam = true;
   a.stages = 3;

@@ -111,9 +111,7 @@ NetOutput GlidrNetImpl::forward_all_nodes(const torch::Tensor& xyz, const torch:
 Architecture glidr_architecture() {
   Architecture a;
   a.name = "glidr";
-  a.make = [](const NetOptions& options) -> std::unique_ptr<Network> {
-    return std::make_unique<ModuleNetwork<GlidrNet>>(options);
-  };
+  a.make = make_network<ModuleNetwork<GlidrNet>>;
   return a;
 }
 

@@ -113,9 +113,7 @@ class MovesNetwork : public ModuleNetwork<Moves> {
 Architecture moves_architecture() {
   Architecture a;
   a.name = "moves";
-  a.make = [](const NetOptions& options) -> std::unique_ptr<Network> {
-    return std::make_unique<MovesNetwork>(options);
-  };
+  a.make = make_network<MovesNetwork>;
   a.decodes_a_code = true;
   a.own_adam = true;
   return a;

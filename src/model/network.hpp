@@ -81,6 +81,12 @@ class ModuleNetwork : public Network {
   Holder net_;
 };
 
+/// An Architecture's `make` for a Network class built from the options alone.
+template <typename N>
+std::unique_ptr<Network> make_network(const NetOptions& options) {
+  return std::make_unique<N>(options);
+}
+
 /// A registered architecture: its name, how to build it, and the training rules the trainer and
 /// the command line check before a run.
 struct Architecture {

@@ -51,9 +51,7 @@ NetOutput RangeCnnImpl::forward(const torch::Tensor& xyz, const torch::Tensor& v
 Architecture range_cnn_architecture() {
   Architecture a;
   a.name = "cnn";
-  a.make = [](const NetOptions& options) -> std::unique_ptr<Network> {
-    return std::make_unique<ModuleNetwork<RangeCnn>>(options);
-  };
+  a.make = make_network<ModuleNetwork<RangeCnn>>;
   return a;
 }
 

@@ -82,9 +82,7 @@ class TopoAeNetwork : public ModuleNetwork<TopoAe> {
 Architecture topoae_architecture() {
   Architecture a;
   a.name = "topoae";
-  a.make = [](const NetOptions& options) -> std::unique_ptr<Network> {
-    return std::make_unique<TopoAeNetwork>(options);
-  };
+  a.make = make_network<TopoAeNetwork>;
   a.decodes_a_code = true;
   a.latent_term = true;
   return a;

@@ -44,28 +44,23 @@ std::vector<BatchNormStats> batchnorm_stats(model::Generator& net) {
   return stats;
 }
 
-/// The mean over `data`'s batches of the L1 (as the loss counts it) of the outputs `xyz_of(batch)`.
-template <typename Outputs>
-double mean_l1(const PairTensors& data, const TrainOptions& config, Outputs xyz_of) {
-  model::LossOptions l1_only;
-  l1_only.topology = model::Topology::None;
-  l1_only.lambda_return = 0;
-  double sum = 0;
-  int batches = 0;
-  for (std::int64_t start = 0; start < data.frames(); start += config.batch, ++batches) {
-    const Batch b =
-        make_batch(data, torch::arange(start, std::min(data.frames(), start + config.batch)), config.net.scale);
-    model::NetOutput out;
-    out.xyz = xyz_of(b);
-    sum += model::loss_tensors(out, b.target, l1_only).l1.item<double>();
-  }
-  return batches ? sum / batches : 0.0;
-}
-
 OutputStats output_stats(model::Generator& net, const PairTensors& val_set, const PairTensors& train_set,
                          const TrainOptions& config) {
   torch::NoGradGuard no_grad;
   net.module()->eval();
+  // The references' L1 as the loss counts it (a mean over the batches, as evaluate's): the identity
+  // and the mean training scan, each node's mean static point over the training frames.
+  model::LossOptions l1_only;
+  l1_only.topology = model::Topology::None;
+  l1_only.lambda_return = 0;
+  const auto w = train_set.static_valid.to(torch::kFloat32).unsqueeze(-1);
+  const auto mean_scan = ((train_set.static_xyz * w).sum(0) / w.sum(0).clamp_min(1)) / config.net.scale;  // [N, 3]
+  auto l1_of = [&](const torch::Tensor& xyz, const model::LossTarget& target) {
+    model::NetOutput out;
+    out.xyz = xyz;
+    return model::loss_tensors(out, target, l1_only).l1.item<double>();
+  };
+  OutputStats s;
   std::vector<torch::Tensor> xyz, logits;
   for (std::int64_t start = 0; start < val_set.frames(); start += config.batch) {
     const Batch b =
@@ -73,18 +68,15 @@ OutputStats output_stats(model::Generator& net, const PairTensors& val_set, cons
     const auto out = net.forward(b.input, b.target.input_valid);
     xyz.push_back(out.xyz);
     if (out.return_logit.defined()) logits.push_back(out.return_logit);
+    s.identity_l1 += l1_of(b.input, b.target);
+    s.mean_scan_l1 += l1_of(mean_scan.expand_as(b.target.xyz), b.target);
   }
-  OutputStats s;
   if (xyz.empty()) return s;
+  s.identity_l1 /= double(xyz.size());
+  s.mean_scan_l1 /= double(xyz.size());
   const auto both = val_set.both_valid.to(torch::kBool);
   s.output_spread = config.net.scale * node_spread(torch::cat(xyz), both);
   s.target_spread = node_spread(val_set.static_xyz, both);  // the pair files are in metres
-  // The best constant scan for L1 is each node's median; its mean is the one a collapse to the
-  // training set's average gives.
-  const auto w = train_set.static_valid.to(torch::kFloat32).unsqueeze(-1);
-  const auto mean_scan = ((train_set.static_xyz * w).sum(0) / w.sum(0).clamp_min(1)) / config.net.scale;  // [N, 3]
-  s.mean_scan_l1 = mean_l1(val_set, config, [&](const Batch& b) { return mean_scan.expand_as(b.target.xyz); });
-  s.identity_l1 = mean_l1(val_set, config, [](const Batch& b) { return b.input; });
   if (!logits.empty()) {
     const auto called = torch::cat(logits) >= 0, input = val_set.input_valid.to(torch::kBool);
     const auto no_return = input & ~both;

@@ -4,7 +4,7 @@
 // rank), and its validation L1 with the running statistics it was saved with and after they are
 // recomputed over training frames (a lag of the momentum average behind the weights shows as a
 // difference); and whether its outputs follow their scans at all: how much they vary from scan to
-// scan against the targets, its L1 against the best constant scan's and the identity's, and what
+// scan against the targets, its L1 against the mean training scan's and the identity's, and what
 // its return head calls (a network that gives every scan nearly the same output has collapsed).
 #include <torch/torch.h>
 #include <nlohmann/json.hpp>
@@ -45,7 +45,7 @@ struct OutputStats {
   /// node_spread of the outputs and of the targets over the nodes with a return in input and
   /// target (metres); their ratio is 0 for a network that gives every scan the same output.
   double output_spread = 0, target_spread = 0;
-  double mean_scan_l1 = 0;  // validation L1 of the best constant scan: each node's mean training target
+  double mean_scan_l1 = 0;  // validation L1 of the mean training scan (each node's mean static point), to every frame
   double identity_l1 = 0;   // validation L1 of returning the input
   /// With a return head (else -1): the share of the input nodes where the static target has no
   /// return that it calls a return, and of those where it has one that it calls empty.

@@ -192,6 +192,7 @@ struct Run {
   model::Generator net;
   int stage = 0;  // the network's training stage (0 for a network of one)
   model::StageOptimisers optimisers;
+  std::vector<torch::Tensor> parameters;  // the network's, once it has its weights: the ranks sum their gradients
   std::mt19937_64 rng;
   model::CheckpointMeta meta;
   TrainResult result;
@@ -281,7 +282,7 @@ LossMeans step(Run& run, const Batch& batch) {
   terms.total.backward();
   if (run.group->distributed()) {
     const auto reduce_start = std::chrono::steady_clock::now();
-    run.group->sum_gradients(run.net.module()->parameters());
+    run.group->sum_gradients(run.parameters);
     run.allreduce_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - reduce_start).count();
     ++run.steps;
   }
@@ -408,6 +409,7 @@ TrainResult train(TrainOptions given, bool resume, const std::shared_ptr<const m
   Run run(config, group, load_data(config));
   run.meta = meta;
   start(run, resume);
+  run.parameters = run.net.module()->parameters();
   if (group->distributed()) run.net.set_collective(group);
   run.meta.config = run.config.to_json();
   if (run.lead()) {
