@@ -7,6 +7,10 @@
 #   experiments/baselines/run.sh            (one process of 2 threads at a time)
 #   BEAMS=64 TRAIN=3200 EPOCHS=8 experiments/baselines/run.sh   (the dense 64 x 128 setting, issue 20:
 #                                            the recipe of models/glidr-dense-town, on its data)
+#   DATA=/work/data/town-main TRAIN=3200 ROWS="dslr-polar moves-polar" experiments/baselines/run.sh
+#                                           (issue 39: DSLR and MOVES as the diagnosis found them
+#                                            to work, at the shipped GLiDR's 46 minutes: their
+#                                            own epochs, below, on its data and frames)
 #
 # Environment: GLIDR (the binary; pin a copy, named by its commit), DATA (the town data set;
 # default /work/data/town, /work/data/town-main with BEAMS=64: the dense model's town), RUNS
@@ -34,7 +38,7 @@ case "$BEAMS" in
 esac
 
 kitti="$root/../shared/data/kitti-00-sample/sequences/00"
-common=(--data "$DATA" --epochs "$EPOCHS" --max-train "$TRAIN" --max-val 150 --batch 8 --beams "$BEAMS" --threads "$THREADS")
+common=(--data "$DATA" --max-train "$TRAIN" --max-val 150 --batch 8 --beams "$BEAMS" --threads "$THREADS")
 # ROW: flags. The CNN predicts offsets as the Graph rows do; DSLR decodes its 160-d code (no
 # offsets), in its three stages (2, 1 and 3 epochs: trainer.hpp's default split), MOVES the same
 # code in one adversarial stage; TopoAE its 2-d
@@ -44,26 +48,40 @@ declare -A rows=(
   [dslr]="--arch dslr"
   [moves]="--arch moves"
   [topoae]="--arch topoae --lambda-auto 1"
+  [dslr-polar]="--arch dslr --coordinates polar --no-return-head"
+  [moves-polar]="--arch moves --coordinates polar"
 )
+# Rows trained for their own number of epochs: the shipped GLiDR's wall-clock (46 minutes on 2
+# threads) at each one's speed on 3,200 frames (DSLR about 31 s an epoch, MOVES about 38 s;
+# experiments/baselines/diagnosis/). Their results land in ROW-TRAINxEPOCHS/.
+declare -A row_epochs=([dslr-polar]=90 [moves-polar]=72)
 read -r -a order <<<"${ROWS:-cnn dslr moves topoae}"
 read -r -a seeds <<<"${SEEDS:-0 1 2}"
 
 for seed in "${seeds[@]}"; do
   for row in "${order[@]}"; do
     [ -n "${rows[$row]+set}" ] || { echo "run.sh: unknown row '$row'" >&2; exit 2; }
-    run="$RUNS/$row$suffix-s$seed" keep="$here/results/$row$suffix/seed-$seed"
+    epochs="${row_epochs[$row]:-$EPOCHS}" name="$row$suffix"
+    [ -z "${row_epochs[$row]+set}" ] || name="$row-${TRAIN}x$epochs"
+    run="$RUNS/$name-s$seed" keep="$here/results/$name/seed-$seed"
     if [ ! -f "$keep/eval.json" ]; then
       mkdir -p "$RUNS" "$keep"
       resume=()
       [ -f "$run/last.pt" ] && resume=(--resume)
       # shellcheck disable=SC2086
-      nice -n 10 "$GLIDR" train "${common[@]}" ${rows[$row]} --seed "$seed" --out "$run" "${resume[@]}" \
+      nice -n 10 "$GLIDR" train "${common[@]}" --epochs "$epochs" ${rows[$row]} --seed "$seed" --out "$run" "${resume[@]}" \
         2>>"$run.log" >/dev/null
       cp "$run/config.json" "$run/losses.csv" "$keep/"
       basename "$GLIDR" >"$keep/binary.txt"
       nice -n 10 "$GLIDR" eval --data "$DATA" --split test --models "$row=$run/best.pt" --per-scan --threads "$THREADS" \
         --json "$keep/eval.json" 2>>"$run.log" >/dev/null
       echo "done $row seed $seed" >&2
+    fi
+    # Whether the outputs follow their scans (the diagnosis' figures) for the rows with their own
+    # epochs.
+    if [ -n "${row_epochs[$row]+set}" ] && [ ! -f "$keep/diag.json" ] && [ -f "$run/best.pt" ]; then
+      nice -n 10 "$GLIDR" diagnose --model "$run/best.pt" --json --threads "$THREADS" >"$keep/diag.json.part" 2>>"$run.log"
+      mv "$keep/diag.json.part" "$keep/diag.json"
     fi
     # The mask on the three labelled real KITTI frames (dense rows; the sparse ones are in the mask
     # section of docs/RESULTS.md): augment --json's mask figures and the false alarms by class.
