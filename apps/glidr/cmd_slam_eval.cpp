@@ -78,6 +78,10 @@ void register_slam_eval(CLI::App& app) {
                   "The guarded input: how much farther (m) the masked points' registration must travel to overrule "
                   "that of every input point")
       ->capture_default_str();
+  cmd->add_option("--guard-min-constraint", options->odometry.guard_min_constraint,
+                  "The guarded input: how much (0 to 1) the masked points must pin the motion between the two "
+                  "registrations for theirs to overrule (0: no such test)")
+      ->capture_default_str();
   cmd->add_option("--ground", flags->ground, "With --data: remove (every method's scans lose their ground) or keep")
       ->capture_default_str()
       ->check(CLI::IsMember({"remove", "keep"}))
@@ -92,11 +96,15 @@ void register_slam_eval(CLI::App& app) {
     try {
       options->odometry.validate();
     } catch (const Error& e) {
-      const bool guard = std::string(e.what()).find("guard_margin") != std::string::npos;
-      throw CLI::ValidationError(guard ? "--guard-margin" : "--kernel-scale-factor", e.what());
+      const std::string what = e.what();
+      const char* flag = what.find("guard_margin") != std::string::npos           ? "--guard-margin"
+                         : what.find("guard_min_constraint") != std::string::npos ? "--guard-min-constraint"
+                                                                                  : "--kernel-scale-factor";
+      throw CLI::ValidationError(flag, what);
     }
     kitti->odometry.kernel_scale_factor = options->odometry.kernel_scale_factor;
     kitti->odometry.guard_margin = options->odometry.guard_margin;
+    kitti->odometry.guard_min_constraint = options->odometry.guard_min_constraint;
     if (!flags->json.empty()) check_output_target(flags->json);
     options->remove_ground = flags->ground == "remove";
     std::vector<augment::SlamPoints> inputs;

@@ -24,6 +24,7 @@ void OdometryOptions::validate() const {
           "must be a finite number > 0");
   require(std::isfinite(guard_margin) && guard_margin >= 0.0, "guard_margin", "must be a finite number >= 0 (m)");
   require(std::isfinite(guard_max_gain) && guard_max_gain >= 0.0, "guard_max_gain", "must be a finite number >= 0 (m)");
+  require(guard_min_constraint >= 0.0 && guard_min_constraint <= 1.0, "guard_min_constraint", "must be in [0, 1]");
   require(registration.max_iterations >= 1, "registration.max_iterations", "must be at least 1");
   require(registration.convergence_criterion > 0.0, "registration.convergence_criterion", "must be positive");
 }
@@ -56,9 +57,7 @@ Eigen::Matrix4d OdometryPipeline::guess() const { return previous_pose() * T_pre
 
 RegistrationResult OdometryPipeline::align(const Points3d& source, const VoxelHashMap& map,
                                            const Eigen::Matrix4d& guess) const {
-  const double sigma = threshold_.sigma();
-  RegistrationResult icp =
-      align_points_to_map(source, map, guess, 3.0 * sigma, config_.kernel_scale_factor * sigma, config_.registration);
+  RegistrationResult icp = align_points_to_map(source, map, guess, max_distance(), kernel(), config_.registration);
   // Keep R exactly orthonormal over thousands of chained products.
   Eigen::Matrix4d& pose = icp.T_world_lidar;
   pose.topLeftCorner<3, 3>() = Eigen::Quaterniond(pose.topLeftCorner<3, 3>()).normalized().toRotationMatrix();
@@ -114,13 +113,20 @@ FrameResult OdometryPipeline::register_frame(const Points3d& frame, const Points
   // Taken only as far as a vehicle accelerates: a static registration that slides along an
   // unconstrained road travels farther every frame, and the guess would follow it away.
   const double guess_step = travelled(previous, from);
-  const bool overruled = !static_map_.empty() && !still.source.empty() &&
-                         motion_static - motion_all > config_.guard_margin &&
-                         motion_static <= guess_step + config_.guard_max_gain;
+  // Taken only where the static points themselves tell the two poses apart: along a road they
+  // leave unconstrained they fit as well at either.
+  const Eigen::Vector3d disagreement =
+      icp_static.T_world_lidar.topRightCorner<3, 1>() - icp.T_world_lidar.topRightCorner<3, 1>();
+  const double constraint =
+      constraint_along(still.source, static_map_, icp_static.T_world_lidar, disagreement, config_.voxel_size);
+  const bool overruled =
+      !static_map_.empty() && !still.source.empty() && motion_static - motion_all > config_.guard_margin &&
+      motion_static <= guess_step + config_.guard_max_gain && constraint >= config_.guard_min_constraint;
   const RegistrationResult& kept = overruled ? icp_static : icp;
   FrameResult result = frame_result(all.source, kept);
   result.motion_all_m = motion_all;
   result.motion_static_m = motion_static;
+  result.static_constraint = constraint;
   result.overruled = overruled;
   overruled_frames_ += overruled;
   map_.add_points(transform_points(overruled ? still.map_frame : all.map_frame, kept.T_world_lidar));

@@ -14,14 +14,17 @@
 // sensor holds the registration of all points back (towards no motion relative to it), and a
 // static world that leaves the motion unconstrained lets the registration fall short of it
 // (towards the guess, from rest: no motion); either way a registration errs short. So the first
-// is kept unless the static points' registration travels farther from the previous pose, by more
-// than `guard_margin` metres, and beyond the constant-velocity guess's step by no more than
-// `guard_max_gain` (5 m/s^2 at 10 Hz: a static registration that slides along a road it leaves
-// unconstrained would otherwise travel farther every frame, and the guess run away after it);
-// then that one is taken, and only the static points join the maps. Where the mask is wrong about
-// a parked car the registration stays the raw scan's; where the static points leave the motion
-// along the road unconstrained their registration can still slide farther every frame, and the
-// guard follows it away (an experiment: experiments/guarded).
+// is kept unless the static points' registration
+//   - travels farther from the previous pose, by more than `guard_margin` metres;
+//   - beyond the constant-velocity guess's step by no more than `guard_max_gain` (5 m/s^2 at
+//     10 Hz: as far as a vehicle accelerates);
+//   - and the static points pin the motion between the two: on average, their map neighbourhoods
+//     are thin along it (constraint_along at least `guard_min_constraint`). Static points that
+//     leave the motion along a road unconstrained (a road, facades along it) do not, and a
+//     registration that slid along the road farther every frame (the guard without this test ran
+//     away: experiments/guarded) is not taken.
+// Then that one is taken, and only the static points join the maps. Where the mask is wrong about
+// a parked car the registration stays the raw scan's.
 #include <Eigen/Core>
 #include <vector>
 
@@ -37,17 +40,18 @@ namespace glidr::odometry {
 /// returns of the ego car and its roof rack, and the innermost ground rings, dense but of little
 /// use to the registration; 0 keeps everything.
 struct OdometryOptions {
-  double max_range = 100.0;          // m
-  double min_range = 5.0;            // m
-  double voxel_size = 1.0;           // v, m: max_range / 100
-  int max_points_per_voxel = 20;     // N
-  double initial_threshold = 2.0;    // sigma before any motion was measured, m
-  double min_motion_th = 0.1;        // deviations up to this (m) do not update sigma
-  double kernel_scale_factor = 1.0;  // Geman-McClure k = factor * sigma (older KISS-ICP: 1/3)
-  bool deskew = false;               // constant-velocity motion compensation
-  double guard_margin = 0.05;        // guarded registration: how much farther (m) the static points' must travel
-  double guard_max_gain = 0.05;      // ... and at most this much (m) beyond the constant-velocity guess's step
-  RegistrationOptions registration;  // 500 iterations, |dx| < 1e-4
+  double max_range = 100.0;           // m
+  double min_range = 5.0;             // m
+  double voxel_size = 1.0;            // v, m: max_range / 100
+  int max_points_per_voxel = 20;      // N
+  double initial_threshold = 2.0;     // sigma before any motion was measured, m
+  double min_motion_th = 0.1;         // deviations up to this (m) do not update sigma
+  double kernel_scale_factor = 1.0;   // Geman-McClure k = factor * sigma (older KISS-ICP: 1/3)
+  bool deskew = false;                // constant-velocity motion compensation
+  double guard_margin = 0.05;         // guarded registration: how much farther (m) the static points' must travel
+  double guard_max_gain = 0.05;       // ... and at most this much (m) beyond the constant-velocity guess's step
+  double guard_min_constraint = 0.1;  // ... and its points pin the motion between the two at least this much
+  RegistrationOptions registration;   // 500 iterations, |dx| < 1e-4
 
   /// Throws Error naming the first field out of range.
   void validate() const;
@@ -63,6 +67,9 @@ struct FrameResult {
   // Guarded registration: how far (m) the registration of all points and that of the static
   // points travelled from the previous pose, and whether the static points' was taken.
   double motion_all_m = 0.0, motion_static_m = 0.0;
+  // How much the static points pin the motion from the registration of all points to theirs
+  // (constraint_along, 0 to 1; NaN where none has a neighbourhood in the static map).
+  double static_constraint = 0.0;
   bool overruled = false;
 };
 
@@ -103,7 +110,9 @@ class OdometryPipeline {
   FrameResult frame_result(const Points3d& source, const RegistrationResult& icp);
   /// Ends a frame registered at `pose` from `guess`: sigma updated, the pose and motion kept.
   void advance(const Eigen::Matrix4d& guess, const Eigen::Matrix4d& pose);
-  Eigen::Matrix4d guess() const;          // the constant-velocity guess
+  double max_distance() const { return 3.0 * threshold_.sigma(); }                    // correspondences, m
+  double kernel() const { return config_.kernel_scale_factor * threshold_.sigma(); }  // Geman-McClure's, m
+  Eigen::Matrix4d guess() const;                                                      // the constant-velocity guess
   Eigen::Matrix4d previous_pose() const;  // T_world_lidar of the last frame, the identity before any
 
   OdometryOptions config_;

@@ -3,6 +3,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <limits>
 
 #include "odometry/se3.hpp"
 
@@ -55,6 +57,43 @@ NormalEquations build_normal_equations(const std::vector<Eigen::Vector3d>& sourc
 }
 
 }  // namespace
+
+double constraint_along(const std::vector<Eigen::Vector3d>& source_lidar, const VoxelHashMap& map,
+                        const Eigen::Matrix4d& T_world_lidar, const Eigen::Vector3d& direction, double radius) {
+  struct Sum {
+    double constraint = 0.0, weight = 0.0;
+  };
+  const Eigen::Vector3d d = direction.normalized();
+  const Eigen::Matrix3d R = T_world_lidar.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = T_world_lidar.topRightCorner<3, 1>();
+  const Sum sum = tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<std::size_t>(0, source_lidar.size(), kGrain), Sum{},
+      [&](const tbb::blocked_range<std::size_t>& range, Sum partial) {
+        std::vector<Eigen::Vector3d> near;
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+          near.clear();
+          if (map.neighbours(R * source_lidar[i] + t, radius, near) < 5) continue;
+          Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+          for (const auto& q : near) mean += q;
+          mean /= static_cast<double>(near.size());
+          Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+          for (const auto& q : near) C.noalias() += (q - mean) * (q - mean).transpose();
+          const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(C);
+          const Eigen::Vector3d lambda = eigen.eigenvalues();  // ascending
+          if (!(lambda(2) > 0.0)) continue;
+          const double planarity = (lambda(1) - lambda(0)) / lambda(2), along = d.dot(eigen.eigenvectors().col(0));
+          partial.constraint += planarity * along * along;
+          partial.weight += planarity;
+        }
+        return partial;
+      },
+      [](Sum a, const Sum& b) {
+        a.constraint += b.constraint;
+        a.weight += b.weight;
+        return a;
+      });
+  return sum.weight > 0.0 ? sum.constraint / sum.weight : std::numeric_limits<double>::quiet_NaN();
+}
 
 RegistrationResult align_points_to_map(const std::vector<Eigen::Vector3d>& source_lidar, const VoxelHashMap& map,
                                        const Eigen::Matrix4d& initial_guess, double max_correspondence_distance,

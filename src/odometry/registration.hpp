@@ -37,4 +37,14 @@ RegistrationResult align_points_to_map(const std::vector<Eigen::Vector3d>& sourc
                                        const Eigen::Matrix4d& initial_guess, double max_correspondence_distance,
                                        double kernel_scale, const RegistrationOptions& options = {});
 
+/// How much `source_lidar` at `T_world_lidar` pins a translation along `direction` (world frame,
+/// any length): over its points with at least 5 map points within `radius`, the mean of
+/// (n . d)^2, n the normal of those map points (their covariance's least eigenvector) and d the
+/// unit direction, weighted by their planarity (lambda_2 - lambda_1) / lambda_3 (eigenvalues
+/// ascending: 1 on a plane, 0 on a line or a ball). A point on a surface across d counts 1
+/// (sliding along d moves it off the map), one on a surface along d 0. In [0, 1]; NaN where no
+/// point has a neighbourhood with a plane in it.
+double constraint_along(const std::vector<Eigen::Vector3d>& source_lidar, const VoxelHashMap& map,
+                        const Eigen::Matrix4d& T_world_lidar, const Eigen::Vector3d& direction, double radius);
+
 }  // namespace glidr::odometry

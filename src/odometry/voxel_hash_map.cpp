@@ -179,6 +179,29 @@ bool VoxelHashMap::nearest(const Eigen::Vector3d& query, Eigen::Vector3d& neares
   return true;
 }
 
+std::size_t VoxelHashMap::neighbours(const Eigen::Vector3d& query, double radius,
+                                     std::vector<Eigen::Vector3d>& out) const {
+  const Voxel c = voxel_of(query, inverse_voxel_size_);
+  const Eigen::Vector3f q = query.cast<float>();
+  const float radius_sq = static_cast<float>(radius * radius);
+  std::size_t found = 0;
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        const std::uint32_t b = table_.find({c.x + dx, c.y + dy, c.z + dz});
+        if (b == VoxelTable::kNone) continue;
+        const Eigen::Vector3f* pts = block(b);
+        for (int i = 0, n = counts_[b]; i < n; ++i) {
+          if ((pts[i] - q).squaredNorm() > radius_sq) continue;
+          out.push_back(pts[i].cast<double>());
+          ++found;
+        }
+      }
+    }
+  }
+  return found;
+}
+
 std::vector<Eigen::Vector3d> VoxelHashMap::point_cloud() const {
   std::vector<Eigen::Vector3d> cloud;
   cloud.reserve(points());

@@ -74,6 +74,10 @@ class VoxelHashMap {
   /// false when those voxels are empty. Safe to call from many threads at once.
   bool nearest(const Eigen::Vector3d& query, Eigen::Vector3d& nearest, double& distance_sq) const;
 
+  /// The map points within `radius` (at most the voxel size) of `query`, appended to `out`; how
+  /// many. Safe to call from many threads at once.
+  std::size_t neighbours(const Eigen::Vector3d& query, double radius, std::vector<Eigen::Vector3d>& out) const;
+
   std::vector<Eigen::Vector3d> point_cloud() const;
   std::size_t voxels() const { return keys_.size(); }
   std::size_t points() const;

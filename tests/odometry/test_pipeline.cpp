@@ -170,9 +170,56 @@ TEST(Pipeline, GuardedByTheMaskItTracksTheHallThroughTrafficThatMovesWithIt) {
   EXPECT_GT(share, 0.2);
   EXPECT_GT(ate_plain, 1.0);  // the traffic holds the raw registration back
   EXPECT_LT(ate_masked, 0.7 * ate_plain);
-  // The masked points' registration where it travels farther, as far as the car accelerates.
+  // The masked points' registration where it travels farther, as far as the car accelerates, and
+  // where the hall's points fit it better.
   EXPECT_GT(guarded.overruled_frames(), 3u);
   EXPECT_LT(ate_guarded, 0.95 * ate_plain);
+}
+
+/// A frame in an endless straight corridor (a floor and two walls along x, 8 m to either side) in
+/// traffic that moves with the sensor (a lorry along each side, a van ahead): sensor-frame points,
+/// `moving` marking the traffic's. The corridor looks the same from every x, so its points leave
+/// the motion along it unconstrained.
+Points3d corridor_in_traffic(std::mt19937& rng, std::vector<bool>& moving) {
+  std::uniform_real_distribution<double> along(-40, 40), across(-8, 8), up(-1.73, 3), u(0, 1);
+  Points3d points;
+  moving.clear();
+  const auto add = [&](const Eigen::Vector3d& p, bool mover) {
+    points.push_back(p);
+    moving.push_back(mover);
+  };
+  for (int i = 0; i < 1500; ++i) add({along(rng), across(rng), -1.73}, false);
+  for (int i = 0; i < 1000; ++i) add({along(rng), u(rng) < 0.5 ? -8.0 : 8.0, up(rng)}, false);
+  for (int i = 0; i < 600; ++i) add({-6 + 12 * u(rng), -3.0, -1.6 + 3.2 * u(rng)}, true);
+  for (int i = 0; i < 600; ++i) add({-5 + 12 * u(rng), 3.0, -1.6 + 3.2 * u(rng)}, true);
+  for (int i = 0; i < 300; ++i) add({6.0, -1.2 + 2.4 * u(rng), -1.6 + 2.6 * u(rng)}, true);
+  return points;
+}
+
+TEST(Pipeline, GuardedItDoesNotTakeAStaticRegistrationThatTheStaticPointsDoNotConstrain) {
+  // Without the constraint test the guard takes the masked registration where it slides farther
+  // along the corridor; with it, the corridor's floor and walls do not pin the motion along it,
+  // and the raw registration stays, bit for bit.
+  OdometryOptions unchecked;
+  unchecked.guard_min_constraint = 0.0;
+  OdometryPipeline plain, guarded, guarded_unchecked(unchecked);
+  std::mt19937 rng(7);
+  for (int frame = 0; frame < 60; ++frame) {
+    std::vector<bool> moving;
+    const Points3d all = corridor_in_traffic(rng, moving);
+    Points3d still;
+    for (std::size_t p = 0; p < all.size(); ++p)
+      if (!moving[p]) still.push_back(all[p]);
+    plain.register_frame(all);
+    guarded.register_frame(all, still);
+    guarded_unchecked.register_frame(all, still);
+  }
+  std::printf(
+      "[ corridor: the guard without its constraint test overruled %zu of 60 frames, ending %.2f m from the start ]\n",
+      guarded_unchecked.overruled_frames(), guarded_unchecked.poses().back().topRightCorner<3, 1>().norm());
+  EXPECT_GT(guarded_unchecked.overruled_frames(), 0u);
+  EXPECT_EQ(guarded.overruled_frames(), 0u);
+  for (std::size_t i = 0; i < plain.poses().size(); ++i) EXPECT_EQ(plain.poses()[i], guarded.poses()[i]) << i;
 }
 
 // ---- The real KITTI frames --------------------------------------------------------------------
@@ -257,6 +304,9 @@ TEST(Pipeline, RejectsABadConfig) {
   config = {};
   config.voxel_size = 0.0;
   EXPECT_ERROR_MENTIONS(OdometryPipeline{config}, "voxel_size");
+  config = {};
+  config.guard_min_constraint = 1.5;
+  EXPECT_ERROR_MENTIONS(OdometryPipeline{config}, "guard_min_constraint");
 }
 
 }  // namespace
