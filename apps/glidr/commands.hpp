@@ -13,6 +13,7 @@ void register_simulate(CLI::App& app);
 void register_pairs(CLI::App& app);
 void register_train(CLI::App& app);      // GLIDR_HAS_TORCH builds only
 void register_diagnose(CLI::App& app);   // GLIDR_HAS_TORCH builds only
+void register_export(CLI::App& app);     // GLIDR_HAS_TORCH builds only
 void register_augment(CLI::App& app);    // GLIDR_HAS_TORCH builds only
 void register_eval(CLI::App& app);       // GLIDR_HAS_TORCH builds only
 void register_slam_eval(CLI::App& app);  // GLIDR_HAS_TORCH builds only

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
 #ifdef GLIDR_HAS_TORCH
   glidr::cli::register_train(app);
   glidr::cli::register_diagnose(app);
+  glidr::cli::register_export(app);
   glidr::cli::register_augment(app);
   glidr::cli::register_eval(app);
   glidr::cli::register_slam_eval(app);

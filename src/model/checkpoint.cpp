@@ -67,6 +67,7 @@ CheckpointMeta read_meta(torch::serialize::InputArchive& archive, const std::fil
     meta.best_val =
         json.at("best_val").is_null() ? std::numeric_limits<double>::infinity() : json.at("best_val").get<double>();
     meta.rng_state = json.at("rng_state").get<std::string>();
+    meta.inference_only = json.value("inference_only", false);
   } catch (const std::exception& e) {
     fail(path, std::string("checkpoint has no valid metadata (") + e.what() + ")");
   }
@@ -83,6 +84,38 @@ long long int_in_range(const nlohmann::json& value, const char* key, long long l
   return value.get<long long>();
 }
 
+bool is_training_only(const std::string& child, const std::vector<std::string>& training_only) {
+  return std::find(training_only.begin(), training_only.end(), child) != training_only.end();
+}
+
+/// torch::nn::Module::save without the training-only children.
+void save_inference_weights(torch::serialize::OutputArchive& archive, const torch::nn::Module& module,
+                            const std::vector<std::string>& training_only) {
+  for (const auto& p : module.named_parameters(/*recurse=*/false)) archive.write(p.key(), p.value());
+  for (const auto& b : module.named_buffers(/*recurse=*/false)) archive.write(b.key(), b.value(), /*is_buffer=*/true);
+  for (const auto& child : module.named_children()) {
+    if (is_training_only(child.key(), training_only)) continue;
+    torch::serialize::OutputArchive sub;
+    child.value()->save(sub);
+    archive.write(child.key(), sub);
+  }
+}
+
+/// torch::nn::Module::load of what save_inference_weights wrote; the training-only children keep
+/// their initial weights.
+void load_inference_weights(torch::serialize::InputArchive& archive, torch::nn::Module& module,
+                            const std::vector<std::string>& training_only) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : module.named_parameters(/*recurse=*/false)) archive.read(p.key(), p.value());
+  for (auto& b : module.named_buffers(/*recurse=*/false)) archive.read(b.key(), b.value(), /*is_buffer=*/true);
+  for (const auto& child : module.named_children()) {
+    if (is_training_only(child.key(), training_only)) continue;
+    torch::serialize::InputArchive sub;
+    archive.read(child.key(), sub);
+    child.value()->load(sub);
+  }
+}
+
 /// Loads the weights (and the optimiser's state when given) of an opened checkpoint into
 /// `model`, which must have the checkpoint's own network options.
 void load_state(torch::serialize::InputArchive& archive, const CheckpointMeta& meta, const std::filesystem::path& path,
@@ -93,10 +126,17 @@ void load_state(torch::serialize::InputArchive& archive, const CheckpointMeta& m
     fail(path, "checkpoint network " + to_json(saved).dump() + " differs from the requested " +
                    to_json(model.options()).dump());
   }
+  if (meta.inference_only && (optimizer || discriminator_optimizer))
+    fail(path,
+         "is an inference checkpoint (no optimiser state, no critic): resume from the run's last.pt");
   try {
     torch::serialize::InputArchive weights;
     archive.read("model", weights);
-    model.module()->load(weights);
+    if (meta.inference_only) {
+      load_inference_weights(weights, *model.module(), architecture(saved.arch).training_only);
+    } else {
+      model.module()->load(weights);
+    }
     if (optimizer) {
       torch::serialize::InputArchive optimiser_state;
       archive.read("optimizer", optimiser_state);
@@ -168,6 +208,29 @@ NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem:
   return o;
 }
 
+namespace {
+
+/// Writes `archive` (weights, optimiser states) with `meta` behind the checked header, atomically.
+void write_checkpoint(const std::filesystem::path& path, torch::serialize::OutputArchive& archive,
+                      const CheckpointMeta& meta) {
+  nlohmann::json json = {
+      {"config", meta.config},
+      {"epochs_done", meta.epochs_done},
+      {"best_val", std::isfinite(meta.best_val) ? nlohmann::json(meta.best_val) : nlohmann::json(nullptr)},
+      {"rng_state", meta.rng_state}};
+  if (meta.inference_only) json["inference_only"] = true;
+  archive.write("meta", c10::IValue(json.dump()));
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  const std::string payload = bytes.str();
+  std::string file(kMagic, sizeof kMagic);
+  put_u64(file, payload.size());
+  put_u64(file, fnv1a(payload.data(), payload.size()));
+  write_text_atomically(path, file + payload);
+}
+
+}  // namespace
+
 void save_checkpoint(const std::filesystem::path& path, Generator& model, torch::optim::Optimizer* optimizer,
                      const CheckpointMeta& meta, torch::optim::Optimizer* discriminator_optimizer) {
   torch::serialize::OutputArchive archive, weights, optimiser_state;
@@ -182,19 +245,17 @@ void save_checkpoint(const std::filesystem::path& path, Generator& model, torch:
     discriminator_optimizer->save(state);
     archive.write("discriminator_optimizer", state);
   }
-  const nlohmann::json json = {
-      {"config", meta.config},
-      {"epochs_done", meta.epochs_done},
-      {"best_val", std::isfinite(meta.best_val) ? nlohmann::json(meta.best_val) : nlohmann::json(nullptr)},
-      {"rng_state", meta.rng_state}};
-  archive.write("meta", c10::IValue(json.dump()));
-  std::ostringstream bytes;
-  archive.save_to(bytes);
-  const std::string payload = bytes.str();
-  std::string file(kMagic, sizeof kMagic);
-  put_u64(file, payload.size());
-  put_u64(file, fnv1a(payload.data(), payload.size()));
-  write_text_atomically(path, file + payload);
+  write_checkpoint(path, archive, meta);
+}
+
+void export_inference_checkpoint(const std::filesystem::path& from, const std::filesystem::path& to) {
+  Generator model = load_generator(from);
+  CheckpointMeta meta = read_checkpoint_meta(from);
+  meta.inference_only = true;
+  torch::serialize::OutputArchive archive, weights;
+  save_inference_weights(weights, *model.module(), architecture(model.options().arch).training_only);
+  archive.write("model", weights);
+  write_checkpoint(to, archive, meta);
 }
 
 CheckpointMeta read_checkpoint_meta(const std::filesystem::path& path) {

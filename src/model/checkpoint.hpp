@@ -30,6 +30,9 @@ struct CheckpointMeta {
   int epochs_done = 0;
   double best_val = std::numeric_limits<double>::infinity();
   std::string rng_state;  // the trainer's std::mt19937_64, as text
+  // Weights for inference only: no optimiser state, and none of the architecture's training-only
+  // submodules (its critic). Such a checkpoint cannot be resumed or fine-tuned.
+  bool inference_only = false;
 };
 
 /// With `discriminator_optimizer`, an adversarial run's second optimiser (MOVES') too.
@@ -44,6 +47,11 @@ CheckpointMeta read_checkpoint_meta(const std::filesystem::path& path);
 /// truncated, or when `model`'s options differ from the checkpoint's.
 CheckpointMeta load_checkpoint(const std::filesystem::path& path, Generator& model, torch::optim::Optimizer* optimizer,
                                torch::optim::Optimizer* discriminator_optimizer = nullptr);
+
+/// Writes what inference needs of the checkpoint `from` to `to` (atomically): the weights without
+/// the architecture's training-only submodules, and the metadata, marked inference only. The
+/// shipped models of the baselines are such checkpoints.
+void export_inference_checkpoint(const std::filesystem::path& from, const std::filesystem::path& to);
 
 /// A network in eval mode built from a checkpoint's options and weights.
 Generator load_generator(const std::filesystem::path& path);

@@ -261,6 +261,7 @@ Architecture dslr_architecture() {
   a.own_adam = true;
   a.stages = 3;
   a.stage_epochs = dslr_stage_epochs;
+  a.training_only = {"discriminator"};
   return a;
 }
 

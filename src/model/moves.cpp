@@ -116,6 +116,7 @@ Architecture moves_architecture() {
   a.make = make_network<MovesNetwork>;
   a.decodes_a_code = true;
   a.own_adam = true;
+  a.training_only = {"discriminator"};
   return a;
 }
 

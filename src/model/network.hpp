@@ -103,6 +103,8 @@ struct Architecture {
   /// Trains in this many stages (1: stage 0 throughout); `stage_epochs` splits a run's epochs.
   int stages = 1;
   std::vector<int> (*stage_epochs)(int epochs) = nullptr;
+  /// The submodules only training uses (a critic): an inference checkpoint leaves them out.
+  std::vector<std::string> training_only;
 };
 
 /// Every architecture, in the order of the list above.

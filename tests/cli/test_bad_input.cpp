@@ -322,6 +322,8 @@ TEST(BadInput, ModelsAndCheckpoints) {
       {"guarded points to write", "augment --model MODEL --in SCAN --out OUT/a --slam-points guarded", 1,
        "a registration, not points to write"},
       {"NaN learning rate", "train --data IN/empty-dir --out OUT/run --lr nan", 2, "lr must be"},
+      {"export of a missing checkpoint", "export --model IN/no-such.pt --out OUT/model.pt", 1, "no-such.pt"},
+      {"export to an unwritable folder", "export --model MODEL --out /proc/glidr-no/model.pt", 1, "glidr-no"},
       {"negative weight decay", "train --data IN/empty-dir --out OUT/run --weight-decay -1", 2, "weight_decay must be"},
       {"no neighbours", "train --data IN/empty-dir --out OUT/run --k 0", 2, "k must be"},
       {"an image wider than a checkpoint holds", "train --data IN/empty-dir --out OUT/run --width 100000", 2,

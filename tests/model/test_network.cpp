@@ -4,7 +4,9 @@
 // what it does; polar outputs land in their own columns.
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -131,6 +133,52 @@ TEST(Network, EveryArchitectureComesBackFromItsCheckpoint) {
     net.module()->eval();
     EXPECT_TRUE(torch::equal(net.forward(s.input, s.target.input_valid).xyz,
                              loaded.forward(s.input, s.target.input_valid).xyz));
+  }
+}
+
+TEST(Network, AnInferenceCheckpointRunsAsTheRunsOwnWithoutItsCriticAndCannotBeResumed) {
+  test::TempDir dir;
+  for (const auto& a : architectures()) {
+    SCOPED_TRACE(a.name);
+    torch::manual_seed(3);
+    Generator net(options_of(a));
+    net.network().begin_stage(a.stages == 1 ? 0 : a.stages);
+    torch::optim::Adam adam(net.module()->parameters());
+    CheckpointMeta meta;
+    meta.config = {{"net", to_json(net.options())}};
+    meta.epochs_done = 4;
+    const auto run = dir / (std::string(a.name) + "-best.pt"), shipped = dir / (std::string(a.name) + "-model.pt");
+    save_checkpoint(run, net, &adam, meta);
+    export_inference_checkpoint(run, shipped);
+    // The same outputs, the same metadata, marked inference only.
+    auto loaded = load_generator(shipped);
+    const auto s = random_scans(2, net.options());
+    {
+      torch::NoGradGuard no_grad;
+      net.module()->eval();
+      EXPECT_TRUE(torch::equal(net.forward(s.input, s.target.input_valid).xyz,
+                               loaded.forward(s.input, s.target.input_valid).xyz));
+    }
+    const CheckpointMeta read = read_checkpoint_meta(shipped);
+    EXPECT_TRUE(read.inference_only);
+    EXPECT_EQ(read.epochs_done, 4);
+    EXPECT_FALSE(read_checkpoint_meta(run).inference_only);
+    // Smaller by the optimiser's state and the critic: the weights that inference runs, no more.
+    std::int64_t kept = 0, critic = 0;
+    for (const auto& p : net.module()->named_parameters()) {
+      const bool training_only = std::any_of(a.training_only.begin(), a.training_only.end(),
+                                             [&](const std::string& m) { return p.key().rfind(m + ".", 0) == 0; });
+      (training_only ? critic : kept) += p.value().numel();
+    }
+    EXPECT_EQ(critic > 0, !a.training_only.empty());
+    const auto size = std::int64_t(std::filesystem::file_size(shipped));
+    EXPECT_GT(size, 4 * kept);
+    EXPECT_LT(size, 4 * kept + 4 * critic / 2 + 200000);
+    // Nothing to resume from.
+    Generator again(options_of(a));
+    torch::optim::Adam resumed(again.module()->parameters());
+    const std::string name = shipped.filename().string();
+    EXPECT_ERROR_MENTIONS(load_checkpoint(shipped, again, &resumed), name.c_str(), "inference checkpoint");
   }
 }
 
