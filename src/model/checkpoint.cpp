@@ -88,11 +88,12 @@ bool is_training_only(const std::string& child, const std::vector<std::string>& 
   return std::find(training_only.begin(), training_only.end(), child) != training_only.end();
 }
 
-/// torch::nn::Module::save without the training-only children.
-void save_inference_weights(torch::serialize::OutputArchive& archive, const torch::nn::Module& module,
-                            const std::vector<std::string>& training_only) {
+/// torch::nn::Module::save without the network's training-only children.
+void save_inference_weights(torch::serialize::OutputArchive& archive, const Network& network) {
+  const torch::nn::Module& module = *network.module();
   for (const auto& p : module.named_parameters(/*recurse=*/false)) archive.write(p.key(), p.value());
   for (const auto& b : module.named_buffers(/*recurse=*/false)) archive.write(b.key(), b.value(), /*is_buffer=*/true);
+  const auto training_only = network.training_only_modules();
   for (const auto& child : module.named_children()) {
     if (is_training_only(child.key(), training_only)) continue;
     torch::serialize::OutputArchive sub;
@@ -101,13 +102,15 @@ void save_inference_weights(torch::serialize::OutputArchive& archive, const torc
   }
 }
 
-/// torch::nn::Module::load of what save_inference_weights wrote; the training-only children keep
-/// their initial weights.
-void load_inference_weights(torch::serialize::InputArchive& archive, torch::nn::Module& module,
-                            const std::vector<std::string>& training_only) {
+/// torch::nn::Module::load of what save_inference_weights wrote. The root's own parameters and
+/// buffers come first (a stage, which says what is training-only); the training-only children
+/// keep their initial weights.
+void load_inference_weights(torch::serialize::InputArchive& archive, Network& network) {
   torch::NoGradGuard no_grad;
+  torch::nn::Module& module = *network.module();
   for (auto& p : module.named_parameters(/*recurse=*/false)) archive.read(p.key(), p.value());
   for (auto& b : module.named_buffers(/*recurse=*/false)) archive.read(b.key(), b.value(), /*is_buffer=*/true);
+  const auto training_only = network.training_only_modules();
   for (const auto& child : module.named_children()) {
     if (is_training_only(child.key(), training_only)) continue;
     torch::serialize::InputArchive sub;
@@ -127,13 +130,12 @@ void load_state(torch::serialize::InputArchive& archive, const CheckpointMeta& m
                    to_json(model.options()).dump());
   }
   if (meta.inference_only && (optimizer || discriminator_optimizer))
-    fail(path,
-         "is an inference checkpoint (no optimiser state, no critic): resume from the run's last.pt");
+    fail(path, "is an inference checkpoint (no optimiser state, no critic): resume from the run's last.pt");
   try {
     torch::serialize::InputArchive weights;
     archive.read("model", weights);
     if (meta.inference_only) {
-      load_inference_weights(weights, *model.module(), architecture(saved.arch).training_only);
+      load_inference_weights(weights, model.network());
     } else {
       model.module()->load(weights);
     }
@@ -253,7 +255,7 @@ void export_inference_checkpoint(const std::filesystem::path& from, const std::f
   CheckpointMeta meta = read_checkpoint_meta(from);
   meta.inference_only = true;
   torch::serialize::OutputArchive archive, weights;
-  save_inference_weights(weights, *model.module(), architecture(model.options().arch).training_only);
+  save_inference_weights(weights, model.network());
   archive.write("model", weights);
   write_checkpoint(to, archive, meta);
 }

@@ -77,6 +77,11 @@ class DslrNetwork : public ModuleNetwork<Dslr> {
                           int stage) override {
     return dslr_loss(net_, input, target, stage, loss);
   }
+  /// The discriminator, and from stage 3 on the static encoder (forward runs E_d then).
+  std::vector<std::string> training_only_modules() const override {
+    if (net_->stage() >= 3) return {"discriminator", "encoder_static"};
+    return {"discriminator"};
+  }
 };
 
 }  // namespace
@@ -261,7 +266,6 @@ Architecture dslr_architecture() {
   a.own_adam = true;
   a.stages = 3;
   a.stage_epochs = dslr_stage_epochs;
-  a.training_only = {"discriminator"};
   return a;
 }
 

@@ -106,6 +106,7 @@ class MovesNetwork : public ModuleNetwork<Moves> {
   LossTerms critic_loss(const torch::Tensor& input, const LossTarget& target) override {
     return moves_discriminator_loss(net_, input, target);
   }
+  std::vector<std::string> training_only_modules() const override { return {"discriminator"}; }
 };
 
 }  // namespace
@@ -116,7 +117,6 @@ Architecture moves_architecture() {
   a.make = make_network<MovesNetwork>;
   a.decodes_a_code = true;
   a.own_adam = true;
-  a.training_only = {"discriminator"};
   return a;
 }
 

@@ -63,6 +63,9 @@ class Network {
                                   int stage);
   /// The critic's loss on the batch, for a network whose optimisers have a critic.
   virtual LossTerms critic_loss(const torch::Tensor& input, const LossTarget& target);
+  /// The submodules (children of module()) that inference in the current stage does not run, a
+  /// critic for one: an inference checkpoint leaves them out. None by default.
+  virtual std::vector<std::string> training_only_modules() const { return {}; }
 
  protected:
   NetOptions options_;
@@ -103,8 +106,6 @@ struct Architecture {
   /// Trains in this many stages (1: stage 0 throughout); `stage_epochs` splits a run's epochs.
   int stages = 1;
   std::vector<int> (*stage_epochs)(int epochs) = nullptr;
-  /// The submodules only training uses (a critic): an inference checkpoint leaves them out.
-  std::vector<std::string> training_only;
 };
 
 /// Every architecture, in the order of the list above.

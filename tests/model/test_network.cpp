@@ -163,14 +163,20 @@ TEST(Network, AnInferenceCheckpointRunsAsTheRunsOwnWithoutItsCriticAndCannotBeRe
     EXPECT_TRUE(read.inference_only);
     EXPECT_EQ(read.epochs_done, 4);
     EXPECT_FALSE(read_checkpoint_meta(run).inference_only);
-    // Smaller by the optimiser's state and the critic: the weights that inference runs, no more.
+    // Smaller by the optimiser's state and what inference does not run: the critics, and in
+    // DSLR's stage 3 its static encoder.
+    const auto dropped = net.network().training_only_modules();
     std::int64_t kept = 0, critic = 0;
     for (const auto& p : net.module()->named_parameters()) {
-      const bool training_only = std::any_of(a.training_only.begin(), a.training_only.end(),
+      const bool training_only = std::any_of(dropped.begin(), dropped.end(),
                                              [&](const std::string& m) { return p.key().rfind(m + ".", 0) == 0; });
       (training_only ? critic : kept) += p.value().numel();
     }
-    EXPECT_EQ(critic > 0, !a.training_only.empty());
+    const std::string arch = a.name;
+    EXPECT_EQ(critic > 0, arch == "dslr" || arch == "moves");
+    if (arch == "dslr") {
+      EXPECT_EQ(dropped, (std::vector<std::string>{"discriminator", "encoder_static"}));
+    }
     const auto size = std::int64_t(std::filesystem::file_size(shipped));
     EXPECT_GT(size, 4 * kept);
     EXPECT_LT(size, 4 * kept + 4 * critic / 2 + 200000);
