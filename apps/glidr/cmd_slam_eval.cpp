@@ -82,13 +82,18 @@ void register_slam_eval(CLI::App& app) {
                   "The guarded input: how much (0 to 1) the masked points must pin the motion between the two "
                   "registrations for theirs to overrule (0: no such test)")
       ->capture_default_str();
+  cmd->add_option("--confirm-sigmas", options->odometry.confirm_sigmas,
+                  "The confirmed input: how near (sigmas of the odometry's threshold) a dynamic point must land "
+                  "on the map at the masked points' pose to count as static")
+      ->capture_default_str();
   cmd->add_option("--ground", flags->ground, "With --data: remove (every method's scans lose their ground) or keep")
       ->capture_default_str()
       ->check(CLI::IsMember({"remove", "keep"}))
       ->excludes(real);
   cmd->add_option("--slam-points", flags->slam_points,
                   "The SLAM inputs of each model, comma separated (output, masked, hybrid, and the experimental "
-                  "guarded: every input point, the masked points' registration taken where it travels farther)")
+                  "guarded: every input point, the masked points' registration taken where it travels farther and they "
+                  "pin the motion; confirmed: the masked points and the dynamic ones the map confirms)")
       ->capture_default_str();
   cmd->add_option("--json", flags->json, "Also write the results as JSON to this file");
   cmd->callback([=] {
@@ -99,12 +104,14 @@ void register_slam_eval(CLI::App& app) {
       const std::string what = e.what();
       const char* flag = what.find("guard_margin") != std::string::npos           ? "--guard-margin"
                          : what.find("guard_min_constraint") != std::string::npos ? "--guard-min-constraint"
+                         : what.find("confirm_sigmas") != std::string::npos       ? "--confirm-sigmas"
                                                                                   : "--kernel-scale-factor";
       throw CLI::ValidationError(flag, what);
     }
     kitti->odometry.kernel_scale_factor = options->odometry.kernel_scale_factor;
     kitti->odometry.guard_margin = options->odometry.guard_margin;
     kitti->odometry.guard_min_constraint = options->odometry.guard_min_constraint;
+    kitti->odometry.confirm_sigmas = options->odometry.confirm_sigmas;
     if (!flags->json.empty()) check_output_target(flags->json);
     options->remove_ground = flags->ground == "remove";
     std::vector<augment::SlamPoints> inputs;

@@ -287,10 +287,9 @@ RunTotals run(Augmenter& augmenter, const RunOptions& options) {
     fail(options.out, "a bag holds no png/, ply/ or npy/ (write to a folder for them)");
   if (to_bag && options.in.extension() == ".npy")
     fail(options.out, "range images (.npy) augment into a folder, not a bag");
-  if (options.slam_points == SlamPoints::Guarded)
-    fail(options.out,
-         "--slam-points guarded is a registration, not points to write (glidr slam-eval); write masked, "
-         "output or hybrid");
+  if (is_registration(options.slam_points))
+    fail(options.out, "--slam-points " + slam_points_name(options.slam_points) +
+                          " is a registration, not points to write (glidr slam-eval); write masked, output or hybrid");
   if (to_bag) check_output_target(options.out);
   std::optional<OutputFolder> out;
   if (!to_bag) out.emplace(options.out);

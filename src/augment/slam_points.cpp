@@ -9,15 +9,16 @@ SlamPoints parse_slam_points(const std::string& name) {
   if (name == "masked") return SlamPoints::Masked;
   if (name == "hybrid") return SlamPoints::Hybrid;
   if (name == "guarded") return SlamPoints::Guarded;
-  throw Error("unknown SLAM input '" + name + "' (known: output, masked, hybrid, guarded)");
+  if (name == "confirmed") return SlamPoints::Confirmed;
+  throw Error("unknown SLAM input '" + name + "' (known: output, masked, hybrid, guarded, confirmed)");
 }
 
 SlamPoints parse_point_set(const std::string& name) {
   const SlamPoints which = parse_slam_points(name);
-  if (which == SlamPoints::Guarded)
-    throw Error(
-        "guarded is an experimental registration of glidr slam-eval only, not points to publish (it can "
-        "run away: experiments/guarded)");
+  if (is_registration(which))
+    throw Error(slam_points_name(which) +
+                " is an experimental registration of glidr slam-eval only, not points to publish "
+                "(experiments/guarded)");
   return which;
 }
 
@@ -31,14 +32,17 @@ std::string slam_points_name(SlamPoints which) {
       return "hybrid";
     case SlamPoints::Guarded:
       return "guarded";
+    case SlamPoints::Confirmed:
+      return "confirmed";
   }
   return "output";
 }
 
 Scan slam_points(const Augmented& a, SlamPoints which) {
   if (which == SlamPoints::Output) return a.points;
-  if (which == SlamPoints::Guarded)
-    throw Error("the guarded SLAM input is a registration of the input and masked points, not a point set");
+  if (is_registration(which))
+    throw Error("the " + slam_points_name(which) +
+                " SLAM input is a registration of the input's masked and other points, not a point set");
   Scan points;
   for (std::size_t p = 0; p < a.input.valid.size(); ++p) {
     if (!a.input.valid[p]) continue;
@@ -53,10 +57,10 @@ Scan slam_points(const Augmented& a, SlamPoints which) {
   return points;
 }
 
-Scan input_points(const Augmented& a) {
+Scan input_points(const Augmented& a, bool dynamic_only) {
   Scan points;
   for (std::size_t p = 0; p < a.input.valid.size(); ++p) {
-    if (!a.input.valid[p]) continue;
+    if (!a.input.valid[p] || (dynamic_only && a.node_labels[p] != mask::kDynamicLabel)) continue;
     const float* in = a.input.xyz.data() + 3 * p;
     points.push_back({in[0], in[1], in[2], a.input_intensity[p]});
   }

@@ -79,17 +79,13 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
     }
   }
   std::vector<odometry::RigidityMeter> rigidity(bases.size());  // deskewing happens inside the odometry
-  auto run = [&](std::size_t base, const Scan& scan, std::size_t frame, const Scan* static_scan = nullptr) {
-    const auto points = odometry::to_points(scan);
-    const auto static_points = static_scan ? odometry::to_points(*static_scan) : Points3d{};
-    for (std::size_t s = 0; s < settings; ++s) {
-      if (static_scan)
-        pipelines[base * settings + s].register_frame(points, static_points);
-      else
-        pipelines[base * settings + s].register_frame(points);
-    }
+  auto run = [&](std::size_t base, const SlamModels::Frame& input, std::size_t frame) {
+    const auto points = odometry::to_points(input.points);
+    const auto static_points = odometry::to_points(input.static_points);
+    for (std::size_t s = 0; s < settings; ++s)
+      input.register_with(pipelines[base * settings + s], points, static_points);
     if (base == 0 && dense_reference) truth.push_back(pipelines[0].poses().back());  // dense comes first
-    if (frame >= options.judge_from) rigidity[base].add(points, truth[frame]);
+    if (frame >= options.judge_from) rigidity[base].add(odometry::to_points(input.all_points()), truth[frame]);
   };
   const std::string id = bag ? options.sequence.stem().string() : options.sequence.filename().string();
   Progress progress("slam-eval " + id, frames);
@@ -104,14 +100,14 @@ SlamResult kitti_slam_evaluate(const KittiSlamOptions& options) {
     } else {
       scan = data::read_scan(sequence->scans[i]);
     }
-    run(0, scan, i);
+    run(0, {scan, {}}, i);
     std::string why;
-    run(1, naming(name, [&] { return data::sparse_scan_or_by_elevation(scan, sparse, why); }), i);
+    run(1, {naming(name, [&] { return data::sparse_scan_or_by_elevation(scan, sparse, why); }), {}}, i);
     if (!why.empty())
       std::fprintf(stderr, "slam-eval: warning: %s: projected by elevation (%s)\n", name.c_str(), why.c_str());
     std::size_t base = 2;
     for (const auto& input : naming(name, [&] { return models.slam_inputs(scan, options.slam_points); }))
-      run(base++, input.points, i, input.guarded ? &input.static_points : nullptr);
+      run(base++, input, i);
     progress.update(i + 1);
   }
   progress.finish();

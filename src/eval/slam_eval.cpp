@@ -80,14 +80,31 @@ std::vector<SlamModels::Frame> SlamModels::slam_inputs(const Scan& scan,
   for (const auto& model : models_) {
     const auto augmented = model->raw_scan(scan, augment::RowFallback::ByElevation);  // a partial scan by elevation
     for (auto input : inputs) {
-      if (input == augment::SlamPoints::Guarded)
-        out.push_back(
-            {augment::input_points(augmented), augment::slam_points(augmented, augment::SlamPoints::Masked), true});
+      if (augment::is_registration(input))
+        out.push_back({augment::input_points(augmented, input == augment::SlamPoints::Confirmed),
+                       augment::slam_points(augmented, augment::SlamPoints::Masked), input});
       else
-        out.push_back({augment::slam_points(augmented, input), {}, false});
+        out.push_back({augment::slam_points(augmented, input), {}, input});
     }
   }
   return out;
+}
+
+void SlamModels::Frame::register_with(odometry::OdometryPipeline& odometry, const Points3d& points,
+                                      const Points3d& static_points) const {
+  if (input == augment::SlamPoints::Guarded)
+    odometry.register_frame(points, static_points);
+  else if (input == augment::SlamPoints::Confirmed)
+    odometry.register_confirmed(static_points, points);
+  else
+    odometry.register_frame(points);
+}
+
+Scan SlamModels::Frame::all_points() const {
+  if (input != augment::SlamPoints::Confirmed) return points;
+  Scan all = static_points;
+  all.insert(all.end(), points.begin(), points.end());
+  return all;
 }
 
 SlamResult slam_evaluate(const SlamEvalOptions& options) {
@@ -117,12 +134,9 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
     const auto cut = [&](const Scan& points) {
       return odometry::to_points(options.remove_ground ? without_ground(points) : points);
     };
-    auto run = [&](std::size_t method, const Scan& points, std::size_t frame, const Scan* static_points = nullptr) {
+    auto run = [&](std::size_t method, const Scan& points, std::size_t frame) {
       const auto kept = cut(points);
-      if (static_points)
-        pipelines[method].register_frame(kept, cut(*static_points));
-      else
-        pipelines[method].register_frame(kept);
+      pipelines[method].register_frame(kept);
       rigidity[method].add(kept, truth[frame]);
     };
     Progress progress("slam-eval " + id, frames);
@@ -142,8 +156,10 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
       run(2, segmented, i);
       run(3, moving_out, i);
       std::size_t method = 4;
-      for (const auto& input : models.slam_inputs(scan, options.slam_points))
-        run(method++, input.points, i, input.guarded ? &input.static_points : nullptr);
+      for (const auto& input : models.slam_inputs(scan, options.slam_points)) {
+        input.register_with(pipelines[method], cut(input.points), cut(input.static_points));
+        rigidity[method++].add(cut(input.all_points()), truth[i]);
+      }
       progress.update(i + 1);
     }
     progress.finish();

@@ -56,11 +56,17 @@ class SlamModels {
   SlamModels(const std::vector<ModelSpec>& specs, int threads, const std::string& sensor);
   /// What every sparse method sees: the first model's input image (16 x 128 without models).
   const data::ImageOptions& sparse() const { return sparse_; }
-  /// What one SLAM input gives the odometry for a frame: its points, and for the guarded input
-  /// (every input point) the masked ones beside them.
+  /// What one SLAM input gives the odometry for a frame: its points; for the guarded input every
+  /// input point and the masked ones beside them, for the confirmed input the dynamic ones and the
+  /// masked ones.
   struct Frame {
     Scan points, static_points;
-    bool guarded = false;
+    augment::SlamPoints input = augment::SlamPoints::Output;
+    /// Registers the frame with `odometry` as its input asks (points already in the odometry's form).
+    void register_with(odometry::OdometryPipeline& odometry, const Points3d& points,
+                       const Points3d& static_points) const;
+    /// Every point the frame gives the odometry.
+    Scan all_points() const;
   };
   /// Each model's augmented `scan` as each of `inputs`: model-major, as model_input_names().
   std::vector<Frame> slam_inputs(const Scan& scan, const std::vector<augment::SlamPoints>& inputs);

@@ -24,6 +24,7 @@ void OdometryOptions::validate() const {
           "must be a finite number > 0");
   require(std::isfinite(guard_margin) && guard_margin >= 0.0, "guard_margin", "must be a finite number >= 0 (m)");
   require(std::isfinite(guard_max_gain) && guard_max_gain >= 0.0, "guard_max_gain", "must be a finite number >= 0 (m)");
+  require(std::isfinite(confirm_sigmas) && confirm_sigmas >= 0.0, "confirm_sigmas", "must be a finite number >= 0");
   require(guard_min_constraint >= 0.0 && guard_min_constraint <= 1.0, "guard_min_constraint", "must be in [0, 1]");
   require(registration.max_iterations >= 1, "registration.max_iterations", "must be at least 1");
   require(registration.convergence_criterion > 0.0, "registration.convergence_criterion", "must be positive");
@@ -132,6 +133,37 @@ FrameResult OdometryPipeline::register_frame(const Points3d& frame, const Points
   map_.add_points(transform_points(overruled ? still.map_frame : all.map_frame, kept.T_world_lidar));
   static_map_.add_points(transform_points(still.map_frame, kept.T_world_lidar));
   advance(from, kept.T_world_lidar);
+  return result;
+}
+
+FrameResult OdometryPipeline::register_confirmed(const Points3d& static_points, const Points3d& dynamic_points) {
+  const Prepared still = prepare(static_points, nullptr), moving = prepare(dynamic_points, nullptr);
+  const Eigen::Matrix4d from = guess();
+  const RegistrationResult first = align(still.source, map_, from);
+  // The dynamic points that land on the map at `pose`.
+  const double reach_sq = std::pow(config_.confirm_sigmas * threshold_.sigma(), 2);
+  const auto confirmed = [&](const Points3d& points, const Eigen::Matrix4d& pose) {
+    Points3d kept;
+    for (const auto& p : points) {
+      Eigen::Vector3d q;
+      double d2 = 0.0;
+      if (map_.empty() ||
+          (map_.nearest(pose.topLeftCorner<3, 3>() * p + pose.topRightCorner<3, 1>(), q, d2) && d2 <= reach_sq))
+        kept.push_back(p);
+    }
+    return kept;
+  };
+  Points3d source = still.source;
+  const Points3d confirmed_source = confirmed(moving.source, first.T_world_lidar);
+  source.insert(source.end(), confirmed_source.begin(), confirmed_source.end());
+  const RegistrationResult icp = confirmed_source.empty() ? first : align(source, map_, first.T_world_lidar);
+  FrameResult result = frame_result(source, icp);
+  result.confirmed_points = confirmed_source.size();
+  Points3d map_frame = still.map_frame;
+  const Points3d confirmed_map = confirmed(moving.map_frame, icp.T_world_lidar);
+  map_frame.insert(map_frame.end(), confirmed_map.begin(), confirmed_map.end());
+  map_.add_points(transform_points(map_frame, icp.T_world_lidar));
+  advance(from, icp.T_world_lidar);
   return result;
 }
 

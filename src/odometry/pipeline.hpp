@@ -25,6 +25,15 @@
 //     away: experiments/guarded) is not taken.
 // Then that one is taken, and only the static points join the maps. Where the mask is wrong about
 // a parked car the registration stays the raw scan's.
+//
+// Confirmed by the map (register_confirmed with the points a mask calls static and those it calls
+// dynamic): the static points are registered against the map; then each dynamic point that lands
+// within `confirm_sigmas` sigma of a map point at that pose is taken as static after all (a
+// parked car the map has seen in place), and the frame is registered again with those points
+// too, from the first pose. Only the static and the confirmed points join the map, except on the
+// first frame, where nothing can be confirmed and every point does. Traffic that moves with the
+// sensor lands where the map holds no such point; a parked car that the mask calls dynamic lands
+// on itself and pins the motion again (an experiment: experiments/guarded).
 #include <Eigen/Core>
 #include <vector>
 
@@ -50,6 +59,7 @@ struct OdometryOptions {
   bool deskew = false;                // constant-velocity motion compensation
   double guard_margin = 0.05;         // guarded registration: how much farther (m) the static points' must travel
   double guard_max_gain = 0.05;       // ... and at most this much (m) beyond the constant-velocity guess's step
+  double confirm_sigmas = 1.0;        // confirmed registration: how near (sigmas) a dynamic point must land
   double guard_min_constraint = 0.1;  // ... and its points pin the motion between the two at least this much
   RegistrationOptions registration;   // 500 iterations, |dx| < 1e-4
 
@@ -71,6 +81,7 @@ struct FrameResult {
   // (constraint_along, 0 to 1; NaN where none has a neighbourhood in the static map).
   double static_constraint = 0.0;
   bool overruled = false;
+  std::size_t confirmed_points = 0;  // confirmed registration: dynamic points taken as static (of the source)
 };
 
 class OdometryPipeline {
@@ -84,6 +95,9 @@ class OdometryPipeline {
   /// Guarded by a mask (above): `frame` is every point, `static_points` those the mask calls
   /// static (sensor frame; deskewed by their azimuth). Use one pipeline for guarded frames only.
   FrameResult register_frame(const Points3d& frame, const Points3d& static_points);
+  /// Confirmed by the map (above): the points a mask calls static and those it calls dynamic
+  /// (sensor frame; deskewed by their azimuth). Use one pipeline for confirmed frames only.
+  FrameResult register_confirmed(const Points3d& static_points, const Points3d& dynamic_points);
 
   /// T_world_lidar of every frame so far.
   const std::vector<Eigen::Matrix4d>& poses() const { return poses_; }

@@ -144,29 +144,40 @@ TEST(Pipeline, GuardedByTheMaskItTracksTheHallThroughTrafficThatMovesWithIt) {
   const Trajectory truth = drive_from_rest(40);
   const Trajectory gt = relative_to_first(truth);
   std::mt19937 rng(5);
-  OdometryPipeline plain, masked, guarded;
-  std::size_t points_total = 0, points_moving = 0;
+  OdometryPipeline plain, masked, guarded, confirmed;
+  std::size_t points_total = 0, points_moving = 0, confirmed_points = 0;
   for (const auto& T : truth) {
     std::vector<bool> moving;
     const Scan scan = scan_in_traffic(scene, T, rng, moving);
-    Points3d all, still;
+    Points3d all, still, movers;
     for (std::size_t p = 0; p < scan.size(); ++p) {
       all.emplace_back(scan[p].x, scan[p].y, scan[p].z);
-      if (!moving[p]) still.push_back(all.back());
+      (moving[p] ? movers : still).push_back(all.back());
       points_total += 1;
       points_moving += moving[p];
     }
     plain.register_frame(all);
     masked.register_frame(still);
     guarded.register_frame(all, still);
+    const bool first = confirmed.poses().empty();
+    const std::size_t taken = confirmed.register_confirmed(still, movers).confirmed_points;
+    if (!first) confirmed_points += taken;
   }
   const double share = double(points_moving) / double(points_total);
   const double ate_plain = absolute_trajectory_error(plain.poses(), gt).rmse_m,
                ate_masked = absolute_trajectory_error(masked.poses(), gt).rmse_m,
-               ate_guarded = absolute_trajectory_error(guarded.poses(), gt).rmse_m;
+               ate_guarded = absolute_trajectory_error(guarded.poses(), gt).rmse_m,
+               ate_confirmed = absolute_trajectory_error(confirmed.poses(), gt).rmse_m;
   std::printf(
-      "[ traffic %.0f %% of the points: ATE raw %.3f m, masked %.3f m, guarded %.3f m (%zu frames overruled) ]\n",
-      100 * share, ate_plain, ate_masked, ate_guarded, guarded.overruled_frames());
+      "[ traffic %.0f %% of the points: ATE raw %.3f m, masked %.3f m, guarded %.3f m (%zu frames overruled), "
+      "confirmed %.3f m (%zu traffic points confirmed after the first frame) ]\n",
+      100 * share, ate_plain, ate_masked, ate_guarded, guarded.overruled_frames(), ate_confirmed, confirmed_points);
+  // From rest the map cannot tell traffic that starts with the car from a parked car: it lands
+  // where the first frames put it, is confirmed, and holds the registration back nearly as much
+  // as it holds the raw scans' (the busy towns, which start in motion, are experiments/guarded's).
+  EXPECT_GT(confirmed_points, 1000u);
+  EXPECT_LT(ate_confirmed, ate_plain);
+  EXPECT_GT(ate_confirmed, ate_masked);
   EXPECT_GT(share, 0.2);
   EXPECT_GT(ate_plain, 1.0);  // the traffic holds the raw registration back
   EXPECT_LT(ate_masked, 0.7 * ate_plain);
@@ -174,6 +185,35 @@ TEST(Pipeline, GuardedByTheMaskItTracksTheHallThroughTrafficThatMovesWithIt) {
   // where the hall's points fit it better.
   EXPECT_GT(guarded.overruled_frames(), 3u);
   EXPECT_LT(ate_guarded, 0.95 * ate_plain);
+}
+
+TEST(Pipeline, ConfirmedByTheMapAWrongMaskCostsNothingWhereNothingMoves) {
+  // Nothing moves, but the mask calls every point beyond 12 m dynamic (parked cars, facades): the
+  // masked points alone track the hall less well; the map confirms the others, and the confirmed
+  // registration is the raw scans' to within a centimetre.
+  const Scene scene;
+  const Trajectory truth = drive_from_rest(40);
+  const Trajectory gt = relative_to_first(truth);
+  std::mt19937 rng(6);
+  OdometryPipeline plain, confirmed;
+  std::size_t dynamic_source = 0, confirmed_points = 0;
+  for (const auto& T : truth) {
+    const Points3d all = to_points(scene.scan(T, rng));
+    Points3d near, far;
+    for (const auto& p : all) (p.norm() > 12.0 ? far : near).push_back(p);
+    plain.register_frame(all);
+    const bool first = confirmed.poses().empty();
+    const FrameResult result = confirmed.register_confirmed(near, far);
+    if (first) continue;
+    dynamic_source += voxel_downsample(voxel_downsample(range_filter(far, 5.0, 100.0), 0.5), 1.5).size();
+    confirmed_points += result.confirmed_points;
+  }
+  const double ate_plain = absolute_trajectory_error(plain.poses(), gt).rmse_m,
+               ate_confirmed = absolute_trajectory_error(confirmed.poses(), gt).rmse_m;
+  std::printf("[ a wrong mask: ATE raw %.4f m, confirmed %.4f m, %.1f %% of the far points confirmed ]\n", ate_plain,
+              ate_confirmed, 100.0 * confirmed_points / dynamic_source);
+  EXPECT_GT(confirmed_points, 0.8 * dynamic_source);
+  EXPECT_LT(ate_confirmed, ate_plain + 0.01);
 }
 
 /// A frame in an endless straight corridor (a floor and two walls along x, 8 m to either side) in
@@ -307,6 +347,9 @@ TEST(Pipeline, RejectsABadConfig) {
   config = {};
   config.guard_min_constraint = 1.5;
   EXPECT_ERROR_MENTIONS(OdometryPipeline{config}, "guard_min_constraint");
+  config = {};
+  config.confirm_sigmas = -1.0;
+  EXPECT_ERROR_MENTIONS(OdometryPipeline{config}, "confirm_sigmas");
 }
 
 }  // namespace
