@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The guarded SLAM input on the real scans we have: glidr slam-eval --kitti with the shipped
-# default model's masked and guarded inputs (src/odometry/pipeline.hpp), against the raw sparse
+# default model's masked, guarded and confirmed inputs (src/odometry/pipeline.hpp), against the raw sparse
 # scans, on
 #   kitti-00        the 50 real KITTI 00 frames with poses, judged from frame 20 (the official poses
 #                   disagree with the scans before it) and from frame 0 (the start from rest),
@@ -23,7 +23,7 @@ echo "glidr $(sha256sum "$model" | cut -d' ' -f1)" >"$out/models.txt"
 run() {  # NAME ARGS...
   local name="$1"
   shift
-  "$GLIDR" slam-eval --model "glidr=$model" --slam-points masked,guarded "$@" --json "$out/$name.json" >"$out/$name.md"
+  "$GLIDR" slam-eval --model "glidr=$model" --slam-points masked,guarded,confirmed "$@" --json "$out/$name.json" >"$out/$name.md"
 }
 run kitti-00-from-20 --kitti "$data/kitti-00-frames-0-49/sequences/00" --judge-from 20
 run kitti-00-from-0 --kitti "$data/kitti-00-frames-0-49/sequences/00" --judge-from 0
