@@ -9,7 +9,7 @@
 #                                            the recipe of models/glidr-dense-town, on its data)
 #   DATA=/work/data/town-main TRAIN=3200 ROWS="dslr-polar moves-polar" experiments/baselines/run.sh
 #                                           (issue 39: DSLR and MOVES as the diagnosis found them
-#                                            to work, at the shipped GLiDR's 46 minutes: their
+#                                            to work, at the shipped GLiDR's 45 minutes: their
 #                                            own epochs, below, on its data and frames)
 #
 # Environment: GLIDR (the binary; pin a copy, named by its commit), DATA (the town data set;
@@ -51,10 +51,11 @@ declare -A rows=(
   [dslr-polar]="--arch dslr --coordinates polar --no-return-head"
   [moves-polar]="--arch moves --coordinates polar"
 )
-# Rows trained for their own number of epochs: the shipped GLiDR's wall-clock (46 minutes on 2
-# threads) at each one's speed on 3,200 frames (DSLR about 31 s an epoch, MOVES about 38 s;
-# experiments/baselines/diagnosis/). Their results land in ROW-TRAINxEPOCHS/.
-declare -A row_epochs=([dslr-polar]=90 [moves-polar]=72)
+# Rows trained for their own number of epochs: the shipped GLiDR's wall-clock (45 minutes of
+# epochs on 2 threads, its losses.csv) at each one's undisturbed speed on 3,200 frames (DSLR 22-23 s
+# an epoch, MOVES about 38 s). Their results land in ROW-TRAINxEPOCHS/. (The first DSLR seed ran
+# 90 epochs, from a speed measured under load: results/dslr-polar-3200x90/, about 35 minutes.)
+declare -A row_epochs=([dslr-polar]=120 [moves-polar]=72)
 read -r -a order <<<"${ROWS:-cnn dslr moves topoae}"
 read -r -a seeds <<<"${SEEDS:-0 1 2}"
 

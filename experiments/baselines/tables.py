@@ -71,6 +71,8 @@ def main():
     # The SLAM comparison of `BEAMS=64 slam.sh` (slam-dense/): the baselines' rows, then the ship runs'.
     slam_rows = [(row, BASELINES[row]) for row in BASELINES] + [(row, topology.LABELS[row]) for row in SHIP_MODELS]
     slam_tables(slam_rows, best_baseline(dense, "dense"), os.path.join(here, "slam-dense"), "dense 64 x 128")
+    converged_tables()
+    shipped_tables()
 
 
 def print_table1(rows, setting, sign_note, rng_for):
@@ -206,6 +208,99 @@ def slam_tables(rows, best, folder, setting):
                 name = label + (" (best baseline)" if row == best else "")
                 lines.append(f"| {name} | {slam_input} | {len(keys)} | " + " | ".join(cells) + " |")
         print("\n".join(lines))
+
+
+# Issue 39: DSLR and MOVES as the diagnosis found them to work (experiments/baselines/diagnosis/),
+# each at the shipped GLiDR's 46 minutes on its 3,200 frames of town-main (run.sh's rows with their
+# own epochs), against the shipped GLiDR's recipe over its three seeds (experiments/topology/
+# results/ship/authors-code-3200x8{,-seed1,-seed2}/test.json), on town-main's test split.
+CONVERGED = {"dslr-polar-3200x90": ("DSLR (`--arch dslr --coordinates polar --no-return-head`, 90 epochs: 35 minutes)", "dslr-polar", 3.1),
+             "dslr-polar-3200x120": ("DSLR (the same, 120 epochs: 45 minutes)", "dslr-polar", 3.1),
+             "moves-polar-3200x72": ("MOVES (`--arch moves --coordinates polar`, 72 epochs)", "moves-polar", 2.2)}
+GLIDR_SHIP = ["authors-code-3200x8", "authors-code-3200x8-seed1", "authors-code-3200x8-seed2"]
+
+
+def converged_tables():
+    ship = os.path.join(here, "..", "topology", "results", "ship")
+    glidr = [read_json(os.path.join(ship, run, "test.json")) for run in GLIDR_SHIP if os.path.exists(os.path.join(ship, run, "test.json"))]
+    rows = [(folder, label, name, paper, load(os.path.join(here, "results"), [folder]).get(folder, []))
+            for folder, (label, name, paper) in CONVERGED.items()]
+    rows = [r for r in rows if r[4]]
+    if not glidr or not rows:
+        return
+    print("\n## Table 1 at the shipped GLiDR's budget (issue 39)\n")
+    print("DSLR and MOVES as `experiments/baselines/diagnosis/` found them to work, each trained for the")
+    print("shipped GLiDR's 45 minutes of epochs (the 90-epoch DSLR row: 35) on its 3,200 frames of town-main (`DATA=/work/data/town-main TRAIN=3200")
+    print('ROWS="dslr-polar moves-polar" run.sh`), `best.pt` by validation, against the shipped GLiDR\'s recipe')
+    print("over its three seeds (experiments/topology/results/ship/), on town-main's test split (sequence")
+    print("09, 300 frames). CD ratio: the row's CD over GLiDR's, each scan's CD averaged over the seeds, with")
+    print("a paired bootstrap over the test scans (2,000 resamples, 95 %); per seed: each seed's ratio")
+    print("against GLiDR's seed mean. The paper's ratio is its Table 1 (KITTI, sparse).\n")
+    methods = lambda e: e["sparse"]["methods"]
+    g_scans = [statistics.fmean(methods(e)["authors-code"]["per_scan"][i]["cd"] for e in glidr) for i in range(300)]
+    lines = ["| method | seeds | CD | EMD | RMSE | mask IoU | x GLiDR's CD, per seed | x GLiDR's CD [paired bootstrap] | paper |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    g = [methods(e)["authors-code"] for e in glidr]
+    lines.append(f"| GLiDR, the shipped recipe | {len(g)} | " + " | ".join(topology.mean_std([m[k] for m in g]) for k in ("cd", "emd", "rmse", "mask_iou")) + " | 1 | 1 | 1 |")
+    identity = methods(glidr[0])["identity"]
+    i_scans = [s["cd"] for s in identity["per_scan"]]
+    rng = random.Random(39)
+    lo, hi = topology.bootstrap(lambda idx: sum(i_scans[i] for i in idx) / sum(g_scans[i] for i in idx), len(g_scans), rng)
+    lines.append(f"| identity (the input) | - | {sig(identity['cd'], 4)} | {sig(identity['emd'], 4)} | {sig(identity['rmse'], 4)} | 0 | - | "
+                 f"{sum(i_scans) / sum(g_scans):.2f} [{lo:.2f}, {hi:.2f}] | - |")
+    for folder, label, name, paper, entries in rows:
+        ms = [e["eval"]["sparse"]["methods"][name] for e in entries]
+        scans = [statistics.fmean(m["per_scan"][i]["cd"] for m in ms) for i in range(len(g_scans))]
+        per_seed = ", ".join(f"{sum(s['cd'] for s in m['per_scan']) / sum(g_scans):.2f}" for m in ms)
+        lo, hi = topology.bootstrap(lambda idx: sum(scans[i] for i in idx) / sum(g_scans[i] for i in idx), len(g_scans), rng)
+        cells = " | ".join(topology.mean_std([m[k] for m in ms]) for k in ("cd", "emd", "rmse", "mask_iou"))
+        lines.append(f"| {label} | {len(ms)} | {cells} | {per_seed} | {sum(scans) / sum(g_scans):.2f} [{lo:.2f}, {hi:.2f}] | {paper} |")
+    print("\n".join(lines))
+
+
+def shipped_tables():
+    """The shipped baselines (ship.sh, experiments/baselines/shipped/): CD on the fresh town (seed 7)
+    as a multiple of the shipped GLiDR's, and their SLAM inputs' ATE against the dynamic scans'."""
+    folder = os.path.join(here, "shipped")
+    rows = [row for row in ("dslr", "moves") if os.path.exists(os.path.join(folder, f"fresh-{row}.json"))]
+    if not rows:
+        return
+    print("\n## The shipped baselines on a town they never saw (issue 39)\n")
+    print("`experiments/baselines/ship.sh`: models/dslr-sparse-town and models/moves-sparse-town (run.sh's")
+    print("seed 0, exported without the discriminators) beside the shipped default GLiDR on a freshly")
+    print("simulated town's test split (`glidr simulate --preset town --seed 7`, 300 frames), CD as a")
+    print("multiple of GLiDR's with a paired bootstrap over the scans (2,000 resamples, 95 %); then")
+    print("`glidr slam-eval` on that town's SLAM sequences 10 and 11, ATE of each input over the")
+    print("dynamic scans' (the issue's bar: at most 2).\n")
+    lines = ["| model | CD | x GLiDR's CD [paired bootstrap] | EMD | RMSE | mask IoU |", "|---|---|---|---|---|---|"]
+    rng = random.Random(7)
+    for i, row in enumerate(rows):
+        methods = read_json(os.path.join(folder, f"fresh-{row}.json"))["sparse"]["methods"]
+        g = [x["cd"] for x in methods["glidr"]["per_scan"]]
+        names = (["identity", "glidr"] if i == 0 else []) + [row]
+        for name in names:
+            m = methods[name]
+            cd = [x["cd"] for x in m["per_scan"]]
+            lo, hi = topology.bootstrap(lambda idx: sum(cd[j] for j in idx) / sum(g[j] for j in idx), len(g), rng)
+            lines.append(f"| {name} | {sig(m['cd'], 4)} | {sum(cd) / sum(g):.2f} [{lo:.2f}, {hi:.2f}] | {sig(m['emd'], 4)} | "
+                         f"{sig(m['rmse'], 4)} | {m.get('mask_iou', 0):.3f} |")
+    print("\n".join(lines))
+    slams = {row: read_json(os.path.join(folder, f"slam-{row}.json")) for row in rows
+             if os.path.exists(os.path.join(folder, f"slam-{row}.json"))}
+    if not slams:
+        return
+    print("\n| input | sequence 10 ATE (m) | sequence 11 ATE (m) | mean ATE / the dynamic scans' |")
+    print("|---|---|---|---|")
+    first = next(iter(slams.values()))
+    sequences = sorted(first)
+    dynamic = statistics.fmean(first[q]["dynamic"]["ate_m"] for q in sequences)
+    for name in ("dense-static", "dynamic"):
+        ate = [first[q][name]["ate_m"] for q in sequences]
+        print(f"| {name} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
+    for row, result in slams.items():
+        for slam_input in ("output", "masked"):
+            ate = [result[q][f"{row}/{slam_input}"]["ate_m"] for q in sequences]
+            print(f"| {row}/{slam_input} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
 
 
 if __name__ == "__main__":
