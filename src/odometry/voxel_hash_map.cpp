@@ -153,26 +153,16 @@ void VoxelHashMap::remove_far_from(const Eigen::Vector3d& origin, double max_dis
 }
 
 bool VoxelHashMap::nearest(const Eigen::Vector3d& query, Eigen::Vector3d& nearest, double& distance_sq) const {
-  const Voxel c = voxel_of(query, inverse_voxel_size_);
   const Eigen::Vector3f q = query.cast<float>();
   float best = std::numeric_limits<float>::infinity();
   const Eigen::Vector3f* best_point = nullptr;
-  for (int dx = -1; dx <= 1; ++dx) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dz = -1; dz <= 1; ++dz) {
-        const std::uint32_t b = table_.find({c.x + dx, c.y + dy, c.z + dz});
-        if (b == VoxelTable::kNone) continue;
-        const Eigen::Vector3f* pts = block(b);
-        for (int i = 0, n = counts_[b]; i < n; ++i) {
-          const float d = (pts[i] - q).squaredNorm();
-          if (d < best) {
-            best = d;
-            best_point = pts + i;
-          }
-        }
-      }
+  for_each_point_around(voxel_of(query, inverse_voxel_size_), [&](const Eigen::Vector3f& p) {
+    const float d = (p - q).squaredNorm();
+    if (d < best) {
+      best = d;
+      best_point = &p;
     }
-  }
+  });
   if (!best_point) return false;
   nearest = best_point->cast<double>();
   distance_sq = (nearest - query).squaredNorm();
@@ -181,25 +171,13 @@ bool VoxelHashMap::nearest(const Eigen::Vector3d& query, Eigen::Vector3d& neares
 
 std::size_t VoxelHashMap::neighbours(const Eigen::Vector3d& query, double radius,
                                      std::vector<Eigen::Vector3d>& out) const {
-  const Voxel c = voxel_of(query, inverse_voxel_size_);
   const Eigen::Vector3f q = query.cast<float>();
   const float radius_sq = static_cast<float>(radius * radius);
-  std::size_t found = 0;
-  for (int dx = -1; dx <= 1; ++dx) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dz = -1; dz <= 1; ++dz) {
-        const std::uint32_t b = table_.find({c.x + dx, c.y + dy, c.z + dz});
-        if (b == VoxelTable::kNone) continue;
-        const Eigen::Vector3f* pts = block(b);
-        for (int i = 0, n = counts_[b]; i < n; ++i) {
-          if ((pts[i] - q).squaredNorm() > radius_sq) continue;
-          out.push_back(pts[i].cast<double>());
-          ++found;
-        }
-      }
-    }
-  }
-  return found;
+  const std::size_t before = out.size();
+  for_each_point_around(voxel_of(query, inverse_voxel_size_), [&](const Eigen::Vector3f& p) {
+    if ((p - q).squaredNorm() <= radius_sq) out.push_back(p.cast<double>());
+  });
+  return out.size() - before;
 }
 
 std::vector<Eigen::Vector3d> VoxelHashMap::point_cloud() const {

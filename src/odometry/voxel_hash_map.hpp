@@ -88,6 +88,18 @@ class VoxelHashMap {
 
  private:
   const Eigen::Vector3f* block(std::size_t b) const { return points_.data() + b * std::size_t(max_points_); }
+  /// Calls f(point) for every map point in the 27 voxels around voxel `c`.
+  template <typename F>
+  void for_each_point_around(const Voxel& c, F&& f) const {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const std::uint32_t b = table_.find({c.x + dx, c.y + dy, c.z + dz});
+          if (b == VoxelTable::kNone) continue;
+          const Eigen::Vector3f* pts = block(b);
+          for (int i = 0, n = counts_[b]; i < n; ++i) f(pts[i]);
+        }
+  }
   void remove_block(std::size_t b);
 
   double voxel_size_, inverse_voxel_size_;
