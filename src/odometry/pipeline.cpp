@@ -114,8 +114,8 @@ FrameResult OdometryPipeline::register_frame(const Points3d& frame, const Points
   // Taken only as far as a vehicle accelerates: a static registration that slides along an
   // unconstrained road travels farther every frame, and the guess would follow it away.
   const double guess_step = travelled(previous, from);
-  // Taken only where the static points themselves tell the two poses apart: along a road they
-  // leave unconstrained they fit as well at either.
+  // Taken only where the static points pin the motion between the two poses: a road and the
+  // facades along it do not.
   const Eigen::Vector3d disagreement =
       icp_static.T_world_lidar.topRightCorner<3, 1>() - icp.T_world_lidar.topRightCorner<3, 1>();
   const double constraint =
