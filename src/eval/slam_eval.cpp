@@ -157,8 +157,10 @@ SlamResult slam_evaluate(const SlamEvalOptions& options) {
       run(3, moving_out, i);
       std::size_t method = 4;
       for (const auto& input : models.slam_inputs(scan, options.slam_points)) {
-        input.register_with(pipelines[method], cut(input.points), cut(input.static_points));
-        rigidity[method++].add(cut(input.all_points()), truth[i]);
+        const auto kept = cut(input.points);
+        input.register_with(pipelines[method], kept, cut(input.static_points));
+        rigidity[method++].add(input.input == augment::SlamPoints::Confirmed ? cut(input.all_points()) : kept,
+                               truth[i]);
       }
       progress.update(i + 1);
     }
