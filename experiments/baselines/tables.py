@@ -216,7 +216,7 @@ def slam_tables(rows, best, folder, setting):
 # results/ship/authors-code-3200x8{,-seed1,-seed2}/test.json), on town-main's test split.
 CONVERGED = {"dslr-polar-3200x90": ("DSLR (`--arch dslr --coordinates polar --no-return-head`, 90 epochs: 35 minutes)", "dslr-polar", 3.1),
              "dslr-polar-3200x120": ("DSLR (the same, 120 epochs: 45 minutes)", "dslr-polar", 3.1),
-             "moves-polar-3200x72": ("MOVES (`--arch moves --coordinates polar`, 72 epochs)", "moves-polar", 2.2)}
+             "moves-polar-3200x72": ("MOVES (`--arch moves --coordinates polar`, 72 epochs: 45 minutes)", "moves-polar", 2.2)}
 GLIDR_SHIP = ["authors-code-3200x8", "authors-code-3200x8-seed1", "authors-code-3200x8-seed2"]
 
 
