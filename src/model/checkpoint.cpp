@@ -251,8 +251,10 @@ void save_checkpoint(const std::filesystem::path& path, Generator& model, torch:
 }
 
 void export_inference_checkpoint(const std::filesystem::path& from, const std::filesystem::path& to) {
-  Generator model = load_generator(from);
-  CheckpointMeta meta = read_checkpoint_meta(from);
+  auto source = open_archive(from);  // read and verified once
+  CheckpointMeta meta = read_meta(source, from);
+  Generator model(net_options_from_json(meta.config.at("net"), from));
+  load_state(source, meta, from, model, nullptr, nullptr);
   meta.inference_only = true;
   torch::serialize::OutputArchive archive, weights;
   save_inference_weights(weights, model.network());

@@ -114,20 +114,21 @@ FrameResult OdometryPipeline::register_frame(const Points3d& frame, const Points
   // Taken only as far as a vehicle accelerates: a static registration that slides along an
   // unconstrained road travels farther every frame, and the guess would follow it away.
   const double guess_step = travelled(previous, from);
-  // Taken only where the static points pin the motion between the two poses: a road and the
-  // facades along it do not.
-  const Eigen::Vector3d disagreement =
-      icp_static.T_world_lidar.topRightCorner<3, 1>() - icp.T_world_lidar.topRightCorner<3, 1>();
-  const double constraint =
-      constraint_along(still.source, static_map_, icp_static.T_world_lidar, disagreement, config_.voxel_size);
-  const bool overruled =
-      !static_map_.empty() && !still.source.empty() && motion_static - motion_all > config_.guard_margin &&
-      motion_static <= guess_step + config_.guard_max_gain && constraint >= config_.guard_min_constraint;
+  // Taken only where the static points pin the motion between the two poses (a road and the
+  // facades along it do not); that test, a pass over their map neighbourhoods, runs last.
+  const auto pinned = [&] {
+    const Eigen::Vector3d disagreement =
+        icp_static.T_world_lidar.topRightCorner<3, 1>() - icp.T_world_lidar.topRightCorner<3, 1>();
+    return constraint_along(still.source, static_map_, icp_static.T_world_lidar, disagreement, config_.voxel_size) >=
+           config_.guard_min_constraint;
+  };
+  const bool overruled = !static_map_.empty() && !still.source.empty() &&
+                         motion_static - motion_all > config_.guard_margin &&
+                         motion_static <= guess_step + config_.guard_max_gain && pinned();
   const RegistrationResult& kept = overruled ? icp_static : icp;
   FrameResult result = frame_result(all.source, kept);
   result.motion_all_m = motion_all;
   result.motion_static_m = motion_static;
-  result.static_constraint = constraint;
   result.overruled = overruled;
   overruled_frames_ += overruled;
   map_.add_points(transform_points(overruled ? still.map_frame : all.map_frame, kept.T_world_lidar));

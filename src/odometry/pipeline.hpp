@@ -77,9 +77,6 @@ struct FrameResult {
   // Guarded registration: how far (m) the registration of all points and that of the static
   // points travelled from the previous pose, and whether the static points' was taken.
   double motion_all_m = 0.0, motion_static_m = 0.0;
-  // How much the static points pin the motion from the registration of all points to theirs
-  // (constraint_along, 0 to 1; NaN where none has a neighbourhood in the static map).
-  double static_constraint = 0.0;
   bool overruled = false;
   std::size_t confirmed_points = 0;  // confirmed registration: dynamic points taken as static (of the source)
 };
