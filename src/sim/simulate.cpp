@@ -139,14 +139,14 @@ Preset make_preset(const std::string& name, std::uint64_t seed) {
     add("train", 24);
     add("val", 8);
     add("test", 16);
-  } else if (name == "town" || name == "town-leafy" || name == "town-leafy-parked") {
+  } else if (name == "town" || name == "town-leafy" || name == "town-leafy-parked" || name == "town-varied") {
     preset.town.blocks_x = 4;
     preset.town.blocks_y = 4;
     preset.town.moving_cars = 26;
     preset.town.moving_trucks = 7;
     preset.town.cyclists = 8;
     preset.town.pedestrians = 32;
-    if (name != "town") {  // towards real KITTI streets' class shares (town.hpp)
+    if (name == "town-leafy" || name == "town-leafy-parked") {  // towards real KITTI streets' class shares (town.hpp)
       preset.town.tree_spacing_min = 6.f;
       preset.town.tree_spacing_max = 10.f;
       preset.town.crown_min = 2.4f;
@@ -155,6 +155,15 @@ Preset make_preset(const std::string& name, std::uint64_t seed) {
       preset.town.park_probability = 0.3f;
       // town-leafy-parked keeps town's parked vehicles: the leafy town's two changes apart.
       if (name == "town-leafy") preset.town.parked_probability = 0.2f;
+    }
+    if (name == "town-varied") {  // town's streets with the movable objects of real ones (town.hpp)
+      preset.town.parked_truck_share = 0.12f;
+      preset.town.parked_bus_share = 0.04f;
+      preset.town.moving_trucks = 10;
+      preset.town.buses = 3;
+      preset.town.pedestrians = 64;
+      preset.town.pedestrian_pair_share = 0.4f;
+      preset.town.standing_groups = 60;
     }
     for (int k = 0; k < 8; ++k) add("train", 400);
     add("val", 300);
@@ -179,7 +188,8 @@ Preset make_preset(const std::string& name, std::uint64_t seed) {
     add("test", 300);
     for (int k = 0; k < 4; ++k) add("slam", 1000);
   } else {
-    throw Error("unknown preset '" + name + "' (known: town-tiny, town, town-leafy, town-leafy-parked, town-busy)");
+    throw Error("unknown preset '" + name +
+                "' (known: town-tiny, town, town-leafy, town-leafy-parked, town-varied, town-busy)");
   }
   return preset;
 }

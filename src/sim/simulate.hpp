@@ -45,6 +45,9 @@ struct Preset {
 /// "town-tiny": three small sequences (train 24, val 8, test 16 frames) for tests and the demo.
 /// "town": training scale: 8 x 400 training frames, 300 validation, 300 test, and four SLAM
 /// sequences of 1000 frames. Every sequence has its own town (seed derived from `seed`).
+/// "town-varied": `town`'s streets and sequences with real streets' variety of movable objects:
+/// lorries and buses among the parked vehicles, twice the pedestrians (some walking in pairs),
+/// groups of people standing on the sidewalks, more lorries and some buses in the traffic.
 /// "town-busy": `town`'s sequences in dense traffic: two lanes each way, three times the moving
 /// vehicles (buses among them) and four times the pedestrians, and the ego inside a queue (a
 /// vehicle ahead, one behind) beside two lorries, buses or vans in the next lane at its speed.

@@ -42,6 +42,13 @@ struct TownOptions {
   float tree_probability = 0.75f;                         // a slot holds a tree
   float crown_min = 1.4f, crown_max = 2.8f;               // crown radius, metres
   float verge_hedge_probability = 0.f;  // a stretch of a sidewalk's back edge is lined by a porous hedge
+  // The variety of movable objects (`town-varied`; none in the other presets, whose towns draw
+  // nothing for them): real streets have lorries and buses parked at the kerb, and people who
+  // stand, wait at crossings and walk side by side.
+  float parked_truck_share = 0.f;     // of the parked vehicles: lorries, each over two slots
+  float parked_bus_share = 0.f;       // of the parked vehicles: buses, each over two slots
+  int standing_groups = 0;            // groups of 1-4 people standing on the sidewalks
+  float pedestrian_pair_share = 0.f;  // of the moving pedestrians: one walks beside another
 };
 
 /// One plane wave of the ground's undulation: amplitude x sin(direction . p x wavenumber + phase).

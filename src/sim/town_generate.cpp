@@ -38,6 +38,17 @@ void porous_crown(Mesh& vegetation, std::mt19937_64& rng, const Eigen::Vector3f&
   }
 }
 
+constexpr float kSlot = 6.5f;  // metres: a kerbside parking slot
+
+/// A parked vehicle's kind from one uniform draw `u` in [0, 1): a lorry or a bus by their shares,
+/// else a car (85 %) or a van. With no lorries or buses, the town preset's draw exactly.
+AgentKind parked_kind(const TownOptions& o, float u) {
+  if (u < o.parked_truck_share) return AgentKind::Truck;
+  const float long_share = o.parked_truck_share + o.parked_bus_share;
+  if (u < long_share) return AgentKind::Bus;
+  return (u - long_share) / (1.f - long_share) < 0.85f ? AgentKind::Car : AgentKind::Van;
+}
+
 /// Street furniture along one edge (both sides): sidewalks, poles, signs, trees, parked vehicles.
 struct EdgeFurnisher {
   Town& town;
@@ -86,14 +97,25 @@ struct EdgeFurnisher {
                              0.45f + o.kerb_height));
         }
       }
-      for (float s = margin + 2; s + 6.5f < centre.length() - margin; s += 6.5f) {
+      for (float s = margin + 2; s + kSlot < centre.length() - margin; s += kSlot) {
         if (!chance(rng, o.parked_probability)) continue;
         Agent parked;
-        parked.kind = chance(rng, 0.85f) ? AgentKind::Car : AgentKind::Van;
+        parked.kind = parked_kind(o, uniform(rng, 0.f, 1.f));
+        float length = kSlot, inset = 1.15f;  // metres: along the kerb, and from it to the vehicle's middle
+        if (parked.kind == AgentKind::Truck || parked.kind == AgentKind::Bus) {
+          if (s + 2 * kSlot < centre.length() - margin) {
+            length = 2 * kSlot;
+            inset = 1.35f;  // 2.5 m wide
+          } else {
+            parked.kind = AgentKind::Van;  // no second slot before the crossing
+          }
+        }
         parked.instance = next_instance++;
-        parked.position = centre.point_at(s + 3.25f) + side * (hw - 1.15f) * left_of(centre.heading_at(s + 3.25f));
-        parked.yaw = centre.heading_at(s + 3.25f) + (side < 0 ? 0.f : float(M_PI)) + uniform(rng, -0.05f, 0.05f);
+        const float mid = s + 0.5f * length;
+        parked.position = centre.point_at(mid) + side * (hw - inset) * left_of(centre.heading_at(mid));
+        parked.yaw = centre.heading_at(mid) + (side < 0 ? 0.f : float(M_PI)) + uniform(rng, -0.05f, 0.05f);
         town.agents.push_back(parked);
+        s += length - kSlot;
       }
       if (o.verge_hedge_probability > 0) add_verge_hedges(centre, side);
     }
@@ -249,8 +271,39 @@ void add_moving_agents(Town& town, std::mt19937_64& rng, std::uint16_t& next_ins
   }
   for (int k = 0; k < o.buses; ++k) spawn(AgentKind::Bus, lane(), 5.f, 8.f);
   for (int k = 0; k < o.cyclists; ++k) spawn(AgentKind::Cyclist, -(hw - 2.7f), 3.f, 6.f);
-  for (int k = 0; k < o.pedestrians; ++k)
+  for (int k = 0; k < o.pedestrians; ++k) {
     spawn(AgentKind::Pedestrian, (chance(rng, 0.5f) ? 1.f : -1.f) * (hw + 0.5f * sw), 0.9f, 1.6f);
+    if (o.pedestrian_pair_share > 0 && chance(rng, o.pedestrian_pair_share)) {
+      Agent beside = town.agents.back();  // the same route and pace, 0.6 m to one side
+      beside.instance = next_instance++;
+      beside.lateral = chance(rng, 0.5f) ? 0.6f : -0.6f;
+      town.agents.push_back(std::move(beside));
+    }
+  }
+}
+
+/// Groups of one to four people standing on the sidewalks (parked agents), a metre or two apart:
+/// waiting at a crossing, talking by a shop, at a bus stop.
+void add_standing_people(Town& town, std::mt19937_64& rng, std::uint16_t& next_instance) {
+  const auto& o = town.options;
+  const float hw = o.road_half_width, sw = o.sidewalk_width;
+  for (int g = 0; g < o.standing_groups; ++g) {
+    const Path street = town.random_route(rng, 50.f);
+    const float s = uniform(rng, 0.f, street.length()), side = chance(rng, 0.5f) ? 1.f : -1.f;
+    const float heading = street.heading_at(s), lateral = uniform(rng, hw + 0.5f, hw + sw - 0.5f);
+    const Vector2f along(std::cos(heading), std::sin(heading)), across = side * left_of(heading);
+    const int people = std::uniform_int_distribution<int>(1, 4)(rng);
+    for (int k = 0; k < people; ++k) {
+      Agent person;
+      person.kind = AgentKind::Pedestrian;
+      person.instance = next_instance++;
+      const float a = uniform(rng, -1.2f, 1.2f);
+      const float b = std::clamp(lateral + uniform(rng, -0.6f, 0.6f), hw + 0.3f, hw + sw - 0.3f);
+      person.position = street.point_at(s) + a * along + b * across;
+      person.yaw = uniform(rng, 0.f, 2.f * float(M_PI));
+      town.agents.push_back(person);
+    }
+  }
 }
 
 /// The ground's undulation: 24 plane waves of random directions, wavelengths 1.5-20 m (a 1/f
@@ -321,6 +374,7 @@ Town generate_town(const TownOptions& options, std::uint64_t seed) {
     for (int j = 0; j + 1 < ny; ++j) build_block(town, rng, i, j, furnisher);
   build_outskirts(town, rng);
   add_moving_agents(town, rng, next_instance);
+  add_standing_people(town, rng, next_instance);
   add_ground_waves(town, seed);
   return town;
 }

@@ -177,6 +177,61 @@ TEST(Sim, TheLeafyTownsHoldMoreVegetationAndTheirPresetsParkedVehicles) {
   EXPECT_GT(parked_parked, leafy_parked / 0.7) << leafy_parked << " -> " << parked_parked;
 }
 
+TEST(Sim, TheVariedTownParksLorriesAndBusesAndHasPeopleStandingAndWalkingInPairs) {
+  struct Census {
+    std::map<AgentKind, int> parked;
+    int standing = 0, walking = 0, walking_beside = 0;
+  };
+  auto census = [](const Town& town) {
+    Census c;
+    for (const Agent& a : town.agents) {
+      if (a.kind == AgentKind::Pedestrian) {
+        if (!a.moving) c.standing += 1;
+        if (a.moving) (a.lateral != 0.f ? c.walking_beside : c.walking) += 1;
+      } else if (!a.moving) {
+        c.parked[a.kind] += 1;
+      }
+    }
+    return c;
+  };
+  auto length = [](AgentKind kind) {  // metres, agent_mesh's extent along the vehicle
+    return kind == AgentKind::Car ? 4.3f : kind == AgentKind::Van ? 5.2f : kind == AgentKind::Truck ? 7.9f : 11.5f;
+  };
+  for (std::uint64_t seed : {3u, 4u}) {
+    Census town = census(generate_town(make_preset("town", 0).town, seed));
+    EXPECT_EQ(town.parked[AgentKind::Truck] + town.parked[AgentKind::Bus], 0);
+    EXPECT_EQ(town.standing + town.walking_beside, 0);
+    EXPECT_EQ(town.walking, 32);
+
+    const TownOptions options = make_preset("town-varied", 0).town;
+    const Town varied_town = generate_town(options, seed);
+    Census varied = census(varied_town);
+    int parked = 0;
+    for (const auto& [kind, count] : varied.parked) parked += count;
+    const double lorries = double(varied.parked[AgentKind::Truck]) / parked,
+                 buses = double(varied.parked[AgentKind::Bus]) / parked;
+    EXPECT_GT(parked, 100);
+    EXPECT_NEAR(lorries, options.parked_truck_share, 0.06) << parked << " parked";
+    EXPECT_NEAR(buses, options.parked_bus_share, 0.03);
+    EXPECT_GE(varied.standing, options.standing_groups);
+    EXPECT_LE(varied.standing, 4 * options.standing_groups);
+    EXPECT_EQ(varied.walking, options.pedestrians);
+    EXPECT_NEAR(double(varied.walking_beside) / options.pedestrians, options.pedestrian_pair_share, 0.2);
+    // A lorry or a bus takes two slots: no two parked vehicles in one lane overlap.
+    for (const Agent& a : varied_town.agents) {
+      if (a.moving || a.kind == AgentKind::Pedestrian) continue;
+      const Eigen::Vector2f along(std::cos(a.yaw), std::sin(a.yaw));
+      for (const Agent& b : varied_town.agents) {
+        if (&a == &b || b.moving || b.kind == AgentKind::Pedestrian) continue;
+        const Eigen::Vector2f d = b.position - a.position;
+        if (std::fabs(along.x() * d.y() - along.y() * d.x()) > 1.f || along.dot(d) < 0) continue;  // not behind a
+        if (std::cos(b.yaw - a.yaw) < 0.95f || d.norm() > 20.f) continue;                          // not in a's lane
+        EXPECT_GE(d.norm(), 0.5f * (length(a.kind) + length(b.kind)) - 0.3f) << "seed " << seed;
+      }
+    }
+  }
+}
+
 TEST(Sim, PosesMapStaticPointsOfTwoFramesOntoTheSameSurfaces) {
   test::TempDir dir;
   SimulateOptions options;
