@@ -334,6 +334,13 @@ Town generate_town(const TownOptions& options, std::uint64_t seed) {
       options.block_max < options.block_min) {
     throw Error("town: blocks must be wider than two streets with their sidewalks");
   }
+  const auto share = [](float x) { return std::isfinite(x) && x >= 0.f && x <= 1.f; };
+  if (!share(options.parked_truck_share) || !share(options.parked_bus_share) ||
+      !(options.parked_truck_share + options.parked_bus_share <= 1.f) || !share(options.pedestrian_pair_share)) {
+    throw Error(
+        "town: the parked lorries' and buses' shares (together) and the walking pairs' share must be in [0, 1]");
+  }
+  if (options.standing_groups < 0) throw Error("town: the standing groups must be 0 or more");
   Town town;
   town.options = options;
   std::mt19937_64 rng(seed);

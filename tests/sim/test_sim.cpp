@@ -520,6 +520,17 @@ TEST(Sim, BadParametersAreRefused) {
   EXPECT_ERROR_MENTIONS(lidar_model("hdl32"), "unknown sensor 'hdl32'");
   EXPECT_ERROR_MENTIONS(lidar_model("custom:0:2:-20:1024"), "at least one beam");
   EXPECT_ERROR_MENTIONS(lidar_model("custom:16:2:-20"), "expected custom:");
+  TownOptions town = make_preset("town-varied", 0).town;
+  town.parked_bus_share = 0.9f;  // with the lorries' 0.12: more than every parked vehicle
+  EXPECT_ERROR_MENTIONS(generate_town(town, 1), "shares (together)", "in [0, 1]");
+  town.parked_bus_share = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_ERROR_MENTIONS(generate_town(town, 1), "shares (together)");
+  town.parked_bus_share = 0.f;
+  town.pedestrian_pair_share = -0.1f;
+  EXPECT_ERROR_MENTIONS(generate_town(town, 1), "walking pairs' share");
+  town.pedestrian_pair_share = 0.f;
+  town.standing_groups = -1;
+  EXPECT_ERROR_MENTIONS(generate_town(town, 1), "standing groups must be 0 or more");
   LidarModel lidar;
   lidar.max_range = -5;
   EXPECT_ERROR_MENTIONS(lidar.validate(), "max range must be a finite number > 0");

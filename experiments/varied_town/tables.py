@@ -1,0 +1,185 @@
+#!/usr/bin/env python3
+"""Tables of experiments/varied_town/results: each model's mask by SemanticKITTI class on two
+fresh simulated towns (`town` and `town-varied`, seed 7, test sequence 09) and on the seven
+labelled real KITTI 00 frames under experiments/real_mask's protocol (the model chosen on six
+frames, reported on the seventh), and the shipped recipe's Table 1 on the fresh town from
+experiments/topology/results/ship/. Differences are paired bootstraps: over the 300 test scans
+(simulated) or the seven frames (real).
+
+    python3 experiments/varied_town/tables.py > experiments/varied_town/TABLES.md"""
+import json
+import statistics
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng, load_tables  # noqa: E402
+
+real_mask = load_tables("real_mask")
+counts, scores = real_mask.counts, real_mask.scores
+SHIP = HERE.parent / "topology" / "results" / "ship"
+
+# name: (what it is, its Table 1 run under experiments/topology/results/ship/)
+MODELS = {
+    "shipped": ("the shipped default (`models/glidr-sparse-town`: the recipe on `town`, train seed 0)", "authors-code-3200x8"),
+    "varied-seed0": ("the same recipe on `town-varied` (seed 1), train seed 0", "authors-code-3200x8-town-varied"),
+    "varied-seed1": ("the same recipe on `town-varied` (seed 1), train seed 1", "authors-code-3200x8-town-varied-seed1"),
+    "varied-seed2": ("the same recipe on `town-varied` (seed 1), train seed 2", "authors-code-3200x8-town-varied-seed2"),
+}
+# The shipped recipe's own seeds on `town` (their Table 1 only: their checkpoints are not kept).
+TOWN_SEEDS = ["authors-code-3200x8", "authors-code-3200x8-seed1", "authors-code-3200x8-seed2"]
+RECALL_CLASSES = [10, 20, 18, 13, 30, 252, 259, 258, 257, 253, 254]
+RESAMPLES = 2000
+
+
+def load(model, name):
+    with open(HERE / "results" / model / f"{name}.json") as f:
+        return json.load(f)
+
+
+def present():
+    return [m for m in MODELS if (HERE / "results" / m / "real.json").is_file()]
+
+
+def pooled_classes(frames):
+    """{class: [points, called dynamic]} over frames."""
+    total = {}
+    for frame in frames.values():
+        for c, (n, d) in frame.items():
+            t = total.setdefault(int(c), [0, 0])
+            t[0] += n
+            t[1] += d
+    return total
+
+
+def bootstrap(a, b, key):
+    """95 % interval of pooled IoU(b) - IoU(a), the frames (or scans) resampled together."""
+    rng, n, diffs = cell_rng(*key), len(a), []
+    for _ in range(RESAMPLES):
+        idx = [rng.randrange(n) for _ in range(n)]
+        diffs.append(scores([b[i] for i in idx])[2] - scores([a[i] for i in idx])[2])
+    diffs.sort()
+    return diffs[int(0.025 * RESAMPLES)], diffs[int(0.975 * RESAMPLES) - 1]
+
+
+def simulated(models):
+    print("## The mask on fresh simulated towns, by class\n")
+    print("`glidr augment --sensor sim-hdl64` with its defaults (input support, the object vote at 0.15 m) on")
+    print("the test sequence 09 of a town of seed 7 of each preset (300 raw 64-beam frames, pooled): precision,")
+    print("recall and IoU of the dynamic class, then the share of each movable class's points called dynamic")
+    print("(its recall; `-`: the town has none).\n")
+    head = " | ".join(NAMES[c] for c in RECALL_CLASSES)
+    for town in ("town-seed7", "town-varied-seed7"):
+        print(f"### `{town.rsplit('-', 1)[0]}`, seed 7\n")
+        print(f"| model | precision | recall | IoU | IoU minus shipped's [95 %] | {head} |")
+        print("|---|---|---|---|---|" + "---|" * len(RECALL_CLASSES))
+        base = load("shipped", town)["frames"]
+        frames = sorted(base)
+        base_rows = [counts(base[f]) for f in frames]
+        for m in models:
+            result = load(m, town)
+            rows = [counts(result["frames"][f]) for f in frames]
+            p, r, iou = scores(rows)
+            diff = ""
+            if m != "shipped":
+                low, high = bootstrap(base_rows, rows, (town, m))
+                diff = f"{iou - scores(base_rows)[2]:+.3f} [{low:+.3f}, {high:+.3f}]"
+            classes = pooled_classes(result["frames"])
+            cells = " | ".join(f"{classes[c][1] / classes[c][0]:.3f}" if classes.get(c, [0])[0] else "-" for c in RECALL_CLASSES)
+            print(f"| `{m}` | {p:.3f} | {r:.3f} | {iou:.3f} | {diff} | {cells} |")
+        points = pooled_classes(base)
+        print("| points (shipped's run) | | | | | " + " | ".join(f"{points.get(c, [0])[0]:,}" for c in RECALL_CLASSES) + " |\n")
+
+
+def real(models):
+    print("## The seven labelled real frames\n")
+    print("experiments/real_mask's protocol: `glidr augment`'s defaults with each model, the seven labelled KITTI 00")
+    print("frames (0, 1, 2, 52, 88, 850, 4501), every movable class dynamic.\n")
+    results = {m: load(m, "real") for m in models}
+    frames = sorted(results["shipped"])
+    rows = {m: [counts(results[m][f]) for f in frames] for m in models}
+    print("| model | precision | recall | IoU | IoU minus shipped's [95 %] | " + " | ".join(f"IoU {f}" for f in frames) + " |")
+    print("|---|---|---|---|---|" + "---|" * len(frames))
+    for m in models:
+        p, r, iou = scores(rows[m])
+        diff = ""
+        if m != "shipped":
+            low, high = bootstrap(rows["shipped"], rows[m], ("real", m))
+            diff = f"{iou - scores(rows['shipped'])[2]:+.3f} [{low:+.3f}, {high:+.3f}]"
+        print(f"| `{m}` | {p:.3f} | {r:.3f} | {iou:.3f} | {diff} | " + " | ".join(f"{scores([x])[2]:.3f}" for x in rows[m]) + " |")
+    print()
+    if len(models) > 1:
+        print("**Leave one frame out**: the model with the best pooled IoU on six frames, scored on the seventh.\n")
+        print("| held-out frame | chosen on the other six | precision | recall | IoU |")
+        print("|---|---|---|---|---|")
+        held_out = []
+        for k, f in enumerate(frames):
+            chosen = max(models, key=lambda m: scores([x for j, x in enumerate(rows[m]) if j != k])[2])
+            held_out.append(rows[chosen][k])
+            p, r, iou = scores([rows[chosen][k]])
+            print(f"| {f} | `{chosen}` | {p:.3f} | {r:.3f} | {iou:.3f} |")
+        p, r, iou = scores(held_out)
+        print(f"| pooled | | {p:.3f} | {r:.3f} | {iou:.3f} |\n")
+    print("False alarms (static classes called dynamic) and misses (movable classes called static), points,")
+    print("all seven frames; classes with at least 50 in some column.\n")
+    print("| class | points | " + " | ".join(f"`{m}`" for m in models) + " |")
+    print("|---|---|" + "---|" * len(models))
+    totals = {m: pooled_classes(results[m]) for m in models}
+    errors = {m: {c: (d if c not in MOVABLE else n - d) for c, (n, d) in totals[m].items()} for m in models}
+    classes = sorted({c for m in models for c, e in errors[m].items() if e >= 50}, key=lambda c: (c in MOVABLE, c))
+    for c in classes:
+        kind = "missed" if c in MOVABLE else "false alarms"
+        cells = " | ".join(f"{errors[m].get(c, 0):,}" for m in models)
+        print(f"| {NAMES.get(c, str(c))} ({kind}) | {totals['shipped'][c][0]:,} | {cells} |")
+    print()
+
+
+def table1(models):
+    print("## Table 1 on the fresh `town` (seed 7, test split)\n")
+    print("`glidr eval --per-scan` of each model's run beside the identity (experiments/topology/ship.sh's")
+    print("`fresh.json`): per-scan means, and the change against returning the input. The shipped recipe's")
+    print("three train seeds on `town` give the seed spread.\n")
+    print("| model | CD | EMD | RMSE | node mask IoU | CD vs identity | EMD vs identity | RMSE vs identity |")
+    print("|---|---|---|---|---|---|---|---|")
+
+    def row(label, run):
+        path = SHIP / run / "fresh.json"
+        if not path.is_file():
+            return None
+        methods = json.loads(path.read_text())["sparse"]["methods"]
+        a, i = methods["authors-code"], methods["identity"]
+        gains = [100 * (a[k] / i[k] - 1) for k in ("cd", "emd", "rmse")]
+        print(f"| {label} | {a['cd']:.0f} | {a['emd']:.0f} | {a['rmse']:.3f} | {a['mask_iou']:.3f} | "
+              + " | ".join(f"{g:+.1f} %" for g in gains) + " |")
+        return gains
+
+    seeds = [g for g in (row(f"`town`, {run.split('-')[-1] if 'seed' in run else 'seed0'}", run) for run in TOWN_SEEDS) if g]
+    if len(seeds) > 1:
+        cells = " | ".join(f"{statistics.mean(g):+.1f} +- {statistics.stdev(g):.1f} %" for g in zip(*seeds))
+        print(f"| `town`, the {len(seeds)} seeds | | | | | {cells} |")
+    for m in models:
+        if m != "shipped":
+            row(f"`{m}`", MODELS[m][1])
+    print()
+
+
+def main():
+    models = present()
+    print("# The mask by class, with and without real streets' movable objects in training\n")
+    print("Built by `python3 experiments/varied_town/tables.py` from `experiments/varied_town/results/`")
+    print("(`experiments/varied_town/run.sh NAME MODEL`). Models:\n")
+    for m in models:
+        print(f"- `{m}`: {MODELS[m][0]}; model {load_text(m, 'model.txt')}, binary {load_text(m, 'binary.txt')}.")
+    print()
+    simulated(models)
+    real(models)
+    table1(models)
+
+
+def load_text(model, name):
+    return (HERE / "results" / model / name).read_text().strip()
+
+
+if __name__ == "__main__":
+    main()
