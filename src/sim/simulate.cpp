@@ -139,7 +139,8 @@ Preset make_preset(const std::string& name, std::uint64_t seed) {
     add("train", 24);
     add("val", 8);
     add("test", 16);
-  } else if (name == "town" || name == "town-leafy" || name == "town-leafy-parked" || name == "town-varied") {
+  } else if (name == "town" || name == "town-leafy" || name == "town-leafy-parked" || name == "town-varied" ||
+             name == "town-people") {
     preset.town.blocks_x = 4;
     preset.town.blocks_y = 4;
     preset.town.moving_cars = 26;
@@ -156,14 +157,16 @@ Preset make_preset(const std::string& name, std::uint64_t seed) {
       // town-leafy-parked keeps town's parked vehicles: the leafy town's two changes apart.
       if (name == "town-leafy") preset.town.parked_probability = 0.2f;
     }
-    if (name == "town-varied") {  // town's streets with the movable objects of real ones (town.hpp)
+    if (name == "town-varied" || name == "town-people") {  // real streets' movable objects (town.hpp)
+      preset.town.pedestrians = 64;
+      preset.town.pedestrian_pair_share = 0.4f;
+      preset.town.standing_groups = 60;
+    }
+    if (name == "town-varied") {
       preset.town.parked_truck_share = 0.12f;
       preset.town.parked_bus_share = 0.04f;
       preset.town.moving_trucks = 10;
       preset.town.buses = 3;
-      preset.town.pedestrians = 64;
-      preset.town.pedestrian_pair_share = 0.4f;
-      preset.town.standing_groups = 60;
     }
     for (int k = 0; k < 8; ++k) add("train", 400);
     add("val", 300);
@@ -189,7 +192,7 @@ Preset make_preset(const std::string& name, std::uint64_t seed) {
     for (int k = 0; k < 4; ++k) add("slam", 1000);
   } else {
     throw Error("unknown preset '" + name +
-                "' (known: town-tiny, town, town-leafy, town-leafy-parked, town-varied, town-busy)");
+                "' (known: town-tiny, town, town-leafy, town-leafy-parked, town-varied, town-people, town-busy)");
   }
   return preset;
 }

@@ -48,6 +48,7 @@ struct Preset {
 /// "town-varied": `town`'s streets and sequences with real streets' variety of movable objects:
 /// lorries and buses among the parked vehicles, twice the pedestrians (some walking in pairs),
 /// groups of people standing on the sidewalks, more lorries and some buses in the traffic.
+/// "town-people": `town-varied`'s people only (no parked lorries or buses, town's traffic).
 /// "town-busy": `town`'s sequences in dense traffic: two lanes each way, three times the moving
 /// vehicles (buses among them) and four times the pedestrians, and the ego inside a queue (a
 /// vehicle ahead, one behind) beside two lorries, buses or vans in the next lane at its speed.

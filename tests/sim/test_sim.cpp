@@ -217,6 +217,11 @@ TEST(Sim, TheVariedTownParksLorriesAndBusesAndHasPeopleStandingAndWalkingInPairs
     EXPECT_LE(varied.standing, 4 * options.standing_groups);
     EXPECT_EQ(varied.walking, options.pedestrians);
     EXPECT_NEAR(double(varied.walking_beside) / options.pedestrians, options.pedestrian_pair_share, 0.2);
+    // town-people: the same people, town's parked vehicles.
+    Census people = census(generate_town(make_preset("town-people", 0).town, seed));
+    EXPECT_EQ(people.parked[AgentKind::Truck] + people.parked[AgentKind::Bus], 0);
+    EXPECT_GE(people.standing, options.standing_groups);
+    EXPECT_GT(people.walking_beside, 0);
     // A lorry or a bus takes two slots: no two parked vehicles in one lane overlap.
     for (const Agent& a : varied_town.agents) {
       if (a.moving || a.kind == AgentKind::Pedestrian) continue;
