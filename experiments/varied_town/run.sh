@@ -5,6 +5,8 @@
 #     (seed 7 each: never trained on, never chosen on), RESULTS/town-seed7.json and
 #     town-varied-seed7.json: the mask's precision, recall and IoU, and every frame's points per
 #     class with how many the mask calls dynamic;
+#   - on the same sequences, what the network does at the movable objects' sparse input nodes
+#     (nodes.py: removed or kept), RESULTS/nodes-town-seed7.json and nodes-town-varied-seed7.json;
 #   - the seven labelled real frames (experiments/real_mask's protocol), RESULTS/real.json.
 # RESULTS = experiments/varied_town/results/NAME. Finished files are skipped; each is written
 # beside and renamed. tables.py rebuilds TABLES.md from them.
@@ -29,6 +31,10 @@ merge() {  # JSON files of {frame: ...} -> one object
 for preset in town town-varied; do
   town="$RUNS/$preset-seed7"
   [ -f "$town/dataset.json" ] || "$GLIDR" simulate --preset "$preset" --split test --seed 7 --out "$town" >/dev/null 2>&1
+  if [ ! -f "$out/nodes-$preset-seed7.json" ]; then  # the network at the movable objects' nodes (the build's Python module)
+    /usr/bin/python3 "$here/nodes.py" "$model" "$town/sequences/09" 2>/dev/null >"$out/nodes-$preset-seed7.json.part"
+    mv "$out/nodes-$preset-seed7.json.part" "$out/nodes-$preset-seed7.json"
+  fi
   [ -f "$out/$preset-seed7.json" ] && continue
   echo "varied_town: $name on a fresh $preset" >&2
   "$GLIDR" augment --model "$model" --in "$town/sequences/09" --sensor sim-hdl64 --threads 2 --out "$scratch/sim" --json \

@@ -92,6 +92,28 @@ def simulated(models):
         print("| points (shipped's run) | | | | | " + " | ".join(f"{points.get(c, [0])[0]:,}" for c in RECALL_CLASSES) + " |\n")
 
 
+def nodes(models):
+    print("## What the network does at the movable objects' nodes\n")
+    print("`nodes.py`, every 5th frame of the same test sequences: of each class's sparse input nodes (16 x 128),")
+    print("the share the network removes (its static output more than 1 m behind the input's point, or empty), beside")
+    print("the share its static target says should go. The mask can find only what the network removed.\n")
+    shown = [10, 18, 13, 30, 252, 254, 253]
+    print("| town | model | " + " | ".join(f"{NAMES[c]} removed (should go)" for c in shown) + " |")
+    print("|---|---|" + "---|" * len(shown))
+    for town in ("town-seed7", "town-varied-seed7"):
+        for m in models:
+            path = HERE / "results" / m / f"nodes-{town}.json"
+            if not path.is_file():
+                continue
+            stats = json.loads(path.read_text())
+            cells = []
+            for c in shown:
+                s = stats.get(str(c))
+                cells.append(f"{s['removed'] / s['nodes']:.2f} ({s['should_go'] / s['nodes']:.2f}) of {s['nodes']:,}" if s else "-")
+            print(f"| `{town.rsplit('-', 1)[0]}` | `{m}` | " + " | ".join(cells) + " |")
+    print()
+
+
 def real(models):
     print("## The seven labelled real frames\n")
     print("experiments/real_mask's protocol: `glidr augment`'s defaults with each model, the seven labelled KITTI 00")
@@ -173,6 +195,7 @@ def main():
         print(f"- `{m}`: {MODELS[m][0]}; model {load_text(m, 'model.txt')}, binary {load_text(m, 'binary.txt')}.")
     print()
     simulated(models)
+    nodes(models)
     real(models)
     table1(models)
 
