@@ -36,14 +36,24 @@ def counts(frame):
     return tp, fp, fn
 
 
-def bootstrap(a, b, key):
+def bootstrap(a, b, key, resamples=RESAMPLES):
     """95 % interval of IoU(b) - IoU(a), pooled, the frames resampled together."""
     rng, n, diffs = cell_rng(*key), len(a), []
-    for _ in range(RESAMPLES):
+    for _ in range(resamples):
         idx = [rng.randrange(n) for _ in range(n)]
         diffs.append(scores([b[i] for i in idx])[2] - scores([a[i] for i in idx])[2])
     diffs.sort()
-    return diffs[int(0.025 * RESAMPLES)], diffs[int(0.975 * RESAMPLES) - 1]
+    return diffs[int(0.025 * resamples)], diffs[int(0.975 * resamples) - 1]
+
+
+def leave_one_out(candidates, rows):
+    """For each frame k, the candidate with the best pooled IoU on the other frames: [(chosen, its
+    (TP, FP, FN) on frame k)]. rows: {candidate: [(TP, FP, FN) per frame]}."""
+    chosen = []
+    for k in range(len(next(iter(rows.values())))):
+        best = max(candidates, key=lambda c: scores([r for j, r in enumerate(rows[c]) if j != k])[2])
+        chosen.append((best, rows[best][k]))
+    return chosen
 
 
 def main():
@@ -65,10 +75,9 @@ def main():
     print("| held-out frame | chosen on the other six | precision | recall | IoU | previous rule's IoU |")
     print("|---|---|---|---|---|---|")
     held_out = []
-    for k, f in enumerate(frames):
-        chosen = max(CANDIDATES, key=lambda c: scores([r for j, r in enumerate(rows[c]) if j != k])[2])
-        held_out.append(rows[chosen][k])
-        p, r, iou = scores([rows[chosen][k]])
+    for k, (f, (chosen, row)) in enumerate(zip(frames, leave_one_out(CANDIDATES, rows))):
+        held_out.append(row)
+        p, r, iou = scores([row])
         print(f"| {f} | `{chosen}` | {p:.3f} | {r:.3f} | {iou:.3f} | {scores([rows['previous-vote-0.4'][k]])[2]:.3f} |")
     p, r, iou = scores(held_out)
     low, high = bootstrap(rows["previous-vote-0.4"], held_out, ("loo", "previous"))

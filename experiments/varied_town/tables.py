@@ -14,10 +14,10 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng, load_tables  # noqa: E402
+from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, load_tables  # noqa: E402
 
 real_mask = load_tables("real_mask")
-counts, scores = real_mask.counts, real_mask.scores
+counts, scores, leave_one_out = real_mask.counts, real_mask.scores, real_mask.leave_one_out
 SHIP = HERE.parent / "topology" / "results" / "ship"
 
 # name: (what it is, its Table 1 run under experiments/topology/results/ship/)
@@ -30,7 +30,7 @@ MODELS = {
 # The shipped recipe's own seeds on `town` (their Table 1 only: their checkpoints are not kept).
 TOWN_SEEDS = ["authors-code-3200x8", "authors-code-3200x8-seed1", "authors-code-3200x8-seed2"]
 RECALL_CLASSES = [10, 20, 18, 13, 30, 252, 259, 258, 257, 253, 254]
-RESAMPLES = 2000
+RESAMPLES = 2000  # the simulated cells pool 300 scans a resample
 
 
 def load(model, name):
@@ -53,16 +53,6 @@ def pooled_classes(frames):
     return total
 
 
-def bootstrap(a, b, key):
-    """95 % interval of pooled IoU(b) - IoU(a), the frames (or scans) resampled together."""
-    rng, n, diffs = cell_rng(*key), len(a), []
-    for _ in range(RESAMPLES):
-        idx = [rng.randrange(n) for _ in range(n)]
-        diffs.append(scores([b[i] for i in idx])[2] - scores([a[i] for i in idx])[2])
-    diffs.sort()
-    return diffs[int(0.025 * RESAMPLES)], diffs[int(0.975 * RESAMPLES) - 1]
-
-
 def simulated(models):
     print("## The mask on fresh simulated towns, by class\n")
     print("`glidr augment --sensor sim-hdl64` with its defaults (input support, the object vote at 0.15 m) on")
@@ -83,7 +73,7 @@ def simulated(models):
             p, r, iou = scores(rows)
             diff = ""
             if m != "shipped":
-                low, high = bootstrap(base_rows, rows, (town, m))
+                low, high = real_mask.bootstrap(base_rows, rows, (town, m), RESAMPLES)
                 diff = f"{iou - scores(base_rows)[2]:+.3f} [{low:+.3f}, {high:+.3f}]"
             classes = pooled_classes(result["frames"])
             cells = " | ".join(f"{classes[c][1] / classes[c][0]:.3f}" if classes.get(c, [0])[0] else "-" for c in RECALL_CLASSES)
@@ -127,7 +117,7 @@ def real(models):
         p, r, iou = scores(rows[m])
         diff = ""
         if m != "shipped":
-            low, high = bootstrap(rows["shipped"], rows[m], ("real", m))
+            low, high = real_mask.bootstrap(rows["shipped"], rows[m], ("real", m), RESAMPLES)
             diff = f"{iou - scores(rows['shipped'])[2]:+.3f} [{low:+.3f}, {high:+.3f}]"
         print(f"| `{m}` | {p:.3f} | {r:.3f} | {iou:.3f} | {diff} | " + " | ".join(f"{scores([x])[2]:.3f}" for x in rows[m]) + " |")
     print()
@@ -135,13 +125,11 @@ def real(models):
         print("**Leave one frame out**: the model with the best pooled IoU on six frames, scored on the seventh.\n")
         print("| held-out frame | chosen on the other six | precision | recall | IoU |")
         print("|---|---|---|---|---|")
-        held_out = []
-        for k, f in enumerate(frames):
-            chosen = max(models, key=lambda m: scores([x for j, x in enumerate(rows[m]) if j != k])[2])
-            held_out.append(rows[chosen][k])
-            p, r, iou = scores([rows[chosen][k]])
+        held_out = leave_one_out(models, rows)
+        for f, (chosen, row) in zip(frames, held_out):
+            p, r, iou = scores([row])
             print(f"| {f} | `{chosen}` | {p:.3f} | {r:.3f} | {iou:.3f} |")
-        p, r, iou = scores(held_out)
+        p, r, iou = scores([row for _, row in held_out])
         print(f"| pooled | | {p:.3f} | {r:.3f} | {iou:.3f} |\n")
     print("False alarms (static classes called dynamic) and misses (movable classes called static), points,")
     print("all seven frames; classes with at least 50 in some column.\n")
