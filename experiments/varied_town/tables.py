@@ -24,6 +24,7 @@ SHIP = HERE.parent / "topology" / "results" / "ship"
 MODELS = {
     "shipped": ("the shipped default (`models/glidr-sparse-town`: the recipe on `town`, train seed 0)", "authors-code-3200x8"),
     "varied-seed0": ("the same recipe on `town-varied` (seed 1), train seed 0", "authors-code-3200x8-town-varied"),
+    "people-seed0": ("the same recipe on `town-people` (seed 1), train seed 0", "authors-code-3200x8-town-people"),
     "varied-seed1": ("the same recipe on `town-varied` (seed 1), train seed 1", "authors-code-3200x8-town-varied-seed1"),
     "varied-seed2": ("the same recipe on `town-varied` (seed 1), train seed 2", "authors-code-3200x8-town-varied-seed2"),
 }
