@@ -19,10 +19,11 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "build" / "python"))
+sys.path.insert(0, str(ROOT / "experiments"))
 import glidr  # noqa: E402
+from experiment_tables import MOVABLE  # noqa: E402
 
-TAU = 1.0  # metres, the mask's threshold
-MOVABLE = {10, 11, 13, 15, 16, 18, 20, 30, 31, 32, *range(252, 260)}
+TAU = 1.0  # metres, the mask's threshold (glidr augment's --tau)
 
 
 def main():

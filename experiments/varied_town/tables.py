@@ -25,11 +25,11 @@ MODELS = {
     "shipped": ("the shipped default (`models/glidr-sparse-town`: the recipe on `town`, train seed 0)", "authors-code-3200x8"),
     "varied-seed0": ("the same recipe on `town-varied` (seed 1), train seed 0", "authors-code-3200x8-town-varied"),
     "people-seed0": ("the same recipe on `town-people` (seed 1), train seed 0", "authors-code-3200x8-town-people"),
-    "varied-seed1": ("the same recipe on `town-varied` (seed 1), train seed 1", "authors-code-3200x8-town-varied-seed1"),
-    "varied-seed2": ("the same recipe on `town-varied` (seed 1), train seed 2", "authors-code-3200x8-town-varied-seed2"),
+    "people-seed1": ("the same recipe on `town-people` (seed 1), train seed 1", "authors-code-3200x8-town-people-seed1"),
+    "people-seed2": ("the same recipe on `town-people` (seed 1), train seed 2", "authors-code-3200x8-town-people-seed2"),
 }
 # The shipped recipe's own seeds on `town` (their Table 1 only: their checkpoints are not kept).
-TOWN_SEEDS = ["authors-code-3200x8", "authors-code-3200x8-seed1", "authors-code-3200x8-seed2"]
+TOWN_SEEDS = {"seed 0": "authors-code-3200x8", "seed 1": "authors-code-3200x8-seed1", "seed 2": "authors-code-3200x8-seed2"}
 RECALL_CLASSES = [10, 20, 18, 13, 30, 252, 259, 258, 257, 253, 254]
 RESAMPLES = 2000  # the simulated cells pool 300 scans a resample
 
@@ -37,6 +37,10 @@ RESAMPLES = 2000  # the simulated cells pool 300 scans a resample
 def load(model, name):
     with open(HERE / "results" / model / f"{name}.json") as f:
         return json.load(f)
+
+
+def load_text(model, name):
+    return (HERE / "results" / model / name).read_text().strip()
 
 
 def present():
@@ -165,7 +169,7 @@ def table1(models):
               + " | ".join(f"{g:+.1f} %" for g in gains) + " |")
         return gains
 
-    seeds = [g for g in (row(f"`town`, {run.split('-')[-1] if 'seed' in run else 'seed0'}", run) for run in TOWN_SEEDS) if g]
+    seeds = [g for g in (row(f"`town`, {label}", run) for label, run in TOWN_SEEDS.items()) if g]
     if len(seeds) > 1:
         cells = " | ".join(f"{statistics.mean(g):+.1f} +- {statistics.stdev(g):.1f} %" for g in zip(*seeds))
         print(f"| `town`, the {len(seeds)} seeds | | | | | {cells} |")
@@ -187,10 +191,6 @@ def main():
     nodes(models)
     real(models)
     table1(models)
-
-
-def load_text(model, name):
-    return (HERE / "results" / model / name).read_text().strip()
 
 
 if __name__ == "__main__":

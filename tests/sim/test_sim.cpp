@@ -194,8 +194,10 @@ TEST(Sim, TheVariedTownParksLorriesAndBusesAndHasPeopleStandingAndWalkingInPairs
     }
     return c;
   };
-  auto length = [](AgentKind kind) {  // metres, agent_mesh's extent along the vehicle
-    return kind == AgentKind::Car ? 4.3f : kind == AgentKind::Van ? 5.2f : kind == AgentKind::Truck ? 7.9f : 11.5f;
+  auto reach = [](AgentKind kind, float sign) {  // metres from the agent's position to its front (+1) or back (-1)
+    float most = 0.f;
+    for (const auto& v : agent_mesh(kind).vertices) most = std::max(most, sign * v.x());
+    return most;
   };
   for (std::uint64_t seed : {3u, 4u}) {
     Census town = census(generate_town(make_preset("town", 0).town, seed));
@@ -229,9 +231,9 @@ TEST(Sim, TheVariedTownParksLorriesAndBusesAndHasPeopleStandingAndWalkingInPairs
       for (const Agent& b : varied_town.agents) {
         if (&a == &b || b.moving || b.kind == AgentKind::Pedestrian) continue;
         const Eigen::Vector2f d = b.position - a.position;
-        if (std::fabs(along.x() * d.y() - along.y() * d.x()) > 1.f || along.dot(d) < 0) continue;  // not behind a
+        if (std::fabs(along.x() * d.y() - along.y() * d.x()) > 1.f || along.dot(d) < 0) continue;  // not ahead of a
         if (std::cos(b.yaw - a.yaw) < 0.95f || d.norm() > 20.f) continue;                          // not in a's lane
-        EXPECT_GE(d.norm(), 0.5f * (length(a.kind) + length(b.kind)) - 0.3f) << "seed " << seed;
+        EXPECT_GE(d.norm(), reach(a.kind, 1.f) + reach(b.kind, -1.f) - 0.3f) << "seed " << seed;   // b ahead of a
       }
     }
   }
