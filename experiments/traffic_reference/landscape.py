@@ -15,6 +15,8 @@ shipped default model's mask calls dynamic (glidr augment's labels, one per inpu
 road` without the points lower than ROAD_BELOW_M in the sensor frame (the HDL-64E sits 1.73 m above
 the road; a plain height cut, enough for this flat drive under a bridge). Beside the landscape, the
 odometry itself (glidr.Odometry, KISS-ICP's defaults) on the same points: the distance it travels.
+Last, the odometry on 16 x 128 scans with their missing columns drawn in: CHORDS points on the
+chord between each two neighbouring columns of a row, where their ranges differ by under JUMP.
 
     landscape.py SEQUENCE LABELS REFERENCE_POSES OUT_DIR
 
@@ -38,6 +40,7 @@ SOURCE_VOXEL_M = 1.5   # the odometry's registration source: 1.5 v, v = 1 m
 MAP_VOXEL_M = 0.25     # the map's points, thinned
 NEAREST = 48           # map candidates kept per source point (found once at s = 0)
 OFFSETS = np.round(np.arange(-0.6, 0.401, 0.05), 2)  # metres along the reference's motion
+CHORDS = [(7, 0.05), (7, 0.1), (7, 0.2), (3, 0.1)]  # (points between two columns, largest range jump)
 SETS = [("16 x 128", 8, "all"), ("16 x 128", 8, "static"), ("16 x 128", 8, "all, off the road"),
         ("16 x 128", 8, "static, off the road"), ("16 x 1024", 1, "all"), ("16 x 1024", 1, "static, off the road")]
 
@@ -100,6 +103,23 @@ def landscape(frames, poses):
         costs.append(row)
         steps.append(step)
     return np.array(costs), np.array(steps)
+
+
+def with_chords(sequence, k, between, jump):
+    """[N, 3] metres: frame k's 16 x 128 points and `between` points on each chord between two
+    neighbouring columns of a row whose ranges differ by under `jump` (a share of the nearer)."""
+    points = glidr.read_bin(sequence / "velodyne" / f"{k:06d}.bin")
+    image = glidr.sparsify(glidr.project(points, sensor="hdl64-rings"), beam_stride=4, col_stride=8)
+    xyz, distance = image.xyz.astype(np.float64), image.range.astype(np.float64)   # [3, H, W], [H, W]
+    right, right_distance = np.roll(xyz, -1, axis=2), np.roll(distance, -1, axis=1)
+    joined = (distance > 0) & (right_distance > 0) & (np.abs(distance - right_distance) < jump * np.minimum(distance, right_distance))
+    joined[:, -1] = False                                                          # not across the scan's seam
+    out = [xyz.reshape(3, -1).T[distance.ravel() > 0]]
+    for f in np.arange(1, between + 1) / (between + 1):
+        out.append(((1 - f) * xyz + f * right).reshape(3, -1).T[joined.ravel()])
+    out = np.concatenate(out)
+    r = np.linalg.norm(out, axis=1)
+    return out[(r > 5.0) & (r < 100.0)]
 
 
 def travelled(frames):
@@ -166,10 +186,16 @@ def main():
                      "odometry_distance_m": travelled(frames)})
         print(f"{name}, {which}: best offset {rows[-1]['median_best_offset_m']:+.2f} m, "
               f"odometry {rows[-1]['odometry_distance_m']:.2f} m", file=sys.stderr, flush=True)
+    chords = []
+    for between, jump in CHORDS:
+        chords.append({"between": between, "jump": jump,
+                       "odometry_distance_m": travelled([with_chords(sequence, k, between, jump) for k in range(len(poses))])})
+        print(f"16 x 128 with {between} points a chord (jump {jump}): odometry {chords[-1]['odometry_distance_m']:.2f} m",
+              file=sys.stderr, flush=True)
     reference_m = float(np.linalg.norm(np.diff(poses[:, :, 3], axis=0), axis=1).sum())
     out.mkdir(parents=True, exist_ok=True)
     (out / "landscape.json.part").write_text(json.dumps({"offsets_m": OFFSETS.tolist(), "reference_distance_m": reference_m,
-                                                          "rows": rows}, indent=1))
+                                                          "rows": rows, "chords": chords}, indent=1))
     lines = [f"Reference: the dense scans' odometry, {reference_m:.3f} m over {len(poses)} frames "
              f"(median step {rows[0]['median_step_m']:.3f} m).", "",
              "| scan | points | points a frame | best offset, median over frames (m) | frames best at -0.1 m or behind "
@@ -178,6 +204,9 @@ def main():
     for r in rows:
         lines.append(f"| {r['scan']} | {r['points']} | {r['points_per_frame']:.0f} | {r['median_best_offset_m']:+.2f} | "
                      f"{r['share_best_behind_0.1m']:.2f} | {r['mean_cost_best_offset_m']:+.2f} | {r['odometry_distance_m']:.2f} |")
+    lines += ["", "| 16 x 128 with chords: points between two columns | largest range jump | odometry: distance (m) |",
+              "|---|---|---|"]
+    lines += [f"| {c['between']} | {c['jump']:.0%} | {c['odometry_distance_m']:.2f} |" for c in chords]
     (out / "landscape.md.part").write_text("\n".join(lines) + "\n")
     picture(rows, rows[0]["median_step_m"], out / "landscape.png.part")
     for name in ("landscape.json", "landscape.md", "landscape.png"):
