@@ -14,7 +14,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, load_tables  # noqa: E402
+from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng, load_tables  # noqa: E402
 
 real_mask = load_tables("real_mask")
 counts, scores, leave_one_out = real_mask.counts, real_mask.scores, real_mask.leave_one_out
@@ -179,6 +179,58 @@ def table1(models):
     print()
 
 
+def per_scan_cd(model):
+    """The fresh town's per-scan CD of a model's run and of the identity."""
+    methods = json.loads((SHIP / MODELS[model][1] / "fresh.json").read_text())["sparse"]["methods"]
+    return [x["cd"] for x in methods["authors-code"]["per_scan"]], [x["cd"] for x in methods["identity"]["per_scan"]]
+
+
+def cd_gain_difference(model):
+    """A model's CD gain against the identity minus the shipped model's (percentage points), and its
+    95 % interval, the fresh town's test scans resampled together."""
+    (base, identity), (cd, _) = per_scan_cd("shipped"), per_scan_cd(model)
+    gain = lambda idx: 100 * (sum(cd[i] for i in idx) - sum(base[i] for i in idx)) / sum(identity[i] for i in idx)  # noqa: E731
+    rng, n, diffs = cell_rng("cd gain", model), len(cd), []
+    for _ in range(RESAMPLES):
+        diffs.append(gain([rng.randrange(n) for _ in range(n)]))
+    diffs.sort()
+    return gain(range(n)), diffs[int(0.025 * RESAMPLES)], diffs[int(0.975 * RESAMPLES) - 1]
+
+
+def people_seeds(models):
+    """The town-people recipe's train seeds, mean +- std, beside the shipped default."""
+    seeds = [m for m in models if m.startswith("people-seed")]
+    if len(seeds) < 2:
+        return
+    print(f"## `town-people` over its {len(seeds)} train seeds\n")
+    print("Each seed's figures from the tables above, mean +- std over the seeds, beside the shipped default")
+    print("(one model; its recipe's CD spread over three seeds on `town` in Table 1).\n")
+
+    def figures(m):
+        town = load(m, "town-seed7")["frames"]
+        real_frames = load(m, "real")
+        walking = pooled_classes(town)[254]
+        fresh = json.loads((SHIP / MODELS[m][1] / "fresh.json").read_text())["sparse"]["methods"]
+        return [walking[1] / walking[0], scores([counts(town[f]) for f in sorted(town)])[2],
+                scores([counts(real_frames[f]) for f in sorted(real_frames)])[2],
+                100 * (fresh["authors-code"]["cd"] / fresh["identity"]["cd"] - 1)]
+
+    names = ["fresh `town`: walking people found", "fresh `town`: mask IoU", "seven real frames: IoU",
+             "fresh `town`: CD vs identity (%)"]
+    base = figures("shipped")
+    per_seed = [figures(m) for m in seeds]
+    print("| figure | shipped | " + " | ".join(f"`{m}`" for m in seeds) + " | mean +- std |")
+    print("|---|---|" + "---|" * len(seeds) + "---|")
+    for i, name in enumerate(names):
+        values = [f[i] for f in per_seed]
+        digits = 1 if i == 3 else 3
+        print(f"| {name} | {base[i]:.{digits}f} | " + " | ".join(f"{v:.{digits}f}" for v in values)
+              + f" | {statistics.mean(values):.{digits}f} +- {statistics.stdev(values):.{digits}f} |")
+    cells = " | ".join("{:+.2f} [{:+.2f}, {:+.2f}]".format(*cd_gain_difference(m)) for m in seeds)
+    print(f"| fresh `town`: CD gain minus shipped's (points) [95 %] | | {cells} | |")
+    print()
+
+
 def main():
     models = present()
     print("# The mask by class, with and without real streets' movable objects in training\n")
@@ -191,6 +243,7 @@ def main():
     nodes(models)
     real(models)
     table1(models)
+    people_seeds(models)
 
 
 if __name__ == "__main__":
