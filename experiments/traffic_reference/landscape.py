@@ -182,6 +182,7 @@ def main():
         rows.append({"scan": name, "points": which, "points_per_frame": float(np.mean([len(f) for f in frames])),
                      "median_best_offset_m": float(np.median(best)), "share_best_behind_0.1m": float(np.mean(best <= -0.1)),
                      "mean_cost_best_offset_m": float(OFFSETS[int(np.argmin(mean))]),
+                     "mean_cost_moving_minus_standing": float(mean[OFFSETS == 0.0][0] - mean[OFFSETS == -0.1][0]),
                      "median_step_m": float(np.median(steps)), "mean_cost": mean.tolist(),
                      "odometry_distance_m": travelled(frames)})
         print(f"{name}, {which}: best offset {rows[-1]['median_best_offset_m']:+.2f} m, "
@@ -199,11 +200,12 @@ def main():
     lines = [f"Reference: the dense scans' odometry, {reference_m:.3f} m over {len(poses)} frames "
              f"(median step {rows[0]['median_step_m']:.3f} m).", "",
              "| scan | points | points a frame | best offset, median over frames (m) | frames best at -0.1 m or behind "
-             "| best offset of the mean cost (m) | odometry on these points: distance (m) |",
-             "|---|---|---|---|---|---|---|"]
+             "| best offset of the mean cost (m) | mean cost at 0 minus at -0.1 m | odometry on these points: distance (m) |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['scan']} | {r['points']} | {r['points_per_frame']:.0f} | {r['median_best_offset_m']:+.2f} | "
-                     f"{r['share_best_behind_0.1m']:.2f} | {r['mean_cost_best_offset_m']:+.2f} | {r['odometry_distance_m']:.2f} |")
+                     f"{r['share_best_behind_0.1m']:.2f} | {r['mean_cost_best_offset_m']:+.2f} | "
+                     f"{r['mean_cost_moving_minus_standing']:+.4f} | {r['odometry_distance_m']:.2f} |")
     lines += ["", "| 16 x 128 with chords: points between two columns | largest range jump | odometry: distance (m) |",
               "|---|---|---|"]
     lines += [f"| {c['between']} | {c['jump']:.0%} | {c['odometry_distance_m']:.2f} |" for c in chords]
