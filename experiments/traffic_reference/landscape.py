@@ -4,9 +4,11 @@ For each frame k from WINDOW on, a map is built from the previous WINDOW frames'
 the dense scans' own odometry (the reference), and frame k's points, downsampled as the odometry
 downsamples its registration source (one point per 1.5 m voxel), are slid along the reference's
 motion from k-1 to k by an offset s (metres): s = 0 is the reference's pose, s = -step where the
-frame would land if it stood still against the last one. The cost at each offset is the odometry's
-robust one: the mean Geman-McClure kernel of each point's distance to its nearest map point
-(kernel KERNEL_M). Where the minimum sits at 0 the points carry the motion; where it sits at -step
+frame would land if it stood still against the last one. The cost at each offset is a robust
+one like the odometry's: the mean Geman-McClure kernel of each point's distance to its nearest map
+point (a fixed kernel, KERNEL_M, and a map thinned to MAP_VOXEL_M, where KISS-ICP adapts its kernel
+and keeps a voxel map; each point's NEAREST nearest map points are found once, at s = 0, so the
+cost at large |s| is if anything overstated). Where the minimum sits at 0 the points carry the motion; where it sits at -step
 they pull the registration back to standing still.
 
 Point sets: a scan's points by laser (hdl64-rings), sparsified to 16 x 128 (the model's input) or
@@ -130,7 +132,7 @@ def travelled(frames):
     return float(np.linalg.norm(np.diff(t, axis=0), axis=1).sum())
 
 
-def picture(rows, step, path):
+def picture(rows, step, frames, path):
     """The mean cost against the offset, one curve per point set, each scaled to [0, 1]; `step`
     (m), the reference's median step, marks where a frame that stood still would land."""
     width, height, left, top, bottom = 900, 560, 70, 50, 60
@@ -150,7 +152,7 @@ def picture(rows, step, path):
     draw.text((left + plot_w / 2 - 150, height - 28), "offset along the reference's motion (m); 0: the dense odometry's pose",
               fill="black")
     draw.text((8, top + plot_h / 2), "cost\n(scaled)", fill="black")
-    draw.text((left, 12), "Real traffic drive: registration cost along the road, mean over frames 10-59", fill="black")
+    draw.text((left, 12), f"Real traffic drive: registration cost along the road, mean over frames {WINDOW}-{frames - 1}", fill="black")
     for i, row in enumerate(rows):
         cost = np.array(row["mean_cost"])
         scaled = (cost - cost.min()) / max(cost.max() - cost.min(), 1e-12)
@@ -210,7 +212,7 @@ def main():
               "|---|---|---|"]
     lines += [f"| {c['between']} | {c['jump']:.0%} | {c['odometry_distance_m']:.2f} |" for c in chords]
     (out / "landscape.md.part").write_text("\n".join(lines) + "\n")
-    picture(rows, rows[0]["median_step_m"], out / "landscape.png.part")
+    picture(rows, rows[0]["median_step_m"], len(poses), out / "landscape.png.part")
     for name in ("landscape.json", "landscape.md", "landscape.png"):
         (out / f"{name}.part").rename(out / name)
 

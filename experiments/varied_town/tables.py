@@ -188,7 +188,9 @@ def per_scan_cd(model):
 def cd_gain_difference(model):
     """A model's CD gain against the identity minus the shipped model's (percentage points), and its
     95 % interval, the fresh town's test scans resampled together."""
-    (base, identity), (cd, _) = per_scan_cd("shipped"), per_scan_cd(model)
+    (base, identity), (cd, own_identity) = per_scan_cd("shipped"), per_scan_cd(model)
+    if own_identity != identity:  # the scans are paired by their order in fresh.json
+        raise SystemExit(f"{model}: its fresh town's identity rows are not the shipped model's")
     gain = lambda idx: 100 * (sum(cd[i] for i in idx) - sum(base[i] for i in idx)) / sum(identity[i] for i in idx)  # noqa: E731
     rng, n, diffs = cell_rng("cd gain", model), len(cd), []
     for _ in range(RESAMPLES):
@@ -227,7 +229,7 @@ def people_seeds(models):
         print(f"| {name} | {base[i]:.{digits}f} | " + " | ".join(f"{v:.{digits}f}" for v in values)
               + f" | {statistics.mean(values):.{digits}f} +- {statistics.stdev(values):.{digits}f} |")
     cells = " | ".join("{:+.2f} [{:+.2f}, {:+.2f}]".format(*cd_gain_difference(m)) for m in seeds)
-    print(f"| fresh `town`: CD gain minus shipped's (points) [95 %] | | {cells} | |")
+    print(f"| fresh `town`: CD change vs identity minus shipped's (points; + = less gain) [95 %] | | {cells} | |")
     print()
 
 
