@@ -20,13 +20,14 @@ rm -rf "$runs" && mkdir -p "$runs"
 "$glidr" augment --in "$seq" --out "$runs/augmented" > /dev/null 2> "$runs/augment.log"
 "$glidr" odometry --in "$seq" --sensor hdl64-rings --out "$runs/reference.txt" > /dev/null
 {
-  echo "| glidr odometry --sensor hdl64-rings ... | distance (m) |"
+  echo "| glidr odometry ... | distance (m) |"
   echo "|---|---|"
-  for strides in "" "--col-stride 8" "--beam-stride 2 --col-stride 4" "--beam-stride 4" "--beam-stride 4 --voxel-size 0.5" \
-                 "--beam-stride 4 --col-stride 8"; do
-    # shellcheck disable=SC2086  # the strides are separate flags
-    "$glidr" odometry --in "$seq" --sensor hdl64-rings $strides --out "$runs/strides.txt" > /dev/null 2>&1
-    echo "| ${strides:-(every point)} | $(/usr/bin/python3 -c 'import numpy as n, sys; p = n.loadtxt(sys.argv[1]).reshape(-1, 3, 4)[:, :, 3]; print(f"{n.linalg.norm(n.diff(p, axis=0), axis=1).sum():.2f}")' "$runs/strides.txt") |"
+  for flags in "--sensor hdl64-rings" "--sensor hdl64-rings --col-stride 8" "--sensor hdl64-rings --beam-stride 2 --col-stride 4" \
+               "--sensor hdl64 --beam-stride 2 --col-stride 4" "--sensor hdl64-rings --beam-stride 4" \
+               "--sensor hdl64-rings --beam-stride 4 --voxel-size 0.5" "--sensor hdl64-rings --beam-stride 4 --col-stride 8"; do
+    # shellcheck disable=SC2086  # separate flags
+    "$glidr" odometry --in "$seq" $flags --out "$runs/strides.txt" > /dev/null 2>&1
+    echo "| $flags | $(/usr/bin/python3 -c 'import numpy as n, sys; p = n.loadtxt(sys.argv[1]).reshape(-1, 3, 4)[:, :, 3]; print(f"{n.linalg.norm(n.diff(p, axis=0), axis=1).sum():.2f}")' "$runs/strides.txt") |"
   done
 } > "$here/results/strides.md.part"
 mv "$here/results/strides.md.part" "$here/results/strides.md"
