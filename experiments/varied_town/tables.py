@@ -20,18 +20,26 @@ real_mask = load_tables("real_mask")
 counts, scores, leave_one_out = real_mask.counts, real_mask.scores, real_mask.leave_one_out
 SHIP = HERE.parent / "topology" / "results" / "ship"
 
-# name: (what it is, its Table 1 run under experiments/topology/results/ship/)
+# name: (what it is, its Table 1 run under experiments/topology/results/ship/; None: its results/NAME/fresh.json)
 MODELS = {
     "shipped": ("the shipped default (`models/glidr-sparse-town`: the recipe on `town`, train seed 0)", "authors-code-3200x8"),
     "varied-seed0": ("the same recipe on `town-varied` (seed 1), train seed 0", "authors-code-3200x8-town-varied"),
     "people-seed0": ("the same recipe on `town-people` (seed 1), train seed 0", "authors-code-3200x8-town-people"),
     "people-seed1": ("the same recipe on `town-people` (seed 1), train seed 1", "authors-code-3200x8-town-people-seed1"),
     "people-seed2": ("the same recipe on `town-people` (seed 1), train seed 2", "authors-code-3200x8-town-people-seed2"),
+    "people-ensemble": ("the three `town-people` seeds' ensemble (`results/people-ensemble/ensemble.json`: node by node the "
+                        "median member's output, src/augment/ensemble.hpp)", None),
 }
 # The shipped recipe's own seeds on `town` (their Table 1 only: their checkpoints are not kept).
 TOWN_SEEDS = {"seed 0": "authors-code-3200x8", "seed 1": "authors-code-3200x8-seed1", "seed 2": "authors-code-3200x8-seed2"}
 RECALL_CLASSES = [10, 20, 18, 13, 30, 252, 259, 258, 257, 253, 254]
 RESAMPLES = 2000  # the simulated cells pool 300 scans a resample
+
+
+def fresh_path(model):
+    """The model's `glidr eval --per-scan` on the fresh town's test split."""
+    run = MODELS[model][1]
+    return SHIP / run / "fresh.json" if run else HERE / "results" / model / "fresh.json"
 
 
 def load(model, name):
@@ -158,8 +166,7 @@ def table1(models):
     print("| model | CD | EMD | RMSE | node mask IoU | CD vs identity | EMD vs identity | RMSE vs identity |")
     print("|---|---|---|---|---|---|---|---|")
 
-    def row(label, run):
-        path = SHIP / run / "fresh.json"
+    def row(label, path):
         if not path.is_file():
             return None
         methods = json.loads(path.read_text())["sparse"]["methods"]
@@ -169,19 +176,19 @@ def table1(models):
               + " | ".join(f"{g:+.1f} %" for g in gains) + " |")
         return gains
 
-    seeds = [g for g in (row(f"`town`, {label}", run) for label, run in TOWN_SEEDS.items()) if g]
+    seeds = [g for g in (row(f"`town`, {label}", SHIP / run / "fresh.json") for label, run in TOWN_SEEDS.items()) if g]
     if len(seeds) > 1:
         cells = " | ".join(f"{statistics.mean(g):+.1f} +- {statistics.stdev(g):.1f} %" for g in zip(*seeds))
         print(f"| `town`, the {len(seeds)} seeds | | | | | {cells} |")
     for m in models:
         if m != "shipped":
-            row(f"`{m}`", MODELS[m][1])
+            row(f"`{m}`", fresh_path(m))
     print()
 
 
 def per_scan_cd(model):
     """The fresh town's per-scan CD of a model's run and of the identity."""
-    methods = json.loads((SHIP / MODELS[model][1] / "fresh.json").read_text())["sparse"]["methods"]
+    methods = json.loads(fresh_path(model).read_text())["sparse"]["methods"]
     return [x["cd"] for x in methods["authors-code"]["per_scan"]], [x["cd"] for x in methods["identity"]["per_scan"]]
 
 
@@ -202,6 +209,7 @@ def cd_gain_difference(model):
 def people_seeds(models):
     """The town-people recipe's train seeds, mean +- std, beside the shipped default."""
     seeds = [m for m in models if m.startswith("people-seed")]
+    ensemble = "people-ensemble" in models
     if len(seeds) < 2:
         return
     print(f"## `town-people` over its {len(seeds)} train seeds\n")
@@ -212,7 +220,7 @@ def people_seeds(models):
         town = load(m, "town-seed7")["frames"]
         real_frames = load(m, "real")
         walking = pooled_classes(town)[254]
-        fresh = json.loads((SHIP / MODELS[m][1] / "fresh.json").read_text())["sparse"]["methods"]
+        fresh = json.loads(fresh_path(m).read_text())["sparse"]["methods"]
         return [walking[1] / walking[0], scores([counts(town[f]) for f in sorted(town)])[2],
                 scores([counts(real_frames[f]) for f in sorted(real_frames)])[2],
                 100 * (fresh["authors-code"]["cd"] / fresh["identity"]["cd"] - 1)]
@@ -221,15 +229,19 @@ def people_seeds(models):
              "fresh `town`: CD vs identity (%)"]
     base = figures("shipped")
     per_seed = [figures(m) for m in seeds]
-    print("| figure | shipped | " + " | ".join(f"`{m}`" for m in seeds) + " | mean +- std |")
-    print("|---|---|" + "---|" * len(seeds) + "---|")
+    together = figures("people-ensemble") if ensemble else None
+    print("| figure | shipped | " + " | ".join(f"`{m}`" for m in seeds) + " | mean +- std |"
+          + (" `people-ensemble` |" if ensemble else ""))
+    print("|---|---|" + "---|" * len(seeds) + "---|" + ("---|" if ensemble else ""))
     for i, name in enumerate(names):
         values = [f[i] for f in per_seed]
         digits = 1 if i == 3 else 3
         print(f"| {name} | {base[i]:.{digits}f} | " + " | ".join(f"{v:.{digits}f}" for v in values)
-              + f" | {statistics.mean(values):.{digits}f} +- {statistics.stdev(values):.{digits}f} |")
+              + f" | {statistics.mean(values):.{digits}f} +- {statistics.stdev(values):.{digits}f} |"
+              + (f" {together[i]:.{digits}f} |" if ensemble else ""))
     cells = " | ".join("{:+.2f} [{:+.2f}, {:+.2f}]".format(*cd_gain_difference(m)) for m in seeds)
-    print(f"| fresh `town`: CD change vs identity minus shipped's (points; + = less gain) [95 %] | | {cells} | |")
+    last = " {:+.2f} [{:+.2f}, {:+.2f}] |".format(*cd_gain_difference("people-ensemble")) if ensemble else ""
+    print(f"| fresh `town`: CD change vs identity minus shipped's (points; + = less gain) [95 %] | | {cells} | |{last}")
     print()
 
 
