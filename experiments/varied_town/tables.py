@@ -158,6 +158,21 @@ def real(models):
     print()
 
 
+def unlabelled(models):
+    have = [m for m in models if (HERE / "results" / m / "unlabelled.json").is_file()]
+    if not have:
+        return
+    print("## A screen without labels: the real KITTI 00 frames 3-49\n")
+    print("`unlabelled.sh`: `glidr augment`'s defaults on the 47 real frames of `kitti-00-frames-0-49` that are")
+    print("not among the labelled seven; the share of their input points the mask calls dynamic.\n")
+    print("| model | called dynamic | of the points |")
+    print("|---|---|---|")
+    for m in have:
+        summary = load(m, "unlabelled")
+        print(f"| `{m}` | {summary['dynamic_points'] / summary['points_in']:.3f} | {summary['points_in']:,} |")
+    print()
+
+
 def table1(models):
     print("## Table 1 on the fresh `town` (seed 7, test split)\n")
     print("`glidr eval --per-scan` of each model's run beside the identity (experiments/topology/ship.sh's")
@@ -256,6 +271,7 @@ def main():
     simulated(models)
     nodes(models)
     real(models)
+    unlabelled(models)
     table1(models)
     people_seeds(models)
 
