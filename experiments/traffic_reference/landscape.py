@@ -47,18 +47,28 @@ SETS = [("16 x 128", 8, "all"), ("16 x 128", 8, "static"), ("16 x 128", 8, "all,
         ("16 x 128", 8, "static, off the road"), ("16 x 1024", 1, "all"), ("16 x 1024", 1, "static, off the road")]
 
 
+def sparse_image(sequence, k, col_stride):
+    """Frame k's raw points [N, 4] and its range image by laser, every 4th beam and col_stride-th column."""
+    points = glidr.read_bin(sequence / "velodyne" / f"{k:06d}.bin")
+    return points, glidr.sparsify(glidr.project(points, sensor="hdl64-rings"), beam_stride=4, col_stride=col_stride)
+
+
+def in_range(xyz):
+    """[N] bool: the points the odometry takes, 5 to 100 m from the sensor."""
+    distance = np.linalg.norm(xyz, axis=1)
+    return (distance > 5.0) & (distance < 100.0)
+
+
 def scan(sequence, labels, k, col_stride):
     """[N, 3] metres (sensor frame) of frame k's sparse scan, and each point's mask label."""
-    points = glidr.read_bin(sequence / "velodyne" / f"{k:06d}.bin")
+    points, image = sparse_image(sequence, k, col_stride)
     label = np.fromfile(labels / f"{k:06d}.label", dtype=np.uint32) & 0xFFFF
     if len(label) != len(points):
         raise SystemExit(f"{labels / f'{k:06d}.label'}: {len(label)} labels for {len(points)} points")
-    image = glidr.sparsify(glidr.project(points, sensor="hdl64-rings"), beam_stride=4, col_stride=col_stride)
     index = image.point_index.ravel()
     index = index[index >= 0]
     xyz, label = points[index, :3].astype(np.float64), label[index]
-    distance = np.linalg.norm(xyz, axis=1)
-    keep = (distance > 5.0) & (distance < 100.0)
+    keep = in_range(xyz)
     return xyz[keep], label[keep]
 
 
@@ -110,8 +120,7 @@ def landscape(frames, poses):
 def with_chords(sequence, k, between, jump):
     """[N, 3] metres: frame k's 16 x 128 points and `between` points on each chord between two
     neighbouring columns of a row whose ranges differ by under `jump` (a share of the nearer)."""
-    points = glidr.read_bin(sequence / "velodyne" / f"{k:06d}.bin")
-    image = glidr.sparsify(glidr.project(points, sensor="hdl64-rings"), beam_stride=4, col_stride=8)
+    _, image = sparse_image(sequence, k, col_stride=8)
     xyz, distance = image.xyz.astype(np.float64), image.range.astype(np.float64)   # [3, H, W], [H, W]
     right, right_distance = np.roll(xyz, -1, axis=2), np.roll(distance, -1, axis=1)
     joined = (distance > 0) & (right_distance > 0) & (np.abs(distance - right_distance) < jump * np.minimum(distance, right_distance))
@@ -120,8 +129,7 @@ def with_chords(sequence, k, between, jump):
     for f in np.arange(1, between + 1) / (between + 1):
         out.append(((1 - f) * xyz + f * right).reshape(3, -1).T[joined.ravel()])
     out = np.concatenate(out)
-    r = np.linalg.norm(out, axis=1)
-    return out[(r > 5.0) & (r < 100.0)]
+    return out[in_range(out)]
 
 
 def travelled(frames):

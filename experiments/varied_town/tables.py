@@ -7,6 +7,7 @@ experiments/topology/results/ship/. Differences are paired bootstraps: over the 
 (simulated) or the seven frames (real).
 
     python3 experiments/varied_town/tables.py > experiments/varied_town/TABLES.md"""
+import functools
 import json
 import statistics
 import sys
@@ -16,7 +17,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng, load_tables  # noqa: E402
 
-real_mask = load_tables("real_mask")
+real_mask, topology = load_tables("real_mask"), load_tables("topology")
 counts, scores, leave_one_out = real_mask.counts, real_mask.scores, real_mask.leave_one_out
 SHIP = HERE.parent / "topology" / "results" / "ship"
 
@@ -40,6 +41,12 @@ def fresh_path(model):
     """The model's `glidr eval --per-scan` on the fresh town's test split."""
     run = MODELS[model][1]
     return SHIP / run / "fresh.json" if run else HERE / "results" / model / "fresh.json"
+
+
+@functools.lru_cache(maxsize=None)
+def fresh_methods(path):
+    """A fresh.json's sparse methods (each file read once)."""
+    return json.loads(path.read_text())["sparse"]["methods"]
 
 
 def load(model, name):
@@ -184,7 +191,7 @@ def table1(models):
     def row(label, path):
         if not path.is_file():
             return None
-        methods = json.loads(path.read_text())["sparse"]["methods"]
+        methods = fresh_methods(path)
         a, i = methods["authors-code"], methods["identity"]
         gains = [100 * (a[k] / i[k] - 1) for k in ("cd", "emd", "rmse")]
         print(f"| {label} | {a['cd']:.0f} | {a['emd']:.0f} | {a['rmse']:.3f} | {a['mask_iou']:.3f} | "
@@ -203,7 +210,7 @@ def table1(models):
 
 def per_scan_cd(model):
     """The fresh town's per-scan CD of a model's run and of the identity."""
-    methods = json.loads(fresh_path(model).read_text())["sparse"]["methods"]
+    methods = fresh_methods(fresh_path(model))
     return [x["cd"] for x in methods["authors-code"]["per_scan"]], [x["cd"] for x in methods["identity"]["per_scan"]]
 
 
@@ -214,11 +221,7 @@ def cd_gain_difference(model):
     if own_identity != identity:  # the scans are paired by their order in fresh.json
         raise SystemExit(f"{model}: its fresh town's identity rows are not the shipped model's")
     gain = lambda idx: 100 * (sum(cd[i] for i in idx) - sum(base[i] for i in idx)) / sum(identity[i] for i in idx)  # noqa: E731
-    rng, n, diffs = cell_rng("cd gain", model), len(cd), []
-    for _ in range(RESAMPLES):
-        diffs.append(gain([rng.randrange(n) for _ in range(n)]))
-    diffs.sort()
-    return gain(range(n)), diffs[int(0.025 * RESAMPLES)], diffs[int(0.975 * RESAMPLES) - 1]
+    return (gain(range(len(cd))), *topology.bootstrap(gain, len(cd), cell_rng("cd gain", model)))
 
 
 def people_seeds(models):
@@ -235,7 +238,7 @@ def people_seeds(models):
         town = load(m, "town-seed7")["frames"]
         real_frames = load(m, "real")
         walking = pooled_classes(town)[254]
-        fresh = json.loads(fresh_path(m).read_text())["sparse"]["methods"]
+        fresh = fresh_methods(fresh_path(m))
         return [walking[1] / walking[0], scores([counts(town[f]) for f in sorted(town)])[2],
                 scores([counts(real_frames[f]) for f in sorted(real_frames)])[2],
                 100 * (fresh["authors-code"]["cd"] / fresh["identity"]["cd"] - 1)]
