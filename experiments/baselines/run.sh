@@ -11,6 +11,9 @@
 #                                           (issue 39: DSLR and MOVES as the diagnosis found them
 #                                            to work, at the shipped GLiDR's 45 minutes: their
 #                                            own epochs, below, on its data and frames)
+#   DATA=/work/data/town-main-16 TRAIN=6400 ROWS="dslr-polar moves-polar" experiments/baselines/run.sh
+#                                           (the same budget over twice the training towns:
+#                                            towns16.sh builds DATA)
 #
 # Environment: GLIDR (the binary; pin a copy, named by its commit), DATA (the town data set;
 # default /work/data/town, /work/data/town-main with BEAMS=64: the dense model's town), RUNS
@@ -52,18 +55,22 @@ declare -A rows=(
   [moves-polar]="--arch moves --coordinates polar"
 )
 # Rows trained for their own number of epochs: the shipped GLiDR's wall-clock (45 minutes of
-# epochs on 2 threads, its losses.csv) at each one's undisturbed speed on 3,200 frames (DSLR 22-23 s
-# an epoch, MOVES about 38 s). Their results land in ROW-TRAINxEPOCHS/. (The first DSLR seed ran
-# 90 epochs, from a speed measured under load: results/dslr-polar-3200x90/, about 35 minutes.)
-declare -A row_epochs=([dslr-polar]=120 [moves-polar]=72)
+# epochs on 2 threads, its losses.csv) at each one's undisturbed speed, as scans seen (DSLR 22-23 s
+# an epoch of 3,200 frames, MOVES about 38 s): 120 and 72 epochs of 3,200 frames, 60 and 36 of
+# 6,400 (TRAIN=6400 on towns16.sh's sixteen training towns). Their results land in
+# ROW-TRAINxEPOCHS/. (The first DSLR seed ran 90 epochs, from a speed measured under load:
+# results/dslr-polar-3200x90/, about 35 minutes.)
+declare -A row_scans=([dslr-polar]=384000 [moves-polar]=230400)
 read -r -a order <<<"${ROWS:-cnn dslr moves topoae}"
 read -r -a seeds <<<"${SEEDS:-0 1 2}"
 
 for seed in "${seeds[@]}"; do
   for row in "${order[@]}"; do
     [ -n "${rows[$row]+set}" ] || { echo "run.sh: unknown row '$row'" >&2; exit 2; }
-    epochs="${row_epochs[$row]:-$EPOCHS}" name="$row$suffix"
-    [ -z "${row_epochs[$row]+set}" ] || name="$row-${TRAIN}x$epochs"
+    epochs="$EPOCHS" name="$row$suffix"
+    if [ -n "${row_scans[$row]+set}" ]; then
+      epochs=$((row_scans[$row] / TRAIN)) name="$row-${TRAIN}x$epochs"
+    fi
     run="$RUNS/$name-s$seed" keep="$here/results/$name/seed-$seed"
     if [ ! -f "$keep/eval.json" ]; then
       mkdir -p "$RUNS" "$keep"
@@ -80,7 +87,7 @@ for seed in "${seeds[@]}"; do
     fi
     # Whether the outputs follow their scans (the diagnosis' figures) for the rows with their own
     # epochs.
-    if [ -n "${row_epochs[$row]+set}" ] && [ ! -f "$keep/diag.json" ] && [ -f "$run/best.pt" ]; then
+    if [ -n "${row_scans[$row]+set}" ] && [ ! -f "$keep/diag.json" ] && [ -f "$run/best.pt" ]; then
       nice -n 10 "$GLIDR" diagnose --model "$run/best.pt" --json --threads "$THREADS" >"$keep/diag.json.part" 2>>"$run.log"
       mv "$keep/diag.json.part" "$keep/diag.json"
     fi

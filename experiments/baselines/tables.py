@@ -216,7 +216,9 @@ def slam_tables(rows, best, folder, setting):
 # results/ship/authors-code-3200x8{,-seed1,-seed2}/test.json), on town-main's test split.
 CONVERGED = {"dslr-polar-3200x90": ("DSLR (`--arch dslr --coordinates polar --no-return-head`, 90 epochs: 35 minutes)", "dslr-polar", 3.1),
              "dslr-polar-3200x120": ("DSLR (the same, 120 epochs: 45 minutes)", "dslr-polar", 3.1),
-             "moves-polar-3200x72": ("MOVES (`--arch moves --coordinates polar`, 72 epochs: 45 minutes)", "moves-polar", 2.2)}
+             "moves-polar-3200x72": ("MOVES (`--arch moves --coordinates polar`, 72 epochs: 45 minutes)", "moves-polar", 2.2),
+             "dslr-polar-6400x60": ("DSLR, 16 towns (towns16.sh: 6,400 frames x 60 epochs, 45 minutes)", "dslr-polar", 3.1),
+             "moves-polar-6400x36": ("MOVES, 16 towns (towns16.sh: 6,400 frames x 36 epochs, 45 minutes)", "moves-polar", 2.2)}
 GLIDR_SHIP = ["authors-code-3200x8", "authors-code-3200x8-seed1", "authors-code-3200x8-seed2"]
 
 
@@ -231,7 +233,8 @@ def converged_tables():
     print("\n## Table 1 at the shipped GLiDR's budget (issue 39)\n")
     print("DSLR and MOVES as `experiments/baselines/diagnosis/` found them to work, each trained for the")
     print("shipped GLiDR's 45 minutes of epochs (the 90-epoch DSLR row: 35) on its 3,200 frames of town-main (`DATA=/work/data/town-main TRAIN=3200")
-    print('ROWS="dslr-polar moves-polar" run.sh`), `best.pt` by validation, against the shipped GLiDR\'s recipe')
+    print('ROWS="dslr-polar moves-polar" run.sh`) or, as many scans, on 6,400 frames of sixteen towns (the')
+    print('"16 towns" rows: `DATA=/work/data/town-main-16 TRAIN=6400`), `best.pt` by validation, against the shipped GLiDR\'s recipe')
     print("over its three seeds (experiments/topology/results/ship/), on town-main's test split (sequence")
     print("09, 300 frames). CD ratio: the row's CD over GLiDR's, each scan's CD averaged over the seeds, with")
     print("a paired bootstrap over the test scans (2,000 resamples, 95 %); per seed: each seed's ratio")
