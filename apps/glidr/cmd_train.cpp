@@ -62,6 +62,11 @@ void register_train(CLI::App& app) {
                   "How the network writes a point: xyz, or polar (its horizontal range and height, its azimuth its "
                   "column's, as DSLR's release writes a range image; not with --residual)")
       ->check(CLI::IsMember({"xyz", "polar"}));
+  cmd->add_option("--input-image", config->net.input,
+                  "What a range-image network (cnn, dslr, moves) reads: xyz (zeros where empty), or filled-polar "
+                  "(each pixel's horizontal range and height, empty pixels filled from their neighbours, as DSLR's "
+                  "and MOVES' releases read a scan)")
+      ->check(CLI::IsMember({"xyz", "filled-polar"}));
   auto* topo = cmd->add_option("--topo", flags->topo,
                                "Topology loss: paper, authors-code, matched or none (default: the recipe's)");
   cmd->add_flag("--no-topo", flags->no_topo, "L1 only: the 'Graph' ablation (--topo none)");
@@ -143,6 +148,7 @@ void register_train(CLI::App& app) {
                                                               {"--scale", "/net/scale"},
                                                               {"--residual", "/net/residual"},
                                                               {"--coordinates", "/net/coordinates"},
+                                                              {"--input-image", "/net/input"},
                                                               {"--lambda-out", "/loss/lambda_out"},
                                                               {"--lambda-128", "/loss/lambda_128"},
                                                               {"--lambda-512", "/loss/lambda_512"},
@@ -200,6 +206,11 @@ void register_train(CLI::App& app) {
       throw CLI::ValidationError("--coordinates",
                                  "polar writes points, not offsets from the input: not with " +
                                      std::string(residual->count() ? "--residual" : "the recipe's residual offsets"));
+    if (c.net.input != "xyz" && c.net.arch != "cnn" && c.net.arch != "dslr" && c.net.arch != "moves")
+      throw CLI::ValidationError("--input-image", c.net.input +
+                                                      " is for the range-image networks (--arch cnn, dslr, "
+                                                      "moves), not " +
+                                                      arch);
     if (architecture.own_adam) {  // the released code's optimisers
       for (const auto* o : {lr, weight_decay, min_lr})
         if (o->count())

@@ -161,7 +161,7 @@ void load_state(torch::serialize::InputArchive& archive, const CheckpointMeta& m
 nlohmann::json to_json(const NetOptions& o) {
   return {{"arch", o.arch},         {"widths", o.widths},           {"decoder", o.decoder}, {"k", o.k},
           {"residual", o.residual}, {"return_head", o.return_head}, {"height", o.height},   {"width", o.width},
-          {"scale", o.scale},       {"coordinates", o.coordinates}};
+          {"scale", o.scale},       {"coordinates", o.coordinates}, {"input", o.input}};
 }
 
 long long bounded_int(const nlohmann::json& j, const char* key, long long lo, long long hi) {
@@ -204,6 +204,8 @@ NetOptions net_options_from_json(const nlohmann::json& j, const std::filesystem:
     o.scale = float(bounded_number(j, "scale", 1e-3, 1e6));
     o.coordinates = j.value("coordinates", "xyz");  // checkpoints before polar outputs wrote x, y, z
     if (o.coordinates != "xyz" && o.coordinates != "polar") throw Error("coordinates must be xyz or polar");
+    o.input = j.value("input", "xyz");  // checkpoints before filled-polar inputs read x, y, z
+    if (o.input != "xyz" && o.input != "filled-polar") throw Error("input must be xyz or filled-polar");
   } catch (const std::exception& e) {
     fail(source, std::string("bad network options (") + e.what() + ")");
   }

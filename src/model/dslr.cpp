@@ -89,7 +89,7 @@ class DslrNetwork : public ModuleNetwork<Dslr> {
 DslrEncoderImpl::DslrEncoderImpl(const NetOptions& o) : options_(o) {
   const auto strides = layer_strides(o);
   layers_ = torch::nn::Sequential();
-  int in = 3;
+  int in = input_channels(o);
   for (int l = 0; l < kLayers; ++l) {
     const std::vector<std::int64_t> stride = {strides[l][0], strides[l][1]};
     layers_->push_back(torch::nn::Conv2d(

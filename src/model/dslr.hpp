@@ -22,7 +22,10 @@
 // NetOptions::coordinates "polar" the code's (depth, height) with its column's azimuth, plus an
 // offset within the column that the code does not have (at our 128 columns, 2.8 deg each, a fixed
 // azimuth would misplace a point at 20 m by up to 0.5 m); no tanh (our coordinates are not bounded
-// to [-1, 1]); empty pixels are zeros (the code fills them by max-pooling before training).
+// to [-1, 1]); the encoder reads x, y, z with zeros at empty pixels by default, or with
+// NetOptions::input "filled-polar" the code's (depth, height) with every empty pixel filled by
+// repeated max-pooling (utils512.py's remove_zeros; net_io.hpp), though from the farthest
+// neighbour's range and height together, where the code pools the two channels apart.
 // `glidr diagnose` showed the x, y, z decoder collapsing to near the mean training scan (its
 // validation L1 221.4 against the mean scan's 222.7 and the identity's 97.4, its outputs moving
 // 1.7 m from scan to scan where the targets move 5.9 m), and the return head (ours, not the

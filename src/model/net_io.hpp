@@ -22,6 +22,11 @@ struct NetOptions {
   /// How the network writes a node's point: "xyz", or "polar" as DSLR's release writes a range
   /// image: the point's horizontal range and height, its azimuth its column's (split_node_outputs).
   std::string coordinates = "xyz";
+  /// What a range-image network (cnn, dslr, moves) reads: "xyz", each pixel's x, y, z (zeros where
+  /// empty), or "filled-polar" as DSLR's and MOVES' releases read a scan (utils512.py: to_polar,
+  /// remove_zeros): each pixel's horizontal range and height, every empty pixel filled from its
+  /// farthest neighbour by repeated 5 x 5 max-pooling, so the encoder never sees an empty pixel.
+  std::string input = "xyz";
 };
 
 /// A network's outputs, in normalised units (metres / scale).
@@ -44,9 +49,20 @@ int output_channels(const NetOptions& options);
 /// column.
 void split_node_outputs(const torch::Tensor& y, const torch::Tensor& xyz, const NetOptions& options, NetOutput& out);
 
+/// The channels of a range-image network's input image: 3 (x, y, z) or 2 (range, height).
+int input_channels(const NetOptions& options);
+
 /// The range-image networks' input: xyz [B, N, 3] (zero where `valid` [B, N] is false) as an
-/// image [B, 3, height, width], node p at row p / width, column p % width.
+/// image [B, input_channels, height, width], node p at row p / width, column p % width: x, y, z,
+/// or with options.input "filled-polar" the horizontal range and height with every empty pixel
+/// filled (fill_empty_pixels). Normalised units throughout.
 torch::Tensor nodes_as_image(const torch::Tensor& xyz, const torch::Tensor& valid, const NetOptions& options);
+
+/// The releases' remove_zeros: range and height images [B, 1, H, W] whose empty pixels (`empty`
+/// [B, 1, H, W]) each take the range and height of the farthest non-empty pixel in the 5 x 5
+/// window around it, repeated until none is left (pixels filled in one pass fill others in the
+/// next). A scan with no return stays zero. Returns [B, 2, H, W]: range, height.
+torch::Tensor fill_empty_pixels(torch::Tensor range, torch::Tensor height, torch::Tensor empty);
 /// A range-image network's output image y [B, 3 or 4, height, width] as node outputs
 /// (split_node_outputs).
 void split_image_outputs(const torch::Tensor& y, const torch::Tensor& xyz, const NetOptions& options, NetOutput& out);

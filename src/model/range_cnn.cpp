@@ -29,7 +29,7 @@ void add_deconv_block(torch::nn::Sequential& seq, int in, int out, std::vector<s
 RangeCnnImpl::RangeCnnImpl(const NetOptions& o) : options(o) {
   if (o.height % 4 != 0 || o.width % 8 != 0) throw Error("the CNN needs an image height divisible by 4 and width by 8");
   encoder_ = torch::nn::Sequential();
-  add_conv_block(encoder_, 3, 32, {1, 1});
+  add_conv_block(encoder_, input_channels(o), 32, {1, 1});
   add_conv_block(encoder_, 32, 64, {1, 2});
   add_conv_block(encoder_, 64, 128, {2, 2});
   add_conv_block(encoder_, 128, 256, {2, 2});

@@ -153,6 +153,9 @@ TrainOptions run_options(TrainOptions config, bool resume, const model::Collecti
   config.world_size = world;
   if (config.net.coordinates == "polar" && config.net.residual)
     throw Error("train: --coordinates polar writes points, not offsets from the input: it takes no --residual");
+  if (config.net.input != "xyz" && config.net.arch != "cnn" && config.net.arch != "dslr" && config.net.arch != "moves")
+    throw Error("train: --input-image " + config.net.input +
+                " is for the range-image networks (--arch cnn, dslr, moves)");
   check_architecture_rules(config, world, resume);
   return config;
 }

@@ -62,16 +62,20 @@ TEST(Dslr, SparseAndDenseImagesGiveNodeOutputsFromA160DCode) {
 }
 
 TEST(Dslr, EmptyPixelsDoNotReachTheCode) {
-  const auto o = dslr_options();
-  Dslr net(o);
-  net->eval();
-  auto s = random_scans(1, o);
-  auto changed = s.input.clone();
-  const auto empty = ~s.target.input_valid;
-  changed.index_put_({empty}, 1e3);
-  torch::NoGradGuard no_grad;
-  EXPECT_TRUE(torch::equal(net->encoder_static->forward(s.input, s.target.input_valid),
-                           net->encoder_static->forward(changed, s.target.input_valid)));
+  for (const char* input : {"xyz", "filled-polar"}) {
+    auto o = dslr_options();
+    o.input = input;
+    Dslr net(o);
+    net->eval();
+    auto s = random_scans(1, o);
+    auto changed = s.input.clone();
+    const auto empty = ~s.target.input_valid;
+    changed.index_put_({empty}, 1e3);
+    torch::NoGradGuard no_grad;
+    const auto code = net->encoder_static->forward(s.input, s.target.input_valid);
+    EXPECT_EQ(code.sizes(), (std::vector<std::int64_t>{1, kDslrLatent})) << input;
+    EXPECT_TRUE(torch::equal(code, net->encoder_static->forward(changed, s.target.input_valid))) << input;
+  }
 }
 
 TEST(Dslr, EachStageTrainsItsOwnModulesAndStageThreeStartsEdFromEs) {

@@ -1,7 +1,8 @@
 // The one interface of every network (model/network.hpp): each registered architecture is built
 // by its name, runs a scan, trains through the interface alone (its stages, its optimisers, a
 // critic where it has one) and comes back from its checkpoint; the rules it declares hold for
-// what it does; polar outputs land in their own columns.
+// what it does; polar outputs land in their own columns; filled-polar inputs fill every empty
+// pixel as a naive loop does.
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -244,6 +245,93 @@ TEST(NetIo, PolarCoordinatesTravelInTheOptions) {
   auto bad = to_json(o);
   bad["coordinates"] = "spherical";
   EXPECT_ERROR_MENTIONS(net_options_from_json(bad, "bad.pt"), "bad.pt", "coordinates must be xyz or polar");
+}
+
+/// The releases' remove_zeros as a loop over pixels (the oracle of fill_empty_pixels): each pass,
+/// every empty pixel with a non-empty pixel in its 5 x 5 window takes the farthest one's range and
+/// height, as they were before the pass.
+std::pair<std::vector<float>, std::vector<float>> naive_fill(std::vector<float> range, std::vector<float> height,
+                                                             std::vector<bool> empty, int h, int w) {
+  for (bool any = true; any;) {
+    any = false;
+    auto next_range = range, next_height = height;
+    auto next_empty = empty;
+    for (int r = 0; r < h; ++r) {
+      for (int c = 0; c < w; ++c) {
+        if (!empty[std::size_t(r * w + c)]) continue;
+        int best = -1;
+        for (int dr = -2; dr <= 2; ++dr) {
+          for (int dc = -2; dc <= 2; ++dc) {
+            const int rr = r + dr, cc = c + dc;
+            if (rr < 0 || rr >= h || cc < 0 || cc >= w || empty[std::size_t(rr * w + cc)]) continue;
+            if (best < 0 || range[std::size_t(rr * w + cc)] > range[std::size_t(best)]) best = rr * w + cc;
+          }
+        }
+        if (best < 0) continue;
+        next_range[std::size_t(r * w + c)] = range[std::size_t(best)];
+        next_height[std::size_t(r * w + c)] = height[std::size_t(best)];
+        next_empty[std::size_t(r * w + c)] = false;
+        any = true;
+      }
+    }
+    range = next_range, height = next_height, empty = next_empty;
+  }
+  for (std::size_t i = 0; i < range.size(); ++i) {
+    if (empty[i]) range[i] = height[i] = 0;  // a scan with no return
+  }
+  return {range, height};
+}
+
+TEST(NetIo, FilledPolarInputsMatchANaiveFillOfEveryEmptyPixel) {
+  torch::manual_seed(8);
+  NetOptions o;
+  o.input = "filled-polar";
+  o.height = 16;
+  o.width = 32;
+  const std::int64_t B = 3, N = o.height * o.width;
+  const auto xyz = torch::randn({B, N, 3});
+  auto valid = torch::rand({B, N}) > 0.7;  // mostly empty: fills take several passes
+  valid[1].fill_(false);                   // a scan with no return
+  valid[2].fill_(false);
+  valid[2][5] = true;  // one return fills the whole image, from a corner
+  const auto image = nodes_as_image(xyz, valid, o);
+  ASSERT_EQ(image.sizes(), (std::vector<std::int64_t>{B, 2, o.height, o.width}));
+  EXPECT_EQ(input_channels(o), 2);
+  for (std::int64_t b = 0; b < B; ++b) {
+    std::vector<float> range(std::size_t(N), 0.f), height(std::size_t(N), 0.f);
+    std::vector<bool> empty(static_cast<std::size_t>(N));
+    for (std::int64_t p = 0; p < N; ++p) {
+      empty[std::size_t(p)] = !valid[b][p].item<bool>();
+      if (empty[std::size_t(p)]) continue;
+      range[std::size_t(p)] = std::hypot(xyz[b][p][0].item<float>(), xyz[b][p][1].item<float>());
+      height[std::size_t(p)] = xyz[b][p][2].item<float>();
+    }
+    const auto [want_range, want_height] = naive_fill(range, height, empty, o.height, o.width);
+    for (std::int64_t p = 0; p < N; ++p) {
+      const auto r = p / o.width, c = p % o.width;
+      ASSERT_NEAR(image[b][0][r][c].item<float>(), want_range[std::size_t(p)], 1e-6) << b << " " << p;
+      ASSERT_EQ(image[b][1][r][c].item<float>(), want_height[std::size_t(p)]) << b << " " << p;
+    }
+  }
+  EXPECT_EQ(image[1].abs().sum().item<float>(), 0.f);
+  EXPECT_TRUE((image[2][0] == image[2][0][0][5]).all().item<bool>());  // every pixel the one return's
+  // x, y, z images are the zeroed nodes, unchanged.
+  o.input = "xyz";
+  EXPECT_EQ(input_channels(o), 3);
+  EXPECT_TRUE(torch::equal(nodes_as_image(xyz, valid, o),
+                           (xyz * valid.unsqueeze(-1)).view({B, o.height, o.width, 3}).permute({0, 3, 1, 2})));
+}
+
+TEST(NetIo, TheInputImageTravelsInTheOptions) {
+  NetOptions o;
+  o.input = "filled-polar";
+  EXPECT_EQ(net_options_from_json(to_json(o), "filled.pt").input, "filled-polar");
+  auto old = to_json(NetOptions{});
+  old.erase("input");
+  EXPECT_EQ(net_options_from_json(old, "old.pt").input, "xyz");
+  auto bad = to_json(o);
+  bad["input"] = "depth";
+  EXPECT_ERROR_MENTIONS(net_options_from_json(bad, "bad.pt"), "bad.pt", "input must be xyz or filled-polar");
 }
 
 }  // namespace
