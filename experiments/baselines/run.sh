@@ -14,6 +14,9 @@
 #   DATA=/work/data/town-main-16 TRAIN=6400 ROWS="dslr-polar moves-polar" experiments/baselines/run.sh
 #                                           (the same budget over twice the training towns:
 #                                            towns16.sh builds DATA)
+#   DATA=/work/data/town-main TRAIN=3200 ROWS="dslr-filled moves-filled" experiments/baselines/run.sh
+#                                           (the same with the releases' input image, filled polar:
+#                                            diagnosis/README.md, item 7)
 #
 # Environment: GLIDR (the binary; pin a copy, named by its commit), DATA (the town data set;
 # default /work/data/town, /work/data/town-main with BEAMS=64: the dense model's town), RUNS
@@ -53,6 +56,8 @@ declare -A rows=(
   [topoae]="--arch topoae --lambda-auto 1"
   [dslr-polar]="--arch dslr --coordinates polar --no-return-head"
   [moves-polar]="--arch moves --coordinates polar"
+  [dslr-filled]="--arch dslr --coordinates polar --no-return-head --input-image filled-polar"
+  [moves-filled]="--arch moves --coordinates polar --input-image filled-polar"
 )
 # Rows trained for their own number of epochs: the shipped GLiDR's wall-clock (45 minutes of
 # epochs on 2 threads, its losses.csv) at each one's undisturbed speed, as scans seen (DSLR 22-23 s
@@ -60,7 +65,7 @@ declare -A rows=(
 # 6,400 (TRAIN=6400 on towns16.sh's sixteen training towns). Their results land in
 # ROW-TRAINxEPOCHS/. (The first DSLR seed ran 90 epochs, from a speed measured under load:
 # results/dslr-polar-3200x90/, about 35 minutes.)
-declare -A row_scans=([dslr-polar]=384000 [moves-polar]=230400)
+declare -A row_scans=([dslr-polar]=384000 [moves-polar]=230400 [dslr-filled]=384000 [moves-filled]=230400)
 read -r -a order <<<"${ROWS:-cnn dslr moves topoae}"
 read -r -a seeds <<<"${SEEDS:-0 1 2}"
 

@@ -77,6 +77,47 @@ def eval_table():
               f"{m['rmse']:.2f} | {iou:.3f} |")
 
 
+def input_image_table():
+    """The releases' input (--input-image filled-polar) against ours (xyz) at dslr-polar-30-noreturn's
+    setting, three training seeds each (input-image/VARIANT-sSEED/: config.json, losses.csv;
+    input-image/eval.json: `glidr eval --per-scan` of every best.pt on the test split): each
+    seed's lowest validation L1, and the test CD, each scan's CD averaged over the three seeds,
+    the difference paired over the 300 test scans (2,000 resamples, seed 0)."""
+    import random
+    import statistics
+    folder = here / "input-image"
+    if not (folder / "eval.json").is_file():
+        return
+    methods = json.loads((folder / "eval.json").read_text())["sparse"]["methods"]
+    variants = ("filled", "xyz")
+    seeds = (0, 1, 2)
+    print("\n## The releases' input image (`--input-image filled-polar`), three seeds\n")
+    print("`dslr-polar-30-noreturn`'s run (1,200 frames x 30 epochs, stages 12, 5, 13) with each pixel's")
+    print("range and height, every empty pixel filled by max-pooling (`filled`), and as it was, x, y, z")
+    print("with zeros where empty (`xyz`; its seed 0 is `dslr-polar-30-noreturn` again: the same")
+    print("losses but for the timings). Test split of town-main (300 frames); the CD column: mean +- std over the seeds; GLiDR's:")
+    print("the shipped model's on the same split (eval/).\n")
+    glidr = next(json.loads(f.read_text())["sparse"]["methods"]["glidr"]["cd"] for f in sorted((here / "eval").glob("*.json")))
+    print("| input | lowest val L1, seeds 0 / 1 / 2 | mean +- std | test CD | x GLiDR's CD | EMD | RMSE |")
+    print("|---|---|---|---|---|---|---|")
+    per_scan = {}
+    for v in variants:
+        best = [min(float(r["val_l1"]) for r in csv.DictReader((folder / f"{v}-s{s}" / "losses.csv").open())) for s in seeds]
+        ms = [methods[f"{v}-s{s}"] for s in seeds]
+        per_scan[v] = [statistics.fmean(m["per_scan"][i]["cd"] for m in ms) for i in range(len(ms[0]["per_scan"]))]
+        cell = lambda key: f"{statistics.fmean(m[key] for m in ms):.0f} +- {statistics.stdev(m[key] for m in ms):.0f}"
+        print(f"| {v} | {' / '.join(f'{b:.1f}' for b in best)} | {statistics.fmean(best):.1f} +- {statistics.stdev(best):.1f} | "
+              f"{cell('cd')} | {statistics.fmean(m['cd'] for m in ms) / glidr:.2f} | {cell('emd')} | "
+              f"{statistics.fmean(m['rmse'] for m in ms):.2f} |")
+    a, b = per_scan["filled"], per_scan["xyz"]
+    n = len(a)
+    rng = random.Random(0)
+    draws = sorted(statistics.fmean(a[i] - b[i] for i in idx) for idx in ([rng.randrange(n) for _ in range(n)] for _ in range(2000)))
+    print(f"\nTest CD, filled - xyz: {statistics.fmean(a) - statistics.fmean(b):+.0f} [{draws[49]:+.0f}, {draws[1949]:+.0f}] "
+          f"({(statistics.fmean(a) / statistics.fmean(b) - 1) * 100:+.1f} %).")
+
+
 if __name__ == "__main__":
     main()
     eval_table()
+    input_image_table()
