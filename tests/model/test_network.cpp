@@ -9,6 +9,8 @@
 #include <cmath>
 #include <filesystem>
 #include <numeric>
+#include <string>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "model/checkpoint.hpp"
@@ -235,16 +237,21 @@ TEST(NetIo, PolarOutputsPutEachPointInItsOwnColumnAtItsRangeAndHeight) {
   EXPECT_NEAR(u, 5.5, 1e-4);
 }
 
-TEST(NetIo, PolarCoordinatesTravelInTheOptions) {
-  NetOptions o;
-  o.coordinates = "polar";
-  EXPECT_EQ(net_options_from_json(to_json(o), "polar.pt").coordinates, "polar");
-  auto old = to_json(NetOptions{});
-  old.erase("coordinates");
-  EXPECT_EQ(net_options_from_json(old, "old.pt").coordinates, "xyz");
-  auto bad = to_json(o);
-  bad["coordinates"] = "spherical";
-  EXPECT_ERROR_MENTIONS(net_options_from_json(bad, "bad.pt"), "bad.pt", "coordinates must be xyz or polar");
+TEST(NetIo, PolarCoordinatesAndTheInputImageTravelInTheOptions) {
+  // (key, the member, a value, the default of checkpoints without the key, the error of a bad one)
+  for (auto [key, member, value, old_default, error] :
+       {std::tuple{"coordinates", &NetOptions::coordinates, "polar", "xyz", "coordinates must be xyz or polar"},
+        {"input", &NetOptions::input, "filled-polar", "xyz", "input must be xyz or filled-polar"}}) {
+    NetOptions o;
+    o.*member = value;
+    EXPECT_EQ(net_options_from_json(to_json(o), "set.pt").*member, value) << key;
+    auto old = to_json(NetOptions{});
+    old.erase(key);
+    EXPECT_EQ(net_options_from_json(old, "old.pt").*member, old_default) << key;
+    auto bad = to_json(o);
+    bad[key] = "spherical";
+    EXPECT_ERROR_MENTIONS(net_options_from_json(bad, "bad.pt"), "bad.pt", error);
+  }
 }
 
 /// The releases' remove_zeros as a loop over pixels (the oracle of fill_empty_pixels): each pass,
@@ -320,18 +327,6 @@ TEST(NetIo, FilledPolarInputsMatchANaiveFillOfEveryEmptyPixel) {
   EXPECT_EQ(input_channels(o), 3);
   EXPECT_TRUE(torch::equal(nodes_as_image(xyz, valid, o),
                            (xyz * valid.unsqueeze(-1)).view({B, o.height, o.width, 3}).permute({0, 3, 1, 2})));
-}
-
-TEST(NetIo, TheInputImageTravelsInTheOptions) {
-  NetOptions o;
-  o.input = "filled-polar";
-  EXPECT_EQ(net_options_from_json(to_json(o), "filled.pt").input, "filled-polar");
-  auto old = to_json(NetOptions{});
-  old.erase("input");
-  EXPECT_EQ(net_options_from_json(old, "old.pt").input, "xyz");
-  auto bad = to_json(o);
-  bad["input"] = "depth";
-  EXPECT_ERROR_MENTIONS(net_options_from_json(bad, "bad.pt"), "bad.pt", "input must be xyz or filled-polar");
 }
 
 }  // namespace
