@@ -206,11 +206,9 @@ void register_train(CLI::App& app) {
       throw CLI::ValidationError("--coordinates",
                                  "polar writes points, not offsets from the input: not with " +
                                      std::string(residual->count() ? "--residual" : "the recipe's residual offsets"));
-    if (c.net.input != "xyz" && c.net.arch != "cnn" && c.net.arch != "dslr" && c.net.arch != "moves")
-      throw CLI::ValidationError("--input-image", c.net.input +
-                                                      " is for the range-image networks (--arch cnn, dslr, "
-                                                      "moves), not " +
-                                                      arch);
+    if (c.net.input != "xyz" && !architecture.reads_a_range_image)
+      throw CLI::ValidationError("--input-image",
+                                 c.net.input + " is for the networks that read a range image, not " + arch);
     if (architecture.own_adam) {  // the released code's optimisers
       for (const auto* o : {lr, weight_decay, min_lr})
         if (o->count())

@@ -263,6 +263,7 @@ Architecture dslr_architecture() {
   a.name = "dslr";
   a.make = make_network<DslrNetwork>;
   a.decodes_a_code = true;
+  a.reads_a_range_image = true;
   a.own_adam = true;
   a.stages = 3;
   a.stage_epochs = dslr_stage_epochs;

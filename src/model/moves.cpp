@@ -116,6 +116,7 @@ Architecture moves_architecture() {
   a.name = "moves";
   a.make = make_network<MovesNetwork>;
   a.decodes_a_code = true;
+  a.reads_a_range_image = true;
   a.own_adam = true;
   return a;
 }

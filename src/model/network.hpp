@@ -99,6 +99,8 @@ struct Architecture {
   /// Reconstructs a scan from a code of the whole scan: no offsets (--residual), no GLiDR topology
   /// terms, no --init, and one process (its losses pair the scans of a batch).
   bool decodes_a_code = false;
+  /// Reads its scan as a range image (nodes_as_image): it can take NetOptions::input "filled-polar".
+  bool reads_a_range_image = false;
   /// Keeps its release's Adam settings (the run's lr, weight decay and schedule do not apply).
   bool own_adam = false;
   /// Has a signature loss between its inputs and codes (LossOptions::lambda_latent).

@@ -52,6 +52,7 @@ Architecture range_cnn_architecture() {
   Architecture a;
   a.name = "cnn";
   a.make = make_network<ModuleNetwork<RangeCnn>>;
+  a.reads_a_range_image = true;
   return a;
 }
 

@@ -93,6 +93,9 @@ std::string names_where(Keep keep) {
 void check_architecture_rules(TrainOptions& config, int world, bool resume) {
   const model::Architecture& arch = model::architecture(config.net.arch);
   const std::string flag = "--arch " + config.net.arch;
+  if (config.net.input != "xyz" && !arch.reads_a_range_image)
+    throw Error("train: --input-image " + config.net.input + " is for --arch " +
+                names_where([](const model::Architecture& a) { return a.reads_a_range_image; }) + ", not " + flag);
   if (arch.decodes_a_code) {
     if (!config.init.empty())
       throw Error("train: --init is for --arch " +
@@ -153,9 +156,6 @@ TrainOptions run_options(TrainOptions config, bool resume, const model::Collecti
   config.world_size = world;
   if (config.net.coordinates == "polar" && config.net.residual)
     throw Error("train: --coordinates polar writes points, not offsets from the input: it takes no --residual");
-  if (config.net.input != "xyz" && config.net.arch != "cnn" && config.net.arch != "dslr" && config.net.arch != "moves")
-    throw Error("train: --input-image " + config.net.input +
-                " is for the range-image networks (--arch cnn, dslr, moves)");
   check_architecture_rules(config, world, resume);
   return config;
 }

@@ -289,6 +289,20 @@ std::pair<std::vector<float>, std::vector<float>> naive_fill(std::vector<float> 
   return {range, height};
 }
 
+TEST(Network, EveryArchitectureThatReadsARangeImageRunsOnFilledPolarInputs) {
+  int readers = 0;
+  for (const auto& a : architectures()) {
+    if (!a.reads_a_range_image) continue;
+    ++readers;
+    auto o = options_of(a);
+    o.input = "filled-polar";
+    const auto s = random_scans(2, o);
+    const auto out = Generator(o).forward(s.input, s.target.input_valid);
+    EXPECT_EQ(out.xyz.sizes(), s.input.sizes()) << a.name;
+  }
+  EXPECT_EQ(readers, 3);  // cnn, dslr, moves
+}
+
 TEST(NetIo, FilledPolarInputsMatchANaiveFillOfEveryEmptyPixel) {
   torch::manual_seed(8);
   NetOptions o;
