@@ -264,34 +264,35 @@ def converged_tables():
 
 
 def shipped_tables():
-    """The shipped baselines (ship.sh, experiments/baselines/shipped/): CD on the fresh town (seed 7)
-    as a multiple of the shipped GLiDR's, and their SLAM inputs' ATE against the dynamic scans'."""
+    """The baselines judged by ship.sh (experiments/baselines/shipped/NAME-sSEED/): CD on the fresh
+    town (seed 7) as a multiple of the shipped GLiDR's, and their SLAM inputs' ATE against the
+    dynamic scans'."""
     folder = os.path.join(here, "shipped")
-    rows = [row for row in ("dslr", "moves") if os.path.exists(os.path.join(folder, f"fresh-{row}.json"))]
-    if not rows:
+    judged = [(name, open(os.path.join(folder, name, "model.txt")).read().split()[0]) for name in sorted(os.listdir(folder))
+              if os.path.exists(os.path.join(folder, name, "fresh.json"))]
+    if not judged:
         return
-    print("\n## The shipped baselines on a town they never saw (issue 39)\n")
-    print("`experiments/baselines/ship.sh`: models/dslr-sparse-town and models/moves-sparse-town (run.sh's")
-    print("seed 0, exported without the discriminators) beside the shipped default GLiDR on a freshly")
-    print("simulated town's test split (`glidr simulate --preset town --seed 7`, 300 frames), CD as a")
-    print("multiple of GLiDR's with a paired bootstrap over the scans (2,000 resamples, 95 %); then")
-    print("`glidr slam-eval` on that town's SLAM sequences 10 and 11, ATE of each input over the")
-    print("dynamic scans' (the issue's bar: at most 2).\n")
+    print("\n## The judged baselines on a town they never saw (issue 39)\n")
+    print("`experiments/baselines/ship.sh`: run.sh's runs NAME-sSEED, exported without the discriminators,")
+    print("beside the shipped default GLiDR on a freshly simulated town's test split (`glidr simulate")
+    print("--preset town --seed 7`, 300 frames), CD as a multiple of GLiDR's with a paired bootstrap over")
+    print("the scans (2,000 resamples, 95 %; the issue's bar: at most 5); then `glidr slam-eval` on that")
+    print("town's SLAM sequences 10 and 11, ATE of each input over the dynamic scans' (the bar: at most 2).\n")
     lines = ["| model | CD | x GLiDR's CD [paired bootstrap] | EMD | RMSE | mask IoU |", "|---|---|---|---|---|---|"]
     rng = random.Random(7)
-    for i, row in enumerate(rows):
-        methods = read_json(os.path.join(folder, f"fresh-{row}.json"))["sparse"]["methods"]
+    for i, (name, row) in enumerate(judged):
+        methods = read_json(os.path.join(folder, name, "fresh.json"))["sparse"]["methods"]
         g = [x["cd"] for x in methods["glidr"]["per_scan"]]
-        names = (["identity", "glidr"] if i == 0 else []) + [row]
-        for name in names:
-            m = methods[name]
+        for method in (["identity", "glidr"] if i == 0 else []) + [row]:
+            m = methods[method]
             cd = [x["cd"] for x in m["per_scan"]]
             lo, hi = topology.bootstrap(lambda idx: sum(cd[j] for j in idx) / sum(g[j] for j in idx), len(g), rng)
-            lines.append(f"| {name} | {sig(m['cd'], 4)} | {sum(cd) / sum(g):.2f} [{lo:.2f}, {hi:.2f}] | {sig(m['emd'], 4)} | "
+            label = name if method == row else method
+            lines.append(f"| {label} | {sig(m['cd'], 4)} | {sum(cd) / sum(g):.2f} [{lo:.2f}, {hi:.2f}] | {sig(m['emd'], 4)} | "
                          f"{sig(m['rmse'], 4)} | {m.get('mask_iou', 0):.3f} |")
     print("\n".join(lines))
-    slams = {row: read_json(os.path.join(folder, f"slam-{row}.json")) for row in rows
-             if os.path.exists(os.path.join(folder, f"slam-{row}.json"))}
+    slams = {(name, row): read_json(os.path.join(folder, name, "slam.json")) for name, row in judged
+             if os.path.exists(os.path.join(folder, name, "slam.json"))}
     if not slams:
         return
     print("\n| input | sequence 10 ATE (m) | sequence 11 ATE (m) | mean ATE / the dynamic scans' |")
@@ -302,11 +303,10 @@ def shipped_tables():
     for name in ("dense-static", "dynamic"):
         ate = [first[q][name]["ate_m"] for q in sequences]
         print(f"| {name} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
-    for row, result in slams.items():
+    for (name, row), result in slams.items():
         for slam_input in ("output", "masked"):
             ate = [result[q][f"{row}/{slam_input}"]["ate_m"] for q in sequences]
-            print(f"| {row}/{slam_input} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
-
+            print(f"| {name}/{slam_input} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
 
 if __name__ == "__main__":
     main()
