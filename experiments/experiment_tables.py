@@ -30,5 +30,6 @@ SEMANTIC_NAMES = {0: "unlabeled", 1: "outlier", 10: "car", 11: "bicycle", 13: "b
                   99: "other-object", 252: "moving-car", 253: "moving-bicyclist", 254: "moving-person",
                   255: "moving-motorcyclist", 256: "moving-on-rails", 257: "moving-bus", 258: "moving-truck",
                   259: "moving-other-vehicle"}
+BUILDING = 50  # SemanticKITTI's building class
 # The movable classes, parked or moving (data/semantic_kitti.cpp): the mask's dynamic class.
 MOVABLE = {10, 11, 13, 15, 16, 18, 20, 30, 31, 32, *range(252, 260)}

@@ -15,7 +15,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-from experiment_tables import MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng, load_tables  # noqa: E402
+from experiment_tables import BUILDING, MOVABLE, SEMANTIC_NAMES as NAMES, cell_rng, load_tables  # noqa: E402
 
 real_mask, topology = load_tables("real_mask"), load_tables("topology")
 counts, scores, leave_one_out = real_mask.counts, real_mask.scores, real_mask.leave_one_out
@@ -38,7 +38,6 @@ MODELS = {
 TOWN_SEEDS = {"seed 0": "authors-code-3200x8", "seed 1": "authors-code-3200x8-seed1", "seed 2": "authors-code-3200x8-seed2"}
 RECALL_CLASSES = [10, 20, 18, 13, 30, 252, 259, 258, 257, 253, 254]
 RESAMPLES = 2000  # the simulated cells pool 300 scans a resample
-BUILDING = 50  # SemanticKITTI
 # The real frames whose close walls walls.py found removed, which town-flush was designed from: a
 # town-flush model's figure on them is not held out.
 WALLS_DIAGNOSED = ("000052", "000088", "004501")

@@ -22,11 +22,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "build" / "python"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import glidr  # noqa: E402
+from experiment_tables import BUILDING  # noqa: E402
 from nodes import removed  # noqa: E402
 
 NEAR = 12.0  # metres from the sensor
-BUILDING = 50  # SemanticKITTI
 REAL = [ROOT.parent / "shared" / "data" / s / "sequences" / "00" for s in ("kitti-00-sample", "kitti-00-labelled-more")]
 
 
