@@ -220,7 +220,9 @@ CONVERGED = {"dslr-polar-3200x90": ("DSLR (`--arch dslr --coordinates polar --no
              "dslr-polar-6400x60": ("DSLR, 16 towns (towns16.sh: 6,400 frames x 60 epochs: the scans of 3,200 x 120)", "dslr-polar", 3.1),
              "moves-polar-6400x36": ("MOVES, 16 towns (towns16.sh: 6,400 frames x 36 epochs: the scans of 3,200 x 72)", "moves-polar", 2.2),
              "dslr-filled-3200x120": ("DSLR, the releases' input (`--input-image filled-polar`, 120 epochs: 45 minutes)", "dslr-filled", 3.1),
-             "moves-filled-3200x72": ("MOVES, the releases' input (`--input-image filled-polar`, 72 epochs: 45 minutes)", "moves-filled", 2.2)}
+             "moves-filled-3200x72": ("MOVES, the releases' input (`--input-image filled-polar`, 72 epochs: 45 minutes)", "moves-filled", 2.2),
+             "dslr-filled-6400x60": ("DSLR, the releases' input, 16 towns (6,400 frames x 60 epochs)", "dslr-filled", 3.1),
+             "moves-filled-6400x36": ("MOVES, the releases' input, 16 towns (6,400 frames x 36 epochs)", "moves-filled", 2.2)}
 GLIDR_SHIP = ["authors-code-3200x8", "authors-code-3200x8-seed1", "authors-code-3200x8-seed2"]
 
 
