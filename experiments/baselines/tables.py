@@ -281,15 +281,15 @@ def shipped_tables():
     print("the scans (2,000 resamples, 95 %; the issue's bar: at most 5); then `glidr slam-eval` on that")
     print("town's SLAM sequences 10 and 11, ATE of each input over the dynamic scans' (the bar: at most 2).\n")
     lines = ["| model | CD | x GLiDR's CD [paired bootstrap] | EMD | RMSE | mask IoU |", "|---|---|---|---|---|---|"]
-    rng = random.Random(7)
     for i, (name, row) in enumerate(judged):
         methods = read_json(os.path.join(folder, name, "fresh.json"))["sparse"]["methods"]
         g = [x["cd"] for x in methods["glidr"]["per_scan"]]
         for method in (["identity", "glidr"] if i == 0 else []) + [row]:
             m = methods[method]
             cd = [x["cd"] for x in m["per_scan"]]
-            lo, hi = topology.bootstrap(lambda idx: sum(cd[j] for j in idx) / sum(g[j] for j in idx), len(g), rng)
             label = name if method == row else method
+            rng = random.Random(f"fresh {label}")  # a row's interval stays as it is when rows are added
+            lo, hi = topology.bootstrap(lambda idx: sum(cd[j] for j in idx) / sum(g[j] for j in idx), len(g), rng)
             lines.append(f"| {label} | {sig(m['cd'], 4)} | {sum(cd) / sum(g):.2f} [{lo:.2f}, {hi:.2f}] | {sig(m['emd'], 4)} | "
                          f"{sig(m['rmse'], 4)} | {m.get('mask_iou', 0):.3f} |")
     print("\n".join(lines))
