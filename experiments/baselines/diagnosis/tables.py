@@ -77,26 +77,22 @@ def eval_table():
               f"{m['rmse']:.2f} | {iou:.3f} |")
 
 
-def input_image_table():
-    """The releases' input (--input-image filled-polar) against ours (xyz) at dslr-polar-30-noreturn's
-    setting, three training seeds each (input-image/VARIANT-sSEED/: config.json, losses.csv;
-    input-image/eval.json: `glidr eval --per-scan` of every best.pt on the test split): each
-    seed's lowest validation L1, and the test CD, each scan's CD averaged over the three seeds,
-    the difference paired over the 300 test scans (2,000 resamples, seed 0)."""
+def input_image_table(folder, title, setting):
+    """The releases' input (--input-image filled-polar) against ours (xyz), three training seeds each
+    (folder/VARIANT-sSEED/: config.json, losses.csv; folder/eval.json: `glidr eval --per-scan` of
+    every best.pt on the test split): each seed's lowest validation L1, and the test CD, each
+    scan's CD averaged over the three seeds, the difference paired over the 300 test scans (2,000
+    resamples, seed 0)."""
     import random
     import statistics
-    folder = here / "input-image"
+    folder = here / folder
     if not (folder / "eval.json").is_file():
         return
     methods = json.loads((folder / "eval.json").read_text())["sparse"]["methods"]
     variants = ("filled", "xyz")
     seeds = (0, 1, 2)
-    print("\n## The releases' input image (`--input-image filled-polar`), three seeds\n")
-    print("`dslr-polar-30-noreturn`'s run (1,200 frames x 30 epochs, stages 12, 5, 13) with each pixel's")
-    print("range and height, every empty pixel filled by max-pooling (`filled`), and as it was, x, y, z")
-    print("with zeros where empty (`xyz`; its seed 0 is `dslr-polar-30-noreturn` again: the same")
-    print("losses but for the timings). Test split of town-main (300 frames); the CD column: mean +- std over the seeds; GLiDR's:")
-    print("the shipped model's on the same split (eval/).\n")
+    print(f"\n## {title}\n")
+    print(setting)
     glidr = next(json.loads(f.read_text())["sparse"]["methods"]["glidr"]["cd"] for f in sorted((here / "eval").glob("*.json")))
     print("| input | lowest val L1, seeds 0 / 1 / 2 | mean +- std | test CD | x GLiDR's CD | EMD | RMSE |")
     print("|---|---|---|---|---|---|---|")
@@ -116,8 +112,17 @@ def input_image_table():
     print(f"\nTest CD, filled - xyz: {statistics.fmean(a) - statistics.fmean(b):+.0f} [{draws[49]:+.0f}, {draws[1949]:+.0f}] "
           f"({(statistics.fmean(a) / statistics.fmean(b) - 1) * 100:+.1f} %).")
 
-
 if __name__ == "__main__":
     main()
     eval_table()
-    input_image_table()
+    input_image_table("input-image", "The releases' input image (`--input-image filled-polar`), three seeds",
+                      "`dslr-polar-30-noreturn`'s run (1,200 frames x 30 epochs, stages 12, 5, 13) with each pixel's\n"
+                      "range and height, every empty pixel filled by max-pooling (`filled`), and as it was, x, y, z\n"
+                      "with zeros where empty (`xyz`; its seed 0 is `dslr-polar-30-noreturn` again: the same\n"
+                      "losses but for the timings). Test split of town-main (300 frames); the CD column: mean +- std over the seeds; GLiDR's:\n"
+                      "the shipped model's on the same split (eval/).\n")
+    input_image_table("input-image-moves", "MOVES with the releases' input image, three seeds",
+                      "`moves-polar-30`'s run (1,200 frames x 30 epochs, one adversarial stage, its return head; one\n"
+                      "thread) with the filled input (`filled`) and as it was (`xyz`; its seed 0 repeats `moves-polar-30`,\n"
+                      "trained on two threads, to the last digit of every loss). Test split of town-main\n"
+                      "(300 frames); the CD column: mean +- std over the seeds; GLiDR's: the shipped model's (eval/).\n")
