@@ -263,6 +263,24 @@ def converged_tables():
         cells = " | ".join(topology.mean_std([m[k] for m in ms]) for k in ("cd", "emd", "rmse", "mask_iou"))
         lines.append(f"| {label} | {len(ms)} | {cells} | {per_seed} | {sum(scans) / sum(g_scans):.2f} [{lo:.2f}, {hi:.2f}] | {paper} |")
     print("\n".join(lines))
+    input_difference(dict((r[0], (r[2], r[4])) for r in rows))
+
+
+def input_difference(rows):
+    """The releases' input against ours on sixteen towns (diagnosis item 9): test CD, filled - xyz,
+    each scan's CD averaged over each row's seeds, paired over the test scans."""
+    if "dslr-filled-6400x60" not in rows or "dslr-polar-6400x60" not in rows:
+        return
+    scans = {}
+    for folder in ("dslr-filled-6400x60", "dslr-polar-6400x60"):
+        name, entries = rows[folder]
+        ms = [e["eval"]["sparse"]["methods"][name] for e in entries]
+        scans[folder] = [statistics.fmean(m["per_scan"][i]["cd"] for m in ms) for i in range(len(ms[0]["per_scan"]))]
+    a, b = scans["dslr-filled-6400x60"], scans["dslr-polar-6400x60"]
+    lo, hi = topology.bootstrap(lambda idx: statistics.fmean(a[i] - b[i] for i in idx), len(a), random.Random("dslr 16 towns filled - xyz"))
+    mean_a, mean_b = statistics.fmean(a), statistics.fmean(b)
+    print(f"\nDSLR on 16 towns, test CD, the releases' input - ours: {mean_a - mean_b:+.0f} [{lo:+.0f}, {hi:+.0f}] "
+          f"({(mean_a / mean_b - 1) * 100:+.1f} % [{lo / mean_b * 100:+.1f}, {hi / mean_b * 100:+.1f}]).")
 
 
 def shipped_tables():

@@ -10,8 +10,11 @@ then the test-split metrics of eval/*.json.
 import csv
 import json
 import pathlib
+import sys
 
 here = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(here.parent.parent / "topology"))
+import tables as topology  # noqa: E402  (the shared statistics)
 
 
 def stage_ends(config, rows):
@@ -106,10 +109,8 @@ def input_image_table(folder, title, setting):
               f"{cell('cd')} | {statistics.fmean(m['cd'] for m in ms) / glidr:.2f} | {cell('emd')} | "
               f"{statistics.fmean(m['rmse'] for m in ms):.2f} |")
     a, b = per_scan["filled"], per_scan["xyz"]
-    n = len(a)
-    rng = random.Random(0)
-    draws = sorted(statistics.fmean(a[i] - b[i] for i in idx) for idx in ([rng.randrange(n) for _ in range(n)] for _ in range(2000)))
-    print(f"\nTest CD, filled - xyz: {statistics.fmean(a) - statistics.fmean(b):+.0f} [{draws[49]:+.0f}, {draws[1949]:+.0f}] "
+    lo, hi = topology.bootstrap(lambda idx: statistics.fmean(a[i] - b[i] for i in idx), len(a), random.Random(0))
+    print(f"\nTest CD, filled - xyz: {statistics.fmean(a) - statistics.fmean(b):+.0f} [{lo:+.0f}, {hi:+.0f}] "
           f"({(statistics.fmean(a) / statistics.fmean(b) - 1) * 100:+.1f} %).")
 
 if __name__ == "__main__":
