@@ -63,9 +63,6 @@ def eval_table():
         for name, m in json.loads(f.read_text())["sparse"]["methods"].items():
             methods.setdefault(name, m)
     glidr = [s["cd"] for s in methods["glidr"]["per_scan"]]
-    rng = random.Random(0)
-    n = len(glidr)
-    draws = [[rng.randrange(n) for _ in range(n)] for _ in range(2000)]
     print("\n## On the test split (300 frames of town-main's sequence 09)\n")
     print("| method | CD | x GLiDR's CD [95 % paired bootstrap] | EMD | RMSE | mask IoU |")
     print("|---|---|---|---|---|---|")
@@ -73,10 +70,11 @@ def eval_table():
     for name in order:
         m = methods[name]
         cd = [s["cd"] for s in m["per_scan"]]
-        ratios = sorted(sum(cd[i] for i in d) / sum(glidr[i] for i in d) for d in draws)
+        # Every row the same draws (seed 0), so that the rows' intervals are paired with each other too.
+        lo, hi = topology.bootstrap(lambda idx: sum(cd[i] for i in idx) / sum(glidr[i] for i in idx), len(glidr), random.Random(0))
         ratio = sum(cd) / sum(glidr)
         iou = m.get("mask_iou", 0)
-        print(f"| {name} | {m['cd']:.0f} | {ratio:.2f} [{ratios[49]:.2f}, {ratios[1949]:.2f}] | {m['emd']:.0f} | "
+        print(f"| {name} | {m['cd']:.0f} | {ratio:.2f} [{lo:.2f}, {hi:.2f}] | {m['emd']:.0f} | "
               f"{m['rmse']:.2f} | {iou:.3f} |")
 
 
