@@ -17,6 +17,10 @@
 #   DATA=/work/data/town-main TRAIN=3200 ROWS="dslr-filled moves-filled" experiments/baselines/run.sh
 #                                           (the same with the releases' input image, filled polar:
 #                                            diagnosis/README.md, item 7)
+#   for s in 1 2; do SEEDS=$s THREADS=1 ... run.sh & done
+#                                           (two seeds side by side, a core each: a run of two
+#                                            threads keeps about one core busy, and training is
+#                                            the same on one thread as on two)
 #
 # Environment: GLIDR (the binary; pin a copy, named by its commit), DATA (the town data set;
 # default /work/data/town, /work/data/town-main with BEAMS=64: the dense model's town), RUNS

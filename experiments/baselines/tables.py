@@ -327,6 +327,35 @@ def shipped_tables():
         for slam_input in ("output", "masked"):
             ate = [result[q][f"{row}/{slam_input}"]["ate_m"] for q in sequences]
             print(f"| {name}/{slam_input} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
+    judged_over_seeds(folder, judged, slams, dynamic)
+
+
+def judged_over_seeds(folder, judged, slams, dynamic):
+    """The runs judged at more than one seed (NAME-s0, NAME-s1, ...): the fresh town's CD over
+    GLiDR's, per seed and with each scan's CD averaged over the seeds (a paired bootstrap over the
+    scans), and the mean ATE over the dynamic scans', mean +- std over the seeds."""
+    runs = {}
+    for name, row in judged:
+        runs.setdefault((name.rsplit("-s", 1)[0], row), []).append(name)
+    runs = {k: v for k, v in runs.items() if len(v) > 1}
+    if not runs:
+        return
+    print("\n| run | seeds | x GLiDR's CD, per seed | mean +- std | seeds pooled [paired bootstrap] | "
+          "output ATE / dynamic's, mean +- std | masked ATE / dynamic's |")
+    print("|---|---|---|---|---|---|---|")
+    for (run, row), names in sorted(runs.items()):
+        fresh = [read_json(os.path.join(folder, name, "fresh.json"))["sparse"]["methods"] for name in names]
+        g = [x["cd"] for x in fresh[0]["glidr"]["per_scan"]]
+        per_seed = [sum(x["cd"] for x in m[row]["per_scan"]) / sum(g) for m in fresh]
+        cd = [statistics.fmean(m[row]["per_scan"][j]["cd"] for m in fresh) for j in range(len(g))]
+        lo, hi = topology.bootstrap(lambda idx: sum(cd[j] for j in idx) / sum(g[j] for j in idx), len(g),
+                                    random.Random(f"fresh {run} over seeds"))
+        cells = [", ".join(f"{r:.2f}" for r in per_seed), topology.mean_std(per_seed), f"{sum(cd) / sum(g):.2f} [{lo:.2f}, {hi:.2f}]"]
+        for slam_input in ("output", "masked"):
+            ratios = [statistics.fmean(slams[(name, row)][q][f"{row}/{slam_input}"]["ate_m"] for q in slams[(name, row)]) / dynamic
+                      for name in names if (name, row) in slams]
+            cells.append(f"{topology.mean_std(ratios)} ({len(ratios)} seeds)" if ratios else "-")
+        print(f"| {run} | {len(names)} | " + " | ".join(cells) + " |")
 
 if __name__ == "__main__":
     main()
