@@ -211,7 +211,7 @@ def slam_tables(rows, best, folder, setting):
 
 
 # Issue 39: DSLR and MOVES as the diagnosis found them to work (experiments/baselines/diagnosis/),
-# each at the shipped GLiDR's 46 minutes on its 3,200 frames of town-main (run.sh's rows with their
+# each at the shipped GLiDR's 45 minutes on its 3,200 frames of town-main (run.sh's rows with their
 # own epochs), against the shipped GLiDR's recipe over its three seeds (experiments/topology/
 # results/ship/authors-code-3200x8{,-seed1,-seed2}/test.json), on town-main's test split.
 CONVERGED = {"dslr-polar-3200x90": ("DSLR (`--arch dslr --coordinates polar --no-return-head`, 90 epochs: 35 minutes)", "dslr-polar", 3.1),
