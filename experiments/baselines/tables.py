@@ -354,7 +354,7 @@ def judged_over_seeds(folder, judged, slams, dynamic):
         for slam_input in ("output", "masked"):
             ratios = [statistics.fmean(slams[(name, row)][q][f"{row}/{slam_input}"]["ate_m"] for q in slams[(name, row)]) / dynamic
                       for name in names if (name, row) in slams]
-            cells.append(f"{topology.mean_std(ratios)} ({len(ratios)} seeds)" if ratios else "-")
+            cells.append(f"{topology.mean_std(ratios)} ({len(ratios)} of {len(names)} seeds)" if ratios else "-")
         print(f"| {run} | {len(names)} | " + " | ".join(cells) + " |")
 
 if __name__ == "__main__":
