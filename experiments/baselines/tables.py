@@ -297,7 +297,8 @@ def shipped_tables():
     print("beside the shipped default GLiDR on a freshly simulated town's test split (`glidr simulate")
     print("--preset town --seed 7`, 300 frames), CD as a multiple of GLiDR's with a paired bootstrap over")
     print("the scans (2,000 resamples, 95 %; the issue's bar: at most 5); then `glidr slam-eval` on that")
-    print("town's SLAM sequences 10 and 11, ATE of each input over the dynamic scans' (the bar: at most 2).\n")
+    print("town's SLAM sequences 10 and 11, ATE of each input over the dynamic scans' (the bar: at most 2);")
+    print("`static_input.sh`'s rows give a model each frame's static twin instead of the dynamic scan.\n")
     lines = ["| model | CD | x GLiDR's CD [paired bootstrap] | EMD | RMSE | mask IoU |", "|---|---|---|---|---|---|"]
     for i, (name, row) in enumerate(judged):
         methods = read_json(os.path.join(folder, name, "fresh.json"))["sparse"]["methods"]
@@ -327,6 +328,13 @@ def shipped_tables():
         for slam_input in ("output", "masked"):
             ate = [result[q][f"{row}/{slam_input}"]["ate_m"] for q in sequences]
             print(f"| {name}/{slam_input} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
+        # static_input.sh: the same model given each frame's static twin (no dynamic object at all)
+        static_input = os.path.join(folder, name, "slam-static-input.json")
+        if os.path.exists(static_input):
+            result = read_json(static_input)
+            for label, key in (("the static twins themselves, sparse", "dynamic"), (f"{name}/output of the static twins", f"{row}/output")):
+                ate = [result[q][key]["ate_m"] for q in sequences]
+                print(f"| {label} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
     judged_over_seeds(folder, judged, slams, dynamic)
 
 
