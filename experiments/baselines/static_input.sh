@@ -7,8 +7,9 @@
 #
 #   GLIDR=/tmp/glidr-COMMIT RUN=dslr-filled-6400x60 SEED=1 experiments/baselines/static_input.sh
 #
-# Environment: GLIDR, RUN (required), SEED (default 0), ROW (the model's name, default dslr), RUNS
-# and FRESH as in ship.sh (the fresh town must be there: ship.sh simulates it).
+# Environment: GLIDR, RUN (required), SEED (default 0), RUNS and FRESH as in ship.sh (the judged
+# folder, its export and the fresh town must be there: ship.sh makes them). The model's name is
+# the judged row's, from model.txt.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -16,11 +17,12 @@ GLIDR="${GLIDR:-$root/build/apps/glidr/glidr}"
 RUNS="${RUNS:-/work/runs/baselines}"
 FRESH="${FRESH:-/work/data/town-seed7}"
 SEED="${SEED:-0}"
-ROW="${ROW:-dslr}"
 [ -n "${RUN:-}" ] || { echo "static_input.sh: RUN names the judged run (e.g. dslr-filled-6400x60)" >&2; exit 2; }
-name="$RUN-s$SEED" judged="$here/shipped/$RUN-s$SEED"
+name="$RUN-s$SEED" judged="$here/shipped/$name"
 [ -f "$RUNS/$name/export.pt" ] || { echo "static_input.sh: $RUNS/$name/export.pt is not there: ship.sh first" >&2; exit 2; }
 [ -f "$FRESH/dataset.json" ] || { echo "static_input.sh: $FRESH/dataset.json is not there: ship.sh first" >&2; exit 2; }
+[ -f "$judged/model.txt" ] || { echo "static_input.sh: $judged/model.txt is not there: ship.sh first" >&2; exit 2; }
+row="$(cut -d' ' -f1 "$judged/model.txt")"
 copy="$FRESH-static-input"
 rm -rf "$copy"
 mkdir -p "$copy/sequences"
@@ -31,7 +33,7 @@ for q in 10 11; do
   ln -s "$FRESH/sequences/$q/static/velodyne" "$copy/sequences/$q/velodyne"
   ln -s "$FRESH/sequences/$q/static/labels" "$copy/sequences/$q/labels"
 done
-"$GLIDR" slam-eval --data "$copy" --sequences 10,11 --max-frames 0 --model "$ROW=$RUNS/$name/export.pt" \
+"$GLIDR" slam-eval --data "$copy" --sequences 10,11 --max-frames 0 --model "$row=$RUNS/$name/export.pt" \
   --slam-points output --threads 2 --json "$judged/slam-static-input.json.part" >"$judged/slam-static-input.md.part"
 mv "$judged/slam-static-input.md.part" "$judged/slam-static-input.md"
 mv "$judged/slam-static-input.json.part" "$judged/slam-static-input.json"

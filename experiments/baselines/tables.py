@@ -300,8 +300,9 @@ def shipped_tables():
     print("town's SLAM sequences 10 and 11, ATE of each input over the dynamic scans' (the bar: at most 2);")
     print("`static_input.sh`'s rows give a model each frame's static twin instead of the dynamic scan.\n")
     lines = ["| model | CD | x GLiDR's CD [paired bootstrap] | EMD | RMSE | mask IoU |", "|---|---|---|---|---|---|"]
+    fresh = {name: read_json(os.path.join(folder, name, "fresh.json"))["sparse"]["methods"] for name, _ in judged}
     for i, (name, row) in enumerate(judged):
-        methods = read_json(os.path.join(folder, name, "fresh.json"))["sparse"]["methods"]
+        methods = fresh[name]
         g = [x["cd"] for x in methods["glidr"]["per_scan"]]
         for method in (["identity", "glidr"] if i == 0 else []) + [row]:
             m = methods[method]
@@ -321,24 +322,22 @@ def shipped_tables():
     first = next(iter(slams.values()))
     sequences = sorted(first)
     dynamic = statistics.fmean(first[q]["dynamic"]["ate_m"] for q in sequences)
-    for name in ("dense-static", "dynamic"):
-        ate = [first[q][name]["ate_m"] for q in sequences]
-        print(f"| {name} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
-    for (name, row), result in slams.items():
-        for slam_input in ("output", "masked"):
-            ate = [result[q][f"{row}/{slam_input}"]["ate_m"] for q in sequences]
-            print(f"| {name}/{slam_input} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
-        # static_input.sh: the same model given each frame's static twin (no dynamic object at all)
-        static_input = os.path.join(folder, name, "slam-static-input.json")
-        if os.path.exists(static_input):
-            result = read_json(static_input)
-            for label, key in (("the static twins themselves, sparse", "dynamic"), (f"{name}/output of the static twins", f"{row}/output")):
-                ate = [result[q][key]["ate_m"] for q in sequences]
-                print(f"| {label} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
-    judged_over_seeds(folder, judged, slams, dynamic)
+    # static_input.sh: the same models given each frame's static twin (no dynamic object at all)
+    static_inputs = {(name, row): read_json(os.path.join(folder, name, "slam-static-input.json")) for name, row in judged
+                     if os.path.exists(os.path.join(folder, name, "slam-static-input.json"))}
+    references = [(name, first, name) for name in ("dense-static", "dynamic")]
+    if static_inputs:  # the static twins' own sparse scans, the same whichever model ran
+        references.append(("the static twins themselves, sparse", next(iter(static_inputs.values())), "dynamic"))
+    rows = references + [(f"{name}/{slam_input}", result, f"{row}/{slam_input}") for (name, row), result in slams.items()
+                         for slam_input in ("output", "masked")]
+    rows += [(f"{name}/output of the static twins", result, f"{row}/output") for (name, row), result in static_inputs.items()]
+    for label, result, key in rows:
+        ate = [result[q][key]["ate_m"] for q in sequences]
+        print(f"| {label} | " + " | ".join(f"{a:.3f}" for a in ate) + f" | {statistics.fmean(ate) / dynamic:.2f} |")
+    judged_over_seeds(judged, fresh, slams, dynamic)
 
 
-def judged_over_seeds(folder, judged, slams, dynamic):
+def judged_over_seeds(judged, fresh, slams, dynamic):
     """The runs judged at more than one seed (NAME-s0, NAME-s1, ...): the fresh town's CD over
     GLiDR's, per seed and with each scan's CD averaged over the seeds (a paired bootstrap over the
     scans), and the mean ATE over the dynamic scans', mean +- std over the seeds."""
@@ -352,10 +351,10 @@ def judged_over_seeds(folder, judged, slams, dynamic):
           "output ATE / dynamic's, mean +- std | masked ATE / dynamic's |")
     print("|---|---|---|---|---|---|---|")
     for (run, row), names in sorted(runs.items()):
-        fresh = [read_json(os.path.join(folder, name, "fresh.json"))["sparse"]["methods"] for name in names]
-        g = [x["cd"] for x in fresh[0]["glidr"]["per_scan"]]
-        per_seed = [sum(x["cd"] for x in m[row]["per_scan"]) / sum(g) for m in fresh]
-        cd = [statistics.fmean(m[row]["per_scan"][j]["cd"] for m in fresh) for j in range(len(g))]
+        methods = [fresh[name] for name in names]
+        g = [x["cd"] for x in methods[0]["glidr"]["per_scan"]]
+        per_seed = [sum(x["cd"] for x in m[row]["per_scan"]) / sum(g) for m in methods]
+        cd = [statistics.fmean(m[row]["per_scan"][j]["cd"] for m in methods) for j in range(len(g))]
         lo, hi = topology.bootstrap(lambda idx: sum(cd[j] for j in idx) / sum(g[j] for j in idx), len(g),
                                     random.Random(f"fresh {run} over seeds"))
         cells = [", ".join(f"{r:.2f}" for r in per_seed), topology.mean_std(per_seed), f"{sum(cd) / sum(g):.2f} [{lo:.2f}, {hi:.2f}]"]
